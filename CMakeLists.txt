@@ -1,0 +1,112 @@
+cmake_minimum_required(VERSION 3.18)
+project(vedem VERSION 0.1.0 LANGUAGES C CXX)
+
+# vedem: implicit viscoelastic DEM for asphalt mastics and mixtures.
+# Every module under src/<module>/ is its own static library that links only the modules to its
+# left in the data flow (DESIGN.md section 3): a module that reaches back fails to link.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VEDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VEDEM_BUILD_TESTS "Build the Catch2 tests and verification cases" ON)
+
+add_compile_options(-Wall -Wextra)
+if(VEDEM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(SUNDIALS 6.4 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CHOLMOD REQUIRED)
+find_package(VoroPP REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(NLopt REQUIRED)
+if(VEDEM_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  include(CTest)
+  include(Catch)
+endif()
+
+# vedem_module(NAME [DEPS ...]): a static library from src/NAME/*.cpp.
+function(vedem_module name)
+  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp")
+  if(srcs)
+    add_library(vedem_${name} STATIC ${srcs})
+    target_include_directories(vedem_${name}
+      PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
+      PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+    target_link_libraries(vedem_${name} PUBLIC ${M_DEPS})
+  else()  # a module with headers only (or not yet begun)
+    add_library(vedem_${name} INTERFACE)
+    target_include_directories(vedem_${name} INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/include")
+    target_link_libraries(vedem_${name} INTERFACE ${M_DEPS})
+  endif()
+endfunction()
+
+vedem_module(core)
+vedem_module(rheology   DEPS vedem_core)
+vedem_module(contact    DEPS vedem_rheology)
+vedem_module(specimen   DEPS vedem_core VoroPP::VoroPP)
+vedem_module(system     DEPS vedem_contact vedem_specimen Eigen3::Eigen)
+vedem_module(integrate  DEPS vedem_system SUNDIALS::cvode_shared SUNDIALS::sunlinsolklu_shared
+                             SUNDIALS::sunmatrixsparse_shared SUNDIALS::nvecserial_shared
+                             SuiteSparse::CHOLMOD SuiteSparse::KLU)
+vedem_module(experiment DEPS vedem_integrate)
+# io: file formats that do not need the DEM (material file, JSON/CSV writing, atomic writes).
+vedem_module(io         DEPS vedem_rheology tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+vedem_module(calibrate  DEPS vedem_io Eigen3::Eigen NLopt::nlopt)
+vedem_module(diagnose   DEPS vedem_calibrate vedem_experiment)
+# scenario: scenario files and the runs the program drives (everything to its left).
+vedem_module(scenario   DEPS vedem_diagnose)
+
+add_library(vedem INTERFACE)
+target_link_libraries(vedem INTERFACE vedem_scenario)
+
+file(GLOB app_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/apps/vedem/*.cpp")
+if(app_srcs)
+  add_executable(vedem_cli ${app_srcs})
+  set_target_properties(vedem_cli PROPERTIES OUTPUT_NAME vedem)
+  target_link_libraries(vedem_cli PRIVATE vedem CLI11::CLI11)
+endif()
+
+if(VEDEM_BUILD_TESTS)
+  add_library(vedem_catch_main OBJECT tests/catch_main.cpp)
+  target_link_libraries(vedem_catch_main PUBLIC Catch2::Catch2)
+  # tests/<module>/*.cpp -> test_<module>; verification/<module>/*.cpp -> verify_<module>.
+  foreach(kind test verify)
+    if(kind STREQUAL "test")
+      set(dir tests)
+    else()
+      set(dir verification)
+    endif()
+    file(GLOB subdirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*")
+    foreach(sub ${subdirs})
+      if(IS_DIRECTORY "${sub}")
+        get_filename_component(mod "${sub}" NAME)
+        file(GLOB tsrcs CONFIGURE_DEPENDS "${sub}/*.cpp")
+        if(tsrcs)
+          add_executable(${kind}_${mod} ${tsrcs} $<TARGET_OBJECTS:vedem_catch_main>)
+          target_link_libraries(${kind}_${mod} PRIVATE vedem_${mod} Catch2::Catch2)
+          if(kind STREQUAL "verify")  # verification cases may integrate with CVODE directly
+            target_link_libraries(${kind}_${mod} PRIVATE SUNDIALS::cvode_shared
+              SUNDIALS::sunlinsolklu_shared SUNDIALS::sunmatrixsparse_shared SUNDIALS::nvecserial_shared)
+          endif()
+          target_compile_definitions(${kind}_${mod} PRIVATE
+            VEDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+          catch_discover_tests(${kind}_${mod} TEST_PREFIX "${kind}_${mod}: " PROPERTIES LABELS ${kind})
+        endif()
+      endif()
+    endforeach()
+  endforeach()
+endif()
