@@ -1,0 +1,49 @@
+// vedem::BondMaterial and vedem::BondMaterials: which macroscopic law each bond carries.
+// A bond between particles of phases a and b carries, in its normal direction, the contact chain
+//   k = E A / L * delta,  c = C A / L * delta      (seed 002 eqs 36-37; A [m^2], L [m])
+// of the macroscopic GK law of the pair (a, b); its two tangential directions carry alpha times the
+// normal chain ("Model II") or the chain of a separate tangential law ("Model I", seed 000).
+// Particle-plate contacts either bond the particle rigidly to the plate or carry a linear elastic
+// wall law k_n = E_wall A / L * delta, k_s = alpha_wall k_n (seed 002's wall contacts).
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "vedem/rheology/gk_model.hpp"
+
+namespace vedem {
+
+struct BondMaterial {
+  GKModel normal;                     // macroscopic law (E [Pa], C [Pa s]) of the normal direction
+  std::optional<GKModel> tangential;  // Model I: its own tangential law; absent: alpha x normal
+  double delta = 1.0;                 // calibrated adjustment factor [-]
+  double alpha = 1.0;                 // tangential / normal stiffness ratio [-] (Model II)
+  void validate() const;              // delta, alpha positive and finite
+};
+
+struct WallLaw {
+  double E_Pa = 0.0;   // modulus of the elastic wall contact
+  double delta = 1.0;
+  double alpha = 1.0;  // shear / normal
+  void validate() const;
+};
+
+class BondMaterials {
+ public:
+  // The law of every pair not set otherwise (nullopt: pairs must be set one by one).
+  explicit BondMaterials(std::optional<BondMaterial> default_law = std::nullopt);
+  // The law of the unordered phase pair (a, b).
+  void set(int phase_a, int phase_b, BondMaterial law);
+  // Throws vedem::Error naming the pair (with phase names when given) if no law is set.
+  const BondMaterial& get(int phase_a, int phase_b, const std::string& name_a = "",
+                          const std::string& name_b = "") const;
+
+ private:
+  std::optional<BondMaterial> default_;
+  std::map<std::pair<int, int>, BondMaterial> pairs_;
+};
+
+}  // namespace vedem

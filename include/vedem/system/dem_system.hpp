@@ -1,0 +1,159 @@
+// vedem::DemSystem: the assembled bonded-particle model as one ODE  dy/dt = F(t, y).
+//
+// Small-strain assumption: the contact geometry (points, frames, areas) is that of the reference
+// configuration and never updated, so with viscoelastic bonds the system is linear and its
+// Jacobian constant. (A geometric update for large motion is not implemented.)
+//
+// Degrees of freedom. Particles that touch the bottom plate are fixed and those that touch the top
+// plate move rigidly with it when the plates are rigidly bonded; all others are free, with 6 DOF
+// each: displacement u [m] and small rotation theta [rad] of the mass centre. The top plate has one
+// generalized coordinate s: the rotation about the z axis [rad] (torsion, DSR) or the axial
+// displacement [m] (axial, uniaxial tests). s is prescribed (s(t) given: it is not in the state)
+// or loaded (a torque [N m] or force [N] is applied: s and ds/dt are in the state, with the
+// plate's inertia that of the particles bonded to it).
+//
+// State layout y = [ q | v | z ]:
+//   q: 6 per free particle (ux, uy, uz, thx, thy, thz), in particle order, then s when loaded;
+//   v = dq/dt, same layout;
+//   z: per active contact, the internal states of its normal chain, then of tangent 1, then of
+//      tangent 2 (see GKChain for the order inside a chain).
+// Equations: dq/dt = v;  M dv/dt = -sum_c B_c^T f_c (+ applied plate load);  dz/dt = rates(u_c, z_c),
+// with u_c = B_c q + b_c s(t) the contact's relative displacement (particle j relative to i) in its
+// frame (n, t1, t2) and f_c the force it resists with.
+#pragma once
+
+#include <array>
+#include <complex>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vedem/contact/gk_chain.hpp"
+#include "vedem/specimen/specimen.hpp"
+#include "vedem/system/bond_material.hpp"
+
+namespace vedem {
+
+enum class PlateMode { torsion, axial };
+enum class PlateDrive { prescribed, loaded };
+enum class PlateBonding { rigid, elastic };
+
+struct SystemOptions {
+  PlateMode mode = PlateMode::torsion;
+  PlateDrive drive = PlateDrive::prescribed;
+  PlateBonding plates = PlateBonding::rigid;
+  WallLaw wall;                 // used when plates == elastic
+  double mass_scale = 1.0;      // every mass and inertia times this (explicit mass scaling)
+  double density_kg_m3 = 2000;  // particle volume = mass / density, for particle stresses
+  void validate() const;
+};
+
+// Compressed sparse column matrix, 0-based, rows sorted within each column.
+struct CscMatrix {
+  std::int64_t rows = 0, cols = 0;
+  std::vector<std::int64_t> col_ptr;  // cols + 1
+  std::vector<std::int64_t> row_ind;  // nnz
+  std::vector<double> values;         // nnz
+  std::int64_t nnz() const { return static_cast<std::int64_t>(row_ind.size()); }
+};
+
+// What the state layout looks like, for reports.
+struct SystemLayout {
+  int free_particles = 0, fixed_particles = 0, plate_particles = 0;
+  int active_contacts = 0, inactive_contacts = 0, wall_contacts = 0;
+  std::int64_t dof = 0;        // length of q
+  std::int64_t internal = 0;   // length of z
+  std::int64_t state = 0;      // 2 dof + internal
+};
+
+class DemSystem {
+ public:
+  // One contact: relative displacement u = sum over its (at most two) node entries of
+  // block * q_node + b * s. A node is a free particle (6 DOF) or the loaded plate (1 DOF).
+  struct NodeEntry {
+    int node = -1;                             // free-particle index, or plate_node()
+    std::array<std::array<double, 6>, 3> blk{};  // d u_local / d q_node (3 x ndof(node))
+  };
+  struct Contact {
+    int i = -1, j = -1;        // particle indices in the specimen (j = -1 for a wall contact)
+    bool wall = false;
+    Vec3 point{};              // contact point [m]
+    std::array<Vec3, 3> frame{};  // n, t1, t2
+    std::array<NodeEntry, 2> entry{};
+    int entries = 0;
+    Vec3 b{};                  // d u_local / d s for a prescribed plate coordinate
+    int law = 0;               // index into laws()
+    std::int64_t z_offset = 0; // first internal state of this contact in z
+  };
+  struct ChainPair {
+    GKChain normal, tangential;
+  };
+
+  DemSystem(const Specimen& specimen, const BondMaterials& materials, const SystemOptions& options);
+
+  const SystemOptions& options() const { return options_; }
+  const SystemLayout& layout() const { return layout_; }
+  std::int64_t dof() const { return layout_.dof; }
+  std::int64_t state_size() const { return layout_.state; }
+  int free_particles() const { return layout_.free_particles; }
+  // Node index of the loaded plate (== free_particles()), or -1 when the plate is prescribed.
+  int plate_node() const { return plate_node_; }
+  int node_dof(int node) const { return node == plate_node_ ? 1 : 6; }
+  std::int64_t node_offset(int node) const { return 6 * static_cast<std::int64_t>(node); }
+  // Free-particle index of a specimen particle, or -1 (fixed or plate-bonded).
+  int free_index(int particle) const { return free_index_[particle]; }
+  const std::vector<Contact>& contacts() const { return contacts_; }
+  const std::vector<ChainPair>& laws() const { return laws_; }
+  // Mass-matrix block of node: 6x6 row-major for a particle (m I, inertia tensor), 1x1 for the plate.
+  std::vector<double> mass_block(int node) const;
+  // Plate inertia: about z [kg m^2] (torsion) or mass [kg] (axial).
+  double plate_inertia() const { return plate_inertia_; }
+  // Geometry of the specimen, for stress and strain of the plate test.
+  double radius_m() const { return radius_m_; }
+  double height_m() const { return height_m_; }
+
+  // dy/dt. plate_input is s(t) when the plate is prescribed, the applied load when loaded.
+  void rhs(const double* y, double plate_input, double* ydot) const;
+  // The constant Jacobian dF/dy (diagonal always present) with a sparsity pattern built once.
+  const CscMatrix& jacobian() const { return jacobian_; }
+  // Relative displacements of contact c in its frame.
+  std::array<double, 3> contact_displacement(int c, const double* y, double plate_input) const;
+  // Force the contact resists with, in its frame [N].
+  std::array<double, 3> contact_force(int c, const double* y, double plate_input) const;
+  // Torque [N m] (torsion) or axial force [N] that the contacts exert on the top plate, with the
+  // sign of the load that holds it there (positive for positive s on a stiff specimen).
+  double plate_reaction(const double* y, double plate_input) const;
+  // Average stress tensor of each specimen particle [Pa], {xx, yy, zz, xy, xz, yz}:
+  // sigma = (1/V) sum_c sym((x_c - x_p) (x) F_c), V = mass / density, F_c the force on p.
+  std::vector<std::array<double, 6>> particle_stress(const double* y, double plate_input) const;
+  // Displacement of every specimen particle (free, fixed, or moving with the plate) [m].
+  std::vector<Vec3> particle_displacement(const double* y, double plate_input) const;
+
+  // Instantaneous-stiffness frequency bound sqrt(max eigenvalue of M^-1 K_glassy) [rad/s] by power
+  // iteration (for the explicit critical step).
+  double max_frequency_rad_s(int iterations = 60) const;
+
+ private:
+  void build(const Specimen& specimen, const BondMaterials& materials);
+  void build_jacobian();
+  void add_entry(Contact& c, const Specimen& s, int particle, double sign, const Vec3& point);
+  void apply_inverse_mass(int node, double* q) const;
+
+  SystemOptions options_;
+  SystemLayout layout_;
+  std::vector<int> free_index_;
+  std::vector<int> free_particle_;  // specimen index of each free particle
+  std::vector<int> plate_of_;       // -1 free, 0 fixed (bottom), 1 top plate
+  std::vector<Contact> contacts_;
+  std::vector<ChainPair> laws_;
+  std::vector<std::array<double, 10>> inv_mass_;  // 1/m, then the 3x3 inverse inertia row-major
+  std::vector<std::array<double, 10>> mass_;      // m, then the 3x3 inertia row-major
+  std::vector<Vec3> x_;                           // reference points of all specimen particles
+  std::vector<double> volume_;
+  int plate_node_ = -1;
+  double plate_inertia_ = 0.0;
+  double radius_m_ = 0.0, height_m_ = 0.0;
+  CscMatrix jacobian_;
+};
+
+}  // namespace vedem

@@ -1,0 +1,44 @@
+#include "vedem/system/bond_material.hpp"
+
+#include <algorithm>
+
+#include "vedem/core/error.hpp"
+
+namespace vedem {
+
+void BondMaterial::validate() const {
+  require_positive_finite("delta", delta);
+  require_positive_finite("alpha", alpha);
+  if (!normal.has_free_spring())
+    throw Error("bond law kind '" + normal.kind() + "' has no free spring Em_Pa; a contact law needs one");
+  if (tangential && !tangential->has_free_spring())
+    throw Error("tangential bond law kind '" + tangential->kind() + "' has no free spring Em_Pa; a contact law needs one");
+}
+
+void WallLaw::validate() const {
+  require_positive_finite("wall E_Pa", E_Pa);
+  require_positive_finite("wall delta", delta);
+  require_positive_finite("wall alpha", alpha);
+}
+
+BondMaterials::BondMaterials(std::optional<BondMaterial> default_law) : default_(std::move(default_law)) {
+  if (default_) default_->validate();
+}
+
+void BondMaterials::set(int a, int b, BondMaterial law) {
+  law.validate();
+  pairs_.insert_or_assign({std::min(a, b), std::max(a, b)}, std::move(law));
+}
+
+const BondMaterial& BondMaterials::get(int a, int b, const std::string& name_a,
+                                       const std::string& name_b) const {
+  const auto it = pairs_.find({std::min(a, b), std::max(a, b)});
+  if (it != pairs_.end()) return it->second;
+  if (default_) return *default_;
+  const auto label = [](int p, const std::string& n) {
+    return n.empty() ? "phase " + std::to_string(p) : "phase '" + n + "'";
+  };
+  throw Error("no bond law is set for the pair " + label(a, name_a) + " - " + label(b, name_b));
+}
+
+}  // namespace vedem

@@ -1,0 +1,127 @@
+// Assembly of the constant Jacobian of DemSystem in CSC, column by column with a sparse
+// accumulator. Columns: q (particle and plate DOFs), v, z (contact internal states).
+//   d(dq/dt)/dv = I
+//   d(dv/dt)/dq = -M^-1 sum_c B_c^T diag(k_m) B_c          d(dv/dt)/dz = M^-1 B_c^T k_m (per chain)
+//   d(dz/dt)/dq = (dz/du) B_c                              d(dz/dt)/dz = per-chain dense blocks
+// The diagonal is always present (explicit zeros where structurally empty), as CVODE adds I there.
+#include <algorithm>
+#include <vector>
+
+#include "vedem/system/dem_system.hpp"
+
+namespace vedem {
+
+void DemSystem::build_jacobian() {
+  const std::int64_t nd = layout_.dof, n = layout_.state;
+  const int nodes = layout_.free_particles + (plate_node_ >= 0 ? 1 : 0);
+  // Contacts incident to each node, with the entry index.
+  std::vector<std::vector<std::pair<int, int>>> incident(nodes);
+  for (std::size_t ci = 0; ci < contacts_.size(); ++ci)
+    for (int e = 0; e < contacts_[ci].entries; ++e)
+      incident[contacts_[ci].entry[e].node].emplace_back(static_cast<int>(ci), e);
+
+  CscMatrix& J = jacobian_;
+  J.rows = J.cols = n;
+  J.col_ptr.assign(1, 0);
+  J.row_ind.clear();
+  J.values.clear();
+  std::vector<double> acc(n, 0.0);
+  std::vector<char> used(n, 0);
+  std::vector<std::int64_t> touched;
+  auto add = [&](std::int64_t r, double v) {
+    if (!used[r]) {
+      used[r] = 1;
+      touched.push_back(r);
+    }
+    acc[r] += v;
+  };
+  auto emit_column = [&]() {
+    std::sort(touched.begin(), touched.end());
+    for (const auto r : touched) {
+      J.row_ind.push_back(r);
+      J.values.push_back(acc[r]);
+      acc[r] = 0.0;
+      used[r] = 0;
+    }
+    touched.clear();
+    J.col_ptr.push_back(static_cast<std::int64_t>(J.row_ind.size()));
+  };
+  // Adds M_node^-1 g (g has node_dof(node) entries) to the v rows of node.
+  auto add_v = [&](int node, double* g) {
+    apply_inverse_mass(node, g);
+    const std::int64_t base = nd + node_offset(node);
+    for (int k = 0; k < node_dof(node); ++k) add(base + k, g[k]);
+  };
+  auto chain = [&](const Contact& c, int d) -> const GKChain& {
+    return d == 0 ? laws_[c.law].normal : laws_[c.law].tangential;
+  };
+  auto dir_offset = [&](const Contact& c, int d) -> std::int64_t {
+    const int nn = laws_[c.law].normal.internal_count(), nt = laws_[c.law].tangential.internal_count();
+    return c.z_offset + (d == 0 ? 0 : nn + (d - 1) * nt);
+  };
+  std::vector<double> dzdu, dzdz;
+
+  // q columns.
+  for (int node = 0; node < nodes; ++node) {
+    for (int k = 0; k < node_dof(node); ++k) {
+      const std::int64_t col = node_offset(node) + k;
+      add(col, 0.0);  // diagonal
+      for (const auto& [ci, e] : incident[node]) {
+        const Contact& c = contacts_[ci];
+        const double a[3] = {c.entry[e].blk[0][k], c.entry[e].blk[1][k], c.entry[e].blk[2][k]};
+        for (int e2 = 0; e2 < c.entries; ++e2) {
+          const NodeEntry& ne = c.entry[e2];
+          double g[6] = {0, 0, 0, 0, 0, 0};
+          for (int d = 0; d < 3; ++d) {
+            const double w = chain(c, d).k_m() * a[d];
+            for (int k2 = 0; k2 < node_dof(ne.node); ++k2) g[k2] -= ne.blk[d][k2] * w;
+          }
+          add_v(ne.node, g);
+        }
+        for (int d = 0; d < 3; ++d) {
+          const GKChain& ch = chain(c, d);
+          const int m = ch.internal_count();
+          if (m == 0 || a[d] == 0.0) continue;
+          dzdu.resize(m);
+          dzdz.resize(static_cast<std::size_t>(m) * m);
+          ch.rate_jacobian(dzdu.data(), dzdz.data());
+          const std::int64_t base = 2 * nd + dir_offset(c, d);
+          for (int i = 0; i < m; ++i) add(base + i, dzdu[i] * a[d]);
+        }
+      }
+      emit_column();
+    }
+  }
+  // v columns: d(dq/dt)/dv = I, and the diagonal.
+  for (std::int64_t k = 0; k < nd; ++k) {
+    add(k, 1.0);
+    add(nd + k, 0.0);
+    emit_column();
+  }
+  // z columns, contact by contact, chain by chain.
+  for (const Contact& c : contacts_) {
+    for (int d = 0; d < 3; ++d) {
+      const GKChain& ch = chain(c, d);
+      const int m = ch.internal_count();
+      if (m == 0) continue;
+      dzdu.resize(m);
+      dzdz.resize(static_cast<std::size_t>(m) * m);
+      ch.rate_jacobian(dzdu.data(), dzdz.data());
+      const std::int64_t base = 2 * nd + dir_offset(c, d);
+      for (int j = 0; j < m; ++j) {
+        // df_d/dz_j = -k_m  =>  dQ/dz_j = -blk^T (-k_m) = k_m blk^T.
+        for (int e = 0; e < c.entries; ++e) {
+          const NodeEntry& ne = c.entry[e];
+          double g[6] = {0, 0, 0, 0, 0, 0};
+          for (int k2 = 0; k2 < node_dof(ne.node); ++k2) g[k2] = ch.k_m() * ne.blk[d][k2];
+          add_v(ne.node, g);
+        }
+        add(base + j, 0.0);  // diagonal
+        for (int i = 0; i < m; ++i) add(base + i, dzdz[static_cast<std::size_t>(i) * m + j]);
+        emit_column();
+      }
+    }
+  }
+}
+
+}  // namespace vedem
