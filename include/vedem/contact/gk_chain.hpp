@@ -57,7 +57,34 @@ class GKChain {
   // end of the step. Second order in dt; exact when the force history is linear.
   double step(double u0, double u1, double dt, double* z) const;
 
-  std::complex<double> stiffness(double omega_rad_s) const;  // k*(w) [N/m]
+  // --- Additions to the fixed API (same update, split up for callers that need the parts) ---
+  // Per-step coefficients for a fixed dt, so that repeated steps cost no exponentials. Over a
+  // step with the force linear from f0 to f1, element i moves exactly to
+  //   z_i(dt) = e_i z_i + w0_i f0 + w1_i f1,   e_i = exp(-h_i), h_i = dt / tau_i,
+  //   w0_i = (1 - e_i - g_i) / k_i, w1_i = g_i / k_i, g_i = 1 - (1 - e_i) / h_i,
+  // and the free dashpot by the trapezoidal rule z_vp(dt) = z_vp + dt (f0 + f1) / (2 c_m).
+  struct StepCoefficients {
+    double dt = 0.0;
+    std::vector<double> e, w0, w1;  // per Kelvin element
+    double half_dt_over_cm = 0.0;   // dt / (2 c_m), 0 without a free dashpot
+    double stiffness = 0.0;         // df1/du1 of the step [N/m] (seed 002 eq 8: C_t^-1)
+  };
+  StepCoefficients step_coefficients(double dt) const;  // dt >= 0 [s]
+  double step(double u0, double u1, const StepCoefficients& coeffs, double* z) const;
+  // df1/du1 of step() for this dt [N/m]: the pseudo-elastic stiffness 1 / (1/k_m + sum w1_i + dt/(2 c_m)).
+  double step_stiffness(double dt) const;
+  // The end-of-step force when the step starts at force f0 (not necessarily force(u0, z), e.g.
+  // for a contact that is open or slipping) and ends at displacement u1; z is not changed.
+  double trial_force(double f0, double u1, const StepCoefficients& coeffs, const double* z) const;
+  // Advance z over the step with the force linear from f0 to f1 (force control); the chain's
+  // displacement afterwards is displacement(f1, z).
+  void advance(double f0, double f1, const StepCoefficients& coeffs, double* z) const;
+  // The displacement u for which force(u, z) = f: u = f / k_m + sum z [m].
+  double displacement(double f, const double* z) const;
+  // rates() with the force given instead of computed from u (for a contact held at another force).
+  void rates_at_force(double f, const double* z, double* dz) const;
+
+  std::complex<double> stiffness(double omega_rad_s) const;  // k*(w) [N/m]; omega >= 0 (k*(0) = 0 with c_m)
 
  private:
   double k_m_ = 0.0, c_m_ = 0.0;

@@ -1,0 +1,193 @@
+#include "vedem/contact/gk_chain.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "vedem/core/error.hpp"
+
+namespace vedem {
+
+namespace {
+
+// g(h) = 1 - (1 - exp(-h)) / h, the weight of the end force in the exact response of a Kelvin
+// element to a force linear over the step. For small h the closed form loses digits to
+// cancellation (g ~ h/2), so a Taylor series is used there; at h = 0.02 its first dropped term is
+// 2 h^6 / 9! ~ 4e-16 relative.
+double end_weight(double h) {
+  if (h < 0.02)
+    return h * (1.0 / 2 - h * (1.0 / 6 - h * (1.0 / 24 - h * (1.0 / 120 - h * (1.0 / 720 -
+           h * (1.0 / 5040 - h / 40320))))));
+  return 1.0 + std::expm1(-h) / h;
+}
+
+}  // namespace
+
+GKChain::GKChain(const GKModel& law) {
+  if (!law.has_free_spring())
+    throw Error("GKChain: the contact law (a " + law.kind() +
+                " law) has no free spring k_m; a contact law must have one");
+  k_m_ = law.Em_Pa();
+  c_m_ = law.has_free_dashpot() ? law.Cm_Pa_s() : 0.0;
+  k_.reserve(law.kelvin_count());
+  c_.reserve(law.kelvin_count());
+  for (const auto& e : law.kelvin()) {
+    k_.push_back(e.E_Pa);
+    c_.push_back(e.C_Pa_s);
+  }
+}
+
+GKChain GKChain::from_macro(const GKModel& macro, double area_m2, double length_m, double delta) {
+  require_positive_finite("area_m2", area_m2);
+  require_positive_finite("length_m", length_m);
+  require_positive_finite("delta", delta);
+  return GKChain(macro.scaled(area_m2 / length_m * delta));
+}
+
+GKChain GKChain::scaled(double factor) const {
+  require_positive_finite("GKChain::scaled factor", factor);
+  GKChain out = *this;
+  out.k_m_ *= factor;
+  out.c_m_ *= factor;
+  for (auto& k : out.k_) k *= factor;
+  for (auto& c : out.c_) c *= factor;
+  return out;
+}
+
+GKModel GKChain::as_model() const {
+  std::vector<KelvinElement> kelvin;
+  kelvin.reserve(k_.size());
+  for (std::size_t i = 0; i < k_.size(); ++i) kelvin.push_back({k_[i], c_[i]});
+  return GKModel(k_m_, has_dashpot() ? std::optional<double>(c_m_) : std::nullopt, std::move(kelvin));
+}
+
+double GKChain::force(double u, const double* z) const {
+  double s = 0.0;
+  for (int j = 0; j < internal_count(); ++j) s += z[j];
+  return k_m_ * (u - s);
+}
+
+double GKChain::displacement(double f, const double* z) const {
+  double s = 0.0;
+  for (int j = 0; j < internal_count(); ++j) s += z[j];
+  return f / k_m_ + s;
+}
+
+void GKChain::rates_at_force(double f, const double* z, double* dz) const {
+  const int n = kelvin_count();
+  for (int i = 0; i < n; ++i) dz[i] = (f - k_[i] * z[i]) / c_[i];
+  if (has_dashpot()) dz[n] = f / c_m_;
+}
+
+void GKChain::rates(double u, const double* z, double* dz) const {
+  rates_at_force(force(u, z), z, dz);
+}
+
+void GKChain::rate_jacobian(double* dz_du, double* dz_dz) const {
+  const int n = kelvin_count();
+  const int m = internal_count();
+  for (int i = 0; i < n; ++i) {
+    dz_du[i] = k_m_ / c_[i];
+    for (int j = 0; j < m; ++j) dz_dz[i * m + j] = -k_m_ / c_[i];
+    dz_dz[i * m + i] -= k_[i] / c_[i];
+  }
+  if (has_dashpot()) {
+    dz_du[n] = k_m_ / c_m_;
+    for (int j = 0; j < m; ++j) dz_dz[n * m + j] = -k_m_ / c_m_;
+  }
+}
+
+GKChain::StepCoefficients GKChain::step_coefficients(double dt) const {
+  require_non_negative_finite("dt", dt);
+  StepCoefficients s;
+  s.dt = dt;
+  const int n = kelvin_count();
+  s.e.resize(n);
+  s.w0.resize(n);
+  s.w1.resize(n);
+  double compliance = 1.0 / k_m_;
+  for (int i = 0; i < n; ++i) {
+    const double h = dt * k_[i] / c_[i];
+    const double one_minus_e = -std::expm1(-h);
+    const double g = end_weight(h);
+    s.e[i] = 1.0 - one_minus_e;
+    s.w0[i] = (one_minus_e - g) / k_[i];
+    s.w1[i] = g / k_[i];
+    compliance += s.w1[i];
+  }
+  if (has_dashpot()) {
+    s.half_dt_over_cm = 0.5 * dt / c_m_;
+    compliance += s.half_dt_over_cm;
+  }
+  s.stiffness = 1.0 / compliance;
+  return s;
+}
+
+double GKChain::step_stiffness(double dt) const {
+  require_non_negative_finite("dt", dt);
+  double compliance = 1.0 / k_m_;
+  for (int i = 0; i < kelvin_count(); ++i) compliance += end_weight(dt * k_[i] / c_[i]) / k_[i];
+  if (has_dashpot()) compliance += 0.5 * dt / c_m_;
+  return 1.0 / compliance;
+}
+
+// With z_j(dt) = a_j + b_j f1 for every internal displacement (a_j from z and f0, b_j = w1_j or
+// dt/(2 c_m)), the end force f1 = k_m (u1 - sum_j z_j(dt)) is linear in itself:
+//   f1 = (u1 - sum_j a_j) / (1/k_m + sum_j b_j) = stiffness (u1 - sum_j a_j).
+double GKChain::trial_force(double f0, double u1, const StepCoefficients& s, const double* z) const {
+  const int n = kelvin_count();
+  double a = 0.0;
+  for (int i = 0; i < n; ++i) a += s.e[i] * z[i] + s.w0[i] * f0;
+  if (has_dashpot()) a += z[n] + s.half_dt_over_cm * f0;
+  return s.stiffness * (u1 - a);
+}
+
+void GKChain::advance(double f0, double f1, const StepCoefficients& s, double* z) const {
+  const int n = kelvin_count();
+  for (int i = 0; i < n; ++i) z[i] = s.e[i] * z[i] + s.w0[i] * f0 + s.w1[i] * f1;
+  if (has_dashpot()) z[n] += s.half_dt_over_cm * (f0 + f1);
+}
+
+double GKChain::step(double u0, double u1, const StepCoefficients& s, double* z) const {
+  const double f0 = force(u0, z);
+  const double f1 = trial_force(f0, u1, s, z);
+  advance(f0, f1, s, z);
+  return f1;
+}
+
+// Without precomputed coefficients: the same update in two passes over the elements (no
+// allocation); the first pass stores the f0 part of each new z_i in place.
+double GKChain::step(double u0, double u1, double dt, double* z) const {
+  require_non_negative_finite("dt", dt);
+  const int n = kelvin_count();
+  const double f0 = force(u0, z);
+  double a = 0.0, compliance = 1.0 / k_m_;
+  for (int i = 0; i < n; ++i) {
+    const double h = dt * k_[i] / c_[i];
+    const double one_minus_e = -std::expm1(-h);
+    const double g = end_weight(h);
+    z[i] = (1.0 - one_minus_e) * z[i] + (one_minus_e - g) / k_[i] * f0;
+    a += z[i];
+    compliance += g / k_[i];
+  }
+  const double half = has_dashpot() ? 0.5 * dt / c_m_ : 0.0;
+  if (has_dashpot()) {
+    z[n] += half * f0;
+    a += z[n];
+    compliance += half;
+  }
+  const double f1 = (u1 - a) / compliance;
+  for (int i = 0; i < n; ++i) z[i] += end_weight(dt * k_[i] / c_[i]) / k_[i] * f1;
+  if (has_dashpot()) z[n] += half * f1;
+  return f1;
+}
+
+std::complex<double> GKChain::stiffness(double omega) const {
+  require_non_negative_finite("omega_rad_s", omega);
+  if (omega == 0.0 && has_dashpot()) return 0.0;  // a liquid has no static stiffness
+  std::complex<double> J = 1.0 / k_m_;
+  if (has_dashpot()) J += 1.0 / std::complex<double>(0.0, omega * c_m_);
+  for (std::size_t i = 0; i < k_.size(); ++i) J += 1.0 / std::complex<double>(k_[i], omega * c_[i]);
+  return 1.0 / J;
+}
+
+}  // namespace vedem
