@@ -309,34 +309,44 @@ std::array<double, 3> DemSystem::contact_force(int ci, const double* y, double s
           law.tangential.force(u[2], z + nn + nt)};
 }
 
+void DemSystem::accelerations(const double* f, double plate_input, double* Q) const {
+  std::fill(Q, Q + layout_.dof, 0.0);
+  for (std::size_t ci = 0; ci < contacts_.size(); ++ci) {
+    const Contact& c = contacts_[ci];
+    const double* fc = f + 3 * ci;
+    for (int e = 0; e < c.entries; ++e) {
+      const NodeEntry& ne = c.entry[e];
+      double* Qn = Q + node_offset(ne.node);
+      const int ndof = node_dof(ne.node);
+      for (int k = 0; k < ndof; ++k) Qn[k] -= ne.blk[0][k] * fc[0] + ne.blk[1][k] * fc[1] + ne.blk[2][k] * fc[2];
+    }
+  }
+  if (plate_node_ >= 0) Q[node_offset(plate_node_)] += plate_input;
+  for (int n = 0; n < layout_.free_particles; ++n) apply_inverse_mass(n, Q + node_offset(n));
+  if (plate_node_ >= 0) apply_inverse_mass(plate_node_, Q + node_offset(plate_node_));
+}
+
 void DemSystem::rhs(const double* y, double plate_input, double* ydot) const {
   const std::int64_t nd = layout_.dof;
   std::copy(y + nd, y + 2 * nd, ydot);  // dq/dt = v
-  double* Q = ydot + nd;
-  std::fill(Q, Q + nd, 0.0);
   const double* z = y + 2 * nd;
   double* zdot = ydot + 2 * nd;
+  thread_local std::vector<double> f;
+  f.resize(3 * contacts_.size());
   for (std::size_t ci = 0; ci < contacts_.size(); ++ci) {
     const Contact& c = contacts_[ci];
     const auto u = contact_displacement(static_cast<int>(ci), y, plate_input);
     const ChainPair& law = laws_[c.law];
     const int nn = law.normal.internal_count(), nt = law.tangential.internal_count();
     const std::int64_t o = c.z_offset;
-    const double f[3] = {law.normal.force(u[0], z + o), law.tangential.force(u[1], z + o + nn),
-                         law.tangential.force(u[2], z + o + nn + nt)};
+    f[3 * ci] = law.normal.force(u[0], z + o);
+    f[3 * ci + 1] = law.tangential.force(u[1], z + o + nn);
+    f[3 * ci + 2] = law.tangential.force(u[2], z + o + nn + nt);
     law.normal.rates(u[0], z + o, zdot + o);
     law.tangential.rates(u[1], z + o + nn, zdot + o + nn);
     law.tangential.rates(u[2], z + o + nn + nt, zdot + o + nn + nt);
-    for (int e = 0; e < c.entries; ++e) {
-      const NodeEntry& ne = c.entry[e];
-      double* Qn = Q + node_offset(ne.node);
-      const int ndof = node_dof(ne.node);
-      for (int k = 0; k < ndof; ++k) Qn[k] -= ne.blk[0][k] * f[0] + ne.blk[1][k] * f[1] + ne.blk[2][k] * f[2];
-    }
   }
-  if (plate_node_ >= 0) Q[node_offset(plate_node_)] += plate_input;
-  for (int f = 0; f < layout_.free_particles; ++f) apply_inverse_mass(f, Q + node_offset(f));
-  if (plate_node_ >= 0) apply_inverse_mass(plate_node_, Q + node_offset(plate_node_));
+  accelerations(f.data(), plate_input, ydot + nd);
 }
 
 double DemSystem::plate_reaction(const double* y, double s) const {

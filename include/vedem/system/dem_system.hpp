@@ -114,6 +114,9 @@ class DemSystem {
 
   // dy/dt. plate_input is s(t) when the plate is prescribed, the applied load when loaded.
   void rhs(const double* y, double plate_input, double* ydot) const;
+  // dv/dt from given contact forces f (3 per contact, in contact frames, in contacts() order):
+  // M^-1 (-sum_c B_c^T f_c + applied plate load when loaded). vdot has dof() entries.
+  void accelerations(const double* f, double plate_input, double* vdot) const;
   // The constant Jacobian dF/dy (diagonal always present) with a sparsity pattern built once.
   const CscMatrix& jacobian() const { return jacobian_; }
   // Relative displacements of contact c in its frame.

@@ -1,0 +1,86 @@
+// vedem plate tests on a DemSystem: dynamic (DSR torsion or uniaxial) frequency points, creep and
+// relaxation.
+//   DSR:      tau = 2 T / (pi r^3),  gamma = theta r / h,   G* = tau / gamma = 2 h T / (pi r^4 theta)
+//   uniaxial: sigma = F / (pi r^2),  eps = w / h,           E* = sigma / eps = h F / (pi r^2 w)
+// (r the specimen radius, h the plate separation). A time-domain point drives the plate with
+// s(t) = s0 ramp(t) sin(w t), ramp(t) = (1 - cos(pi t / T_r)) / 2 over ramp_cycles periods, then
+// reads the last fit_cycles whole cycles of torque and rotation by least squares (harmonic_fit.hpp)
+// and checks that the last two single cycles agree (the start-up transient is gone).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vedem/integrate/integrator.hpp"
+#include "vedem/system/dem_system.hpp"
+
+namespace vedem {
+
+// Stress per unit plate reaction over strain per unit plate coordinate: G* or E* = factor * R*.
+double modulus_factor(const DemSystem& system);
+// Plate coordinate s0 for a strain amplitude (gamma at the rim, or axial strain).
+double plate_amplitude(const DemSystem& system, double strain);
+
+struct DynamicTestOptions {
+  double strain = 5e-5;
+  int ramp_cycles = 2;
+  int steady_cycles = 3;   // whole cycles after the ramp
+  int fit_cycles = 2;      // the last ones, read together
+  int samples_per_cycle = 64;
+  double cycle_tolerance = 1e-3;  // relative amplitude (and radians of phase) two cycles may differ
+  void validate() const;
+};
+
+struct FrequencyPoint {
+  double freq_Hz = 0.0;
+  double modulus_Pa = 0.0;   // |G*| (torsion) or |E*| (axial)
+  double phase_deg = 0.0;
+  std::string integrator;    // "frequency" | "cvode" | "explicit"
+  IntegratorSummary summary; // time domain only
+  int cycles_used = 0;
+  double cycle_amplitude_change = 0.0;  // relative, last two single cycles
+  double cycle_phase_change_deg = 0.0;
+  bool steady = true;        // both changes within cycle_tolerance
+  double wall_s = 0.0;
+};
+
+using IntegratorFactory = std::function<std::unique_ptr<Integrator>(const DemSystem&, PlateInput)>;
+
+// Exact steady state from the frequency-domain solver (inertia on or off).
+FrequencyPoint frequency_point_exact(const DemSystem& system, double freq_Hz, bool inertia);
+// Time-domain point with the given integrator, from rest.
+FrequencyPoint frequency_point_time(const DemSystem& system, double freq_Hz, const DynamicTestOptions& opt,
+                                    const IntegratorFactory& make);
+
+struct HistoryPoint {
+  double t_s = 0.0;
+  double value = 0.0;  // creep: J = strain / stress [1/Pa]; relaxation: G = stress / strain [Pa]
+  double strain = 0.0, stress_Pa = 0.0;
+};
+
+struct CreepOptions {
+  double stress_Pa = 1e3;     // held shear (torsion) or axial stress
+  double ramp_s = 1e-5;       // the load rises smoothly over this time
+  std::vector<double> output_times_s;
+  void validate() const;
+};
+// Needs a DemSystem with a loaded plate. Returns J(t) at the output times.
+std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
+                                     IntegratorSummary* summary = nullptr);
+
+struct RelaxationOptions {
+  double strain = 5e-5;
+  double ramp_s = 1e-5;
+  std::vector<double> output_times_s;
+  void validate() const;
+};
+// Needs a prescribed plate. Returns G(t) at the output times.
+std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
+                                          const IntegratorFactory& make, IntegratorSummary* summary = nullptr);
+
+// The smooth ramp (1 - cos(pi t / T)) / 2 for t < T, 1 after.
+double smooth_ramp(double t_s, double T_s);
+
+}  // namespace vedem

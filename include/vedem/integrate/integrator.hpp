@@ -1,0 +1,44 @@
+// vedem::Integrator: the time-domain interface shared by the implicit (CVODE) and explicit
+// (velocity Verlet) integrators, and the Summary of counters every run reports.
+// A run advances the state y of a DemSystem from t to tout; the plate input p(t) is the
+// prescribed plate coordinate s(t) [rad or m] or the applied plate load [N m or N].
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace vedem {
+
+using PlateInput = std::function<double(double t_s)>;
+
+struct IntegratorSummary {
+  std::string integrator;      // "cvode" | "explicit"
+  std::string linear_solver;   // cvode: "klu"; explicit: ""
+  long steps = 0;
+  long rhs_evals = 0;
+  long jac_evals = 0;
+  long factorizations = 0;     // linear-solver setups (each one a numeric refactorization)
+  long newton_iters = 0;
+  long newton_conv_fails = 0;
+  long error_test_fails = 0;
+  int last_order = 0;
+  double last_step_s = 0.0;
+  double dt_s = 0.0;           // explicit: the fixed step
+  double mass_scale = 1.0;     // explicit: the mass scaling used (1 = none)
+  double wall_s = 0.0;
+  std::string one_line() const;
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  // Starts (or restarts) at t0 with state y0.
+  virtual void reset(double t0, const std::vector<double>& y0) = 0;
+  // Advances to tout (> current time) and writes the state there into y.
+  virtual void advance(double tout, std::vector<double>& y) = 0;
+  virtual double time() const = 0;
+  virtual IntegratorSummary summary() const = 0;
+};
+
+}  // namespace vedem

@@ -1,0 +1,191 @@
+#include "vedem/experiment/plate_tests.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "vedem/core/error.hpp"
+#include "vedem/experiment/harmonic_fit.hpp"
+#include "vedem/integrate/frequency_solver.hpp"
+
+namespace vedem {
+
+namespace {
+constexpr double kDeg = 180.0 / kPi;
+double wall_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+void check_times(const std::vector<double>& t, const char* what) {
+  if (t.empty()) throw Error(std::string(what) + ": output_times_s is empty");
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    require_positive_finite(std::string(what) + " output_times_s[" + std::to_string(i) + "]", t[i]);
+    if (i > 0 && !(t[i] > t[i - 1]))
+      throw Error(std::string(what) + " output_times_s[" + std::to_string(i) + "] = " + format_value(t[i]) +
+                  " must be greater than the one before");
+  }
+}
+}  // namespace
+
+double smooth_ramp(double t, double T) {
+  if (T <= 0.0 || t >= T) return 1.0;
+  if (t <= 0.0) return 0.0;
+  return 0.5 * (1.0 - std::cos(kPi * t / T));
+}
+
+double modulus_factor(const DemSystem& s) {
+  const double r = s.radius_m(), h = s.height_m();
+  return s.options().mode == PlateMode::torsion ? 2.0 * h / (kPi * r * r * r * r) : h / (kPi * r * r);
+}
+
+double plate_amplitude(const DemSystem& s, double strain) {
+  return s.options().mode == PlateMode::torsion ? strain * s.height_m() / s.radius_m() : strain * s.height_m();
+}
+
+void DynamicTestOptions::validate() const {
+  require_positive_finite("strain", strain);
+  if (ramp_cycles < 0) throw Error("ramp_cycles = " + std::to_string(ramp_cycles) + " must be >= 0");
+  if (fit_cycles < 1) throw Error("fit_cycles = " + std::to_string(fit_cycles) + " must be >= 1");
+  if (steady_cycles < std::max(2, fit_cycles))
+    throw Error("steady_cycles = " + std::to_string(steady_cycles) + " must be >= max(2, fit_cycles = " +
+                std::to_string(fit_cycles) + ")");
+  if (samples_per_cycle < 8) throw Error("samples_per_cycle = " + std::to_string(samples_per_cycle) + " must be >= 8");
+  require_positive_finite("cycle_tolerance", cycle_tolerance);
+}
+
+FrequencyPoint frequency_point_exact(const DemSystem& system, double f, bool inertia) {
+  require_positive_finite("freq_Hz", f);
+  const auto t0 = std::chrono::steady_clock::now();
+  FrequencySolver solver(system, inertia);
+  const auto r = solver.solve(omega_from_hz(f));
+  FrequencyPoint p;
+  p.freq_Hz = f;
+  p.modulus_Pa = std::abs(r.plate_stiffness) * modulus_factor(system);
+  p.phase_deg = std::arg(r.plate_stiffness) * kDeg;
+  p.integrator = "frequency";
+  p.wall_s = wall_since(t0);
+  return p;
+}
+
+FrequencyPoint frequency_point_time(const DemSystem& system, double f, const DynamicTestOptions& opt,
+                                    const IntegratorFactory& make) {
+  require_positive_finite("freq_Hz", f);
+  opt.validate();
+  if (system.plate_node() >= 0) throw Error("a dynamic frequency point needs a prescribed plate");
+  const auto t0 = std::chrono::steady_clock::now();
+  const double w = omega_from_hz(f), period = 1.0 / f, s0 = plate_amplitude(system, opt.strain);
+  const double Tr = opt.ramp_cycles * period;
+  const PlateInput input = [=](double t) { return s0 * smooth_ramp(t, Tr) * std::sin(w * t); };
+  auto integ = make(system, input);
+  std::vector<double> y(system.state_size(), 0.0);
+  integ->reset(0.0, y);
+  const int total = opt.ramp_cycles + opt.steady_cycles;
+  const int n = opt.samples_per_cycle;
+  std::vector<double> ts, torque, angle;
+  const int first_kept = total - opt.fit_cycles - 1;  // keep one more cycle for the agreement check
+  for (int cyc = 0; cyc < total; ++cyc) {
+    for (int k = 1; k <= n; ++k) {
+      const double t = (cyc + static_cast<double>(k) / n) * period;
+      integ->advance(t, y);
+      if (cyc >= first_kept) {
+        ts.push_back(t);
+        torque.push_back(system.plate_reaction(y.data(), input(t)));
+        angle.push_back(input(t));
+      }
+    }
+  }
+  // Read the last fit_cycles cycles together, and the last two single cycles apart.
+  auto slice = [&](const std::vector<double>& v, int from_cycle, int cycles) {
+    const auto a = v.begin() + static_cast<long>(from_cycle) * n;
+    return std::vector<double>(a, a + static_cast<long>(cycles) * n);
+  };
+  const int kept = total - first_kept;
+  auto read = [&](int from, int cycles) {
+    const auto tt = slice(ts, from, cycles);
+    const HarmonicFit T = fit_harmonic(tt, slice(torque, from, cycles), w);
+    const HarmonicFit S = fit_harmonic(tt, slice(angle, from, cycles), w);
+    return std::pair<double, double>(T.amplitude / S.amplitude, T.phase_rad - S.phase_rad);
+  };
+  const auto [ratio, lag] = read(kept - opt.fit_cycles, opt.fit_cycles);
+  const auto [r1, l1] = read(kept - 2, 1);
+  const auto [r2, l2] = read(kept - 1, 1);
+  FrequencyPoint p;
+  p.freq_Hz = f;
+  p.modulus_Pa = ratio * modulus_factor(system);
+  double ph = lag * kDeg;
+  while (ph > 180.0) ph -= 360.0;
+  while (ph <= -180.0) ph += 360.0;
+  p.phase_deg = ph;
+  p.summary = integ->summary();
+  p.integrator = p.summary.integrator;
+  p.cycles_used = opt.fit_cycles;
+  p.cycle_amplitude_change = std::abs(r2 / r1 - 1.0);
+  p.cycle_phase_change_deg = std::abs(l2 - l1) * kDeg;
+  p.steady = p.cycle_amplitude_change <= opt.cycle_tolerance && std::abs(l2 - l1) <= opt.cycle_tolerance;
+  p.wall_s = wall_since(t0);
+  return p;
+}
+
+void CreepOptions::validate() const {
+  require_positive_finite("stress_Pa", stress_Pa);
+  require_positive_finite("ramp_s", ramp_s);
+  check_times(output_times_s, "creep");
+}
+
+void RelaxationOptions::validate() const {
+  require_positive_finite("strain", strain);
+  require_positive_finite("ramp_s", ramp_s);
+  check_times(output_times_s, "relaxation");
+}
+
+std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
+                                     IntegratorSummary* summary) {
+  opt.validate();
+  if (system.plate_node() < 0) throw Error("a creep test needs a loaded plate (PlateDrive::loaded)");
+  const double r = system.radius_m(), h = system.height_m();
+  const bool torsion = system.options().mode == PlateMode::torsion;
+  // Load that gives the nominal stress: T = tau pi r^3 / 2, or F = sigma pi r^2.
+  const double load = torsion ? opt.stress_Pa * kPi * r * r * r / 2.0 : opt.stress_Pa * kPi * r * r;
+  const double Tr = opt.ramp_s;
+  const PlateInput input = [=](double t) { return load * smooth_ramp(t, Tr); };
+  auto integ = make(system, input);
+  std::vector<double> y(system.state_size(), 0.0);
+  integ->reset(0.0, y);
+  const std::int64_t ps = system.node_offset(system.plate_node());
+  std::vector<HistoryPoint> out;
+  for (double t : opt.output_times_s) {
+    integ->advance(t, y);
+    HistoryPoint p;
+    p.t_s = t;
+    p.strain = torsion ? y[ps] * r / h : y[ps] / h;
+    p.stress_Pa = opt.stress_Pa * smooth_ramp(t, Tr);
+    p.value = p.strain / p.stress_Pa;
+    out.push_back(p);
+  }
+  if (summary) *summary = integ->summary();
+  return out;
+}
+
+std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
+                                          const IntegratorFactory& make, IntegratorSummary* summary) {
+  opt.validate();
+  if (system.plate_node() >= 0) throw Error("a relaxation test needs a prescribed plate");
+  const double s0 = plate_amplitude(system, opt.strain), Tr = opt.ramp_s;
+  const PlateInput input = [=](double t) { return s0 * smooth_ramp(t, Tr); };
+  auto integ = make(system, input);
+  std::vector<double> y(system.state_size(), 0.0);
+  integ->reset(0.0, y);
+  std::vector<HistoryPoint> out;
+  for (double t : opt.output_times_s) {
+    integ->advance(t, y);
+    HistoryPoint p;
+    p.t_s = t;
+    p.strain = opt.strain * smooth_ramp(t, Tr);
+    // stress per unit reaction = modulus_factor * (strain per unit s) = modulus_factor / s(strain = 1).
+    p.stress_Pa = system.plate_reaction(y.data(), input(t)) * modulus_factor(system) / plate_amplitude(system, 1.0);
+    p.value = p.stress_Pa / p.strain;
+    out.push_back(p);
+  }
+  if (summary) *summary = integ->summary();
+  return out;
+}
+
+}  // namespace vedem

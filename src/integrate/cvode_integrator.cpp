@@ -1,0 +1,192 @@
+#include "vedem/integrate/cvode_integrator.hpp"
+
+#include <cvode/cvode_ls.h>
+#include <sunlinsol/sunlinsol_klu.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+#include "vedem/core/error.hpp"
+#include "vedem/integrate/sundials_handles.hpp"
+
+namespace vedem {
+
+void CvodeOptions::validate() const {
+  require_positive_finite("rtol", rtol);
+  if (rtol >= 1.0) throw Error("rtol = " + format_value(rtol) + " must be below 1");
+  require_positive_finite("displacement_scale_m", displacement_scale_m);
+  require_positive_finite("velocity_scale_m_s", velocity_scale_m_s);
+  require_positive_finite("plate_scale", plate_scale);
+  require_positive_finite("atol_ratio", atol_ratio);
+  if (max_order < 1 || max_order > 5)
+    throw Error("max_order = " + std::to_string(max_order) + " must be in 1..5 (BDF)");
+  if (max_steps < 1) throw Error("max_steps = " + std::to_string(max_steps) + " must be positive");
+  require_non_negative_finite("max_step_s", max_step_s);
+  require_non_negative_finite("initial_step_s", initial_step_s);
+  if (lsetup_frequency < 0) throw Error("lsetup_frequency = " + std::to_string(lsetup_frequency) + " must be >= 0");
+  require_non_negative_finite("delta_gamma_max_lsetup", delta_gamma_max_lsetup);
+}
+
+struct CvodeIntegrator::Impl {
+  const DemSystem& sys;
+  PlateInput input;
+  CvodeOptions opt;
+  sundials::Context ctx;
+  sundials::Vector y, atol;
+  sundials::SparseMatrix A;
+  sundials::LinearSolver ls;
+  sundials::CvodeMemory mem;
+  std::string callback_error;  // an exception caught inside a callback
+  std::string cvode_message;   // the last message of CVODE's error handler
+  double wall_s = 0.0;
+
+  Impl(const DemSystem& s, PlateInput in, const CvodeOptions& o) : sys(s), input(std::move(in)), opt(o) {}
+
+  static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      self->sys.rhs(N_VGetArrayPointer(y), self->input(t), N_VGetArrayPointer(ydot));
+      return 0;
+    } catch (const std::exception& e) {
+      self->callback_error = e.what();
+      return -1;  // unrecoverable
+    }
+  }
+  static int jac(realtype, N_Vector, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(user);
+    const CscMatrix& src = self->sys.jacobian();
+    if (SM_NNZ_S(J) < src.nnz()) {
+      self->callback_error = "Jacobian storage too small";
+      return -1;
+    }
+    std::copy(src.col_ptr.begin(), src.col_ptr.end(), SM_INDEXPTRS_S(J));
+    std::copy(src.row_ind.begin(), src.row_ind.end(), SM_INDEXVALS_S(J));
+    std::copy(src.values.begin(), src.values.end(), SM_DATA_S(J));
+    return 0;
+  }
+  static void on_error(int code, const char* module, const char* function, char* msg, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    self->cvode_message = std::string(module) + "." + function + " (" + std::to_string(code) + "): " + msg;
+  }
+
+  // The state kind and index with the largest weighted local error estimate.
+  std::string worst_component() {
+    const std::int64_t n = sys.state_size();
+    sundials::Vector w(n, ctx), e(n, ctx);
+    if (CVodeGetErrWeights(mem.get(), w.get()) < 0 || CVodeGetEstLocalErrors(mem.get(), e.get()) < 0)
+      return "unknown";
+    std::int64_t k = 0;
+    double best = -1.0;
+    for (std::int64_t i = 0; i < n; ++i) {
+      const double v = std::abs(w.data()[i] * e.data()[i]);
+      if (v > best) { best = v; k = i; }
+    }
+    const std::int64_t nd = sys.dof();
+    std::string kind = k < nd ? "displacement q" : (k < 2 * nd ? "velocity v" : "contact internal z");
+    return kind + "[" + std::to_string(k < nd ? k : (k < 2 * nd ? k - nd : k - 2 * nd)) +
+           "] (weighted error " + format_value(best) + ")";
+  }
+};
+
+CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, const CvodeOptions& options)
+    : impl_(std::make_unique<Impl>(system, std::move(input), options)) {
+  options.validate();
+  Impl& m = *impl_;
+  const std::int64_t n = system.state_size();
+  m.y = sundials::Vector(n, m.ctx);
+  m.atol = sundials::Vector(n, m.ctx);
+  const std::int64_t nd = system.dof();
+  double* a = m.atol.data();
+  for (std::int64_t i = 0; i < n; ++i) {
+    double scale = i < nd ? options.displacement_scale_m
+                          : (i < 2 * nd ? options.velocity_scale_m_s : options.displacement_scale_m);
+    if (system.plate_node() >= 0) {
+      const std::int64_t p = system.node_offset(system.plate_node());
+      if (i == p) scale = options.plate_scale;
+      if (i == nd + p) scale = options.plate_scale * options.velocity_scale_m_s / options.displacement_scale_m;
+    }
+    a[i] = options.rtol * scale * options.atol_ratio;
+  }
+  m.A = sundials::SparseMatrix(n, std::max<std::int64_t>(system.jacobian().nnz(), 1), m.ctx);
+  m.ls = sundials::LinearSolver(SUNLinSol_KLU(m.y.get(), m.A.get(), m.ctx.get()));
+  m.mem = sundials::CvodeMemory(CV_BDF, m.ctx);
+  void* cv = m.mem.get();
+  sundials::check_flag(CVodeInit(cv, &Impl::rhs, 0.0, m.y.get()), "CVodeInit");
+  sundials::check_flag(CVodeSetUserData(cv, &m), "CVodeSetUserData");
+  sundials::check_flag(CVodeSetErrHandlerFn(cv, &Impl::on_error, &m), "CVodeSetErrHandlerFn");
+  sundials::check_flag(CVodeSVtolerances(cv, options.rtol, m.atol.get()), "CVodeSVtolerances");
+  sundials::check_flag(CVodeSetLinearSolver(cv, m.ls.get(), m.A.get()), "CVodeSetLinearSolver");
+  sundials::check_flag(CVodeSetJacFn(cv, &Impl::jac), "CVodeSetJacFn");
+  sundials::check_flag(CVodeSetMaxOrd(cv, options.max_order), "CVodeSetMaxOrd");
+  sundials::check_flag(CVodeSetStabLimDet(cv, options.stability_limit_detection ? SUNTRUE : SUNFALSE),
+                       "CVodeSetStabLimDet");
+  sundials::check_flag(CVodeSetMaxNumSteps(cv, options.max_steps), "CVodeSetMaxNumSteps");
+  if (options.max_step_s > 0) sundials::check_flag(CVodeSetMaxStep(cv, options.max_step_s), "CVodeSetMaxStep");
+  if (options.initial_step_s > 0) sundials::check_flag(CVodeSetInitStep(cv, options.initial_step_s), "CVodeSetInitStep");
+  if (options.lsetup_frequency > 0)
+    sundials::check_flag(CVodeSetLSetupFrequency(cv, options.lsetup_frequency), "CVodeSetLSetupFrequency");
+  if (options.delta_gamma_max_lsetup > 0)
+    sundials::check_flag(CVodeSetDeltaGammaMaxLSetup(cv, options.delta_gamma_max_lsetup), "CVodeSetDeltaGammaMaxLSetup");
+  // The Jacobian is constant: re-evaluating it never improves Newton convergence.
+  sundials::check_flag(CVodeSetJacEvalFrequency(cv, 1000000), "CVodeSetJacEvalFrequency");
+}
+
+CvodeIntegrator::~CvodeIntegrator() = default;
+
+void CvodeIntegrator::reset(double t0, const std::vector<double>& y0) {
+  Impl& m = *impl_;
+  if (static_cast<std::int64_t>(y0.size()) != impl_->sys.state_size())
+    throw Error("CVODE reset: state has " + std::to_string(y0.size()) + " entries, the system " +
+                std::to_string(impl_->sys.state_size()));
+  std::copy(y0.begin(), y0.end(), m.y.data());
+  sundials::check_flag(CVodeReInit(m.mem.get(), t0, m.y.get()), "CVodeReInit");
+  t_ = t0;
+}
+
+void CvodeIntegrator::advance(double tout, std::vector<double>& y) {
+  Impl& m = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  realtype tret = t_;
+  const int flag = CVode(m.mem.get(), tout, m.y.get(), &tret, CV_NORMAL);
+  m.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (flag < 0) {
+    char* name = CVodeGetReturnFlagName(flag);
+    std::string msg = "CVODE failed with " + std::string(name ? name : "?") + " at t = " + format_value(tret) + " s";
+    std::free(name);
+    if (!m.callback_error.empty()) msg += ": " + m.callback_error;
+    else msg += "; largest weighted error in " + m.worst_component();
+    if (!m.cvode_message.empty()) msg += " [" + m.cvode_message + "]";
+    throw Error(msg);
+  }
+  t_ = tret;
+  y.assign(m.y.data(), m.y.data() + m.sys.state_size());
+  for (std::size_t i = 0; i < y.size(); ++i)
+    if (!std::isfinite(y[i]))
+      throw Error("non-finite state at t = " + format_value(t_) + " s, index " + std::to_string(i));
+}
+
+IntegratorSummary CvodeIntegrator::summary() const {
+  const Impl& m = *impl_;
+  void* cv = m.mem.get();
+  IntegratorSummary s;
+  s.integrator = "cvode";
+  s.linear_solver = "klu";
+  CVodeGetNumSteps(cv, &s.steps);
+  CVodeGetNumRhsEvals(cv, &s.rhs_evals);
+  CVodeGetNumJacEvals(cv, &s.jac_evals);
+  CVodeGetNumLinSolvSetups(cv, &s.factorizations);
+  CVodeGetNumNonlinSolvIters(cv, &s.newton_iters);
+  CVodeGetNumNonlinSolvConvFails(cv, &s.newton_conv_fails);
+  CVodeGetNumErrTestFails(cv, &s.error_test_fails);
+  CVodeGetLastOrder(cv, &s.last_order);
+  realtype h = 0;
+  CVodeGetLastStep(cv, &h);
+  s.last_step_s = h;
+  s.wall_s = m.wall_s;
+  return s;
+}
+
+}  // namespace vedem
