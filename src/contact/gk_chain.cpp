@@ -130,6 +130,11 @@ double GKChain::step_stiffness(double dt) const {
   return 1.0 / compliance;
 }
 
+// Relation to seed 002 eqs 8-12: the same pseudo-elastic structure (f1 = f0 + C_t^-1 du_bar),
+// but seed 002 weights the end force in element i by dt/(2 c_i) exp(-dt/(2 tau_i)), which agrees
+// with the exact g_i / k_i only to leading order in dt/tau_i and tends to 0 instead of 1/k_i for
+// an element much faster than the step. Here the weights are the exact ones for a linear force.
+//
 // With z_j(dt) = a_j + b_j f1 for every internal displacement (a_j from z and f0, b_j = w1_j or
 // dt/(2 c_m)), the end force f1 = k_m (u1 - sum_j z_j(dt)) is linear in itself:
 //   f1 = (u1 - sum_j a_j) / (1/k_m + sum_j b_j) = stiffness (u1 - sum_j a_j).

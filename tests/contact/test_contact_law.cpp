@@ -153,7 +153,7 @@ TEST_CASE("ContactLaw: analytic Jacobian blocks match central differences", "[co
   }
 }
 
-TEST_CASE("ContactLaw: regularised slip rate is (|f_t| - mu max(0,-f_n))_+ / eta along f_t", "[contact][contact_law]") {
+TEST_CASE("ContactLaw: regularised slip rate is the excess over the Coulomb cap over eta_slip along f_t", "[contact][contact_law]") {
   ContactOptions o = friction(0.5);
   o.slip_viscosity_N_s_m = 3.0;
   const ContactLaw law = ContactLaw::linear_elastic(1e5, 4e4, o);
@@ -222,7 +222,7 @@ TEST_CASE("ContactLaw: incremental Coulomb return mapping caps |f_t| at mu |f_n|
   CHECK(last_slip > 5e-6);
 }
 
-TEST_CASE("ContactLaw: tension cut-off breaks the bond irreversibly; then compression only", "[contact][contact_law]") {
+TEST_CASE("ContactLaw: tension cut-off breaks the bond irreversibly and then carries compression only", "[contact][contact_law]") {
   ContactOptions o;
   o.tensile_strength_N = 0.005;
   const ContactLaw law = ContactLaw::model_II(gk9_chain(), 0.5, o);

@@ -102,7 +102,7 @@ TEST_CASE("GKChain: analytic ODE Jacobian matches central finite differences (9 
   }
 }
 
-TEST_CASE("GKChain: k*(w) equals (A/L delta) times the macroscopic G*(w)", "[contact][gk_chain]") {
+TEST_CASE("GKChain: complex stiffness equals A/L delta times the macroscopic complex modulus", "[contact][gk_chain]") {
   using namespace vedem::testing;
   for (const GKModel& macro : {gk9_macro(), burgers_macro()}) {
     const GKChain chain = GKChain::from_macro(macro, kArea, kLength, kDelta);
