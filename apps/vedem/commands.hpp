@@ -1,0 +1,28 @@
+// The subcommands of the `vedem` program. Each lives in apps/vedem/cmd_<name>.cpp and adds itself
+// to the app with register_<name>(app): its options, its --help text and a callback that does the
+// work. A callback reports failure by throwing (vedem::Error or std::exception); main() prints
+// "vedem <cmd>: error: <reason>" and exits with 1. To add a command: write cmd_<name>.cpp with
+// register_<name>, declare it here and call it in main.cpp.
+#pragma once
+
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace vedem::cli {
+
+// Options of the top-level app, shared by every subcommand.
+struct GlobalOptions {
+  bool quiet = false;  // --quiet: no progress or summary lines on stdout
+};
+GlobalOptions& global_options();
+
+// Prints a line to stdout unless --quiet.
+void say(const std::string& line);
+
+void register_curve(CLI::App& app);
+void register_specimen(CLI::App& app);
+
+}  // namespace vedem::cli

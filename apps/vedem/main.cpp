@@ -1,0 +1,84 @@
+// vedem: the command-line program (DESIGN.md section 4). One subcommand per file (commands.hpp).
+// Exit status: 0 on success (and for --help, --version), 1 on any failure, with one line
+// "vedem <cmd>: error: <reason>" on stderr.
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/scenario/version.hpp"
+
+namespace vedem::cli {
+
+GlobalOptions& global_options() {
+  static GlobalOptions options;
+  return options;
+}
+
+void say(const std::string& line) {
+  if (!global_options().quiet) std::cout << line << "\n" << std::flush;
+}
+
+}  // namespace vedem::cli
+
+namespace {
+
+// "vedem <cmd>" for the subcommand being run, "vedem" before one is known.
+std::string program_label(const CLI::App& app) {
+  std::string label = "vedem";
+  const CLI::App* at = &app;
+  while (true) {
+    const auto subs = at->get_subcommands();
+    if (subs.empty()) break;
+    at = subs.front();
+    label += " " + at->get_name();
+  }
+  return label;
+}
+
+// One line: newlines inside a message become "; ".
+std::string one_line(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  for (std::size_t p; (p = s.find('\n')) != std::string::npos;) s.replace(p, 1, "; ");
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vedem: implicit viscoelastic DEM of asphalt mastics and mixtures", "vedem"};
+  app.set_version_flag("--version", std::string("vedem ") + vedem::kVersion);
+  app.add_flag("-q,--quiet", vedem::cli::global_options().quiet, "Print nothing on success (errors still go to stderr)");
+  app.require_subcommand(1);
+  app.fallthrough();  // --quiet may come after the subcommand too
+
+  vedem::cli::register_curve(app);
+  vedem::cli::register_specimen(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string reason = one_line(e.what());
+    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
+      std::string names;
+      const CLI::App& defined = app;
+      for (const CLI::App* sub : defined.get_subcommands([](const CLI::App*) { return true; }))
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      reason = "unknown command '" + std::string(argv[1]) + "' (commands: " + names + ")";
+    }
+    std::cerr << program_label(app) << ": error: " << reason << " (run with --help for usage)\n";
+    return 1;
+  } catch (const vedem::Error& e) {
+    std::cerr << program_label(app) << ": error: " << one_line(e.what()) << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << program_label(app) << ": error: " << one_line(e.what()) << "\n";
+    return 1;
+  }
+  return 0;
+}

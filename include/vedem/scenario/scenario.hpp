@@ -1,0 +1,177 @@
+// vedem::Scenario: the scenario file (TOML) that `vedem specimen` and `vedem simulate` read
+// (DESIGN.md section 4), as a plain struct with the defaults filled in. SI units throughout
+// (m, kg/m^3, Pa, Pa s, s, Hz, degrees C).
+//
+//   [specimen]  kind = "cubic" | "random"; diameter_m, height_m, density_kg_m3 (both kinds);
+//               cubic: radius_m, area = "circle" | "square", mass_basis = "sphere" | "cell";
+//               random: particles, diameter_min_m, diameter_max_m (or radius_min_m, radius_max_m),
+//               seed, packing_fraction, max_overlap_fraction, expansion_stages;
+//               file = a specimen file written by `vedem specimen` (then it is read, not built;
+//               the other keys are checked and echoed only);
+//               [[specimen.phases]] name, volume_fraction, seed: particles given to phases other
+//               than the matrix phase "mastic" (phase 0), which keeps the rest.
+//   [material]  file (relative to the scenario's directory), delta, alpha (default: the material
+//               file's [dem] values, else 1), tangential_file (Model I; then no alpha),
+//               [[material.pairs]] phase_a, phase_b, file, delta, alpha, tangential_file: the law
+//               of one phase pair (every pair not listed carries the [material] law).
+//   [test]      kind = "dsr" | "uniaxial" | "creep" | "relaxation"; temp_C;
+//               dsr/uniaxial: freq_Hz (array), strain, cycles, ramp_cycles, samples_per_cycle;
+//               creep: stress_Pa, duration_s, output_times_s, mode; relaxation: strain,
+//               duration_s, output_times_s, mode (mode = "torsion" | "axial").
+//   [plates]    contact = "rigid" | "elastic"; elastic: wall_E_Pa, wall_delta, wall_alpha.
+//   [integrator] kind = "cvode" | "explicit" | "frequency"; inertia, mass_scale (all kinds);
+//               cvode: rtol, linear_solver = "klu" | "condensed", max_order; explicit: safety.
+//   [output]    vtk, plots (booleans).
+// Every value is checked; unknown tables, unknown keys and keys the chosen kind does not use are
+// errors. Messages read "<file>:<line>: [table] key = value must be <rule>".
+//
+// To add a key: a field with its default here, a line in the table's reader in scenario.cpp
+// (its allowed-key list and its check), a line in scenario_to_json, and a test.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vedem/io/material_file.hpp"
+#include "vedem/specimen/cubic_array.hpp"
+#include "vedem/specimen/laguerre_packing.hpp"
+#include "vedem/system/dem_system.hpp"
+
+namespace vedem {
+
+// A phase other than the matrix: particles are drawn at random (seeded) until their volume is
+// volume_fraction of the specimen's.
+struct PhaseSpec {
+  std::string name;
+  double volume_fraction = 0.0;  // in (0, 1); the fractions of all phases sum to less than 1
+  unsigned seed = 1;             // default: 1 + the phase's index in the list
+};
+
+struct SpecimenSpec {
+  enum class Kind { cubic, random };
+  Kind kind = Kind::cubic;
+  CubicArrayOptions cubic;     // kind == cubic (diameter, height, density shared with random)
+  RandomPackingOptions random; // kind == random
+  std::string file;            // as written in the scenario; empty: build the specimen
+  std::string file_path;       // resolved against the scenario's directory
+  std::vector<PhaseSpec> phases;
+
+  // "mastic" then the phases' names: index = Particle::phase.
+  std::vector<std::string> phase_names() const;
+};
+
+// A material file named by the scenario, read through io/material_file.hpp.
+struct MaterialRef {
+  std::string file;  // as written in the scenario
+  std::string path;  // resolved against the scenario's directory
+  std::optional<io::MaterialFile> data;  // set by read_scenario (empty when materials are not loaded)
+};
+
+// How the contact law of a set of bonds follows from the macroscopic law(s).
+struct ContactLawSpec {
+  MaterialRef normal;                     // `file`
+  std::optional<MaterialRef> tangential;  // `tangential_file` (Model I)
+  double delta = 1.0;                     // contact = macro * A / L * delta
+  double alpha = 1.0;                     // tangential / normal (Model II)
+  // Where delta and alpha came from: "scenario" | "material" (its [dem] table) | "default".
+  std::string delta_source = "default", alpha_source = "default";
+};
+
+struct PairSpec {
+  std::string phase_a, phase_b;  // names from SpecimenSpec::phase_names()
+  ContactLawSpec law;
+};
+
+struct MaterialSpec {
+  ContactLawSpec law;           // every pair not listed in `pairs`
+  std::vector<PairSpec> pairs;
+};
+
+enum class TestKind { dsr, uniaxial, creep, relaxation };
+
+struct TestSpec {
+  TestKind kind = TestKind::dsr;
+  std::vector<double> freq_Hz;    // dsr, uniaxial: required, each positive
+  double strain = 5e-5;           // dsr: shear strain amplitude, uniaxial: axial, relaxation: step
+  std::optional<double> temp_C;   // default: the material's reference temperature
+  int cycles = 3;                 // steady cycles read per frequency
+  int ramp_cycles = 2;            // cycles of smoothly ramped amplitude before them
+  int samples_per_cycle = 64;
+  std::optional<double> stress_Pa;   // creep: required (shear stress, or axial with mode axial)
+  std::optional<double> duration_s;  // creep, relaxation: required
+  // creep, relaxation: increasing, in (0, duration_s]; default: default_output_times(duration_s).
+  std::vector<double> output_times_s;
+  bool output_times_default = true;  // output_times_s was filled in by the reader
+  PlateMode mode = PlateMode::torsion;  // creep, relaxation; dsr: torsion, uniaxial: axial
+};
+
+// 21 log-spaced times from 1e-4 duration to duration (5 per decade), both included.
+std::vector<double> default_output_times(double duration_s);
+
+struct PlatesSpec {
+  PlateBonding contact = PlateBonding::rigid;
+  double wall_E_Pa = 0.0;  // elastic: required
+  double wall_delta = 1.0;
+  double wall_alpha = 1.0;
+};
+
+enum class IntegratorKind { cvode, explicit_verlet, frequency };
+enum class LinearSolverKind { klu, condensed };
+
+struct IntegratorSpec {
+  IntegratorKind kind = IntegratorKind::cvode;
+  double rtol = 1e-6;       // cvode
+  bool inertia = true;      // false (quasi-static) only with kind = frequency
+  double mass_scale = 1.0;  // every mass and inertia times this
+  LinearSolverKind linear_solver = LinearSolverKind::klu;  // cvode
+  int max_order = 5;        // cvode: BDF order limit, 1..5
+  double safety = 0.5;      // explicit: dt = safety * 2 / omega_max, in (0, 1]
+};
+
+struct OutputSpec {
+  bool vtk = false;
+  bool plots = false;
+};
+
+struct Scenario {
+  std::string source;    // the scenario file as given
+  std::string base_dir;  // its directory (relative paths in it are resolved against this)
+  SpecimenSpec specimen;
+  MaterialSpec material;
+  TestSpec test;
+  PlatesSpec plates;
+  IntegratorSpec integrator;
+  OutputSpec output;
+};
+
+// Names of the enum values as written in the file.
+const char* specimen_kind_name(SpecimenSpec::Kind k);  // "cubic" | "random"
+const char* test_kind_name(TestKind k);                // "dsr" | "uniaxial" | "creep" | "relaxation"
+const char* plate_mode_name(PlateMode m);              // "torsion" | "axial"
+const char* plate_bonding_name(PlateBonding b);        // "rigid" | "elastic"
+const char* integrator_kind_name(IntegratorKind k);    // "cvode" | "explicit" | "frequency"
+const char* linear_solver_name(LinearSolverKind k);    // "klu" | "condensed"
+
+struct ScenarioReadOptions {
+  // Read every material file named (and check temp_C against its shift function, and fill in
+  // delta and alpha from its [dem] table). false: only resolve the paths (for tests and tools
+  // that do not need the laws).
+  bool load_materials = true;
+};
+
+// Parses scenario text; `source` names it in messages and `base_dir` resolves relative paths.
+Scenario parse_scenario(std::string_view text, const std::string& source, const std::string& base_dir,
+                        const ScenarioReadOptions& options = {});
+// Reads and parses a scenario file (base_dir = its directory). Throws vedem::Error.
+Scenario read_scenario(const std::string& path, const ScenarioReadOptions& options = {});
+
+// The scenario as JSON, every value with its default filled in (for summary.json "inputs").
+nlohmann::json scenario_to_json(const Scenario& scenario);
+// A macroscopic law as JSON: kind, Em_Pa, Cm_Pa_s (when present), kelvin [{E_Pa, C_Pa_s}].
+nlohmann::json gk_model_to_json(const GKModel& model);
+
+}  // namespace vedem

@@ -1,0 +1,109 @@
+#include "vedem/scenario/curve.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "vedem/core/error.hpp"
+
+namespace vedem {
+
+namespace {
+
+std::string trim(std::string_view s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
+  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t')) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+// The whole string as a double, else false.
+bool to_double(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && errno != ERANGE;
+}
+
+std::vector<std::string> split(std::string_view s, char sep) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= s.size(); ++i) {
+    if (i == s.size() || s[i] == sep) {
+      parts.push_back(trim(s.substr(start, i - start)));
+      start = i + 1;
+    }
+  }
+  return parts;
+}
+
+std::string g17(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<double> log_spaced(double lo, double hi, int n) {
+  require_positive_finite("lo", lo);
+  require_positive_finite("hi", hi);
+  if (n < 2) throw Error("log_spaced: n = " + std::to_string(n) + " must be at least 2");
+  std::vector<double> f(static_cast<std::size_t>(n));
+  const double a = std::log10(lo), b = std::log10(hi);
+  for (int k = 0; k < n; ++k) f[k] = std::pow(10.0, a + (b - a) * k / (n - 1));
+  f.front() = lo;
+  f.back() = hi;
+  return f;
+}
+
+std::vector<double> parse_frequency_spec(std::string_view text, const std::string& option) {
+  const std::string head = option + " = \"" + std::string(text) + "\": ";
+  if (trim(text).empty()) throw Error(head + "must be a list of frequencies (0.1,1,10) or LO:HI:N");
+
+  if (text.find(':') != std::string_view::npos) {
+    const auto parts = split(text, ':');
+    if (parts.size() != 3)
+      throw Error(head + "LO:HI:N needs exactly three fields separated by ':', has " +
+                  std::to_string(parts.size()));
+    double lo = 0, hi = 0, nd = 0;
+    if (!to_double(parts[0], lo) || !(lo > 0.0) || !std::isfinite(lo))
+      throw Error(head + "LO = \"" + parts[0] + "\" must be a positive finite frequency in Hz");
+    if (!to_double(parts[1], hi) || !(hi > 0.0) || !std::isfinite(hi))
+      throw Error(head + "HI = \"" + parts[1] + "\" must be a positive finite frequency in Hz");
+    if (!(lo < hi))
+      throw Error(head + "LO = " + format_value(lo) + " must be less than HI = " + format_value(hi));
+    if (!to_double(parts[2], nd) || nd != std::floor(nd) || nd > 1e7)
+      throw Error(head + "N = \"" + parts[2] + "\" must be a whole number of points");
+    if (nd < 2) throw Error(head + "N = " + parts[2] + " must be at least 2 (LO and HI are both included)");
+    return log_spaced(lo, hi, static_cast<int>(nd));
+  }
+
+  const auto parts = split(text, ',');
+  std::vector<double> f;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    double v = 0;
+    if (!to_double(parts[i], v) || !(v > 0.0) || !std::isfinite(v))
+      throw Error(head + "item " + std::to_string(i + 1) + " \"" + parts[i] +
+                  "\" must be a positive finite frequency in Hz");
+    f.push_back(v);
+  }
+  return f;
+}
+
+std::string curve_csv(const GKModel& model, const std::vector<double>& freq_Hz) {
+  std::string out = std::string(kCurveHeader) + "\n";
+  for (double f : freq_Hz) {
+    require_positive_finite("freq_Hz", f);
+    const double w = omega_from_hz(f);
+    const std::complex<double> J = model.compliance(w);
+    const std::complex<double> G = model.modulus(w);
+    out += g17(f) + "," + g17(w) + "," + g17(std::abs(G)) + "," + g17(model.phase_deg(w)) + "," +
+           g17(G.real()) + "," + g17(G.imag()) + "," + g17(J.real()) + "," + g17(-J.imag()) + "\n";
+  }
+  return out;
+}
+
+}  // namespace vedem

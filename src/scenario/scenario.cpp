@@ -1,0 +1,679 @@
+// Reading the scenario file (see vedem/scenario/scenario.hpp for the keys).
+//
+// Every table is read by one function that (1) rejects keys it does not know or that the chosen
+// kind does not use, (2) reads each key with its type, range and default. The helpers of `Reader`
+// make every message start with "<file>:<line>: " and name the table, the key and the value.
+#include "vedem/scenario/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "vedem/core/error.hpp"
+#include "vedem/io/atomic_file.hpp"
+#include "vedem/scenario/material_at.hpp"
+
+namespace vedem {
+
+namespace {
+
+std::string join(const std::vector<std::string>& items, const char* sep = ", ") {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+// A table being read: its node and its name as written in messages ("[test]",
+// "[[specimen.phases]] #2").
+struct Table {
+  const toml::table* node = nullptr;
+  std::string name;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : src_(std::move(source)) {}
+
+  const std::string& source() const { return src_; }
+
+  // "<file>:<line>: " for a node, "<file>: " when it has no position.
+  std::string at(const toml::node* n) const {
+    const auto line = n ? n->source().begin.line : 0;
+    return line > 0 ? src_ + ":" + std::to_string(line) + ": " : src_ + ": ";
+  }
+
+  // A node as TOML text, shortened, for messages.
+  static std::string show(const toml::node& n) {
+    std::string s;
+    if (n.is_string()) {
+      s = "\"" + *n.value<std::string>() + "\"";
+    } else if (n.is_floating_point()) {
+      s = format_value(*n.value<double>());
+      if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
+    } else {
+      std::ostringstream os;
+      n.visit([&](const auto& v) { os << v; });
+      s = os.str();
+    }
+    for (char& c : s)
+      if (c == '\n') c = ' ';
+    if (s.size() > 60) s = s.substr(0, 57) + "...";
+    return s;
+  }
+
+  [[noreturn]] void fail(const Table& t, const std::string& key, const std::string& what) const {
+    throw Error(at(t.node->get(key) ? t.node->get(key) : t.node) + t.name + " " + what);
+  }
+
+  // `known`: every key this table may hold; `used`: those the chosen kind uses (a known key
+  // outside `used` is rejected with `kind_label`, e.g. "kind = \"dsr\"").
+  void check_keys(const Table& t, const std::vector<std::string>& known,
+                  const std::vector<std::string>& used, const std::string& kind_label) const {
+    for (auto&& [k, v] : *t.node) {
+      const std::string key(k.str());
+      if (std::find(known.begin(), known.end(), key) == known.end())
+        throw Error(at(&v) + t.name + " unknown key '" + key + "' (allowed: " + join(known) + ")");
+      if (std::find(used.begin(), used.end(), key) == used.end())
+        throw Error(at(&v) + t.name + " " + key + " = " + show(v) + " is not used with " +
+                    kind_label + "; remove it (keys used: " + join(used) + ")");
+    }
+  }
+
+  void check_keys(const Table& t, const std::vector<std::string>& known) const {
+    check_keys(t, known, known, "");
+  }
+
+  // A sub-table (nullptr when absent); any other type is an error.
+  Table table(const Table& parent, const std::string& key, const std::string& name) const {
+    const toml::node* n = parent.node->get(key);
+    if (!n) return Table{nullptr, name};
+    if (!n->is_table())
+      throw Error(at(n) + name + " must be a table, not " + key + " = " + show(*n));
+    return Table{n->as_table(), name};
+  }
+
+  std::optional<double> number(const Table& t, const std::string& key) const {
+    const toml::node* n = t.node->get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_number()) fail(t, key, key + " = " + show(*n) + " must be a number");
+    return n->value<double>();
+  }
+
+  // A number that must satisfy `ok` (described by `rule`), or `fallback` when absent.
+  template <class Pred>
+  double number(const Table& t, const std::string& key, double fallback, Pred ok,
+                const std::string& rule) const {
+    const auto v = number(t, key);
+    if (!v) return fallback;
+    if (!ok(*v)) fail(t, key, key + " = " + format_value(*v) + " must be " + rule);
+    return *v;
+  }
+
+  double positive(const Table& t, const std::string& key, double fallback) const {
+    return number(t, key, fallback, [](double x) { return x > 0.0 && std::isfinite(x); },
+                  "positive and finite");
+  }
+
+  std::optional<std::int64_t> integer(const Table& t, const std::string& key) const {
+    const toml::node* n = t.node->get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_integer()) fail(t, key, key + " = " + show(*n) + " must be an integer");
+    return n->value<std::int64_t>();
+  }
+
+  std::int64_t integer(const Table& t, const std::string& key, std::int64_t fallback,
+                       std::int64_t lo, std::int64_t hi) const {
+    const auto v = integer(t, key);
+    if (!v) return fallback;
+    if (*v < lo || *v > hi)
+      fail(t, key, key + " = " + std::to_string(*v) + " must be an integer in [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return *v;
+  }
+
+  bool boolean(const Table& t, const std::string& key, bool fallback) const {
+    const toml::node* n = t.node->get(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) fail(t, key, key + " = " + show(*n) + " must be true or false");
+    return *n->value<bool>();
+  }
+
+  std::optional<std::string> string(const Table& t, const std::string& key) const {
+    const toml::node* n = t.node->get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) fail(t, key, key + " = " + show(*n) + " must be a string");
+    return *n->value<std::string>();
+  }
+
+  std::string nonempty_string(const Table& t, const std::string& key) const {
+    auto s = string(t, key);
+    if (s && s->empty()) fail(t, key, key + " = \"\" must not be empty");
+    return s ? *s : std::string();
+  }
+
+  // One of `choices` (the first is the default when absent, unless `required`).
+  std::string choice(const Table& t, const std::string& key, const std::vector<std::string>& choices,
+                     bool required, const std::string& what) const {
+    const auto s = string(t, key);
+    if (!s) {
+      if (required)
+        throw Error(at(t.node) + t.name + " " + key + " is required (" + what + ": " +
+                    join(choices, " | ") + ")");
+      return choices.front();
+    }
+    if (std::find(choices.begin(), choices.end(), *s) == choices.end())
+      fail(t, key, key + " = \"" + *s + "\" must be one of " + join(choices, ", "));
+    return *s;
+  }
+
+  [[noreturn]] void missing(const Table& t, const std::string& key, const std::string& what) const {
+    throw Error(at(t.node) + t.name + " " + key + " is required (" + what + ")");
+  }
+
+  // An array of numbers, each checked by `ok`; nullopt when absent.
+  template <class Pred>
+  std::optional<std::vector<double>> numbers(const Table& t, const std::string& key, Pred ok,
+                                             const std::string& rule) const {
+    const toml::node* n = t.node->get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_array()) fail(t, key, key + " = " + show(*n) + " must be an array of numbers");
+    const toml::array& a = *n->as_array();
+    if (a.empty()) fail(t, key, key + " = [] must not be empty");
+    std::vector<double> out;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const toml::node& e = *a.get(i);
+      const std::string item = t.name + " " + key + "[" + std::to_string(i) + "] = ";
+      if (!e.is_number()) throw Error(at(&e) + item + show(e) + " must be a number");
+      const double v = *e.value<double>();
+      if (!ok(v)) throw Error(at(&e) + item + format_value(v) + " must be " + rule);
+      out.push_back(v);
+    }
+    return out;
+  }
+
+  // The array of tables `key` ([[parent.key]]); empty when absent.
+  std::vector<Table> tables(const Table& parent, const std::string& key, const std::string& name) const {
+    std::vector<Table> out;
+    const toml::node* n = parent.node->get(key);
+    if (!n) return out;
+    if (!n->is_array_of_tables())
+      throw Error(at(n) + parent.name + " " + key + " = " + show(*n) + " must be an array of tables ([[" +
+                  name + "]])");
+    const toml::array& a = *n->as_array();
+    for (std::size_t i = 0; i < a.size(); ++i)
+      out.push_back(Table{a.get(i)->as_table(), "[[" + name + "]] #" + std::to_string(i + 1)});
+    return out;
+  }
+
+ private:
+  std::string src_;
+};
+
+bool positive_finite(double x) { return x > 0.0 && std::isfinite(x); }
+
+std::string resolve(const std::string& base_dir, const std::string& file) {
+  namespace fs = std::filesystem;
+  const fs::path p(file);
+  if (p.is_absolute() || base_dir.empty()) return p.lexically_normal().string();
+  return (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+// ---------------------------------------------------------------- [specimen]
+
+SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& base_dir) {
+  SpecimenSpec s;
+  if (!t.node) throw Error(r.source() + ": [specimen] table is required (kind = \"cubic\" | \"random\")");
+  const std::string kind = r.choice(t, "kind", {"cubic", "random"}, true, "the specimen generator");
+  s.kind = kind == "cubic" ? SpecimenSpec::Kind::cubic : SpecimenSpec::Kind::random;
+
+  const std::vector<std::string> common{"kind", "file", "diameter_m", "height_m", "density_kg_m3", "phases"};
+  const std::vector<std::string> cubic_keys{"radius_m", "area", "mass_basis"};
+  const std::vector<std::string> random_keys{"particles",        "diameter_min_m",       "diameter_max_m",
+                                             "radius_min_m",     "radius_max_m",         "seed",
+                                             "packing_fraction", "max_overlap_fraction", "expansion_stages"};
+  std::vector<std::string> known = common, used = common;
+  known.insert(known.end(), cubic_keys.begin(), cubic_keys.end());
+  known.insert(known.end(), random_keys.begin(), random_keys.end());
+  const auto& own = s.kind == SpecimenSpec::Kind::cubic ? cubic_keys : random_keys;
+  used.insert(used.end(), own.begin(), own.end());
+  r.check_keys(t, known, used, "kind = \"" + kind + "\"");
+
+  s.file = r.nonempty_string(t, "file");
+  if (!s.file.empty()) s.file_path = resolve(base_dir, s.file);
+
+  if (s.kind == SpecimenSpec::Kind::cubic) {
+    CubicArrayOptions& c = s.cubic;
+    c.diameter_m = r.positive(t, "diameter_m", c.diameter_m);
+    c.height_m = r.positive(t, "height_m", c.height_m);
+    c.density_kg_m3 = r.positive(t, "density_kg_m3", c.density_kg_m3);
+    c.radius_m = r.positive(t, "radius_m", c.radius_m);
+    c.area = r.choice(t, "area", {"circle", "square"}, false, "contact area") == "circle"
+                 ? CubicArrayOptions::ContactArea::circle
+                 : CubicArrayOptions::ContactArea::square;
+    c.mass_basis = r.choice(t, "mass_basis", {"sphere", "cell"}, false, "particle mass") == "sphere"
+                       ? CubicArrayOptions::MassBasis::sphere
+                       : CubicArrayOptions::MassBasis::cell;
+    if (c.height_m < 2.0 * c.radius_m)
+      r.fail(t, "height_m", "height_m = " + format_value(c.height_m) +
+                                " must be at least 2 radius_m = " + format_value(2.0 * c.radius_m) +
+                                " (one layer of spheres)");
+    if (c.diameter_m < 2.0 * c.radius_m)
+      r.fail(t, "diameter_m", "diameter_m = " + format_value(c.diameter_m) +
+                                  " must be at least 2 radius_m = " + format_value(2.0 * c.radius_m));
+    try {
+      c.validate();
+    } catch (const Error& e) {
+      throw Error(r.at(t.node) + t.name + " " + e.what());
+    }
+  } else {
+    RandomPackingOptions& p = s.random;
+    p.diameter_m = r.positive(t, "diameter_m", p.diameter_m);
+    p.height_m = r.positive(t, "height_m", p.height_m);
+    p.density_kg_m3 = r.positive(t, "density_kg_m3", p.density_kg_m3);
+    p.particles = static_cast<int>(r.integer(t, "particles", p.particles, 1, 10000000));
+    const bool by_diameter = t.node->get("diameter_min_m") || t.node->get("diameter_max_m");
+    const bool by_radius = t.node->get("radius_min_m") || t.node->get("radius_max_m");
+    if (by_diameter && by_radius)
+      r.fail(t, t.node->get("radius_min_m") ? "radius_min_m" : "radius_max_m",
+             "gives both diameters (diameter_min_m, diameter_max_m) and radii (radius_min_m, "
+             "radius_max_m); give one pair");
+    std::string lo_key = "diameter_min_m", hi_key = "diameter_max_m";
+    if (by_radius) {
+      lo_key = "radius_min_m";
+      hi_key = "radius_max_m";
+      p.diameter_min_m = 2.0 * r.positive(t, lo_key, p.diameter_min_m / 2.0);
+      p.diameter_max_m = 2.0 * r.positive(t, hi_key, p.diameter_max_m / 2.0);
+    } else {
+      p.diameter_min_m = r.positive(t, lo_key, p.diameter_min_m);
+      p.diameter_max_m = r.positive(t, hi_key, p.diameter_max_m);
+    }
+    if (p.diameter_min_m > p.diameter_max_m)
+      r.fail(t, lo_key, lo_key + " = " + format_value(by_radius ? p.diameter_min_m / 2 : p.diameter_min_m) +
+                            " must not exceed " + hi_key + " = " +
+                            format_value(by_radius ? p.diameter_max_m / 2 : p.diameter_max_m));
+    p.seed = static_cast<unsigned>(r.integer(t, "seed", p.seed, 0, std::numeric_limits<unsigned>::max()));
+    p.packing_fraction = r.number(t, "packing_fraction", p.packing_fraction,
+                                  [](double x) { return x > 0.0 && x <= 0.64; }, "in (0, 0.64]");
+    p.max_overlap_fraction = r.number(t, "max_overlap_fraction", p.max_overlap_fraction,
+                                      [](double x) { return x > 0.0 && x < 0.5; }, "in (0, 0.5)");
+    p.expansion_stages = static_cast<int>(r.integer(t, "expansion_stages", p.expansion_stages, 1, 1000));
+    try {
+      p.validate();
+    } catch (const Error& e) {
+      throw Error(r.at(t.node) + t.name + " " + e.what());
+    }
+  }
+
+  // [[specimen.phases]]
+  double total = 0.0;
+  const auto phases = r.tables(t, "phases", "specimen.phases");
+  for (std::size_t i = 0; i < phases.size(); ++i) {
+    const Table& pt = phases[i];
+    r.check_keys(pt, {"name", "volume_fraction", "seed"});
+    PhaseSpec ph;
+    ph.name = r.nonempty_string(pt, "name");
+    if (ph.name.empty()) r.missing(pt, "name", "the phase's name, used by [[material.pairs]]");
+    if (ph.name == "mastic")
+      r.fail(pt, "name", "name = \"mastic\" is the matrix phase (phase 0, the particles no phase takes); "
+                         "give the other phases other names");
+    for (const auto& other : s.phases)
+      if (other.name == ph.name)
+        r.fail(pt, "name", "name = \"" + ph.name + "\" is used by an earlier phase; names must be unique");
+    if (!pt.node->get("volume_fraction"))
+      r.missing(pt, "volume_fraction", "the phase's share of the specimen volume, in (0, 1)");
+    ph.volume_fraction = r.number(pt, "volume_fraction", 0.0, [](double x) { return x > 0.0 && x < 1.0; },
+                                  "in (0, 1)");
+    ph.seed = static_cast<unsigned>(
+        r.integer(pt, "seed", static_cast<std::int64_t>(1 + i), 0, std::numeric_limits<unsigned>::max()));
+    total += ph.volume_fraction;
+    if (!(total < 1.0))
+      r.fail(pt, "volume_fraction", "volume_fraction = " + format_value(ph.volume_fraction) +
+                                        " brings the phases' total to " + format_value(total) +
+                                        "; it must stay below 1 (the rest is \"mastic\")");
+    s.phases.push_back(ph);
+  }
+  return s;
+}
+
+// ---------------------------------------------------------------- [material]
+
+// Reads file, tangential_file, delta, alpha of a [material] or [[material.pairs]] table.
+// delta/alpha absent: the material file's [dem] values, else `inherit` (with its sources).
+ContactLawSpec read_law(const Reader& r, const Table& t, const std::string& base_dir,
+                        const ContactLawSpec* inherit) {
+  ContactLawSpec law;
+  law.normal.file = r.nonempty_string(t, "file");
+  if (law.normal.file.empty()) r.missing(t, "file", "a material file, relative to the scenario's directory");
+  law.normal.path = resolve(base_dir, law.normal.file);
+  const std::string tf = r.nonempty_string(t, "tangential_file");
+  if (!tf.empty()) {
+    law.tangential = MaterialRef{tf, resolve(base_dir, tf), std::nullopt};
+    if (t.node->get("alpha"))
+      r.fail(t, "alpha", "alpha = " + Reader::show(*t.node->get("alpha")) +
+                             " is not used with tangential_file (Model I: the tangential law is its own); "
+                             "remove one of them");
+  }
+  if (t.node->get("delta")) {
+    law.delta = r.positive(t, "delta", 1.0);
+    law.delta_source = "scenario";
+  } else if (inherit) {
+    law.delta = inherit->delta;
+    law.delta_source = "inherited";
+  }
+  if (t.node->get("alpha")) {
+    law.alpha = r.positive(t, "alpha", 1.0);
+    law.alpha_source = "scenario";
+  } else if (inherit) {
+    law.alpha = inherit->alpha;
+    law.alpha_source = "inherited";
+  }
+  return law;
+}
+
+MaterialSpec read_material(const Reader& r, const Table& t, const std::string& base_dir,
+                           const std::vector<std::string>& phase_names) {
+  if (!t.node) throw Error(r.source() + ": [material] table is required (file = \"<material>.toml\")");
+  r.check_keys(t, {"file", "delta", "alpha", "tangential_file", "pairs"});
+  MaterialSpec m;
+  m.law = read_law(r, t, base_dir, nullptr);
+  const auto pairs = r.tables(t, "pairs", "material.pairs");
+  for (const Table& pt : pairs) {
+    r.check_keys(pt, {"phase_a", "phase_b", "file", "delta", "alpha", "tangential_file"});
+    PairSpec p;
+    for (const char* key : {"phase_a", "phase_b"}) {
+      const std::string name = r.nonempty_string(pt, key);
+      if (name.empty()) r.missing(pt, key, "a phase name: " + join(phase_names, " | "));
+      if (std::find(phase_names.begin(), phase_names.end(), name) == phase_names.end())
+        r.fail(pt, key, std::string(key) + " = \"" + name + "\" must name a phase of the specimen (" +
+                            join(phase_names, ", ") + ")");
+      (std::string(key) == "phase_a" ? p.phase_a : p.phase_b) = name;
+    }
+    for (const auto& q : m.pairs)
+      if ((q.phase_a == p.phase_a && q.phase_b == p.phase_b) || (q.phase_a == p.phase_b && q.phase_b == p.phase_a))
+        r.fail(pt, "phase_b", "phase_a = \"" + p.phase_a + "\", phase_b = \"" + p.phase_b +
+                                  "\" repeats an earlier pair; each phase pair may be given once");
+    p.law = read_law(r, pt, base_dir, &m.law);
+    m.pairs.push_back(p);
+  }
+  return m;
+}
+
+// ---------------------------------------------------------------- [test]
+
+TestSpec read_test(const Reader& r, const Table& t) {
+  if (!t.node) throw Error(r.source() + ": [test] table is required (kind = \"dsr\" | \"uniaxial\" | \"creep\" | \"relaxation\")");
+  TestSpec s;
+  const std::string kind = r.choice(t, "kind", {"dsr", "uniaxial", "creep", "relaxation"}, true, "the test");
+  const std::vector<std::string> known{"kind",     "temp_C",    "freq_Hz",    "strain",         "cycles",
+                                       "ramp_cycles", "samples_per_cycle", "stress_Pa", "duration_s",
+                                       "output_times_s", "mode"};
+  std::vector<std::string> used{"kind", "temp_C"};
+  if (kind == "dsr" || kind == "uniaxial") {
+    s.kind = kind == "dsr" ? TestKind::dsr : TestKind::uniaxial;
+    s.mode = kind == "dsr" ? PlateMode::torsion : PlateMode::axial;
+    used.insert(used.end(), {"freq_Hz", "strain", "cycles", "ramp_cycles", "samples_per_cycle"});
+  } else if (kind == "creep") {
+    s.kind = TestKind::creep;
+    used.insert(used.end(), {"stress_Pa", "duration_s", "output_times_s", "mode"});
+  } else {
+    s.kind = TestKind::relaxation;
+    used.insert(used.end(), {"strain", "duration_s", "output_times_s", "mode"});
+  }
+  r.check_keys(t, known, used, "kind = \"" + kind + "\"");
+
+  if (const auto T = r.number(t, "temp_C")) {
+    if (!std::isfinite(*T) || !(*T > -kZeroCelsius_K))
+      r.fail(t, "temp_C", "temp_C = " + format_value(*T) + " must be finite and above -273.15 (absolute zero)");
+    s.temp_C = *T;
+  }
+  s.strain = r.number(t, "strain", s.strain, [](double x) { return x > 0.0 && x <= 0.1; },
+                      "in (0, 0.1] (a small-strain model)");
+  if (s.kind == TestKind::dsr || s.kind == TestKind::uniaxial) {
+    auto f = r.numbers(t, "freq_Hz", positive_finite, "positive and finite (Hz)");
+    if (!f) r.missing(t, "freq_Hz", "an array of frequencies in Hz, e.g. freq_Hz = [1.0, 10.0]");
+    s.freq_Hz = *f;
+    s.cycles = static_cast<int>(r.integer(t, "cycles", s.cycles, 1, 100000));
+    s.ramp_cycles = static_cast<int>(r.integer(t, "ramp_cycles", s.ramp_cycles, 0, 100000));
+    s.samples_per_cycle = static_cast<int>(r.integer(t, "samples_per_cycle", s.samples_per_cycle, 8, 1000000));
+  } else {
+    if (s.kind == TestKind::creep) {
+      if (!t.node->get("stress_Pa")) r.missing(t, "stress_Pa", "the constant stress held, Pa");
+      s.stress_Pa = r.positive(t, "stress_Pa", 0.0);
+    }
+    if (!t.node->get("duration_s")) r.missing(t, "duration_s", "how long the load is held, s");
+    s.duration_s = r.positive(t, "duration_s", 0.0);
+    s.mode = r.choice(t, "mode", {"torsion", "axial"}, false, "plate motion") == "torsion" ? PlateMode::torsion
+                                                                                          : PlateMode::axial;
+    if (auto times = r.numbers(t, "output_times_s", positive_finite, "positive and finite (s)")) {
+      const toml::array& a = *t.node->get("output_times_s")->as_array();
+      for (std::size_t i = 0; i < times->size(); ++i) {
+        const std::string item = t.name + " output_times_s[" + std::to_string(i) + "] = " + format_value((*times)[i]);
+        if (i > 0 && !((*times)[i] > (*times)[i - 1]))
+          throw Error(r.at(a.get(i)) + item + " must be greater than output_times_s[" + std::to_string(i - 1) +
+                      "] = " + format_value((*times)[i - 1]) + " (increasing times)");
+        if ((*times)[i] > *s.duration_s)
+          throw Error(r.at(a.get(i)) + item + " must not exceed duration_s = " + format_value(*s.duration_s));
+      }
+      s.output_times_s = *times;
+      s.output_times_default = false;
+    } else {
+      s.output_times_s = default_output_times(*s.duration_s);
+    }
+  }
+  return s;
+}
+
+// ---------------------------------------------------------------- [plates], [integrator], [output]
+
+PlatesSpec read_plates(const Reader& r, const Table& t) {
+  PlatesSpec p;
+  if (!t.node) return p;
+  const std::string contact = r.choice(t, "contact", {"rigid", "elastic"}, false, "particle-plate contacts");
+  const std::vector<std::string> known{"contact", "wall_E_Pa", "wall_delta", "wall_alpha"};
+  if (contact == "rigid") {
+    r.check_keys(t, known, {"contact"}, "contact = \"rigid\"");
+    return p;
+  }
+  r.check_keys(t, known);
+  p.contact = PlateBonding::elastic;
+  if (!t.node->get("wall_E_Pa"))
+    r.missing(t, "wall_E_Pa", "the modulus of the elastic wall law with contact = \"elastic\", Pa");
+  p.wall_E_Pa = r.positive(t, "wall_E_Pa", 0.0);
+  p.wall_delta = r.positive(t, "wall_delta", p.wall_delta);
+  p.wall_alpha = r.positive(t, "wall_alpha", p.wall_alpha);
+  return p;
+}
+
+IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& test) {
+  IntegratorSpec s;
+  if (!t.node) return s;
+  const std::string kind = r.choice(t, "kind", {"cvode", "explicit", "frequency"}, false, "the integrator");
+  const std::vector<std::string> known{"kind", "rtol", "inertia", "mass_scale", "linear_solver", "max_order", "safety"};
+  std::vector<std::string> used{"kind", "inertia", "mass_scale"};
+  if (kind == "cvode") {
+    s.kind = IntegratorKind::cvode;
+    used.insert(used.end(), {"rtol", "linear_solver", "max_order"});
+  } else if (kind == "explicit") {
+    s.kind = IntegratorKind::explicit_verlet;
+    used.push_back("safety");
+  } else {
+    s.kind = IntegratorKind::frequency;
+  }
+  r.check_keys(t, known, used, "kind = \"" + kind + "\"");
+  s.rtol = r.number(t, "rtol", s.rtol, [](double x) { return x > 0.0 && x <= 1e-2; }, "in (0, 1e-2]");
+  s.inertia = r.boolean(t, "inertia", s.inertia);
+  s.mass_scale = r.positive(t, "mass_scale", s.mass_scale);
+  s.linear_solver = r.choice(t, "linear_solver", {"klu", "condensed"}, false, "linear solver") == "klu"
+                        ? LinearSolverKind::klu
+                        : LinearSolverKind::condensed;
+  s.max_order = static_cast<int>(r.integer(t, "max_order", s.max_order, 1, 5));
+  s.safety = r.number(t, "safety", s.safety, [](double x) { return x > 0.0 && x <= 1.0; }, "in (0, 1]");
+  if (!s.inertia && s.kind != IntegratorKind::frequency)
+    r.fail(t, "inertia", "inertia = false needs kind = \"frequency\" (a time-domain integrator "
+                         "needs the particle masses), not kind = \"" + kind + "\"");
+  if (s.kind == IntegratorKind::frequency && (test.kind == TestKind::creep || test.kind == TestKind::relaxation))
+    r.fail(t, "kind", "kind = \"frequency\" gives steady oscillation only; it cannot run [test] kind = \"" +
+                          std::string(test_kind_name(test.kind)) + "\" (use \"cvode\" or \"explicit\")");
+  return s;
+}
+
+OutputSpec read_output(const Reader& r, const Table& t) {
+  OutputSpec o;
+  if (!t.node) return o;
+  r.check_keys(t, {"vtk", "plots"});
+  o.vtk = r.boolean(t, "vtk", o.vtk);
+  o.plots = r.boolean(t, "plots", o.plots);
+  return o;
+}
+
+// ---------------------------------------------------------------- materials
+
+void load(const Reader& r, const toml::table& root, MaterialRef& ref, const std::string& where) {
+  try {
+    ref.data = io::read_material_file(ref.path);
+  } catch (const Error& e) {
+    const toml::node* n = root.at_path(where).node();
+    throw Error(r.at(n) + "material file \"" + ref.file + "\" (" + ref.path + "): " + e.what());
+  }
+}
+
+// delta, alpha from the material's [dem] table where the scenario does not give them.
+void fill_from_material(ContactLawSpec& law) {
+  const auto& dem = law.normal.data->dem;
+  if (law.delta_source != "scenario" && dem && dem->delta) {
+    law.delta = *dem->delta;
+    law.delta_source = "material";
+  }
+  if (law.alpha_source != "scenario" && !law.tangential && dem && dem->alpha) {
+    law.alpha = *dem->alpha;
+    law.alpha_source = "material";
+  }
+}
+
+void check_temperature(const Reader& r, const toml::table& root, const MaterialRef& ref,
+                       std::optional<double> T_C) {
+  try {
+    (void)material_at_temperature(*ref.data, T_C, "[test] temp_C");
+  } catch (const Error& e) {
+    const toml::node* n = root.at_path("test.temp_C").node();
+    throw Error(r.at(n) + "material file \"" + ref.file + "\": " + e.what());
+  }
+}
+
+void load_materials(const Reader& r, const toml::table& root, Scenario& s) {
+  ContactLawSpec& main = s.material.law;
+  load(r, root, main.normal, "material.file");
+  if (main.tangential) load(r, root, *main.tangential, "material.tangential_file");
+  fill_from_material(main);
+  for (std::size_t i = 0; i < s.material.pairs.size(); ++i) {
+    ContactLawSpec& law = s.material.pairs[i].law;
+    const std::string base = "material.pairs[" + std::to_string(i) + "].";
+    load(r, root, law.normal, base + "file");
+    if (law.tangential) load(r, root, *law.tangential, base + "tangential_file");
+    // Not given for the pair: its own material file's [dem] values, else those of [material]
+    // (now final, the main material's [dem] included).
+    if (law.delta_source == "inherited") law.delta = main.delta;
+    if (law.alpha_source == "inherited") law.alpha = main.alpha;
+    fill_from_material(law);
+  }
+  // The test temperature defaults to the main material's reference temperature.
+  if (!s.test.temp_C && main.normal.data->shift) s.test.temp_C = main.normal.data->shift->Tref_C();
+  std::vector<const MaterialRef*> refs{&main.normal};
+  if (main.tangential) refs.push_back(&*main.tangential);
+  for (const auto& p : s.material.pairs) {
+    refs.push_back(&p.law.normal);
+    if (p.law.tangential) refs.push_back(&*p.law.tangential);
+  }
+  for (const MaterialRef* ref : refs) check_temperature(r, root, *ref, s.test.temp_C);
+}
+
+}  // namespace
+
+std::vector<double> default_output_times(double duration_s) {
+  require_positive_finite("duration_s", duration_s);
+  std::vector<double> t(21);
+  for (int k = 0; k <= 20; ++k) t[k] = duration_s * std::pow(10.0, -4.0 + 0.2 * k);
+  t.back() = duration_s;
+  return t;
+}
+
+std::vector<std::string> SpecimenSpec::phase_names() const {
+  std::vector<std::string> names{"mastic"};
+  for (const auto& p : phases) names.push_back(p.name);
+  return names;
+}
+
+const char* specimen_kind_name(SpecimenSpec::Kind k) {
+  return k == SpecimenSpec::Kind::cubic ? "cubic" : "random";
+}
+const char* test_kind_name(TestKind k) {
+  switch (k) {
+    case TestKind::dsr: return "dsr";
+    case TestKind::uniaxial: return "uniaxial";
+    case TestKind::creep: return "creep";
+    case TestKind::relaxation: return "relaxation";
+  }
+  return "?";
+}
+const char* plate_mode_name(PlateMode m) { return m == PlateMode::torsion ? "torsion" : "axial"; }
+const char* plate_bonding_name(PlateBonding b) { return b == PlateBonding::rigid ? "rigid" : "elastic"; }
+const char* integrator_kind_name(IntegratorKind k) {
+  switch (k) {
+    case IntegratorKind::cvode: return "cvode";
+    case IntegratorKind::explicit_verlet: return "explicit";
+    case IntegratorKind::frequency: return "frequency";
+  }
+  return "?";
+}
+const char* linear_solver_name(LinearSolverKind k) { return k == LinearSolverKind::klu ? "klu" : "condensed"; }
+
+Scenario parse_scenario(std::string_view text, const std::string& source, const std::string& base_dir,
+                        const ScenarioReadOptions& options) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw Error(source + ":" + std::to_string(e.source().begin.line) + ":" +
+                std::to_string(e.source().begin.column) + ": TOML syntax: " + std::string(e.description()));
+  }
+  const Reader r(source);
+  const std::vector<std::string> tables{"specimen", "material", "test", "plates", "integrator", "output"};
+  for (auto&& [k, v] : root) {
+    const std::string key(k.str());
+    if (key == "description") {
+      if (!v.is_string())
+        throw Error(r.at(&v) + "description = " + Reader::show(v) + " must be a string");
+      continue;
+    }
+    if (std::find(tables.begin(), tables.end(), key) == tables.end())
+      throw Error(r.at(&v) + "unknown " + (v.is_table() ? "table [" + key + "]" : "top-level key '" + key + "'") +
+                  " (allowed: [" + join(tables, "], [") + "], description)");
+  }
+  const Table top{&root, "top level:"};
+
+  Scenario s;
+  s.source = source;
+  s.base_dir = base_dir;
+  s.specimen = read_specimen(r, r.table(top, "specimen", "[specimen]"), base_dir);
+  s.material = read_material(r, r.table(top, "material", "[material]"), base_dir, s.specimen.phase_names());
+  s.test = read_test(r, r.table(top, "test", "[test]"));
+  s.plates = read_plates(r, r.table(top, "plates", "[plates]"));
+  s.integrator = read_integrator(r, r.table(top, "integrator", "[integrator]"), s.test);
+  s.output = read_output(r, r.table(top, "output", "[output]"));
+  if (options.load_materials) load_materials(r, root, s);
+  return s;
+}
+
+Scenario read_scenario(const std::string& path, const ScenarioReadOptions& options) {
+  const std::string text = io::read_text_file(path);
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  return parse_scenario(text, path, dir, options);
+}
+
+}  // namespace vedem
