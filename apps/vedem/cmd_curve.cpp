@@ -46,7 +46,7 @@ void register_curve(CLI::App& app) {
       "Writes the columns freq_Hz,omega_rad_s,Gstar_Pa,phase_deg,Gp_Pa,Gpp_Pa,Jp_1_Pa,Jpp_1_Pa\n"
       "(G* = G' + i G'', J* = 1/G* = J' - i J'', 17 significant digits). With --temp the model is\n"
       "shifted by the material's [shift] function (and [shift.vertical] when present).\n"
-      "Example: vedem curve --material m.toml --freq-hz 0.01:100:41 --out curve.csv");
+      "Example: vedem curve --material m.toml --freq-hz 0.01:100:41 --out curve.csv\n");
   sub->add_option("--material", args->material, "Material file (TOML)")->required();
   sub->add_option("--freq-hz", args->freq,
                   "Frequencies in Hz: a comma-separated list (0.1,1,10) or LO:HI:N (N log-spaced points, "

@@ -1,29 +1,16 @@
 #include "vedem/scenario/build.hpp"
 
 #include <chrono>
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <numeric>
-#include <random>
 
 #include "vedem/core/error.hpp"
 #include "vedem/scenario/material_at.hpp"
 #include "vedem/specimen/cubic_array.hpp"
+#include "vedem/specimen/phases.hpp"
+#include "vedem/specimen/specimen_io.hpp"
 
 namespace vedem {
 
 namespace {
-
-// Uniform integer in [0, n) from the generator's raw bits (the same on every platform, unlike
-// std::uniform_int_distribution).
-std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % n;
-  std::uint64_t x;
-  do x = rng();
-  while (x >= limit);
-  return x % n;
-}
 
 BondMaterial bond_material(const ContactLawSpec& law, std::optional<double> T_C, const std::string& what) {
   if (!law.normal.data)
@@ -38,57 +25,73 @@ BondMaterial bond_material(const ContactLawSpec& law, std::optional<double> T_C,
   return b;
 }
 
-}  // namespace
+std::string joined(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
 
-double particle_volume_m3(const Particle& p, double density_kg_m3) { return p.mass_kg / density_kg_m3; }
+}  // namespace
 
 double specimen_density(const SpecimenSpec& spec) {
   return spec.kind == SpecimenSpec::Kind::cubic ? spec.cubic.density_kg_m3 : spec.random.density_kg_m3;
 }
 
-std::vector<double> assign_phases(Specimen& s, const std::vector<PhaseSpec>& phases, double density) {
-  s.phase_names = {"mastic"};
-  for (const auto& ph : phases) s.phase_names.push_back(ph.name);
+void assign_scenario_phases(Specimen& specimen, const std::vector<PhaseSpec>& phases) {
+  if (phases.empty()) {
+    specimen.phase_names = {"mastic"};
+    for (auto& p : specimen.particles) p.phase = 0;
+    return;
+  }
+  std::vector<std::string> names{"mastic"};
+  std::vector<double> fractions{1.0};
+  for (const auto& ph : phases) {
+    names.push_back(ph.name);
+    fractions.push_back(ph.volume_fraction);
+    fractions[0] -= ph.volume_fraction;
+  }
+  assign_phases_random(specimen, names, fractions, phases.front().seed);
+}
+
+std::vector<double> phase_volume_fractions(const Specimen& specimen) {
+  std::vector<double> mass(specimen.phase_names.size(), 0.0);
   double total = 0.0;
-  for (auto& p : s.particles) {
-    p.phase = 0;
-    total += particle_volume_m3(p, density);
+  for (const auto& p : specimen.particles) {
+    if (p.phase < 0 || p.phase >= static_cast<int>(mass.size()))
+      throw Error("particle phase " + std::to_string(p.phase) + " is outside the specimen's " +
+                  std::to_string(mass.size()) + " phases");
+    mass[p.phase] += p.mass_kg;
+    total += p.mass_kg;
   }
-  std::vector<double> volume(phases.size() + 1, 0.0);
-  volume[0] = total;
-  for (std::size_t k = 0; k < phases.size(); ++k) {
-    const int phase = static_cast<int>(k + 1);
-    std::vector<int> pool;
-    for (int i = 0; i < static_cast<int>(s.particles.size()); ++i)
-      if (s.particles[i].phase == 0) pool.push_back(i);
-    std::mt19937_64 rng(phases[k].seed);
-    for (std::size_t i = pool.size(); i > 1; --i) std::swap(pool[i - 1], pool[uniform_below(rng, i)]);
-    const double target = phases[k].volume_fraction * total;
-    for (int i : pool) {
-      const double v = particle_volume_m3(s.particles[i], density);
-      // Take the particle when that brings the phase's volume closer to the target.
-      if (std::abs(volume[phase] + v - target) >= std::abs(volume[phase] - target)) break;
-      s.particles[i].phase = phase;
-      volume[phase] += v;
-      volume[0] -= v;
-    }
-  }
-  for (double& v : volume) v = total > 0.0 ? v / total : 0.0;
-  return volume;
+  for (double& m : mass) m = total > 0.0 ? m / total : 0.0;
+  return mass;
 }
 
 BuiltSpecimen build_specimen(const Scenario& scenario) {
   const auto t0 = std::chrono::steady_clock::now();
   const SpecimenSpec& spec = scenario.specimen;
   BuiltSpecimen out;
-  if (spec.kind == SpecimenSpec::Kind::cubic) {
+  if (!spec.file.empty()) {
+    out.specimen = read_specimen(spec.file_path);
+    out.from_file = true;
+    const std::string head = scenario.source + ": [specimen] file = \"" + spec.file + "\": ";
+    if (!out.specimen.kind.empty() && out.specimen.kind != specimen_kind_name(spec.kind))
+      throw Error(head + "holds a \"" + out.specimen.kind + "\" specimen but kind = \"" +
+                  specimen_kind_name(spec.kind) + "\"; they must agree");
+    if (!spec.phases.empty() && out.specimen.phase_names != spec.phase_names())
+      throw Error(head + "has phases (" + joined(out.specimen.phase_names) +
+                  ") but [[specimen.phases]] asks for (" + joined(spec.phase_names()) +
+                  "); phases are assigned when the specimen is built, so they must agree");
+  } else if (spec.kind == SpecimenSpec::Kind::cubic) {
     out.specimen = make_cubic_array(spec.cubic);
+    assign_scenario_phases(out.specimen, spec.phases);
   } else {
     PackingReport report;
     out.specimen = make_laguerre_packing(spec.random, &report);
     out.packing = report;
+    assign_scenario_phases(out.specimen, spec.phases);
   }
-  out.phase_volume_fraction = assign_phases(out.specimen, spec.phases, specimen_density(spec));
+  out.phase_volume_fraction = phase_volume_fractions(out.specimen);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -99,7 +102,8 @@ BondMaterials make_bond_materials(const Scenario& s, const Specimen& specimen) {
   auto index = [&](const std::string& name) {
     for (std::size_t i = 0; i < names.size(); ++i)
       if (names[i] == name) return static_cast<int>(i);
-    throw Error(s.source + ": [[material.pairs]] phase \"" + name + "\" is not a phase of the specimen");
+    throw Error(s.source + ": [[material.pairs]] phase \"" + name + "\" is not a phase of the specimen (" +
+                joined(names) + ")");
   };
   for (const auto& p : s.material.pairs)
     m.set(index(p.phase_a), index(p.phase_b),

@@ -328,8 +328,14 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
       r.missing(pt, "volume_fraction", "the phase's share of the specimen volume, in (0, 1)");
     ph.volume_fraction = r.number(pt, "volume_fraction", 0.0, [](double x) { return x > 0.0 && x < 1.0; },
                                   "in (0, 1)");
-    ph.seed = static_cast<unsigned>(
-        r.integer(pt, "seed", static_cast<std::int64_t>(1 + i), 0, std::numeric_limits<unsigned>::max()));
+    if (ph.name.find_first_of(" \t\r\n") != std::string::npos)
+      r.fail(pt, "name", "name = \"" + ph.name + "\" must not contain whitespace (specimen files store it as one word)");
+    // One shuffled particle list serves every phase, so the phases share one seed.
+    const unsigned first = s.phases.empty() ? 1u : s.phases.front().seed;
+    ph.seed = static_cast<unsigned>(r.integer(pt, "seed", first, 0, std::numeric_limits<unsigned>::max()));
+    if (!s.phases.empty() && ph.seed != first)
+      r.fail(pt, "seed", "seed = " + std::to_string(ph.seed) + " must equal the first phase's seed = " +
+                             std::to_string(first) + " (the phases are drawn from one shuffled particle list)");
     total += ph.volume_fraction;
     if (!(total < 1.0))
       r.fail(pt, "volume_fraction", "volume_fraction = " + format_value(ph.volume_fraction) +

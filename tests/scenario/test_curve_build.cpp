@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <unistd.h>
 #include <sstream>
 #include <string>
 
@@ -12,6 +14,7 @@
 #include "vedem/scenario/build.hpp"
 #include "vedem/scenario/curve.hpp"
 #include "vedem/scenario/material_at.hpp"
+#include "vedem/specimen/specimen_io.hpp"
 
 using namespace vedem;
 using Catch::Matchers::Contains;
@@ -111,15 +114,16 @@ TEST_CASE("material at a temperature: shift, vertical shift and the rules", "[cu
   CHECK_THAT(error_of(wlf, -120.0), Contains("--temp = -120 is outside the material's shift function"));
 }
 
-TEST_CASE("phases: assigned by volume, deterministic, and the bond laws per pair", "[build]") {
+TEST_CASE("scenario phases: assigned by volume through the specimen module, deterministic", "[build]") {
   CubicArrayOptions o;
   o.diameter_m = 2.0e-3;
   o.height_m = 1.0e-3;
   o.radius_m = 1.0e-4;
   Specimen a = make_cubic_array(o), b = make_cubic_array(o);
-  const std::vector<PhaseSpec> phases{{"aggregate", 0.3, 5}, {"filler", 0.1, 9}};
-  const auto fa = assign_phases(a, phases, o.density_kg_m3);
-  const auto fb = assign_phases(b, phases, o.density_kg_m3);
+  const std::vector<PhaseSpec> phases{{"aggregate", 0.3, 5}, {"filler", 0.1, 5}};
+  assign_scenario_phases(a, phases);
+  assign_scenario_phases(b, phases);
+  const auto fa = phase_volume_fractions(a);
   REQUIRE(fa.size() == 3);
   CHECK(a.phase_names == std::vector<std::string>{"mastic", "aggregate", "filler"});
   const double one = 1.0 / a.particles.size();  // equal spheres: one particle's share
@@ -129,7 +133,8 @@ TEST_CASE("phases: assigned by volume, deterministic, and the bond laws per pair
   bool same = true;
   for (std::size_t i = 0; i < a.particles.size(); ++i) same = same && a.particles[i].phase == b.particles[i].phase;
   CHECK(same);
-  CHECK(fa == fb);
+  assign_scenario_phases(a, {});
+  CHECK(phase_volume_fractions(a) == std::vector<double>{1.0});
 }
 
 TEST_CASE("build_specimen and make_bond_materials from a scenario", "[build]") {
@@ -168,4 +173,34 @@ TEST_CASE("build_specimen and make_bond_materials from a scenario", "[build]") {
   CHECK(so.mode == PlateMode::torsion);
   CHECK(so.drive == PlateDrive::prescribed);
   CHECK(so.plates == PlateBonding::rigid);
+}
+
+TEST_CASE("[specimen] file: the specimen is read, and must agree with kind and phases", "[build]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("vedem_test_build_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Scenario s;
+  s.source = "case.toml";
+  s.specimen.cubic.diameter_m = 1.6e-3;
+  s.specimen.cubic.height_m = 0.8e-3;
+  s.specimen.cubic.radius_m = 1e-4;
+  s.specimen.phases = {{"aggregate", 0.25, 3}};
+  const BuiltSpecimen built = build_specimen(s);
+  write_specimen(built.specimen, (dir / "specimen.txt").string());
+
+  s.specimen.file = "specimen.txt";
+  s.specimen.file_path = (dir / "specimen.txt").string();
+  const BuiltSpecimen read = build_specimen(s);
+  CHECK(read.from_file);
+  CHECK(read.specimen.particles.size() == built.specimen.particles.size());
+  CHECK(read.specimen.phase_names == built.specimen.phase_names);
+  CHECK(read.phase_volume_fraction == built.phase_volume_fraction);
+
+  s.specimen.phases = {{"sand", 0.25, 3}};
+  CHECK_THROWS_WITH(build_specimen(s), Contains("case.toml: [specimen] file = \"specimen.txt\": has phases (mastic, aggregate)"));
+  s.specimen.phases.clear();
+  s.specimen.kind = SpecimenSpec::Kind::random;
+  CHECK_THROWS_WITH(build_specimen(s), Contains("holds a \"cubic\" specimen but kind = \"random\""));
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }

@@ -157,7 +157,7 @@ TEST_CASE("a full scenario file: every key read", "[scenario]") {
   CHECK(sp.phases[0].name == "aggregate");
   CHECK(sp.phases[0].volume_fraction == 0.3);
   CHECK(sp.phases[0].seed == 11u);
-  CHECK(sp.phases[1].seed == 2u);  // default 1 + index
+  CHECK(sp.phases[1].seed == 11u);  // the first phase's seed
   CHECK(sp.phase_names() == std::vector<std::string>{"mastic", "aggregate", "filler"});
 
   const MaterialSpec& m = s.material;
@@ -369,6 +369,11 @@ TEST_CASE("values out of range are errors naming key, value and rule", "[scenari
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"a\"\nvolume_fraction = 0.6\n"
                       "[[specimen.phases]]\nname = \"b\"\nvolume_fraction = 0.5\n"),
              Contains("case.toml:8: [[specimen.phases]] #2 volume_fraction = 0.5 brings the phases' total to 1.1"));
+  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"a\"\nvolume_fraction = 0.1\nseed = 3\n"
+                      "[[specimen.phases]]\nname = \"b\"\nvolume_fraction = 0.1\nseed = 4\n"),
+             Contains("case.toml:10: [[specimen.phases]] #2 seed = 4 must equal the first phase's seed = 3"));
+  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"coarse agg\"\nvolume_fraction = 0.2\n"),
+             Contains("case.toml:4: [[specimen.phases]] #1 name = \"coarse agg\" must not contain whitespace"));
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"mastic\"\nvolume_fraction = 0.2\n"),
              Contains("case.toml:4: [[specimen.phases]] #1 name = \"mastic\" is the matrix phase"));
   CHECK_THAT(error_of(kMinimal + "[integrator]\nkind = \"cvode\"\ninertia = false\n"),

@@ -18,25 +18,23 @@ struct BuiltSpecimen {
   Specimen specimen;
   std::optional<PackingReport> packing;  // random specimens that were built (not read)
   bool from_file = false;                // read from [specimen] file
-  // Achieved volume fraction of every phase (index = Particle::phase), by particle volume
-  // mass / density.
+  // Achieved volume fraction of every phase (index = Particle::phase).
   std::vector<double> phase_volume_fraction;
   double wall_s = 0.0;  // building (or reading) and phase assignment
 };
 
-// Volume of each particle, mass / density [m^3].
-double particle_volume_m3(const Particle& p, double density_kg_m3);
+// The phases of the scenario given to the specimen (specimen/phases.hpp, assign_phases_random:
+// one shuffled particle list, seeded with the phases' common seed, filled phase by phase; the
+// matrix "mastic" keeps the rest). No phases: every particle is "mastic".
+void assign_scenario_phases(Specimen& specimen, const std::vector<PhaseSpec>& phases);
 
-// Assigns phases 1..n (phases[k-1]) to particles, in the order listed: for each phase, the
-// particles still in phase 0 are visited in a random order (std::mt19937_64 seeded with the
-// phase's seed, Fisher-Yates) and taken while the phase's volume stays closest to
-// volume_fraction * total volume. Sets specimen.phase_names = "mastic" + the phases' names.
-// Returns the achieved volume fraction of every phase (phase 0 first). Deterministic.
-std::vector<double> assign_phases(Specimen& specimen, const std::vector<PhaseSpec>& phases,
-                                  double density_kg_m3);
+// Volume fraction of every phase (index = Particle::phase): its particles' mass over the total
+// (one density per specimen).
+std::vector<double> phase_volume_fractions(const Specimen& specimen);
 
 // Builds the specimen the scenario describes (make_cubic_array or make_laguerre_packing) and
-// assigns its phases.
+// assigns its phases; with [specimen] file, reads it instead (read_specimen) and checks that its
+// kind and phase names agree with the scenario's.
 BuiltSpecimen build_specimen(const Scenario& scenario);
 
 // The density of the scenario's specimen (cubic or random options).

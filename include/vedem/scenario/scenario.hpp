@@ -9,7 +9,7 @@
 //               file = a specimen file written by `vedem specimen` (then it is read, not built;
 //               the other keys are checked and echoed only);
 //               [[specimen.phases]] name, volume_fraction, seed: particles given to phases other
-//               than the matrix phase "mastic" (phase 0), which keeps the rest.
+//               than the matrix phase "mastic" (phase 0), which keeps the rest (one seed for all).
 //   [material]  file (relative to the scenario's directory), delta, alpha (default: the material
 //               file's [dem] values, else 1), tangential_file (Model I; then no alpha),
 //               [[material.pairs]] phase_a, phase_b, file, delta, alpha, tangential_file: the law
@@ -43,12 +43,14 @@
 
 namespace vedem {
 
-// A phase other than the matrix: particles are drawn at random (seeded) until their volume is
-// volume_fraction of the specimen's.
+// A phase other than the matrix: particles are drawn at random until their volume is
+// volume_fraction of the specimen's (specimen/phases.hpp, assign_phases_random).
 struct PhaseSpec {
-  std::string name;
+  std::string name;              // no whitespace, not "mastic"
   double volume_fraction = 0.0;  // in (0, 1); the fractions of all phases sum to less than 1
-  unsigned seed = 1;             // default: 1 + the phase's index in the list
+  // The phases are drawn from one shuffled particle list: every phase has the seed of the first
+  // (default 1); a phase giving another seed is an error.
+  unsigned seed = 1;
 };
 
 struct SpecimenSpec {
