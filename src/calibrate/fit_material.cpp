@@ -1,0 +1,584 @@
+#include "vedem/calibrate/fit_material.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "vedem/core/error.hpp"
+#include "vedem/io/atomic_file.hpp"
+#include "vedem/io/csv.hpp"
+
+namespace vedem::calibrate {
+
+namespace {
+
+constexpr double kDeg = kPi / 180.0;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// "burgers" -> 1, "gk:N" -> N, "gk" / "auto" -> 0 (select).
+int parse_model(const std::string& m) {
+  if (m == "burgers") return 1;
+  if (m == "gk" || m == "auto") return 0;
+  if (m.rfind("gk:", 0) == 0) {
+    const std::string n = m.substr(3);
+    char* end = nullptr;
+    const long v = std::strtol(n.c_str(), &end, 10);
+    if (!n.empty() && end == n.c_str() + n.size() && v >= 1 && v <= 60) return static_cast<int>(v);
+  }
+  throw Error("model = '" + m + "' must be burgers, gk, gk:N (N from 1 to 60) or auto");
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+}  // namespace
+
+void FitOptions::validate() const {
+  parse_model(model);
+  if (shift != "free" && shift != "wlf" && shift != "arrhenius" && shift != "none")
+    throw Error("shift = '" + shift + "' must be free, wlf, arrhenius or none");
+  parse_objective(objective);
+  if (replicate_policy != "scale" && replicate_policy != "exclude")
+    throw Error("replicate_policy = '" + replicate_policy + "' must be scale or exclude");
+  if (!modulus.empty() && modulus != "shear" && modulus != "axial")
+    throw Error("modulus = '" + modulus + "' must be shear, axial or empty (whatever the data hold)");
+  if (Tref_C) require_finite("Tref_C", *Tref_C);
+  if (N_max < 0 || N_max > 60) throw Error("N_max = " + std::to_string(N_max) + " must be in 0..60");
+  for (int r : replicates)
+    if (r < 1) throw Error("replicates: " + std::to_string(r) + " must be a positive replicate number");
+  require_positive_finite("vgp_tolerance_deg", vgp_tolerance_deg);
+  replicate_options.validate();
+  master_options.validate();
+  model_options.validate();
+}
+
+FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
+  const auto t_start = std::chrono::steady_clock::now();
+  opt_in.validate();
+  FitOptions opt = opt_in;
+  FitResult r;
+  r.options = opt;
+  r.source = data.source;
+
+  // ---- selection: material, modulus kind
+  Dataset mat = data.select(opt.material);
+  r.material = mat.points.front().material;
+  std::set<int> kinds;
+  for (const auto& p : mat.points) kinds.insert(static_cast<int>(p.kind));
+  ModulusKind kind;
+  if (opt.modulus.empty()) {
+    if (kinds.size() > 1)
+      throw Error(data.source + ": material '" + r.material +
+                  "' has both shear (Gstar_Pa) and axial (Estar_Pa) rows; choose one (modulus = shear | axial)");
+    kind = static_cast<ModulusKind>(*kinds.begin());
+  } else {
+    kind = opt.modulus == "shear" ? ModulusKind::shear : ModulusKind::axial;
+    if (!kinds.count(static_cast<int>(kind)))
+      throw Error(data.source + ": material '" + r.material + "' has no " + opt.modulus + " rows");
+  }
+  r.modulus = modulus_kind_name(kind);
+  Dataset kd;
+  kd.source = mat.source;
+  for (const auto& p : mat.points)
+    if (p.kind == kind) kd.points.push_back(p);
+
+  // ---- replicates
+  auto t0 = std::chrono::steady_clock::now();
+  r.replicates = analyse_replicates(kd, opt.replicate_options);
+  r.timings.replicates_s = seconds_since(t0);
+  const std::vector<int> all_reps = kd.replicates(r.material);
+  std::vector<int> reps = opt.replicates.empty() ? all_reps : opt.replicates;
+  for (int x : reps)
+    if (std::find(all_reps.begin(), all_reps.end(), x) == all_reps.end())
+      throw Error(data.source + ": material '" + r.material + "' has no replicate " + std::to_string(x));
+  auto fitted_rep = [&](int x) { return std::find(reps.begin(), reps.end(), x) != reps.end(); };
+
+  // Disagreeing replicates that enter the fit together with their reference are handled.
+  std::map<std::pair<int, double>, ReplicateHandling> handling;
+  for (const auto& c : r.replicates.comparisons) {
+    if (!c.disagrees() || !fitted_rep(c.rep) || !fitted_rep(c.reference_rep)) continue;
+    ReplicateHandling h;
+    h.rep = c.rep;
+    h.T_C = c.T_C;
+    h.factor = c.factor;
+    h.action = opt.replicate_policy == "scale" ? "scaled" : "excluded";
+    std::ostringstream why;
+    why << "replicate " << c.rep << " differs from replicate " << c.reference_rep << " at "
+        << format_value(c.T_C) << " C by |G*| factor " << fmt("%.3f", c.factor) << " and phase "
+        << fmt("%+.2f", c.phase_offset_deg) << " deg";
+    if (h.action == "scaled")
+      why << "; its |G*| is divided by " << fmt("%.3f", c.factor) << " (a per-replicate vertical factor)";
+    else
+      why << "; left out of the fit";
+    h.reason = why.str();
+    handling[{c.rep, c.T_C}] = h;
+    r.replicate_handling.push_back(h);
+  }
+
+  // ---- points to fit
+  int inertia = 0;
+  for (const auto& m : kd.points) {
+    FitPoint fp;
+    fp.T_C = m.T_C;
+    fp.rep = m.rep;
+    fp.line = m.line;
+    fp.omega_rad_s = m.omega_rad_s;
+    fp.modulus_Pa = m.modulus_Pa;
+    fp.phase_deg = m.phase_deg;
+    fp.used = fitted_rep(m.rep);
+    if (!fp.used) fp.note = "replicate not selected";
+    if (m.inertia_affected) {
+      fp.used = false;
+      fp.note = "phase > 90 deg: inertia-affected, left out";
+      ++inertia;
+    }
+    auto h = handling.find({m.rep, m.T_C});
+    if (fp.used && h != handling.end()) {
+      if (h->second.action == "scaled") {
+        fp.modulus_Pa = m.modulus_Pa / h->second.factor;
+        fp.note = "|G*| divided by replicate factor " + fmt("%.4f", h->second.factor);
+      } else {
+        fp.used = false;
+        fp.note = "replicate excluded: " + h->second.reason;
+      }
+    }
+    r.points.push_back(fp);
+  }
+  if (inertia > 0)
+    r.notes.push_back(std::to_string(inertia) + " inertia-affected point(s) (phase > 90 deg) left out of the fit");
+
+  std::map<double, Isotherm> iso_map;
+  for (const auto& p : r.points)
+    if (p.used) {
+      Isotherm& I = iso_map[p.T_C];
+      I.T_C = p.T_C;
+      I.points.push_back(IsothermPoint{p.omega_rad_s, p.modulus_Pa, p.phase_deg});
+    }
+  if (iso_map.empty()) throw Error(data.source + ": material '" + r.material + "': no points left to fit");
+  std::vector<Isotherm> iso;
+  for (auto& [T, I] : iso_map) iso.push_back(I);
+
+  // ---- shifts
+  t0 = std::chrono::steady_clock::now();
+  std::vector<double> Ts, la, lb;
+  if (opt.shift == "none") {
+    if (iso.size() != 1)
+      throw Error(data.source + ": material '" + r.material + "' has " + std::to_string(iso.size()) +
+                  " temperatures; shift = none fits one only (use free, wlf or arrhenius)");
+    const double T = iso[0].T_C;
+    if (opt.Tref_C && *opt.Tref_C != T)
+      throw Error("Tref_C = " + format_value(*opt.Tref_C) + " must be the data's only temperature " +
+                  format_value(T) + " C when shift = none");
+    r.shift = ShiftFunction::none(T);
+    Ts = {T};
+    la = {0.0};
+    lb = {0.0};
+    if (opt.vertical) r.notes.push_back("vertical shifts need two or more temperatures; ignored");
+  } else {
+    if (iso.size() < 2)
+      throw Error(data.source + ": material '" + r.material + "' has a single temperature (" +
+                  format_value(iso[0].T_C) + " C) but shift = " + opt.shift +
+                  " asks for time-temperature superposition; use shift = none");
+    MasterCurveOptions mo = opt.master_options;
+    mo.Tref_C = opt.Tref_C;
+    mo.vertical = opt.vertical;
+    r.master = build_master_curve(iso, mo);
+    const MasterCurve& mc = *r.master;
+    Ts = mc.T_C;
+    la = mc.log10_aT;
+    lb = mc.log10_bT;
+    try {
+      r.wlf = fit_wlf(Ts, la, mc.Tref_C);
+    } catch (const Error& e) {
+      r.wlf_error = e.what();
+    }
+    try {
+      r.arrhenius = fit_arrhenius(Ts, la, mc.Tref_C);
+    } catch (const Error& e) {
+      r.arrhenius_error = e.what();
+    }
+    if (opt.shift == "free") {
+      try {
+        r.shift = ShiftFunction::table(Ts, la);
+      } catch (const Error& e) {
+        throw Error(data.source + ": material '" + r.material +
+                    "': the free shift factors do not fall steadily with temperature, so TTS does not "
+                    "hold for these data (" + std::string(e.what()) + ")");
+      }
+    } else if (opt.shift == "wlf") {
+      if (!r.wlf) throw Error(data.source + ": material '" + r.material + "': " + r.wlf_error);
+      r.shift = r.wlf->function;
+    } else {
+      if (!r.arrhenius) throw Error(data.source + ": material '" + r.material + "': " + r.arrhenius_error);
+      r.shift = r.arrhenius->function;
+    }
+    for (const auto& pr : mc.pairs)
+      if (!pr.note.empty())
+        r.notes.push_back("isotherms " + format_value(pr.T_cold_C) + " and " + format_value(pr.T_warm_C) +
+                          " C: " + pr.note);
+    if (opt.vertical) r.vertical = io::VerticalShift{Ts, lb};
+    r.vgp = van_gurp_palmen(iso, opt.vertical ? lb : std::vector<double>{}, opt.vgp_tolerance_deg);
+    if (!r.vgp->acceptable) r.notes.push_back(r.vgp->verdict);
+  }
+  r.timings.master_curve_s = seconds_since(t0);
+
+  auto log10_bT_at = [&](double T) { return r.vertical ? r.vertical->log10_bT_at(T) : 0.0; };
+
+  // ---- model fit on the reduced data
+  t0 = std::chrono::steady_clock::now();
+  std::vector<MasterPoint> mp;
+  for (const auto& p : r.points)
+    if (p.used) {
+      const double aT = r.shift.aT(p.T_C), bT = std::pow(10.0, log10_bT_at(p.T_C));
+      mp.push_back(MasterPoint{aT * p.omega_rad_s, p.modulus_Pa / bT, p.phase_deg});
+    }
+  ModelFitOptions fo = opt.model_options;
+  fo.objective = parse_objective(opt.objective);
+  const int N = parse_model(opt.model);
+  if (N == 0) {
+    const double sl = r.replicates.has_replicates ? r.replicates.sigma_log10G * std::log(10.0) : 0.0;
+    const double sp = r.replicates.has_replicates ? r.replicates.sigma_phase_deg * kDeg : 0.0;
+    ModelSelection sel = select_gk(mp, opt.N_max, sl, sp, fo);
+    r.fit = std::move(sel.best);
+    r.selection = std::move(sel.report);
+    r.model_choice = std::string(r.fit.model.kind()) + " N = " + std::to_string(r.fit.model.kelvin_count()) +
+                     " (" + opt.model + ": grid size " +
+                     std::to_string(r.selection.candidates[static_cast<std::size_t>(r.selection.chosen)].grid_size) +
+                     " chosen by BIC)";
+  } else {
+    r.fit = N == 1 ? fit_burgers(mp, fo) : fit_gk(mp, N, fo);
+    r.model_choice = std::string(r.fit.model.kind()) + " N = " + std::to_string(r.fit.model.kelvin_count()) +
+                     " (" + opt.model + ", as asked" +
+                     (static_cast<int>(r.fit.model.kelvin_count()) < N ? "; NNLS dropped " +
+                      std::to_string(N - static_cast<int>(r.fit.model.kelvin_count())) + " element(s)" : std::string()) + ")";
+    r.selection.criterion = "none (model given)";
+    SelectionCandidate c;
+    c.grid_size = N;
+    c.N = static_cast<int>(r.fit.model.kelvin_count());
+    c.k = r.fit.model.parameter_count();
+    c.objective = r.fit.objective;
+    c.rss_log = r.fit.rss_log;
+    c.errors = r.fit.errors;
+    c.seconds = r.fit.seconds;
+    r.selection.candidates.push_back(c);
+    r.selection.chosen = 0;
+  }
+  r.model = r.fit.model;
+  if (opt.refine_shifts && r.master && opt.shift == "free") {
+    std::vector<ShiftedPoint> sp;
+    for (const auto& p : r.points)
+      if (p.used) {
+        const int g = static_cast<int>(std::find(Ts.begin(), Ts.end(), p.T_C) - Ts.begin());
+        sp.push_back(ShiftedPoint{p.omega_rad_s, p.modulus_Pa, p.phase_deg, g});
+      }
+    int ref = 0;
+    for (std::size_t i = 0; i < Ts.size(); ++i)
+      if (std::abs(Ts[i] - r.master->Tref_C) < std::abs(Ts[static_cast<std::size_t>(ref)] - r.master->Tref_C)) ref = static_cast<int>(i);
+    JointFit jf = refine_with_shifts(sp, r.model, la, lb, ref, opt.vertical, fo);
+    bool monotone = true;
+    for (std::size_t i = 1; i < Ts.size(); ++i) monotone = monotone && jf.log10_aT[i] < jf.log10_aT[i - 1];
+    if (monotone) {
+      r.fit = jf.fit;
+      r.model = jf.fit.model;
+      la = jf.log10_aT;
+      lb = jf.log10_bT;
+      r.shift = ShiftFunction::table(Ts, la);
+      if (opt.vertical) r.vertical = io::VerticalShift{Ts, lb};
+      r.notes.push_back("shift factors refined jointly with the model (the model-free ones are in the master curve)");
+    } else {
+      r.notes.push_back("joint refinement of the shifts gave shift factors that do not fall with temperature; "
+                        "kept the model-free shifts and the model fitted to them");
+    }
+  }
+  r.timings.model_fit_s = seconds_since(t0);
+  if (r.vertical) {
+    // The classical vertical factor T rho / (Tref rho_ref) spans at most log10(Tmax/Tmin) (kelvin)
+    // over the data, density changing less than temperature; larger factors absorb something else.
+    double bmax = 0.0;
+    for (double b : r.vertical->log10_bT) bmax = std::max(bmax, std::abs(b));
+    const double phys = std::log10((Ts.back() + kZeroCelsius_K) / (Ts.front() + kZeroCelsius_K));
+    if (bmax > phys)
+      r.notes.push_back("vertical shift factors reach 10^" + fmt("%.2f", bmax) + " = " +
+                        fmt("%.3g", std::pow(10.0, bmax)) +
+                        ", beyond the density-temperature factor T rho / (Tref rho_ref) (at most 10^" +
+                        fmt("%.2f", phys) + " over these temperatures): they absorb the isotherms' "
+                        "phase mismatch at equal |G*| (van Gurp-Palmen) rather than a physical vertical shift");
+  }
+
+  // ---- errors at the data's own temperatures
+  std::map<double, ErrorAccumulator> perT;
+  ErrorAccumulator all;
+  for (auto& p : r.points) {
+    p.aT = r.shift.aT(p.T_C);
+    p.bT = std::pow(10.0, log10_bT_at(p.T_C));
+    const auto J = r.model.compliance(p.aT * p.omega_rad_s);
+    p.modulus_fit_Pa = p.bT / std::abs(J);
+    p.phase_fit_deg = std::atan2(-J.imag(), J.real()) / kDeg;
+    if (!p.used) continue;
+    perT[p.T_C].add(p.modulus_Pa, p.modulus_fit_Pa, p.phase_deg, p.phase_fit_deg);
+    all.add(p.modulus_Pa, p.modulus_fit_Pa, p.phase_deg, p.phase_fit_deg);
+  }
+  r.overall = all.summary();
+  for (const auto& [T, acc] : perT)
+    r.per_temperature.push_back(TemperatureErrors{T, r.shift.log10_aT(T), log10_bT_at(T), acc.summary()});
+  r.timings.total_s = seconds_since(t_start);
+  return r;
+}
+
+std::string FitResult::summary() const {
+  std::ostringstream o;
+  o << "material '" << material << "' (" << modulus << ", " << source << ")\n";
+  o << "  model: " << model_choice << "; objective " << options.objective << "; " << fit.optimizer << "\n";
+  if (master) {
+    o << "  shift: " << options.shift << (options.vertical ? " + vertical" : "") << ", Tref " << format_value(master->Tref_C) << " C\n";
+    if (wlf) o << "    " << wlf->text() << "\n";
+    if (arrhenius) o << "    " << arrhenius->text() << "\n";
+    if (vgp) o << "    " << vgp->verdict << "\n";
+  } else {
+    o << "  shift: none (single temperature " << format_value(shift.Tref_C()) << " C)\n";
+  }
+  o << "  " << replicates.summary();
+  for (const auto& h : replicate_handling) o << "    handled: " << h.reason << "\n";
+  o << "  errors overall: " << overall.text() << "\n";
+  for (const auto& t : per_temperature)
+    o << "    " << fmt("%6.1f", t.T_C) << " C  log10 aT " << fmt("%+7.3f", t.log10_aT)
+      << (vertical ? "  log10 bT " + fmt("%+6.3f", t.log10_bT) : std::string()) << "  " << t.errors.text() << "\n";
+  if (selection.candidates.size() > 1) {
+    o << "  selection: " << selection.criterion << "\n   ";
+    for (std::size_t i = 0; i < selection.candidates.size(); ++i) {
+      const auto& c = selection.candidates[i];
+      o << " N" << c.N << ":" << fmt("%.1f", c.bic) << (static_cast<int>(i) == selection.chosen ? "*" : "");
+    }
+    o << "\n";
+  }
+  for (const auto& n : notes) o << "  note: " << n << "\n";
+  o << "  time: " << fmt("%.2f", timings.total_s) << " s (replicates " << fmt("%.3f", timings.replicates_s)
+    << ", master curve " << fmt("%.3f", timings.master_curve_s) << ", model " << fmt("%.2f", timings.model_fit_s) << ")\n";
+  return o.str();
+}
+
+io::MaterialFile to_material_file(const FitResult& r) {
+  io::Provenance p;
+  p.source_file = r.source;
+  p.material = r.material;
+  p.modulus = r.modulus;
+  p.model = r.model_choice;
+  p.shift = r.options.shift + (r.vertical ? " + vertical" : "");
+  p.objective = r.options.objective;
+  std::string reps;
+  std::set<int> used;
+  for (const auto& pt : r.points)
+    if (pt.used) used.insert(pt.rep);
+  for (int x : used) reps += (reps.empty() ? "" : ", ") + std::to_string(x);
+  for (const auto& h : r.replicate_handling)
+    reps += "; rep " + std::to_string(h.rep) + " at " + format_value(h.T_C) + " C " + h.action +
+            " (factor " + fmt("%.4f", h.factor) + ")";
+  p.replicates = reps;
+  p.created_by = "vedem fit";
+  p.err_Gstar_pct = r.overall.Gstar_pct;
+  p.err_phase_pct = r.overall.phase_pct;
+  p.err_phase_deg = r.overall.phase_deg;
+  return io::MaterialFile{r.model, r.shift, r.vertical, std::nullopt, p};
+}
+
+namespace {
+
+nlohmann::ordered_json errors_json(const ErrorSummary& e) {
+  return {{"n", e.n},
+          {"Gstar_pct", e.Gstar_pct},
+          {"phase_pct", e.phase_pct},
+          {"phase_deg", e.phase_deg},
+          {"max_Gstar_pct", e.max_Gstar_pct},
+          {"max_phase_deg", e.max_phase_deg}};
+}
+
+nlohmann::ordered_json shift_fit_json(const ShiftFit& f) {
+  nlohmann::ordered_json j;
+  j["kind"] = f.function.kind_name();
+  j["Tref_C"] = f.function.Tref_C();
+  if (f.function.kind() == ShiftFunction::Kind::wlf) {
+    j["C1"] = f.function.C1();
+    j["C2"] = f.function.C2_C();
+  } else {
+    j["Ea_J_mol"] = f.function.Ea_J_mol();
+  }
+  j["rms_residual_decades"] = f.rms_residual;
+  j["max_abs_residual_decades"] = f.max_abs_residual;
+  j["T_C"] = f.T_C;
+  j["residual_decades"] = f.residual;
+  return j;
+}
+
+}  // namespace
+
+void write_fit_outputs(const FitResult& r, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("cannot create output directory " + dir + ": " + ec.message());
+  const std::filesystem::path d(dir);
+
+  io::write_material_file((d / "material.toml").string(), to_material_file(r));
+
+  using json = nlohmann::ordered_json;
+  json j;
+  j["material"] = r.material;
+  j["source"] = r.source;
+  j["modulus"] = r.modulus;
+  j["options"] = {{"model", r.options.model},
+                  {"shift", r.options.shift},
+                  {"vertical", r.options.vertical},
+                  {"objective", r.options.objective},
+                  {"Tref_C", r.options.Tref_C ? json(*r.options.Tref_C) : json(nullptr)},
+                  {"replicates", r.options.replicates},
+                  {"replicate_policy", r.options.replicate_policy},
+                  {"vgp_tolerance_deg", r.options.vgp_tolerance_deg}};
+  json model;
+  model["kind"] = r.model.kind();
+  model["Em_Pa"] = r.model.Em_Pa();
+  model["Cm_Pa_s"] = r.model.Cm_Pa_s();
+  model["kelvin"] = json::array();
+  for (const auto& k : r.model.kelvin())
+    model["kelvin"].push_back({{"E_Pa", k.E_Pa}, {"C_Pa_s", k.C_Pa_s}, {"tau_s", k.tau_s()}});
+  model["choice"] = r.model_choice;
+  model["optimizer"] = r.fit.optimizer;
+  model["objective_value"] = r.fit.objective;
+  j["model"] = model;
+
+  json shift;
+  shift["kind"] = r.shift.kind_name();
+  shift["Tref_C"] = r.shift.Tref_C();
+  if (r.master) {
+    shift["method"] = r.master->method;
+    json fr = json::array();
+    for (std::size_t i = 0; i < r.master->T_C.size(); ++i)
+      fr.push_back({{"T_C", r.master->T_C[i]},
+                    {"log10_aT", r.master->log10_aT[i]},
+                    {"log10_bT", r.master->log10_bT[i]},
+                    {"log10_aT_used", r.shift.log10_aT(r.master->T_C[i])}});
+    shift["free"] = fr;
+    json pairs = json::array();
+    for (const auto& p : r.master->pairs)
+      pairs.push_back({{"T_cold_C", p.T_cold_C},
+                       {"T_warm_C", p.T_warm_C},
+                       {"log10_aT_step", p.log10_aT_step},
+                       {"log10_bT_step", p.log10_bT_step},
+                       {"overlap_decades", p.overlap_decades},
+                       {"rms_log10G", p.rms_log10G},
+                       {"rms_phase_deg", p.rms_phase_deg}});
+    shift["pairs"] = pairs;
+    shift["noise_scales"] = {{"sigma_log10G", r.master->sigma_log10G},
+                             {"sigma_phase_deg", r.master->sigma_phase_deg},
+                             {"estimated_from_polynomials", r.master->sigma_estimated}};
+  }
+  shift["wlf"] = r.wlf ? shift_fit_json(*r.wlf) : json({{"error", r.wlf_error}});
+  shift["arrhenius"] = r.arrhenius ? shift_fit_json(*r.arrhenius) : json({{"error", r.arrhenius_error}});
+  shift["vertical"] = r.vertical ? json({{"T_C", r.vertical->T_C}, {"log10_bT", r.vertical->log10_bT}}) : json(nullptr);
+  j["shift"] = shift;
+
+  if (r.vgp) {
+    json v;
+    v["worst_rms_deg"] = r.vgp->worst_rms_deg;
+    v["tolerance_deg"] = r.vgp->tolerance_deg;
+    v["acceptable"] = r.vgp->acceptable;
+    v["verdict"] = r.vgp->verdict;
+    v["pairs"] = json::array();
+    for (const auto& p : r.vgp->pairs)
+      v["pairs"].push_back({{"T_cold_C", p.T_cold_C}, {"T_warm_C", p.T_warm_C}, {"overlap", p.overlap},
+                            {"rms_deg", p.rms_deg}, {"max_deg", p.max_deg}});
+    j["van_gurp_palmen"] = v;
+  } else {
+    j["van_gurp_palmen"] = nullptr;
+  }
+
+  json rep;
+  const ReplicateReport& R = r.replicates;
+  rep["replicates"] = R.replicates;
+  rep["reference_rep"] = R.reference_rep;
+  rep["has_replicates"] = R.has_replicates;
+  rep["sigma_log10G"] = R.sigma_log10G;
+  rep["sigma_Gstar_pct"] = 100.0 * (std::pow(10.0, R.sigma_log10G) - 1.0);
+  rep["sigma_phase_deg"] = R.sigma_phase_deg;
+  rep["noise_dof"] = R.noise_dof;
+  rep["tolerance_pct"] = R.options.tolerance_pct;
+  rep["phase_tolerance_deg"] = R.options.phase_tolerance_deg;
+  rep["comparisons"] = json::array();
+  for (const auto& c : R.comparisons)
+    rep["comparisons"].push_back({{"T_C", c.T_C}, {"rep", c.rep}, {"reference_rep", c.reference_rep},
+                                  {"n", c.n}, {"factor", c.factor}, {"factor_min", c.factor_min},
+                                  {"factor_max", c.factor_max}, {"phase_offset_deg", c.phase_offset_deg},
+                                  {"modulus_disagrees", c.modulus_disagrees},
+                                  {"phase_disagrees", c.phase_disagrees}});
+  rep["findings"] = json::array();
+  for (const auto& f : R.findings)
+    rep["findings"].push_back({{"rep", f.rep}, {"reference_rep", f.reference_rep}, {"T_C", f.T_C},
+                               {"factor_min", f.factor_min}, {"factor_max", f.factor_max},
+                               {"point_factor_min", f.point_factor_min}, {"point_factor_max", f.point_factor_max},
+                               {"phase_offset_min_deg", f.phase_offset_min_deg},
+                               {"phase_offset_max_deg", f.phase_offset_max_deg}, {"text", f.text}});
+  rep["handling"] = json::array();
+  for (const auto& h : r.replicate_handling)
+    rep["handling"].push_back({{"rep", h.rep}, {"T_C", h.T_C}, {"factor", h.factor}, {"action", h.action},
+                               {"reason", h.reason}});
+  j["replicates"] = rep;
+
+  json sel;
+  sel["criterion"] = r.selection.criterion;
+  sel["chosen_N"] = r.model.kelvin_count();
+  sel["candidates"] = json::array();
+  for (std::size_t i = 0; i < r.selection.candidates.size(); ++i) {
+    const auto& c = r.selection.candidates[i];
+    sel["candidates"].push_back({{"grid_size", c.grid_size}, {"N", c.N}, {"k", c.k}, {"objective", c.objective},
+                                 {"rss_log", c.rss_log}, {"chi2", c.chi2}, {"bic", c.bic},
+                                 {"chosen", static_cast<int>(i) == r.selection.chosen},
+                                 {"errors", errors_json(c.errors)}, {"seconds", c.seconds}});
+  }
+  j["selection"] = sel;
+
+  json err;
+  err["definition"] = "seed 002: mean relative error of |G*| and of phase (%), and mean absolute phase error (deg), "
+                      "against the data at their own temperatures";
+  err["overall"] = errors_json(r.overall);
+  err["per_temperature"] = json::array();
+  for (const auto& t : r.per_temperature) {
+    json e = errors_json(t.errors);
+    e["T_C"] = t.T_C;
+    e["log10_aT"] = t.log10_aT;
+    e["log10_bT"] = t.log10_bT;
+    err["per_temperature"].push_back(e);
+  }
+  j["errors"] = err;
+  j["timings_s"] = {{"replicates", r.timings.replicates_s}, {"master_curve", r.timings.master_curve_s},
+                    {"model_fit", r.timings.model_fit_s}, {"total", r.timings.total_s}};
+  j["notes"] = r.notes;
+  io::write_file_atomic((d / "fit.json").string(), j.dump(2) + "\n");
+
+  const std::string M = r.modulus == "axial" ? "Estar" : "Gstar";
+  std::ostringstream c;
+  c << "material,rep,T_C,freq_Hz,omega_rad_s,aT,bT,reduced_freq_Hz," << M << "_Pa," << M
+    << "_fit_Pa,phase_deg,phase_fit_deg,used,note,line\n";
+  for (const auto& p : r.points) {
+    c << io::csv_field(r.material) << "," << p.rep << "," << io::csv_number(p.T_C) << ","
+      << io::csv_number(p.omega_rad_s / (2.0 * kPi)) << "," << io::csv_number(p.omega_rad_s) << ","
+      << io::csv_number(p.aT) << "," << io::csv_number(p.bT) << ","
+      << io::csv_number(p.aT * p.omega_rad_s / (2.0 * kPi)) << "," << io::csv_number(p.modulus_Pa) << ","
+      << io::csv_number(p.modulus_fit_Pa) << "," << io::csv_number(p.phase_deg) << ","
+      << io::csv_number(p.phase_fit_deg) << "," << (p.used ? 1 : 0) << "," << io::csv_field(p.note) << ","
+      << p.line << "\n";
+  }
+  io::write_file_atomic((d / "fit_points.csv").string(), c.str());
+}
+
+}  // namespace vedem::calibrate

@@ -1,0 +1,242 @@
+#include "vedem/calibrate/master_curve.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "polyfit.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/rheology/gk_model.hpp"
+
+namespace vedem::calibrate {
+
+namespace {
+
+struct Curves {
+  double T_C;
+  detail::Curve logG, phase;
+};
+
+struct PairEval {
+  double D = std::numeric_limits<double>::infinity();
+  double v = 0.0, overlap = 0.0, rms_logG = 0.0, rms_phase = 0.0;
+};
+
+constexpr int kQuad = 64;  // midpoint nodes over the overlap
+
+// Mismatch of A moved by s against B. `phase_only`: D is the phase term alone (the vertical-shift
+// mode); otherwise both terms with A unshifted vertically. v, the mean log10|G*| offset that a
+// vertical shift would remove, is returned either way.
+PairEval eval_pair(const Curves& A, const Curves& B, double s, bool phase_only, double sG, double sP) {
+  PairEval e;
+  const double lo = std::max(A.logG.lo + s, B.logG.lo), hi = std::min(A.logG.hi + s, B.logG.hi);
+  if (!(hi > lo)) return e;
+  e.overlap = hi - lo;
+  double dG[kQuad], dP[kQuad];
+  double mean_dG = 0.0;
+  for (int k = 0; k < kQuad; ++k) {
+    const double x = lo + (k + 0.5) * (hi - lo) / kQuad;
+    dG[k] = A.logG(x - s) - B.logG(x);
+    dP[k] = A.phase(x - s) - B.phase(x);
+    mean_dG += dG[k] / kQuad;
+  }
+  e.v = -mean_dG;
+  const double vG = phase_only ? e.v : 0.0;
+  double sg = 0.0, sp = 0.0;
+  for (int k = 0; k < kQuad; ++k) {
+    sg += (dG[k] + vG) * (dG[k] + vG) / kQuad;
+    sp += dP[k] * dP[k] / kQuad;
+  }
+  e.rms_logG = std::sqrt(sg);
+  e.rms_phase = std::sqrt(sp);
+  e.D = phase_only ? sp / (sP * sP) : sg / (sG * sG) + sp / (sP * sP);
+  return e;
+}
+
+// Minimises D over s in [s_lo, s_hi]: a scan with step h, then golden section within one step of
+// the best point. *at_limit: the best scan point is the first or last (the optimum is not inside).
+double minimise(const Curves& A, const Curves& B, double s_lo, double s_hi, double step,
+                bool phase_only, double sG, double sP, bool* at_limit) {
+  const int steps = std::max(2, static_cast<int>(std::ceil((s_hi - s_lo) / step)));
+  const double h = (s_hi - s_lo) / steps;
+  int best_i = 0;
+  double best_D = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= steps; ++i) {
+    const double D = eval_pair(A, B, s_lo + i * h, phase_only, sG, sP).D;
+    if (D < best_D) {
+      best_D = D;
+      best_i = i;
+    }
+  }
+  *at_limit = best_i == 0 || best_i == steps;
+  const double best_s = s_lo + best_i * h;
+  auto f = [&](double s) { return eval_pair(A, B, s, phase_only, sG, sP).D; };
+  double a = std::max(s_lo, best_s - h), b = std::min(s_hi, best_s + h);
+  const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+  double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
+  double f1 = f(c1), f2 = f(c2);
+  for (int it = 0; it < 60 && (b - a) > 1e-9; ++it) {
+    if (f1 < f2) {
+      b = c2;
+      c2 = c1;
+      f2 = f1;
+      c1 = b - gr * (b - a);
+      f1 = f(c1);
+    } else {
+      a = c1;
+      c1 = c2;
+      f1 = f2;
+      c2 = a + gr * (b - a);
+      f2 = f(c2);
+    }
+  }
+  const double s = 0.5 * (a + b);
+  return f(s) <= best_D ? s : best_s;
+}
+
+}  // namespace
+
+void MasterCurveOptions::validate() const {
+  if (Tref_C) require_finite("master curve Tref_C", *Tref_C);
+  require_non_negative_finite("master curve sigma_log10G", sigma_log10G);
+  require_non_negative_finite("master curve sigma_phase_deg", sigma_phase_deg);
+  if (poly_degree < 0 || poly_degree > 6)
+    throw Error("master curve poly_degree = " + std::to_string(poly_degree) +
+                " must be between 0 (piecewise-linear interpolation) and 6");
+  if (!(min_overlap_fraction > 0.0 && min_overlap_fraction <= 1.0))
+    throw Error("master curve min_overlap_fraction = " + format_value(min_overlap_fraction) +
+                " must be in (0, 1]");
+  if (!(scan_step_decades > 0.0 && scan_step_decades <= 0.1))
+    throw Error("master curve scan_step_decades = " + format_value(scan_step_decades) +
+                " must be in (0, 0.1]");
+}
+
+MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
+                               const MasterCurveOptions& opt) {
+  opt.validate();
+  if (isotherms_in.size() < 2) {
+    std::string t = isotherms_in.empty() ? "none" : "T = " + format_value(isotherms_in[0].T_C) + " C";
+    throw Error("time-temperature superposition needs at least 2 temperatures; the data have " +
+                std::to_string(isotherms_in.size()) + " (" + t +
+                "): fit without shifting (shift none) or add temperatures");
+  }
+  std::vector<Isotherm> iso = isotherms_in;
+  std::sort(iso.begin(), iso.end(), [](const Isotherm& a, const Isotherm& b) { return a.T_C < b.T_C; });
+
+  // 1. Isotherm polynomials.
+  std::vector<Curves> cv;
+  for (std::size_t i = 0; i < iso.size(); ++i) {
+    const Isotherm& I = iso[i];
+    require_finite("isotherm T_C", I.T_C);
+    if (i > 0 && I.T_C == iso[i - 1].T_C)
+      throw Error("two isotherms at T = " + format_value(I.T_C) + " C; merge them into one");
+    std::vector<double> x, g, p;
+    for (const auto& pt : I.points) {
+      const std::string at = "isotherm " + format_value(I.T_C) + " C: ";
+      require_positive_finite(at + "omega_rad_s", pt.omega_rad_s);
+      require_positive_finite(at + "modulus_Pa", pt.modulus_Pa);
+      require_finite(at + "phase_deg", pt.phase_deg);
+      x.push_back(std::log10(pt.omega_rad_s));
+      g.push_back(std::log10(pt.modulus_Pa));
+      p.push_back(pt.phase_deg);
+    }
+    std::vector<double> xs = x;
+    std::sort(xs.begin(), xs.end());
+    const auto distinct = std::unique(xs.begin(), xs.end()) - xs.begin();
+    if (distinct < 3)
+      throw Error("isotherm " + format_value(I.T_C) + " C has " + std::to_string(distinct) +
+                  " distinct frequencies; shifting needs at least 3");
+    cv.push_back(Curves{I.T_C, detail::make_curve(x, g, opt.poly_degree), detail::make_curve(x, p, opt.poly_degree)});
+  }
+
+  MasterCurve mc;
+  mc.vertical = opt.vertical;
+  double sG = opt.sigma_log10G, sP = opt.sigma_phase_deg;
+  mc.sigma_estimated = !(sG > 0.0 && sP > 0.0);
+  if (mc.sigma_estimated) {
+    sG = 1.0 / std::log(10.0);
+    sP = 180.0 / kPi;
+  }
+  mc.sigma_log10G = sG;
+  mc.sigma_phase_deg = sP;
+
+  // 2. Pairwise shifts.
+  const std::size_t n = cv.size();
+  std::vector<double> step_a(n - 1), step_b(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const Curves& A = cv[k];
+    const Curves& B = cv[k + 1];
+    const double rA = A.logG.hi - A.logG.lo, rB = B.logG.hi - B.logG.lo;
+    const double Lmin = opt.min_overlap_fraction * std::min(rA, rB);
+    const double s_lo = B.logG.lo - A.logG.hi + Lmin, s_hi = B.logG.hi - A.logG.lo - Lmin;
+    if (!(s_hi >= s_lo))
+      throw Error("isotherms " + format_value(A.T_C) + " C and " + format_value(B.T_C) +
+                  " C cannot overlap by " + format_value(Lmin) + " decades");
+    bool at_limit = false;
+    double s = minimise(A, B, s_lo, s_hi, opt.scan_step_decades, opt.vertical, sG, sP, &at_limit);
+    std::string note;
+    if (opt.vertical && at_limit) {
+      // Phase alone does not locate the shift here (its best match is at the edge of the allowed
+      // overlap: a phase plateau, or isotherms whose phase curves differ in shape). Shifting along
+      // such a curve trades horizontal for vertical shift without limit, so the pair is shifted
+      // as without vertical shifts, and v is only the mean |G*| offset left at that position.
+      s = minimise(A, B, s_lo, s_hi, opt.scan_step_decades, false, sG, sP, &at_limit);
+      note = "phase alone does not locate this shift (best phase match at the overlap limit); "
+             "shifted by |G*| and phase, vertical factor = mean |G*| offset there";
+    }
+    if (at_limit && note.empty())
+      note = "best match at the overlap limit: the isotherms do not superpose well";
+    const PairEval e = eval_pair(A, B, s, opt.vertical, sG, sP);
+    step_a[k] = s;
+    step_b[k] = opt.vertical ? -e.v : 0.0;  // v = log bT(warm) - log bT(cold)
+    PairShift ps;
+    ps.T_cold_C = A.T_C;
+    ps.T_warm_C = B.T_C;
+    ps.log10_aT_step = s;
+    ps.log10_bT_step = step_b[k];
+    ps.note = note;
+    ps.overlap_decades = e.overlap;
+    ps.rms_log10G = e.rms_logG;
+    ps.rms_phase_deg = e.rms_phase;
+    mc.pairs.push_back(ps);
+  }
+
+  // 3. Accumulate from the warmest (0) and refer to Tref.
+  mc.T_C.resize(n);
+  mc.log10_aT.assign(n, 0.0);
+  mc.log10_bT.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) mc.T_C[i] = cv[i].T_C;
+  for (std::size_t k = n - 1; k-- > 0;) {
+    mc.log10_aT[k] = mc.log10_aT[k + 1] + step_a[k];
+    mc.log10_bT[k] = mc.log10_bT[k + 1] + step_b[k];
+  }
+  mc.Tref_C = opt.Tref_C ? *opt.Tref_C : mc.T_C[(n - 1) / 2];
+  auto interp = [&](const std::vector<double>& y, double T) {
+    std::size_t k = 0;
+    while (k + 2 < n && T > mc.T_C[k + 1]) ++k;
+    const double w = (T - mc.T_C[k]) / (mc.T_C[k + 1] - mc.T_C[k]);
+    return y[k] + w * (y[k + 1] - y[k]);
+  };
+  const double a0 = interp(mc.log10_aT, mc.Tref_C), b0 = interp(mc.log10_bT, mc.Tref_C);
+  for (std::size_t i = 0; i < n; ++i) {
+    mc.log10_aT[i] -= a0;
+    mc.log10_bT[i] -= b0;
+    if (mc.T_C[i] == mc.Tref_C) mc.log10_aT[i] = mc.log10_bT[i] = 0.0;  // exact at Tref
+  }
+
+  std::ostringstream m;
+  m << "pairwise overlap of adjacent isotherms ("
+    << (opt.poly_degree == 0 ? std::string("piecewise-linear interpolation")
+                             : "degree-" + std::to_string(opt.poly_degree) + " polynomials")
+    << " of log10|G*| and phase per isotherm, mean squared distance over the overlap, "
+    << (mc.sigma_estimated ? "complex-log metric: ln|G*| and phase in rad"
+                           : "scales sG = " + format_value(sG) + " log10 Pa, sP = " + format_value(sP) + " deg")
+    << ", minimum overlap " << format_value(opt.min_overlap_fraction) << " of the shorter isotherm"
+    << (opt.vertical ? "; vertical shifts: s from the phase, v from |G*|" : "; horizontal shifts only")
+    << ")";
+  mc.method = m.str();
+  return mc;
+}
+
+}  // namespace vedem::calibrate
