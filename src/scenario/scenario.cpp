@@ -101,7 +101,9 @@ class Reader {
     const toml::node* n = t.node->get(key);
     if (!n) return std::nullopt;
     if (!n->is_number()) fail(t, key, key + " = " + show(*n) + " must be a number");
-    return n->value<double>();
+    const auto v = n->value<double>();
+    if (!v) fail(t, key, key + " = " + show(*n) + " must be a number a double can hold exactly");
+    return v;
   }
 
   // A number that must satisfy `ok` (described by `rule`), or `fallback` when absent.
@@ -188,7 +190,7 @@ class Reader {
     for (std::size_t i = 0; i < a.size(); ++i) {
       const toml::node& e = *a.get(i);
       const std::string item = t.name + " " + key + "[" + std::to_string(i) + "] = ";
-      if (!e.is_number()) throw Error(at(&e) + item + show(e) + " must be a number");
+      if (!e.is_number() || !e.value<double>()) throw Error(at(&e) + item + show(e) + " must be a number");
       const double v = *e.value<double>();
       if (!ok(v)) throw Error(at(&e) + item + format_value(v) + " must be " + rule);
       out.push_back(v);

@@ -282,6 +282,18 @@ TEST_CASE("creep and relaxation: required keys and default output times", "[scen
              Contains("case.toml:8: [test] output_times_s[1] = 0.2 must be greater than output_times_s[0] = 0.5"));
 }
 
+TEST_CASE("random specimens: radii instead of diameters (DESIGN.md), not both", "[scenario]") {
+  const Scenario s = parse("[specimen]\nkind = \"random\"\nradius_min_m = 1.5e-4\nradius_max_m = 2e-4\n"
+                           "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
+  CHECK(s.specimen.random.diameter_min_m == 3e-4);
+  CHECK(s.specimen.random.diameter_max_m == 4e-4);
+  CHECK(s.specimen.random.particles == 3642);  // default
+  CHECK_THAT(error_of("[specimen]\nkind = \"random\"\ndiameter_min_m = 3e-4\nradius_max_m = 2e-4\n"),
+             Contains("case.toml:4: [specimen] gives both diameters"));
+  CHECK_THAT(error_of("[specimen]\nkind = \"random\"\nradius_min_m = 3e-4\nradius_max_m = 2e-4\n"),
+             Contains("case.toml:3: [specimen] radius_min_m = 0.0003 must not exceed radius_max_m = 0.0002"));
+}
+
 TEST_CASE("read_scenario resolves paths against the scenario's directory", "[scenario]") {
   scratch().write("s.toml", kMinimal);
   const Scenario s = read_scenario(scratch().path("s.toml"));
