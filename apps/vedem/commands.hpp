@@ -24,5 +24,6 @@ void say(const std::string& line);
 
 void register_curve(CLI::App& app);
 void register_specimen(CLI::App& app);
+void register_fit(CLI::App& app);
 
 }  // namespace vedem::cli

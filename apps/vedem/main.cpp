@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
 
   vedem::cli::register_curve(app);
   vedem::cli::register_specimen(app);
+  vedem::cli::register_fit(app);
 
   try {
     app.parse(argc, argv);

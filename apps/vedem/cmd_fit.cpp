@@ -1,0 +1,98 @@
+// vedem fit: fits a material (GK or Burgers law, shift functions) to measured frequency sweeps and
+// writes its material file, the fit report, the master curve and plots (scenario/fit_run.hpp).
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/scenario/fit_run.hpp"
+
+namespace vedem::cli {
+
+namespace {
+
+struct FitArgs {
+  FitRunOptions run;
+  double tref = 0.0;
+  std::string shift;
+  bool no_plots = false;
+};
+
+std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
+  a.run.fit.Tref_C = tref_given ? std::optional<double>(a.tref) : std::nullopt;
+  a.run.shift_given = shift_given;
+  if (shift_given) a.run.fit.shift = a.shift;
+  a.run.plots = !a.no_plots;
+  a.run.fit.validate();  // bad --model etc. before any work
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!global_options().quiet)
+    std::cerr << "vedem fit: fitting " << a.run.data << (a.run.fit.material.empty() ? "" : " [" + a.run.fit.material + "]")
+              << " with model " << a.run.fit.model << " ..." << std::endl;
+  const FitRun run = run_fit(a.run);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto& r = run.result;
+  say("vedem fit: " + run.data_description);
+  say("  model " + r.model_choice + "; shift " + r.shift.kind_name() + ", Tref " + format_value(r.shift.Tref_C()) +
+      " C" + (r.vertical ? " + vertical shifts" : ""));
+  say("  overall: " + r.overall.text());
+  for (const auto& t : r.per_temperature)
+    say("  " + g3(t.T_C) + " C (log10 aT " + g3(t.log10_aT) + "): " + t.errors.text());
+  for (const auto& f : r.replicates.findings) say("  replicates: " + f.text);
+  for (const auto& h : r.replicate_handling)
+    say("  replicate " + std::to_string(h.rep) + " at " + g3(h.T_C) + " C " + h.action + " (factor " + g3(h.factor) +
+        "): " + h.reason);
+  say("  " + run.plot_note);
+  say("  wrote " + a.run.out_dir + "/{material.toml, fit.json, fit_points.csv, master_curve.csv, master_model.csv" +
+      (run.files.size() > 5 ? ", *.png}" : "}") + " in " + g3(wall) + " s");
+}
+
+}  // namespace
+
+void register_fit(CLI::App& app) {
+  auto args = std::make_shared<FitArgs>();
+  CLI::App* sub = app.add_subcommand("fit", "Fits a GK or Burgers material (with TTS shifts) to measured frequency sweeps");
+  sub->footer(
+      "Data: the measured-data CSV of DESIGN.md section 4, or data/seed002_gk_params.csv (seed 002's\n"
+      "GK table; --material M-0 and --tref 30|50 pick a master curve, used as data at 10 points per\n"
+      "decade). Writes DIR/material.toml (read by vedem curve --material and scenario files), fit.json\n"
+      "(errors per temperature and overall: mean relative error of |G*| and of phase in %, phase error\n"
+      "in deg; shift factors; replicate findings; model-size choice; notes), fit_points.csv,\n"
+      "master_curve.csv (data reduced to Tref with the model), master_model.csv and PNG plots\n"
+      "(master_Gstar.png, master_phase.png, black_diagram.png; needs gnuplot). Replicates that\n"
+      "disagree are scaled onto the reference replicate (reported in fit.json). A progress line goes to\n"
+      "stderr unless --quiet. Nothing is written when the input is bad.\n"
+      "Example: vedem fit --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 --model auto\n"
+      "         --tref 46 --out out/lane1\n");
+  sub->add_option("--data", args->run.data, "Measured data (CSV), or a seed 002 GK parameter table")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--material", args->run.fit.material, "Material (the CSV's material column; seed 002: mastic)");
+  sub->add_option("--model", args->run.fit.model,
+                  "burgers | gk (N by BIC) | gk:N (N Kelvin elements) | auto (= gk; N = 1 is Burgers)")
+      ->default_str("auto");
+  CLI::Option* tref = sub->add_option("--tref", args->tref, "Reference temperature in C (default: the middle measured one)");
+  CLI::Option* shift = sub->add_option("--shift", args->shift,
+                                       "free (model-free shift factors) | wlf | arrhenius | none (default: free, or "
+                                       "none for data at one temperature)")
+                           ->check(CLI::IsMember({"free", "wlf", "arrhenius", "none"}));
+  sub->add_flag("--vertical-shift", args->run.fit.vertical, "Fit vertical shift factors bT as well");
+  sub->add_option("--replicate-policy", args->run.fit.replicate_policy,
+                  "Disagreeing replicates: scale (onto the reference, default) | exclude")
+      ->check(CLI::IsMember({"scale", "exclude"}));
+  sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
+  sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
+  sub->callback([args, tref, shift] { run_fit_command(*args, tref->count() > 0, shift->count() > 0); });
+}
+
+}  // namespace vedem::cli

@@ -1,0 +1,61 @@
+// vedem::run_fit: what `vedem fit` does. Reads the measured data (the DESIGN.md section 4 CSV, or
+// seed 002's GK parameter table, whose master curve of one mastic then stands in for measured data),
+// fits the material with calibrate::fit_material and writes, in the output directory:
+//   material.toml     the material file (DESIGN.md section 4), read by `vedem curve --material` and
+//                     by scenario files unchanged
+//   fit.json          errors per temperature and overall (seed 002 definitions: mean relative error
+//                     of |G*| and of phase, %, and the mean phase error in degrees), shift factors,
+//                     replicate findings and handling, model-size choice, notes; plus the inputs,
+//                     the version and the files written
+//   fit_points.csv    every data point with its fitted value (calibrate::write_fit_outputs)
+//   master_curve.csv  the data reduced to Tref and the model at each reduced frequency
+//   master_model.csv  the model on a fine grid over the reduced range (vedem curve columns)
+//   *.png             |G*| and phase master curves (data vs fit) and the Black diagram (gnuplot)
+// Every file is written atomically, and only after the fit has succeeded: bad input leaves nothing.
+// Units: Pa, Hz, rad/s, degrees, C.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vedem/calibrate/dataset.hpp"
+#include "vedem/calibrate/fit_material.hpp"
+
+namespace vedem {
+
+struct FitRunOptions {
+  std::string data;            // CSV path
+  calibrate::FitOptions fit;   // material, model, Tref_C, shift, vertical, ...
+  bool shift_given = false;    // false: shift "free" with 2+ temperatures, "none" with one
+  std::string out_dir;
+  bool plots = true;
+};
+
+struct FitRun {
+  calibrate::FitResult result;
+  std::string data_description;  // what was fitted, one line
+  std::vector<std::string> files;
+  std::string plot_note;         // one line
+};
+
+// True when the CSV has the columns of data/seed002_gk_params.csv (mastic, Tref_C, element,
+// E_kPa, C_kPa_s).
+bool is_seed002_table(const std::string& path);
+
+// The seed 002 GK master curve of `mastic` at Tref (30 or 50 C; optional when the table has only
+// one for the mastic) as measured data: 10 points per decade over the master curve's frequency
+// range (calibrate/seed002.hpp). Throws vedem::Error naming the mastic or temperature and the ones
+// available.
+calibrate::Dataset seed002_dataset(const std::string& table_path, const std::string& mastic,
+                                   std::optional<double> Tref_C, std::string* description = nullptr);
+
+// The data reduced to Tref and the model: one row per data point, columns
+// T_C,rep,omega_rad_s,aT,bT,omega_reduced_rad_s,freq_reduced_Hz,Gstar_reduced_Pa,phase_deg,
+// Gstar_model_Pa,phase_model_deg,used  (Gstar_reduced = |G*| / bT, model at aT w).
+std::string master_curve_csv(const calibrate::FitResult& result);
+
+// Fits and writes every output (see the top of this file).
+FitRun run_fit(const FitRunOptions& options);
+
+}  // namespace vedem

@@ -1,0 +1,22 @@
+// vedem::run_specimen: what `vedem specimen SCENARIO --out DIR` does. Reads the scenario, builds
+// (or reads) its specimen with its phases, assembles the DEM system of its material at the test
+// temperature (system_report.hpp: counts, state size and split, Jacobian nonzeros, assembly and
+// RHS wall times) and only then writes DIR/specimen.txt, DIR/specimen.vtk and DIR/summary.json
+// (inputs, specimen, packing report, "system", version), each atomically: bad input leaves nothing.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace vedem {
+
+struct SpecimenRun {
+  nlohmann::json summary;          // as written to summary.json
+  std::vector<std::string> lines;  // the report the command prints
+};
+
+SpecimenRun run_specimen(const std::string& scenario_path, const std::string& out_dir);
+
+}  // namespace vedem

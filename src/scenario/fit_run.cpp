@@ -1,0 +1,213 @@
+// run_fit: `vedem fit` as a library function (fit_run.hpp).
+#include "vedem/scenario/fit_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "vedem/calibrate/seed002.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/io/atomic_file.hpp"
+#include "vedem/io/csv.hpp"
+#include "vedem/scenario/curve.hpp"
+#include "vedem/scenario/plot.hpp"
+#include "vedem/scenario/version.hpp"
+
+namespace vedem {
+
+namespace {
+
+using calibrate::Dataset;
+using calibrate::FitResult;
+
+std::string joined_values(const std::vector<double>& v) {
+  std::string s;
+  for (double x : v) s += (s.empty() ? "" : ", ") + format_value(x);
+  return s;
+}
+
+}  // namespace
+
+bool is_seed002_table(const std::string& path) {
+  const io::CsvTable t = io::read_csv_file(path);
+  for (const char* c : {"mastic", "Tref_C", "element", "E_kPa", "C_kPa_s"})
+    if (!t.column(c)) return false;
+  return true;
+}
+
+Dataset seed002_dataset(const std::string& table_path, const std::string& mastic, std::optional<double> Tref_C,
+                        std::string* description) {
+  const std::string dir = std::filesystem::path(table_path).parent_path().string();
+  const auto cases = calibrate::read_seed002_cases(dir.empty() ? "." : dir);
+  if (mastic.empty()) {
+    std::set<std::string> names;
+    for (const auto& c : cases) names.insert(c.mastic);
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw Error(table_path + ": a seed 002 parameter table: --material must name a mastic (" + list + ")");
+  }
+  std::vector<const calibrate::Seed002Case*> found;
+  std::vector<double> temps;
+  for (const auto& c : cases)
+    if (c.mastic == mastic) {
+      temps.push_back(c.Tref_C);
+      if (!Tref_C || *Tref_C == c.Tref_C) found.push_back(&c);
+    }
+  if (temps.empty()) {
+    std::string list;
+    for (const auto& c : cases)
+      if (list.find(c.mastic) == std::string::npos) list += (list.empty() ? "" : ", ") + c.mastic;
+    throw Error(table_path + ": --material = \"" + mastic + "\" is not a mastic of the table (" + list + ")");
+  }
+  if (found.empty())
+    throw Error(table_path + ": --tref = " + format_value(*Tref_C) + " must be a temperature of " + mastic +
+                "'s master curves (" + joined_values(temps) + " C)");
+  if (found.size() > 1)
+    throw Error(table_path + ": " + mastic + " has master curves at " + joined_values(temps) +
+                " C: --tref must choose one");
+  const calibrate::Seed002Case& c = *found.front();
+  // As calibrate::seed002_comparison: 10 points per decade over the master curve's range.
+  const double a = std::log10(c.f_lo_Hz), b = std::log10(c.f_hi_Hz);
+  const int n = static_cast<int>(std::ceil(10.0 * (b - a)));
+  Dataset d;
+  d.source = table_path + " (seed 002 " + c.mastic + " GK master curve at " + format_value(c.Tref_C) + " C)";
+  for (int i = 0; i <= n; ++i) {
+    const double f = std::pow(10.0, a + (b - a) * i / n);
+    calibrate::Measurement m;
+    m.material = c.mastic;
+    m.T_C = c.Tref_C;
+    m.omega_rad_s = omega_from_hz(f);
+    m.modulus_Pa = c.gk.modulus_abs_Pa(m.omega_rad_s);
+    m.phase_deg = c.gk.phase_deg(m.omega_rad_s);
+    m.line = static_cast<std::size_t>(i + 1);
+    d.points.push_back(m);
+  }
+  if (description)
+    *description = "seed 002 " + c.mastic + " GK master curve (" + std::to_string(c.gk.kelvin_count()) +
+                   " Kelvin elements) at " + format_value(c.Tref_C) + " C, " + std::to_string(n + 1) +
+                   " points from " + format_value(c.f_lo_Hz) + " to " + format_value(c.f_hi_Hz) + " Hz";
+  return d;
+}
+
+std::string master_curve_csv(const FitResult& r) {
+  std::ostringstream o;
+  o << "T_C,rep,omega_rad_s,aT,bT,omega_reduced_rad_s,freq_reduced_Hz,Gstar_reduced_Pa,phase_deg,"
+       "Gstar_model_Pa,phase_model_deg,used\n";
+  for (const auto& p : r.points) {
+    const double wr = p.aT * p.omega_rad_s;
+    o << io::csv_number(p.T_C) << ',' << p.rep << ',' << io::csv_number(p.omega_rad_s) << ','
+      << io::csv_number(p.aT) << ',' << io::csv_number(p.bT) << ',' << io::csv_number(wr) << ','
+      << io::csv_number(wr / (2.0 * kPi)) << ',' << io::csv_number(p.modulus_Pa / p.bT) << ','
+      << io::csv_number(p.phase_deg) << ',' << io::csv_number(r.model.modulus_abs_Pa(wr)) << ','
+      << io::csv_number(r.model.phase_deg(wr)) << ',' << (p.used ? 1 : 0) << '\n';
+  }
+  return o.str();
+}
+
+FitRun run_fit(const FitRunOptions& opt) {
+  if (opt.out_dir.empty()) throw Error("--out must name an output directory");
+  FitRun run;
+  // ---- data
+  Dataset data;
+  if (is_seed002_table(opt.data)) {
+    data = seed002_dataset(opt.data, opt.fit.material, opt.fit.Tref_C, &run.data_description);
+  } else {
+    data = calibrate::read_dataset(opt.data);
+  }
+  calibrate::FitOptions fo = opt.fit;
+  if (!opt.shift_given) {
+    const Dataset mine = data.select(fo.material);
+    fo.shift = mine.temperatures().size() > 1 ? "free" : "none";
+  }
+  if (run.data_description.empty()) {
+    const Dataset mine = data.select(fo.material);
+    run.data_description = opt.data + ": " + (mine.points.front().material.empty() ? std::string("(no material column)")
+                                                                                    : mine.points.front().material) +
+                           ", " + std::to_string(mine.points.size()) + " points at " +
+                           std::to_string(mine.temperatures().size()) + " temperatures (" +
+                           joined_values(mine.temperatures()) + " C)";
+  }
+
+  // ---- fit (nothing is written before it succeeds)
+  run.result = calibrate::fit_material(data, fo);
+  const FitResult& r = run.result;
+
+  // ---- outputs
+  calibrate::write_fit_outputs(r, opt.out_dir);
+  const std::filesystem::path dir(opt.out_dir);
+  const std::string master = (dir / "master_curve.csv").string();
+  io::write_file_atomic(master, master_curve_csv(r));
+  double wlo = 0.0, whi = 0.0;
+  for (const auto& p : r.points) {
+    const double wr = p.aT * p.omega_rad_s;
+    wlo = wlo == 0.0 ? wr : std::min(wlo, wr);
+    whi = std::max(whi, wr);
+  }
+  const std::string model_csv = (dir / "master_model.csv").string();
+  io::write_file_atomic(model_csv, curve_csv(r.model, log_spaced(wlo / (2.0 * kPi) / 3.0, whi / (2.0 * kPi) * 3.0, 241)));
+  run.files = {(dir / "material.toml").string(), (dir / "fit.json").string(), (dir / "fit_points.csv").string(),
+               master, model_csv};
+
+  if (opt.plots) {
+    const std::string title = (r.material.empty() ? std::string("material") : r.material) + ", " + r.model_choice +
+                              ", Tref " + format_value(r.shift.Tref_C()) + " C";
+    const std::string data_pts =
+        "'master_curve.csv' every ::1 using 7:($12==1 ? $8 : 1/0):1 with points pt 7 ps 0.7 lc palette "
+        "title 'data reduced to Tref (colour: T, C)', "
+        "'master_curve.csv' every ::1 using 7:($12==0 ? $8 : 1/0) with points pt 6 ps 0.9 lc rgb 'gray40' "
+        "title 'data not fitted'";
+    std::vector<PlotRequest> plots;
+    plots.push_back({"master_Gstar.png",
+                     "set title " + gnuplot_quote(title) +
+                         "\nset logscale xy\nset format x '10^{%T}'\nset format y '10^{%T}'\n"
+                         "set xlabel 'reduced frequency a_T f (Hz)'\nset ylabel '|G*| / b_T (Pa)'\n"
+                         "set cblabel 'T (C)'\nplot " + data_pts +
+                         ", 'master_model.csv' every ::1 using 1:3 with lines lw 2 lc rgb 'black' title 'model'"});
+    plots.push_back({"master_phase.png",
+                     "set title " + gnuplot_quote(title) +
+                         "\nset logscale x\nset format x '10^{%T}'\nset xlabel 'reduced frequency a_T f (Hz)'\n"
+                         "set ylabel 'phase angle (deg)'\nset cblabel 'T (C)'\nset key bottom left\nplot "
+                         "'master_curve.csv' every ::1 using 7:($12==1 ? $9 : 1/0):1 with points pt 7 ps 0.7 lc "
+                         "palette title 'data (colour: T, C)', 'master_curve.csv' every ::1 using 7:($12==0 ? $9 : "
+                         "1/0) with points pt 6 ps 0.9 lc rgb 'gray40' title 'data not fitted', 'master_model.csv' "
+                         "every ::1 using 1:4 with lines lw 2 lc rgb 'black' title 'model'"});
+    plots.push_back({"black_diagram.png",
+                     "set title " + gnuplot_quote("Black diagram: " + title) +
+                         "\nset logscale x\nset format x '10^{%T}'\nset xlabel '|G*| / b_T (Pa)'\n"
+                         "set ylabel 'phase angle (deg)'\nset cblabel 'T (C)'\nset key bottom left\nplot "
+                         "'master_curve.csv' every ::1 using ($12==1 ? $8 : 1/0):9:1 with points pt 7 ps 0.7 lc "
+                         "palette title 'data (colour: T, C)', 'master_model.csv' every ::1 using 3:4 with lines "
+                         "lw 2 lc rgb 'black' title 'model'"});
+    const PlotOutcome po = draw_plots(opt.out_dir, "fit_plots.gp", plots);
+    run.plot_note = po.note;
+    for (const auto& f : po.files) run.files.push_back(f);
+  } else {
+    run.plot_note = "plots not requested";
+  }
+
+  // ---- fit.json: the calibrate report plus the inputs, the version and the files
+  const std::string fit_json = (dir / "fit.json").string();
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(io::read_text_file(fit_json));
+  nlohmann::ordered_json head;
+  head["vedem_version"] = kVersion;
+  head["command"] = "fit";
+  head["inputs"] = {{"data", opt.data},
+                    {"data_description", run.data_description},
+                    {"material", opt.fit.material},
+                    {"model", fo.model},
+                    {"Tref_C", fo.Tref_C ? nlohmann::ordered_json(*fo.Tref_C) : nlohmann::ordered_json(nullptr)},
+                    {"shift", fo.shift},
+                    {"shift_given", opt.shift_given},
+                    {"vertical_shift", fo.vertical}};
+  for (auto it = j.begin(); it != j.end(); ++it) head[it.key()] = it.value();
+  head["plots"] = run.plot_note;
+  head["files"] = run.files;
+  io::write_file_atomic(fit_json, head.dump(2) + "\n");
+  return run;
+}
+
+}  // namespace vedem

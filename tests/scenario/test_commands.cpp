@@ -1,0 +1,234 @@
+// The commands behind the program: `vedem specimen` (run_specimen, measure_system), `vedem fit`
+// (run_fit) and `vedem simulate` (run_simulation), each on a tiny case (files written, key values),
+// and bad input (a one-line error naming file/key/value/rule, no output left behind).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "vedem/core/error.hpp"
+#include "vedem/io/atomic_file.hpp"
+#include "vedem/io/csv.hpp"
+#include "vedem/io/material_file.hpp"
+#include "vedem/scenario/build.hpp"
+#include "vedem/scenario/fit_run.hpp"
+#include "vedem/scenario/scenario.hpp"
+#include "vedem/scenario/specimen_run.hpp"
+#include "vedem/scenario/system_report.hpp"
+
+using namespace vedem;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A fresh directory under the system's temporary directory, removed at the end of the test.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name) {
+    path = fs::temp_directory_path() / ("vedem_test_cmd_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+void write(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+const char* kBurgers =
+    "[model]\nkind = \"burgers\"\nEm_Pa = 7.47e7\nCm_Pa_s = 2.53e6\n"
+    "kelvin = [ { E_Pa = 1.87e6, C_Pa_s = 1.87e6 } ]\n[shift]\nkind = \"none\"\nTref_C = 30.0\n";
+
+// A tiny cubic DSR scenario (0.8 mm x 0.4 mm, radius 0.1 mm) with the Burgers law above.
+std::string tiny_scenario(const TempDir& d, const std::string& integrator = "kind = \"frequency\"\ninertia = false",
+                          const std::string& extra = "") {
+  write(d.file("burgers.toml"), kBurgers);
+  const std::string path = d.file("tiny.toml");
+  write(path,
+        "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.4e-3\nradius_m = 1e-4\n"
+        "[material]\nfile = \"burgers.toml\"\ndelta = 2.0\nalpha = 1.0\n"
+        "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0, 10.0, 100.0]\nstrain = 5e-5\ntemp_C = 30.0\n"
+        "[integrator]\n" + integrator + "\n" + extra);
+  return path;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("measure_system: counts, state split and timings of a tiny cubic system", "[commands][specimen]") {
+  TempDir d("measure");
+  const Scenario s = read_scenario(tiny_scenario(d));
+  const BuiltSpecimen b = build_specimen(s);
+  const SystemReport r = measure_system(b.specimen, make_bond_materials(s, b.specimen), make_system_options(s), 2, 3);
+  CHECK(r.particles == static_cast<int>(b.specimen.particles.size()));
+  CHECK(r.bonds == static_cast<int>(b.specimen.bonds.size()));
+  CHECK(r.positions == 6 * r.layout.free_particles);
+  CHECK(r.velocities == r.positions);
+  // Burgers: 1 Kelvin element + free dashpot per chain, 3 chains per active contact.
+  CHECK(r.internal == 3 * 2 * r.layout.active_contacts);
+  CHECK(r.state == r.positions + r.velocities + r.internal);
+  CHECK(r.kelvin_per_chain == 1);
+  CHECK(r.jacobian_nnz >= r.state);  // the diagonal is always present
+  CHECK(r.assembly_s.size() == 2);
+  CHECK(r.assembly_best_s > 0.0);
+  CHECK(r.assembly_best_s <= r.assembly_mean_s);
+  CHECK(r.rhs_evaluations == 3);
+  CHECK(r.rhs_best_s > 0.0);
+  CHECK(r.sphere_porosity > 0.3);
+  CHECK(r.sphere_porosity < 0.8);
+  CHECK(r.layout.fixed_particles + r.layout.plate_particles + r.layout.free_particles == r.particles);
+}
+
+TEST_CASE("run_specimen writes specimen, VTK and a summary with the system figures", "[commands][specimen]") {
+  TempDir d("specimen");
+  const std::string out = d.file("out");
+  const SpecimenRun run = run_specimen(tiny_scenario(d), out);
+  for (const char* f : {"specimen.txt", "specimen.vtk", "summary.json"}) CHECK(fs::exists(fs::path(out) / f));
+  const auto j = nlohmann::json::parse(io::read_text_file(out + "/summary.json"));
+  CHECK(j["command"] == "specimen");
+  const auto& sys = j["system"];
+  CHECK(sys["state_size"].get<long>() == sys["state_split"]["positions"].get<long>() +
+                                             sys["state_split"]["velocities"].get<long>() +
+                                             sys["state_split"]["internal_variables"].get<long>());
+  CHECK(sys["jacobian_nnz"].get<long>() > 0);
+  CHECK(sys["assembly_s"]["each"].size() == 3);
+  CHECK(sys["rhs_s"]["best"].get<double>() > 0.0);
+  CHECK(j["specimen"]["porosity"].get<double>() > 0.0);
+  CHECK(!run.lines.empty());
+}
+
+TEST_CASE("run_specimen: bad input names file, key, value and rule and leaves nothing", "[commands][specimen][errors]") {
+  TempDir d("specimen_bad");
+  const std::string path = tiny_scenario(d);
+  std::string text = io::read_text_file(path);
+  text.replace(text.find("radius_m = 1e-4"), 15, "radius_m = -1e-4");
+  write(path, text);
+  const std::string out = d.file("out");
+  const std::string e = error_of([&] { run_specimen(path, out); });
+  CHECK_THAT(e, Contains("tiny.toml:") && Contains("radius_m") && Contains("-0.0001") && Contains("must be"));
+  CHECK(e.find('\n') == std::string::npos);
+  CHECK(!fs::exists(out));
+}
+
+namespace {
+
+// Synthetic sweeps of a Burgers law at 3 temperatures under a known WLF shift (Tref 30 C).
+std::string synthetic_csv() {
+  const GKModel m = GKModel::burgers(7.47e7, 2.53e6, 1.87e6, 1.87e6);
+  std::string csv = "material,T_C,freq_Hz,Gstar_Pa,phase_deg\n";
+  for (double T : {20.0, 30.0, 40.0}) {
+    const double log10_aT = -8.0 * (T - 30.0) / (100.0 + T - 30.0);
+    for (int i = 0; i <= 12; ++i) {
+      const double f = std::pow(10.0, -1.0 + 3.0 * i / 12.0);
+      const double wr = omega_from_hz(f) * std::pow(10.0, log10_aT);
+      csv += "mix," + format_value(T) + "," + format_value(f) + "," + format_value(m.modulus_abs_Pa(wr)) + "," +
+             format_value(m.phase_deg(wr)) + "\n";
+    }
+  }
+  return csv;
+}
+
+}  // namespace
+
+TEST_CASE("run_fit: files, errors of a known Burgers law, exact material round trip", "[commands][fit]") {
+  TempDir d("fit");
+  write(d.file("data.csv"), synthetic_csv());
+  FitRunOptions o;
+  o.data = d.file("data.csv");
+  o.fit.model = "burgers";
+  o.fit.Tref_C = 30.0;
+  o.out_dir = d.file("out");
+  o.plots = true;
+  const FitRun run = run_fit(o);
+  for (const char* f : {"material.toml", "fit.json", "fit_points.csv", "master_curve.csv", "master_model.csv"})
+    CHECK(fs::exists(fs::path(o.out_dir) / f));
+  // The data are the model itself: the fit recovers it (seed 002 errors far below 1 %).
+  CHECK(run.result.overall.n == 39);
+  CHECK(run.result.overall.Gstar_pct < 0.5);
+  CHECK(run.result.overall.phase_deg < 0.2);
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/fit.json"));
+  CHECK(j["command"] == "fit");
+  CHECK(j["errors"]["per_temperature"].size() == 3);
+  CHECK(j["errors"]["overall"]["phase_deg"].get<double>() < 0.2);
+  CHECK(j["shift"]["free"].size() == 3);
+  CHECK(j.contains("replicates"));
+  CHECK(j.contains("selection"));
+  CHECK(j.contains("notes"));
+  // master_curve.csv: one row per point, the reduced data next to the model.
+  const io::CsvTable t = io::read_csv_file(o.out_dir + "/master_curve.csv");
+  CHECK(t.rows.size() == 39);
+  CHECK(t.column("Gstar_model_Pa"));
+  // Round trip: the file read back is the fitted model exactly, and writes the same text again.
+  const std::string text = io::read_text_file(o.out_dir + "/material.toml");
+  const io::MaterialFile back = io::read_material_file(o.out_dir + "/material.toml");
+  CHECK(io::material_toml(back) == text);
+  CHECK(back.model.Em_Pa() == run.result.model.Em_Pa());
+  CHECK(back.model.Cm_Pa_s() == run.result.model.Cm_Pa_s());
+  REQUIRE(back.model.kelvin_count() == run.result.model.kelvin_count());
+  CHECK(back.model.kelvin()[0].E_Pa == run.result.model.kelvin()[0].E_Pa);
+  CHECK(back.model.kelvin()[0].C_Pa_s == run.result.model.kelvin()[0].C_Pa_s);
+  REQUIRE(back.shift);
+  CHECK(back.shift->Tref_C() == 30.0);
+  // ... and a scenario file takes it unchanged (at another temperature through its shift).
+  write(d.file("s.toml"), "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.4e-3\nradius_m = 1e-4\n"
+                          "[material]\nfile = \"out/material.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"
+                          "temp_C = 40.0\n[integrator]\nkind = \"frequency\"\n");
+  const Scenario s = read_scenario(d.file("s.toml"));
+  REQUIRE(s.material.law.normal.data);
+  CHECK(s.material.law.normal.data->model.Em_Pa() == run.result.model.Em_Pa());
+}
+
+TEST_CASE("run_fit: bad data name file, line, column and value, and leave nothing", "[commands][fit][errors]") {
+  TempDir d("fit_bad");
+  std::string csv = synthetic_csv();
+  const auto p = csv.find("mix,30,");
+  csv.replace(csv.rfind(',', csv.find('\n', p)) + 1, 0, "x");  // the phase of line 15 becomes "x<number>"
+  write(d.file("data.csv"), csv);
+  FitRunOptions o;
+  o.data = d.file("data.csv");
+  o.out_dir = d.file("out");
+  const std::string e = error_of([&] { run_fit(o); });
+  CHECK_THAT(e, Contains("data.csv:15, column 5 (phase_deg): 'x") && Contains("is not a finite number"));
+  CHECK(e.find('\n') == std::string::npos);
+  CHECK(!fs::exists(o.out_dir));
+  o.data = d.file("missing.csv");
+  CHECK_THAT(error_of([&] { run_fit(o); }), Contains("missing.csv"));
+  CHECK(!fs::exists(o.out_dir));
+  write(d.file("data.csv"), synthetic_csv());
+  o.data = d.file("data.csv");
+  o.fit.model = "gk:0";
+  CHECK_THAT(error_of([&] { run_fit(o); }), Contains("model = 'gk:0'"));
+  CHECK(!fs::exists(o.out_dir));
+}
+
+TEST_CASE("seed 002 table as data: the M-0 master curve, and the rules of --material and --tref", "[commands][fit]") {
+  const std::string table = std::string(VEDEM_SOURCE_DIR) + "/data/seed002_gk_params.csv";
+  CHECK(is_seed002_table(table));
+  CHECK(!is_seed002_table(std::string(VEDEM_SOURCE_DIR) + "/data/tfhrc_ptf_binders_lanes1-5.csv"));
+  const calibrate::Dataset d = seed002_dataset(table, "M-0", 30.0);
+  CHECK(d.points.size() == 74);
+  CHECK(d.temperatures() == std::vector<double>{30.0});
+  CHECK_THAT(error_of([&] { seed002_dataset(table, "M-0", std::nullopt); }), Contains("--tref must choose one"));
+  CHECK_THAT(error_of([&] { seed002_dataset(table, "M-0", 40.0); }), Contains("--tref = 40 must be"));
+  CHECK_THAT(error_of([&] { seed002_dataset(table, "M-7", 30.0); }), Contains("--material = \"M-7\" is not a mastic"));
+  CHECK_THAT(error_of([&] { seed002_dataset(table, "", 30.0); }), Contains("--material must name a mastic"));
+}
