@@ -25,5 +25,6 @@ void say(const std::string& line);
 void register_curve(CLI::App& app);
 void register_specimen(CLI::App& app);
 void register_fit(CLI::App& app);
+void register_simulate(CLI::App& app);
 
 }  // namespace vedem::cli

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   vedem::cli::register_curve(app);
   vedem::cli::register_specimen(app);
   vedem::cli::register_fit(app);
+  vedem::cli::register_simulate(app);
 
   try {
     app.parse(argc, argv);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include "vedem/scenario/build.hpp"
 #include "vedem/scenario/fit_run.hpp"
 #include "vedem/scenario/scenario.hpp"
+#include "vedem/scenario/simulate.hpp"
 #include "vedem/scenario/specimen_run.hpp"
 #include "vedem/scenario/system_report.hpp"
 
@@ -50,17 +52,24 @@ const char* kBurgers =
     "[model]\nkind = \"burgers\"\nEm_Pa = 7.47e7\nCm_Pa_s = 2.53e6\n"
     "kelvin = [ { E_Pa = 1.87e6, C_Pa_s = 1.87e6 } ]\n[shift]\nkind = \"none\"\nTref_C = 30.0\n";
 
-// A tiny cubic DSR scenario (0.8 mm x 0.4 mm, radius 0.1 mm) with the Burgers law above.
+// A tiny cubic DSR scenario (0.8 mm x 0.6 mm, radius 0.1 mm: 3 layers, the middle one free) with the Burgers law above.
 std::string tiny_scenario(const TempDir& d, const std::string& integrator = "kind = \"frequency\"\ninertia = false",
                           const std::string& extra = "") {
   write(d.file("burgers.toml"), kBurgers);
   const std::string path = d.file("tiny.toml");
   write(path,
-        "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.4e-3\nradius_m = 1e-4\n"
+        "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.6e-3\nradius_m = 1e-4\n"
         "[material]\nfile = \"burgers.toml\"\ndelta = 2.0\nalpha = 1.0\n"
         "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0, 10.0, 100.0]\nstrain = 5e-5\ntemp_C = 30.0\n"
         "[integrator]\n" + integrator + "\n" + extra);
   return path;
+}
+
+// `text` with its first `from` replaced by `to` (which must be there).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto p = text.find(from);
+  REQUIRE(p != std::string::npos);
+  return text.replace(p, from.size(), to);
 }
 
 std::string error_of(const std::function<void()>& f) {
@@ -120,7 +129,7 @@ TEST_CASE("run_specimen: bad input names file, key, value and rule and leaves no
   TempDir d("specimen_bad");
   const std::string path = tiny_scenario(d);
   std::string text = io::read_text_file(path);
-  text.replace(text.find("radius_m = 1e-4"), 15, "radius_m = -1e-4");
+  text = replaced(text, "radius_m = 1e-4", "radius_m = -1e-4");
   write(path, text);
   const std::string out = d.file("out");
   const std::string e = error_of([&] { run_specimen(path, out); });
@@ -231,4 +240,84 @@ TEST_CASE("seed 002 table as data: the M-0 master curve, and the rules of --mate
   CHECK_THAT(error_of([&] { seed002_dataset(table, "M-0", 40.0); }), Contains("--tref = 40 must be"));
   CHECK_THAT(error_of([&] { seed002_dataset(table, "M-7", 30.0); }), Contains("--material = \"M-7\" is not a mastic"));
   CHECK_THAT(error_of([&] { seed002_dataset(table, "", 30.0); }), Contains("--material must name a mastic"));
+}
+
+TEST_CASE("run_simulation, frequency domain without inertia: the DEM identity, files, VTK", "[commands][simulate]") {
+  TempDir d("simulate");
+  const std::string path = tiny_scenario(d, "kind = \"frequency\"\ninertia = false", "[output]\nvtk = true\nplots = true\n");
+  SimulateOptions o;
+  o.out_dir = d.file("out");
+  int lines = 0;
+  o.progress = [&](const std::string&) { ++lines; };
+  const SimulationRun run = run_simulation(read_scenario(path), o);
+  CHECK(lines == 4);  // the system, then one per frequency
+  for (const char* f : {"summary.json", "results.csv", "particles.vtk"}) CHECK(fs::exists(fs::path(o.out_dir) / f));
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/summary.json"));
+  CHECK(j["status"] == "complete");
+  CHECK(j["command"] == "simulate");
+  CHECK(j["inputs"]["test"]["kind"] == "dsr");
+  REQUIRE(j["results"].size() == 3);
+  // One law everywhere, rigid plates, no inertia: the phase is the macro phase and |G*| the macro
+  // |G*| times one constant (DESIGN.md section 1).
+  const double ratio0 = j["results"][0]["ratio_to_macro"].get<double>();
+  for (const auto& e : j["results"]) {
+    CHECK(e["integrator"] == "frequency");
+    CHECK(std::abs(e["phase_deg"].get<double>() - e["macro_phase_deg"].get<double>()) < 1e-5);
+    CHECK(e["ratio_to_macro"].get<double>() == Approx(ratio0).epsilon(1e-7));
+    CHECK(e["Gstar_Pa"].get<double>() > 0.0);
+    CHECK(e.contains("steps"));
+    CHECK(e.contains("wall_s"));
+  }
+  // The VTK snapshot is the exact steady state: its plate reaction is Re(R*) s0.
+  CHECK(j["vtk"]["reaction_check_rel"].get<double>() < 1e-9);
+  const std::string vtk = io::read_text_file(o.out_dir + "/particles.vtk");
+  CHECK_THAT(vtk, Contains("VECTORS displacement_m double") && Contains("TENSORS stress_Pa double") &&
+                      Contains("SCALARS phase int 1"));
+  const io::CsvTable t = io::read_csv_file(o.out_dir + "/results.csv");
+  CHECK(t.rows.size() == 3);
+  CHECK(t.column("macro_Gstar_Pa"));
+}
+
+TEST_CASE("run_simulation, explicit time domain: one point close to the exact steady state", "[commands][simulate]") {
+  TempDir d("simulate_explicit");
+  std::string path = tiny_scenario(d, "kind = \"explicit\"\nsafety = 0.5");
+  std::string text = io::read_text_file(path);
+  text = replaced(text, "freq_Hz = [1.0, 10.0, 100.0]", "freq_Hz = [2000.0]\ncycles = 3\nramp_cycles = 1");
+  write(path, text);
+  SimulateOptions o;
+  o.out_dir = d.file("out");
+  const SimulationRun run = run_simulation(read_scenario(path), o);
+  const auto& e = run.summary["results"][0];
+  CHECK(e["integrator"] == "explicit");
+  CHECK(e["steps"].get<long>() > 0);
+  CHECK(e["counters"]["steps"].get<long>() == e["steps"].get<long>());
+  CHECK(run.summary["integrator_totals"]["steps"].get<long>() == e["steps"].get<long>());
+  // Against the exact steady state with inertia (frequency domain) of the same system.
+  write(path, replaced(text, "kind = \"explicit\"\nsafety = 0.5", "kind = \"frequency\""));
+  o.out_dir = d.file("out_exact");
+  const SimulationRun exact = run_simulation(read_scenario(path), o);
+  const auto& x = exact.summary["results"][0];
+  CHECK(e["Gstar_Pa"].get<double>() == Approx(x["Gstar_Pa"].get<double>()).epsilon(2e-2));
+  CHECK(std::abs(e["phase_deg"].get<double>() - x["phase_deg"].get<double>()) < 1.0);
+}
+
+TEST_CASE("run_simulation: bad input is a one-line error and leaves nothing", "[commands][simulate][errors]") {
+  TempDir d("simulate_bad");
+  const std::string out = d.file("out");
+  SimulateOptions o;
+  o.out_dir = out;
+  // A rule of the scenario file (reader): creep cannot run in the frequency domain.
+  std::string path = tiny_scenario(d);
+  std::string text = io::read_text_file(path);
+  text = replaced(text, "freq_Hz = [1.0, 10.0, 100.0]", "freq_Hz = [1.0]\nwobble = 2");
+  write(path, text);
+  std::string e = error_of([&] { run_simulation(read_scenario(path), o); });
+  CHECK_THAT(e, Contains("tiny.toml:") && Contains("wobble"));
+  CHECK(e.find('\n') == std::string::npos);
+  CHECK(!fs::exists(out));
+  // A rule of the run: the condensed linear solver is not available.
+  path = tiny_scenario(d, "kind = \"cvode\"\nlinear_solver = \"condensed\"");
+  e = error_of([&] { run_simulation(read_scenario(path), o); });
+  CHECK_THAT(e, Contains("[integrator] linear_solver = \"condensed\" is not available"));
+  CHECK(!fs::exists(out));
 }
