@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -48,10 +49,14 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
   say("  overall: " + r.overall.text());
   for (const auto& t : r.per_temperature)
     say("  " + g3(t.T_C) + " C (log10 aT " + g3(t.log10_aT) + "): " + t.errors.text());
-  for (const auto& f : r.replicates.findings) say("  replicates: " + f.text);
+  {
+    std::istringstream lines(r.replicates.summary());
+    for (std::string line; std::getline(lines, line);) say("  replicates: " + line.substr(line.find_first_not_of(' ')));
+  }
   for (const auto& h : r.replicate_handling)
     say("  replicate " + std::to_string(h.rep) + " at " + g3(h.T_C) + " C " + h.action + " (factor " + g3(h.factor) +
         "): " + h.reason);
+  for (const auto& n : r.notes) say("  note: " + n);
   say("  " + run.plot_note);
   say("  wrote " + a.run.out_dir + "/{material.toml, fit.json, fit_points.csv, master_curve.csv, master_model.csv" +
       (run.files.size() > 5 ? ", *.png}" : "}") + " in " + g3(wall) + " s");

@@ -375,6 +375,21 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
     run.lines.push_back("  " + po.note);
   }
 
+  if (dynamic && !j["results"].empty()) {
+    // The headline of the DEM identity: one DEM/macro modulus ratio, equal phases.
+    double rmin = 0, rmax = 0, dmax = 0;
+    for (std::size_t i = 0; i < j["results"].size(); ++i) {
+      const double r = j["results"][i]["ratio_to_macro"].get<double>();
+      const double dphi = std::abs(j["results"][i]["phase_minus_macro_deg"].get<double>());
+      rmin = i == 0 ? r : std::min(rmin, r);
+      rmax = i == 0 ? r : std::max(rmax, r);
+      dmax = std::max(dmax, dphi);
+    }
+    j["identity"] = {{"ratio_to_macro_min", rmin}, {"ratio_to_macro_max", rmax}, {"max_abs_phase_minus_macro_deg", dmax}};
+    run.lines.push_back("  DEM / macro " + std::string(axial ? "|E*|" : "|G*|") + " ratio " + g4(rmin) +
+                        (rmax != rmin ? " to " + g4(rmax) : std::string()) + ", largest |phase - macro phase| " +
+                        g4(dmax) + " deg");
+  }
   j["status"] = "complete";
   flush();
   run.summary = j;

@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# The main job: installs missing packages, builds vedem (Release) and runs the headline studies,
+# leaving everything in OUT (default out/main-job) with an index, OUT/README.md.
+#   bash scripts/main-job.sh [OUT]
+# Steps: vedem fit of TFHRC PTF lane 1 (model auto = GK with N by BIC, and Burgers; disagreeing
+# replicates scaled onto the reference, the fit's default), vedem fit of seed 002's M-0 GK master
+# curve at 30 C (auto and Burgers), vedem specimen of seed 002's 3642-particle specimen (state size,
+# Jacobian nonzeros, assembly time), and frequency-domain DSR sweeps (vedem simulate) with GK and
+# Burgers contacts on a small cubic specimen and at 10 Hz on the seed 002 specimen (each of those
+# two given at most VEDEM_SEED002_TIMEOUT_S seconds, default 120). A few minutes on 2 cores.
+# Environment: VEDEM_BUILD_DIR (default build) is the CMake build directory.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+out="${1:-out/main-job}"
+build="${VEDEM_BUILD_DIR:-build}"
+seed002_timeout="${VEDEM_SEED002_TIMEOUT_S:-120}"
+t_start=$(date +%s)
+
+say() { echo "main-job: $*" >&2; }
+die() { say "error: $*"; exit 1; }
+
+bash scripts/install-deps.sh || die "installing the packages failed (scripts/install-deps.sh; run as root)"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null || die "cmake configure failed"
+make -C "$build" -j2 vedem_cli >/dev/null || die "the build failed (make -C $build vedem_cli)"
+vedem="$root/$build/vedem"
+[ -x "$vedem" ] || die "$vedem was not built"
+
+mkdir -p "$out" || die "cannot create $out"
+out=$(cd "$out" && pwd)
+rows=()      # index rows: name|status|seconds|headline
+# run NAME TIMEOUT_S COMMAND...: runs one step with its stdout and stderr in OUT/NAME.log.
+run() {
+  local name=$1 limit=$2
+  shift 2
+  say "$name: $*"
+  local t0 rc status
+  t0=$(date +%s)
+  rm -rf "${out:?}/$name"
+  if [ "$limit" -gt 0 ]; then
+    timeout "$limit" "$@" >"$out/$name.log" 2>&1
+  else
+    "$@" >"$out/$name.log" 2>&1
+  fi
+  rc=$?
+  case $rc in
+    0) status=ok ;;
+    124) status="stopped after ${limit} s (finished points are kept)" ;;
+    *) status="failed (exit $rc): $(grep -m1 'error' "$out/$name.log")" ;;
+  esac
+  local dt=$(( $(date +%s) - t0 ))
+  say "$name: $status, $dt s"
+  rows+=("$name|$status|$dt")
+}
+
+# ---- fits
+lanes=data/tfhrc_ptf_binders_lanes1-5.csv
+run fit_lane1_auto 0 "$vedem" fit --data "$lanes" --material ptf-lane-1 --model auto --out "$out/fit_lane1_auto"
+run fit_lane1_burgers 0 "$vedem" fit --data "$lanes" --material ptf-lane-1 --model burgers --out "$out/fit_lane1_burgers"
+if [ -f data/seed002_gk_params.csv ]; then
+  run fit_seed002_M-0_auto 0 "$vedem" fit --data data/seed002_gk_params.csv --material M-0 --tref 30 --model auto \
+    --out "$out/fit_seed002_M-0_auto"
+  run fit_seed002_M-0_burgers 0 "$vedem" fit --data data/seed002_gk_params.csv --material M-0 --tref 30 \
+    --model burgers --out "$out/fit_seed002_M-0_burgers"
+fi
+
+# ---- the seed 002 specimen and its assembled system
+run specimen_seed002 "$seed002_timeout" "$vedem" specimen examples/seed002_dsr_m0_30C.toml --out "$out/specimen_seed002"
+
+# ---- DEM sweeps in the frequency domain
+run simulate_cubic_gk 0 "$vedem" simulate examples/cubic_small_dsr_frequency_gk.toml --out "$out/simulate_cubic_gk"
+run simulate_cubic_burgers 0 "$vedem" simulate examples/cubic_small_dsr_frequency_burgers.toml \
+  --out "$out/simulate_cubic_burgers"
+run simulate_seed002_10Hz_gk "$seed002_timeout" "$vedem" simulate examples/seed002_dsr_m0_30C_10Hz_gk.toml \
+  --out "$out/simulate_seed002_10Hz_gk"
+run simulate_seed002_10Hz_burgers "$seed002_timeout" "$vedem" simulate examples/seed002_dsr_m0_30C_10Hz_burgers.toml \
+  --out "$out/simulate_seed002_10Hz_burgers"
+
+# ---- the index
+wall=$(( $(date +%s) - t_start ))
+{
+  echo "# vedem main job"
+  echo
+  echo "Run $(date -u '+%Y-%m-%d %H:%M UTC') on $(nproc) cores by \`bash scripts/main-job.sh\`; $($vedem --version);"
+  echo "wall time ${wall} s (build included). Each step's output is in its directory, its log in \`<step>.log\`."
+  echo "Errors are those of seed 002: mean relative error of |G*| and of the phase angle (%), and the"
+  echo "mean phase error (deg), against the data at their own temperatures."
+  echo
+  echo "| step | status | s | what |"
+  echo "|---|---|---|---|"
+  for r in "${rows[@]}"; do
+    IFS='|' read -r name status dt <<<"$r"
+    case $name in
+      fit_lane1_auto) what="TFHRC PTF lane 1 (7 temperatures, 3 replicates at 58-82 C), GK, N by BIC" ;;
+      fit_lane1_burgers) what="TFHRC PTF lane 1, Burgers" ;;
+      fit_seed002_M-0_auto) what="seed 002 M-0 GK master curve at 30 C as data, GK, N by BIC" ;;
+      fit_seed002_M-0_burgers) what="seed 002 M-0 GK master curve at 30 C as data, Burgers" ;;
+      specimen_seed002) what="seed 002 random 3642-particle specimen and its assembled 9-element GK system" ;;
+      simulate_cubic_gk) what="DSR sweep 0.01-1000 Hz, 148-particle cubic array, GK contacts, frequency domain" ;;
+      simulate_cubic_burgers) what="same, Burgers contacts" ;;
+      simulate_seed002_10Hz_gk) what="DSR at 10 Hz on the seed 002 specimen, GK contacts, frequency domain" ;;
+      simulate_seed002_10Hz_burgers) what="same, Burgers contacts" ;;
+      *) what="" ;;
+    esac
+    echo "| [\`$name\`]($name/) | $status | $dt | $what |"
+  done
+  echo
+  echo "## Headlines"
+  echo
+  for r in "${rows[@]}"; do
+    IFS='|' read -r name status dt <<<"$r"
+    log="$out/$name.log"
+    [ -f "$log" ] || continue
+    echo "### $name"
+    echo
+    echo '```'
+    case $name in
+      fit_*) grep -E "^vedem fit: [^f]|  model |  overall:|  replicates:|  note:" "$log" | grep -v "fitting " ;;
+      specimen_*) grep -E "^vedem specimen|  system:|  state size|  assembly" "$log" ;;
+      simulate_*) grep -E "point [0-9]+/|results in|DEM / macro" "$log" ;;
+    esac
+    echo '```'
+    echo
+  done
+  echo "## Files"
+  echo
+  echo "- \`fit_*/\`: material.toml (the material file, read by \`vedem curve --material\` and scenario"
+  echo "  files), fit.json (errors per temperature and overall, shift factors, replicate findings, model"
+  echo "  size choice, notes), fit_points.csv, master_curve.csv (data reduced to Tref with the model),"
+  echo "  master_model.csv, master_Gstar.png, master_phase.png, black_diagram.png."
+  echo "- \`specimen_*/\`: specimen.txt, specimen.vtk, summary.json (\"system\": state size and split,"
+  echo "  Jacobian nonzeros, assembly and RHS wall times)."
+  echo "- \`simulate_*/\`: summary.json (per frequency: DEM and macro |G*| and phase, integrator, steps,"
+  echo "  wall time), results.csv, results.png (DEM vs macro), particles.vtk (phase, displacement, stress)."
+} >"$out/README.md"
+say "done in ${wall} s: $out/README.md"
+failed=0
+for r in "${rows[@]}"; do
+  case $r in *"|failed"*) failed=1 ;; esac
+done
+exit $failed
