@@ -123,6 +123,12 @@ FitRun run_fit(const FitRunOptions& opt) {
     const Dataset mine = data.select(fo.material);
     fo.shift = mine.temperatures().size() > 1 ? "free" : "none";
   }
+  if (fo.Tref_C) {
+    const std::vector<double> Ts = data.select(fo.material).temperatures();
+    if (*fo.Tref_C < Ts.front() || *fo.Tref_C > Ts.back())
+      throw Error("--tref = " + format_value(*fo.Tref_C) + " must lie within the measured temperatures (" +
+                  format_value(Ts.front()) + " to " + format_value(Ts.back()) + " C): shift factors are not extrapolated");
+  }
   if (run.data_description.empty()) {
     const Dataset mine = data.select(fo.material);
     run.data_description = opt.data + ": " + (mine.points.front().material.empty() ? std::string("(no material column)")

@@ -224,6 +224,11 @@ TEST_CASE("run_fit: bad data name file, line, column and value, and leave nothin
   CHECK(!fs::exists(o.out_dir));
   write(d.file("data.csv"), synthetic_csv());
   o.data = d.file("data.csv");
+  o.fit.Tref_C = 60.0;
+  CHECK_THAT(error_of([&] { run_fit(o); }),
+             Contains("--tref = 60 must lie within the measured temperatures (20 to 40 C)"));
+  CHECK(!fs::exists(o.out_dir));
+  o.fit.Tref_C.reset();
   o.fit.model = "gk:0";
   CHECK_THAT(error_of([&] { run_fit(o); }), Contains("model = 'gk:0'"));
   CHECK(!fs::exists(o.out_dir));
@@ -297,8 +302,8 @@ TEST_CASE("run_simulation, explicit time domain: one point close to the exact st
   o.out_dir = d.file("out_exact");
   const SimulationRun exact = run_simulation(read_scenario(path), o);
   const auto& x = exact.summary["results"][0];
-  CHECK(e["Gstar_Pa"].get<double>() == Approx(x["Gstar_Pa"].get<double>()).epsilon(2e-2));
-  CHECK(std::abs(e["phase_deg"].get<double>() - x["phase_deg"].get<double>()) < 1.0);
+  CHECK(e["Gstar_Pa"].get<double>() == Approx(x["Gstar_Pa"].get<double>()).epsilon(1e-3));
+  CHECK(std::abs(e["phase_deg"].get<double>() - x["phase_deg"].get<double>()) < 0.05);
 }
 
 TEST_CASE("run_simulation: bad input is a one-line error and leaves nothing", "[commands][simulate][errors]") {
@@ -320,4 +325,26 @@ TEST_CASE("run_simulation: bad input is a one-line error and leaves nothing", "[
   e = error_of([&] { run_simulation(read_scenario(path), o); });
   CHECK_THAT(e, Contains("[integrator] linear_solver = \"condensed\" is not available"));
   CHECK(!fs::exists(out));
+}
+
+TEST_CASE("run_simulation, CVODE time domain: one point against the exact steady state", "[commands][simulate]") {
+  TempDir d("simulate_cvode");
+  std::string path = tiny_scenario(d, "kind = \"cvode\"\nrtol = 1e-6");
+  std::string text = replaced(io::read_text_file(path), "freq_Hz = [1.0, 10.0, 100.0]",
+                              "freq_Hz = [2000.0]\ncycles = 3\nramp_cycles = 1");
+  write(path, text);
+  SimulateOptions o;
+  o.out_dir = d.file("out");
+  const SimulationRun run = run_simulation(read_scenario(path), o);
+  const auto& e = run.summary["results"][0];
+  CHECK(e["integrator"] == "cvode");
+  CHECK(e["steady"] == true);
+  CHECK(e["counters"]["steps"].get<long>() > 0);
+  CHECK(e["counters"]["factorizations"].get<long>() > 0);
+  write(path, replaced(text, "kind = \"cvode\"\nrtol = 1e-6", "kind = \"frequency\""));
+  o.out_dir = d.file("out_exact");
+  const SimulationRun exact = run_simulation(read_scenario(path), o);
+  const auto& x = exact.summary["results"][0];
+  CHECK(e["Gstar_Pa"].get<double>() == Approx(x["Gstar_Pa"].get<double>()).epsilon(1e-3));
+  CHECK(std::abs(e["phase_deg"].get<double>() - x["phase_deg"].get<double>()) < 0.05);
 }
