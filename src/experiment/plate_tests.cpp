@@ -28,7 +28,8 @@ void check_times(const std::vector<double>& t, const char* what) {
 double smooth_ramp(double t, double T) {
   if (T <= 0.0 || t >= T) return 1.0;
   if (t <= 0.0) return 0.0;
-  return 0.5 * (1.0 - std::cos(kPi * t / T));
+  const double x = t / T;
+  return x * x * x * x * (35.0 + x * (-84.0 + x * (70.0 - 20.0 * x)));
 }
 
 double modulus_factor(const DemSystem& s) {

@@ -19,6 +19,7 @@ void CvodeOptions::validate() const {
   if (rtol >= 1.0) throw Error("rtol = " + format_value(rtol) + " must be below 1");
   require_positive_finite("displacement_scale_m", displacement_scale_m);
   require_positive_finite("velocity_scale_m_s", velocity_scale_m_s);
+  require_positive_finite("rotation_scale_rad", rotation_scale_rad);
   require_positive_finite("plate_scale", plate_scale);
   require_positive_finite("atol_ratio", atol_ratio);
   if (max_order < 1 || max_order > 5)
@@ -53,6 +54,44 @@ struct CvodeIntegrator::Impl {
     } catch (const std::exception& e) {
       self->callback_error = e.what();
       return -1;  // unrecoverable
+    }
+  }
+  // Error weights (CVodeWFtolerances): w_i = 1 / (rtol |y_i| + atol_i) for q and v; for the
+  // internal states of a chain, |y_i| is replaced by |f| / k_m, the elongation of its free spring.
+  // The force is a difference of internal displacements that can be thousands of times larger
+  // than it (u_vp and u_i follow u when |k*| << k_m, e.g. a mastic at low frequency), so a
+  // relative tolerance on them would leave the force, hence the measured torque, wrong by
+  // rtol x k_m / |k*|; weighed this way rtol is a relative tolerance on the contact forces.
+  static int ewt(N_Vector yv, N_Vector wv, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      const double* y = N_VGetArrayPointer(yv);
+      double* w = N_VGetArrayPointer(wv);
+      const double* a = self->atol.data();
+      const double rtol = self->opt.rtol;
+      const DemSystem& sys = self->sys;
+      const std::int64_t nd = sys.dof(), n = sys.state_size();
+      for (std::int64_t i = 0; i < 2 * nd; ++i) w[i] = 1.0 / (rtol * std::abs(y[i]) + a[i]);
+      realtype t = 0.0;
+      CVodeGetCurrentTime(self->mem.get(), &t);
+      const double s = self->input(t);
+      const auto& contacts = sys.contacts();
+      for (std::size_t ci = 0; ci < contacts.size(); ++ci) {
+        const auto& c = contacts[ci];
+        const auto& law = sys.laws()[c.law];
+        const auto f = sys.contact_force(static_cast<int>(ci), y, s);
+        std::int64_t o = 2 * nd + c.z_offset;
+        for (int d = 0; d < 3; ++d) {
+          const GKChain& chain = d == 0 ? law.normal : law.tangential;
+          const double elongation_m = std::abs(f[d]) / chain.k_m();
+          for (int j = 0; j < chain.internal_count(); ++j, ++o) w[o] = 1.0 / (rtol * elongation_m + a[o]);
+        }
+      }
+      (void)n;
+      return 0;
+    } catch (const std::exception& e) {
+      self->callback_error = e.what();
+      return -1;
     }
   }
   static int jac(realtype, N_Vector, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
@@ -91,6 +130,21 @@ struct CvodeIntegrator::Impl {
   }
 };
 
+CvodeOptions scales_for_plate_test(const DemSystem& system, double strain, CvodeOptions base) {
+  require_positive_finite("strain", strain);
+  const SystemLayout& l = system.layout();
+  const int particles = l.free_particles + l.fixed_particles + l.plate_particles;
+  if (particles < 1) throw Error("scales_for_plate_test: the system has no particles");
+  const double r = system.radius_m(), h = system.height_m();
+  const double spacing_m = std::cbrt(kPi * r * r * h / particles);
+  base.displacement_scale_m = strain * spacing_m;
+  base.rotation_scale_rad = strain;
+  base.plate_scale = system.options().mode == PlateMode::torsion ? strain * h / r : strain * h;
+  base.velocity_scale_m_s = base.displacement_scale_m * system.max_frequency_rad_s();
+  base.validate();
+  return base;
+}
+
 CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, const CvodeOptions& options)
     : impl_(std::make_unique<Impl>(system, std::move(input), options)) {
   options.validate();
@@ -101,8 +155,11 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
   const std::int64_t nd = system.dof();
   double* a = m.atol.data();
   for (std::int64_t i = 0; i < n; ++i) {
-    double scale = i < nd ? options.displacement_scale_m
-                          : (i < 2 * nd ? options.velocity_scale_m_s : options.displacement_scale_m);
+    const double rate_1_s = options.velocity_scale_m_s / options.displacement_scale_m;
+    const bool rotation = i < 2 * nd && (i % nd) % 6 >= 3;  // thx, thy, thz or their rates
+    double scale = options.displacement_scale_m;
+    if (i < nd) scale = rotation ? options.rotation_scale_rad : options.displacement_scale_m;
+    else if (i < 2 * nd) scale = rotation ? options.rotation_scale_rad * rate_1_s : options.velocity_scale_m_s;
     if (system.plate_node() >= 0) {
       const std::int64_t p = system.node_offset(system.plate_node());
       if (i == p) scale = options.plate_scale;
@@ -112,12 +169,20 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
   }
   m.A = sundials::SparseMatrix(n, std::max<std::int64_t>(system.jacobian().nnz(), 1), m.ctx);
   m.ls = sundials::LinearSolver(SUNLinSol_KLU(m.y.get(), m.A.get(), m.ctx.get()));
+  // SUNDIALS' KLU wrapper orders with COLAMD by default; on this Jacobian AMD (on A + A^T) gives
+  // ~10x less fill: measured on a 21,564-state cubic specimen, L+U 0.83M vs 5.0M nonzeros and a
+  // refactorization of 0.025 s vs 1.2 s.
+  sundials::check_flag(SUNLinSol_KLUSetOrdering(m.ls.get(), options.klu_ordering == KluOrdering::amd ? 0 : 1),
+                       "SUNLinSol_KLUSetOrdering");
   m.mem = sundials::CvodeMemory(CV_BDF, m.ctx);
   void* cv = m.mem.get();
   sundials::check_flag(CVodeInit(cv, &Impl::rhs, 0.0, m.y.get()), "CVodeInit");
   sundials::check_flag(CVodeSetUserData(cv, &m), "CVodeSetUserData");
   sundials::check_flag(CVodeSetErrHandlerFn(cv, &Impl::on_error, &m), "CVodeSetErrHandlerFn");
-  sundials::check_flag(CVodeSVtolerances(cv, options.rtol, m.atol.get()), "CVodeSVtolerances");
+  if (options.force_error_weights)
+    sundials::check_flag(CVodeWFtolerances(cv, &Impl::ewt), "CVodeWFtolerances");
+  else
+    sundials::check_flag(CVodeSVtolerances(cv, options.rtol, m.atol.get()), "CVodeSVtolerances");
   sundials::check_flag(CVodeSetLinearSolver(cv, m.ls.get(), m.A.get()), "CVodeSetLinearSolver");
   sundials::check_flag(CVodeSetJacFn(cv, &Impl::jac), "CVodeSetJacFn");
   sundials::check_flag(CVodeSetMaxOrd(cv, options.max_order), "CVodeSetMaxOrd");

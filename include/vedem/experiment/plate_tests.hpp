@@ -3,7 +3,7 @@
 //   DSR:      tau = 2 T / (pi r^3),  gamma = theta r / h,   G* = tau / gamma = 2 h T / (pi r^4 theta)
 //   uniaxial: sigma = F / (pi r^2),  eps = w / h,           E* = sigma / eps = h F / (pi r^2 w)
 // (r the specimen radius, h the plate separation). A time-domain point drives the plate with
-// s(t) = s0 ramp(t) sin(w t), ramp(t) = (1 - cos(pi t / T_r)) / 2 over ramp_cycles periods, then
+// s(t) = s0 ramp(t) sin(w t), ramp(t) = smooth_ramp(t, T_r) over ramp_cycles periods, then
 // reads the last fit_cycles whole cycles of torque and rotation by least squares (harmonic_fit.hpp)
 // and checks that the last two single cycles agree (the start-up transient is gone).
 #pragma once
@@ -80,7 +80,10 @@ struct RelaxationOptions {
 std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
                                           const IntegratorFactory& make, IntegratorSummary* summary = nullptr);
 
-// The smooth ramp (1 - cos(pi t / T)) / 2 for t < T, 1 after.
+// The smooth ramp x^4 (35 - 84 x + 70 x^2 - 20 x^3), x = t / T, for t < T, 1 after: its first
+// three derivatives vanish at both ends, so a load ramped over many inertial periods excites the
+// lightly damped inertial modes only at order (w_drive / w_inertial)^4 (a C1 ramp such as
+// (1 - cos(pi t / T)) / 2 excites them at order 2, enough to make CVODE resolve their ringing).
 double smooth_ramp(double t_s, double T_s);
 
 }  // namespace vedem

@@ -1,7 +1,10 @@
 // vedem::CvodeIntegrator: variable-order BDF with Newton iteration (SUNDIALS CVODE) on the
 // DemSystem ODE, with its analytic constant Jacobian in CSC and the KLU sparse direct solver.
-// Absolute tolerances are per state kind: atol = rtol * scale * atol_ratio with the displacement
-// scale for q and z (m, or rad for a torsion plate coordinate) and the velocity scale for v.
+// Absolute tolerances are per state kind: atol = rtol * scale * atol_ratio, with the scale of the
+// kind: particle displacements and contact internal displacements (m), particle rotations (rad),
+// their rates (velocity scale; angular rates = rotation scale x velocity / displacement scale),
+// and the loaded plate's coordinate (rad in torsion, m in axial tests). Scales that are too small
+// for a kind (e.g. metres used for radians) make CVODE chase round-off with tiny steps.
 #pragma once
 
 #include <memory>
@@ -12,13 +15,21 @@
 
 namespace vedem {
 
+enum class KluOrdering { amd, colamd };
+
 struct CvodeOptions {
   double rtol = 1e-6;
   double displacement_scale_m = 1e-7;  // typical contact displacement
   double velocity_scale_m_s = 1e-7;    // typical particle velocity
+  double rotation_scale_rad = 1e-4;    // typical particle rotation (about the strain)
   double plate_scale = 1e-4;           // typical plate coordinate (loaded plate only)
   double atol_ratio = 1e-2;            // atol = rtol * scale * atol_ratio
   int max_order = 5;                   // 1..5
+  // true: the internal states of each chain are weighed relative to the elongation of its free
+  // spring |f| / k_m (rtol is then a relative tolerance on contact forces; see the .cpp);
+  // false: relative to themselves (CVODE's plain vector tolerances).
+  bool force_error_weights = true;
+  KluOrdering klu_ordering = KluOrdering::amd;  // fill-reducing ordering of the KLU factorization
   bool stability_limit_detection = true;
   long max_steps = 10000000;
   double max_step_s = 0.0;             // 0: no limit
@@ -27,6 +38,19 @@ struct CvodeOptions {
   double delta_gamma_max_lsetup = 0.0; // 0: CVODE default (0.2)
   void validate() const;
 };
+
+// The tolerance scales of a plate test at strain amplitude `strain`, on top of `base` (its rtol,
+// order and limits are kept):
+//   displacements (particles, contact internal states) = strain x L [m], L = (V / N)^(1/3) the
+//   particle spacing (V the cylinder volume, N the particle count); rotations = strain [rad];
+//   plate coordinate = strain h / r [rad] (torsion) or strain h [m] (axial);
+//   velocities = displacement scale x omega_max [m/s] (omega_max = max_frequency_rad_s()).
+// Velocities are weighed like those of an inertial mode whose displacement sits at the
+// displacement scale. Weighing them with the drive frequency instead (v ~ strain L w) asks CVODE
+// to resolve the lightly damped inertial ringing: measured on a 2472-state cubic specimen, BDF5
+// then needs steps of ~1e-7 s at 1 Hz, while with these scales it takes ~330 steps per 5-cycle
+// frequency point at 0.01, 1 and 100 Hz with errors of 0.025 deg or less.
+CvodeOptions scales_for_plate_test(const DemSystem& system, double strain, CvodeOptions base = {});
 
 class CvodeIntegrator final : public Integrator {
  public:
