@@ -56,15 +56,22 @@ void ExplicitIntegrator::step(double h) {
     v[k] += 0.5 * h * a_[k];
     q[k] += h * v[k];
   }
+  if (coeffs_h_ != h) {
+    coeffs_.clear();
+    for (const auto& law : sys_.laws())
+      coeffs_.push_back({law.normal.step_coefficients(h), law.tangential.step_coefficients(h)});
+    coeffs_h_ = h;
+  }
   for (std::size_t c = 0; c < nc; ++c) {
     const auto& ct = sys_.contacts()[c];
     const auto& law = sys_.laws()[ct.law];
+    const auto& k = coeffs_[ct.law];
     const auto u1 = sys_.contact_displacement(static_cast<int>(c), y_.data(), p1);
     const int nn = law.normal.internal_count(), nt = law.tangential.internal_count();
     double* zc = z + ct.z_offset;
-    f_[3 * c] = law.normal.step(u0[c][0], u1[0], h, zc);
-    f_[3 * c + 1] = law.tangential.step(u0[c][1], u1[1], h, zc + nn);
-    f_[3 * c + 2] = law.tangential.step(u0[c][2], u1[2], h, zc + nn + nt);
+    f_[3 * c] = law.normal.step(u0[c][0], u1[0], k[0], zc);
+    f_[3 * c + 1] = law.tangential.step(u0[c][1], u1[1], k[1], zc + nn);
+    f_[3 * c + 2] = law.tangential.step(u0[c][2], u1[2], k[1], zc + nn + nt);
   }
   sys_.accelerations(f_.data(), p1, a_.data());
   for (std::int64_t k = 0; k < nd; ++k) v[k] += 0.5 * h * a_[k];

@@ -7,6 +7,7 @@
 // DemSystem (SystemOptions::mass_scale) and reported in the summary.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "vedem/integrate/integrator.hpp"
@@ -37,6 +38,10 @@ class ExplicitIntegrator final : public Integrator {
   PlateInput input_;
   double dt_ = 0.0, dt_crit_ = 0.0, t_ = 0.0;
   std::vector<double> y_, a_, f_;
+  // Exact-exponential step coefficients of every law for the step coeffs_h_ (recomputed only
+  // when the step changes, so a step costs no exponentials).
+  std::vector<std::array<GKChain::StepCoefficients, 2>> coeffs_;
+  double coeffs_h_ = -1.0;
   long steps_ = 0;
   double wall_s_ = 0.0;
 };
