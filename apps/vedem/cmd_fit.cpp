@@ -37,9 +37,7 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
   a.run.plots = !a.no_plots;
   a.run.fit.validate();  // bad --model etc. before any work
   const auto t0 = std::chrono::steady_clock::now();
-  if (!global_options().quiet)
-    std::cerr << "vedem fit: fitting " << a.run.data << (a.run.fit.material.empty() ? "" : " [" + a.run.fit.material + "]")
-              << " with model " << a.run.fit.model << " ..." << std::endl;
+  if (!global_options().quiet) a.run.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   const FitRun run = run_fit(a.run);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& r = run.result;

@@ -138,6 +138,8 @@ FitRun run_fit(const FitRunOptions& opt) {
                            joined_values(mine.temperatures()) + " C)";
   }
 
+  if (opt.progress) opt.progress("vedem fit: fitting " + run.data_description + " with model " + fo.model + " ...");
+
   // ---- fit (nothing is written before it succeeds)
   run.result = calibrate::fit_material(data, fo);
   const FitResult& r = run.result;

@@ -15,6 +15,7 @@
 // Units: Pa, Hz, rad/s, degrees, C.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,8 @@ struct FitRunOptions {
   bool shift_given = false;    // false: shift "free" with 2+ temperatures, "none" with one
   std::string out_dir;
   bool plots = true;
+  // Called once the data are read and checked, before the fit (may be empty).
+  std::function<void(const std::string&)> progress;
 };
 
 struct FitRun {

@@ -1,0 +1,105 @@
+// The `vedem` program itself, when it is built next to this test (same build directory): exit
+// status, the one-line error "vedem <cmd>: error: ..." on stderr, and no output left by bad input.
+// Skipped (with a warning) when the program is not built.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include "vedem/io/atomic_file.hpp"
+
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+
+namespace {
+
+std::string vedem_program() {
+  const fs::path p = fs::read_symlink("/proc/self/exe").parent_path() / "vedem";
+  return fs::exists(p) ? p.string() : std::string();
+}
+
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+
+// Runs the program with `args` (already quoted for the shell), capturing stdout and stderr.
+Result run(const std::string& program, const std::string& args, const fs::path& dir) {
+  const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
+  const std::string cmd = program + " " + args + " >" + out + " 2>" + err;
+  const int rc = std::system(cmd.c_str());
+  Result r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.out = vedem::io::read_text_file(out);
+  r.err = vedem::io::read_text_file(err);
+  return r;
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("the vedem program: commands run, bad input is one line on stderr and leaves nothing", "[cli]") {
+  const std::string vedem = vedem_program();
+  if (vedem.empty()) {
+    WARN("vedem is not built in this build directory: CLI test skipped");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("vedem_test_cli_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string src = VEDEM_SOURCE_DIR;
+
+  // fit of the seed 002 M-0 curve: files, and the summary on stdout.
+  Result r = run(vedem, "fit --data " + src + "/data/seed002_gk_params.csv --material M-0 --tref 30 --model burgers "
+                        "--no-plots --out " + (dir / "fit").string(), dir);
+  CHECK(r.status == 0);
+  CHECK_THAT(r.out, Contains("overall: |G*|"));
+  CHECK_THAT(r.err, Contains("vedem fit: fitting"));  // the progress line
+  CHECK(fs::exists(dir / "fit" / "material.toml"));
+  // ... read back by vedem curve unchanged.
+  r = run(vedem, "curve --material " + (dir / "fit" / "material.toml").string() + " --freq-hz 1,10 --out " +
+                     (dir / "curve.csv").string(), dir);
+  CHECK(r.status == 0);
+  CHECK(fs::exists(dir / "curve.csv"));
+  // --quiet: nothing on stdout or stderr.
+  r = run(vedem, "--quiet fit --data " + src + "/data/seed002_gk_params.csv --material M-0 --tref 30 --model burgers "
+                 "--no-plots --out " + (dir / "fit_q").string(), dir);
+  CHECK(r.status == 0);
+  CHECK(r.out.empty());
+  CHECK(r.err.empty());
+
+  // Bad input: exit status 1, one line naming what was wrong, no output directory.
+  r = run(vedem, "fit --data " + src + "/data/seed002_gk_params.csv --material M-0 --tref 40 --out " +
+                     (dir / "bad_fit").string(), dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("vedem fit: error: ") && Contains("--tref = 40 must be"));
+  CHECK(lines(r.err) == 1);
+  CHECK(!fs::exists(dir / "bad_fit"));
+
+  std::ofstream(dir / "bad.toml") << "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.6e-3\n"
+                                     "radius_m = 1e-4\n[material]\nfile = \"" << src
+                                  << "/examples/materials/seed002_M-0_30C_burgers.toml\"\n[test]\nkind = \"dsr\"\n"
+                                     "freq_Hz = [1.0, -2.0]\n[integrator]\nkind = \"frequency\"\n";
+  for (const char* cmd : {"simulate", "specimen"}) {
+    r = run(vedem, std::string(cmd) + " " + (dir / "bad.toml").string() + " --out " + (dir / "bad_out").string(), dir);
+    CHECK(r.status == 1);
+    CHECK_THAT(r.err, StartsWith(std::string("vedem ") + cmd + ": error: ") && Contains("bad.toml:") &&
+                          Contains("freq_Hz"));
+    CHECK(lines(r.err) == 1);
+    CHECK(!fs::exists(dir / "bad_out"));
+  }
+  r = run(vedem, "simulate", dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("vedem simulate: error:"));
+  fs::remove_all(dir);
+}
