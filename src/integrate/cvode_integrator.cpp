@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "vedem/core/error.hpp"
+#include "vedem/integrate/condensed_solver.hpp"
 #include "vedem/integrate/sundials_handles.hpp"
 
 namespace vedem {
@@ -40,6 +41,7 @@ struct CvodeIntegrator::Impl {
   sundials::SparseMatrix A;
   sundials::LinearSolver ls;
   sundials::CvodeMemory mem;
+  std::unique_ptr<CondensedSolver> condensed;  // linear_solver == condensed
   std::string callback_error;  // an exception caught inside a callback
   std::string cvode_message;   // the last message of CVODE's error handler
   double wall_s = 0.0;
@@ -56,6 +58,46 @@ struct CvodeIntegrator::Impl {
       return -1;  // unrecoverable
     }
   }
+  // The condensed solver as a matrix-embedded SUNLinearSolver. CVODE never calls setup for such a
+  // solver (it has no matrix), so solve decides: it reads CVODE's current gamma and refactors when
+  // there is no factorization yet or gamma has moved by more than delta_gamma_max_lsetup (default
+  // 0.2, CVODE's own rule for matrix-based solvers) from the factored one; with a stale gamma the
+  // correction is scaled by 2 / (1 + gamma / gamma_factored) as CVODE does for matrix-based solvers.
+  static SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
+  static int ls_solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+    auto* self = static_cast<Impl*>(S->content);
+    try {
+      realtype gamma = 0.0;
+      if (CVodeGetCurrentGamma(self->mem.get(), &gamma) < 0) throw Error("CVodeGetCurrentGamma failed");
+      CondensedSolver& cs = *self->condensed;
+      const double dgmax = self->opt.delta_gamma_max_lsetup > 0 ? self->opt.delta_gamma_max_lsetup : 0.2;
+      if (cs.factorizations() == 0 || std::abs(gamma / cs.gamma() - 1.0) > dgmax) cs.factor(gamma);
+      cs.solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
+      const double ratio = gamma / cs.gamma();
+      if (ratio != 1.0) N_VScale(2.0 / (1.0 + ratio), x, x);
+      return SUNLS_SUCCESS;
+    } catch (const std::exception& e) {
+      self->callback_error = e.what();
+      return SUNLS_PACKAGE_FAIL_UNREC;
+    }
+  }
+  static int ls_free(SUNLinearSolver S) {
+    if (!S) return SUNLS_SUCCESS;
+    S->content = nullptr;  // owned by Impl
+    SUNLinSolFreeEmpty(S);
+    return SUNLS_SUCCESS;
+  }
+  SUNLinearSolver make_condensed_solver() {
+    condensed = std::make_unique<CondensedSolver>(sys);
+    SUNLinearSolver S = SUNLinSolNewEmpty(ctx.get());
+    if (!S) throw Error("creating the condensed linear solver failed");
+    S->content = this;
+    S->ops->gettype = &Impl::ls_type;
+    S->ops->solve = &Impl::ls_solve;
+    S->ops->free = &Impl::ls_free;
+    return S;
+  }
+
   // Error weights (CVodeWFtolerances): w_i = 1 / (rtol |y_i| + atol_i) for q and v; for the
   // internal states of a chain, |y_i| is replaced by |f| / k_m, the elongation of its free spring.
   // The force is a difference of internal displacements that can be thousands of times larger
@@ -167,13 +209,17 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
     }
     a[i] = options.rtol * scale * options.atol_ratio;
   }
-  m.A = sundials::SparseMatrix(n, std::max<std::int64_t>(system.jacobian().nnz(), 1), m.ctx);
-  m.ls = sundials::LinearSolver(SUNLinSol_KLU(m.y.get(), m.A.get(), m.ctx.get()));
+  if (options.linear_solver == LinearSolver::klu) {
+    m.A = sundials::SparseMatrix(n, std::max<std::int64_t>(system.jacobian().nnz(), 1), m.ctx);
+    m.ls = sundials::LinearSolver(SUNLinSol_KLU(m.y.get(), m.A.get(), m.ctx.get()));
   // SUNDIALS' KLU wrapper orders with COLAMD by default; on this Jacobian AMD (on A + A^T) gives
   // ~10x less fill: measured on a 21,564-state cubic specimen, L+U 0.83M vs 5.0M nonzeros and a
   // refactorization of 0.025 s vs 1.2 s.
   sundials::check_flag(SUNLinSol_KLUSetOrdering(m.ls.get(), options.klu_ordering == KluOrdering::amd ? 0 : 1),
                        "SUNLinSol_KLUSetOrdering");
+  } else {
+    m.ls = sundials::LinearSolver(m.make_condensed_solver());
+  }
   m.mem = sundials::CvodeMemory(CV_BDF, m.ctx);
   void* cv = m.mem.get();
   sundials::check_flag(CVodeInit(cv, &Impl::rhs, 0.0, m.y.get()), "CVodeInit");
@@ -183,8 +229,12 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
     sundials::check_flag(CVodeWFtolerances(cv, &Impl::ewt), "CVodeWFtolerances");
   else
     sundials::check_flag(CVodeSVtolerances(cv, options.rtol, m.atol.get()), "CVodeSVtolerances");
-  sundials::check_flag(CVodeSetLinearSolver(cv, m.ls.get(), m.A.get()), "CVodeSetLinearSolver");
-  sundials::check_flag(CVodeSetJacFn(cv, &Impl::jac), "CVodeSetJacFn");
+  if (options.linear_solver == LinearSolver::klu) {
+    sundials::check_flag(CVodeSetLinearSolver(cv, m.ls.get(), m.A.get()), "CVodeSetLinearSolver");
+    sundials::check_flag(CVodeSetJacFn(cv, &Impl::jac), "CVodeSetJacFn");
+  } else {
+    sundials::check_flag(CVodeSetLinearSolver(cv, m.ls.get(), nullptr), "CVodeSetLinearSolver");
+  }
   sundials::check_flag(CVodeSetMaxOrd(cv, options.max_order), "CVodeSetMaxOrd");
   sundials::check_flag(CVodeSetStabLimDet(cv, options.stability_limit_detection ? SUNTRUE : SUNFALSE),
                        "CVodeSetStabLimDet");
@@ -196,7 +246,8 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
   if (options.delta_gamma_max_lsetup > 0)
     sundials::check_flag(CVodeSetDeltaGammaMaxLSetup(cv, options.delta_gamma_max_lsetup), "CVodeSetDeltaGammaMaxLSetup");
   // The Jacobian is constant: re-evaluating it never improves Newton convergence.
-  sundials::check_flag(CVodeSetJacEvalFrequency(cv, 1000000), "CVodeSetJacEvalFrequency");
+  if (options.linear_solver == LinearSolver::klu)
+    sundials::check_flag(CVodeSetJacEvalFrequency(cv, 1000000), "CVodeSetJacEvalFrequency");
 }
 
 CvodeIntegrator::~CvodeIntegrator() = default;
@@ -238,11 +289,12 @@ IntegratorSummary CvodeIntegrator::summary() const {
   void* cv = m.mem.get();
   IntegratorSummary s;
   s.integrator = "cvode";
-  s.linear_solver = "klu";
+  s.linear_solver = m.opt.linear_solver == LinearSolver::klu ? "klu" : "condensed";
   CVodeGetNumSteps(cv, &s.steps);
   CVodeGetNumRhsEvals(cv, &s.rhs_evals);
   CVodeGetNumJacEvals(cv, &s.jac_evals);
   CVodeGetNumLinSolvSetups(cv, &s.factorizations);
+  if (m.condensed) s.factorizations = m.condensed->factorizations();
   CVodeGetNumNonlinSolvIters(cv, &s.newton_iters);
   CVodeGetNumNonlinSolvConvFails(cv, &s.newton_conv_fails);
   CVodeGetNumErrTestFails(cv, &s.error_test_fails);

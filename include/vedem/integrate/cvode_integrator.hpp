@@ -16,6 +16,9 @@
 namespace vedem {
 
 enum class KluOrdering { amd, colamd };
+// klu: SUNLinSol_KLU on the full Jacobian; condensed: CondensedSolver (condensed_solver.hpp),
+// velocities and internal states eliminated, the particle system factored by CHOLMOD.
+enum class LinearSolver { klu, condensed };
 
 struct CvodeOptions {
   double rtol = 1e-6;
@@ -29,6 +32,7 @@ struct CvodeOptions {
   // spring |f| / k_m (rtol is then a relative tolerance on contact forces; see the .cpp);
   // false: relative to themselves (CVODE's plain vector tolerances).
   bool force_error_weights = true;
+  LinearSolver linear_solver = LinearSolver::klu;
   KluOrdering klu_ordering = KluOrdering::amd;  // fill-reducing ordering of the KLU factorization
   bool stability_limit_detection = true;
   long max_steps = 10000000;
