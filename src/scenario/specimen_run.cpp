@@ -120,8 +120,10 @@ SpecimenRun run_specimen(const std::string& scenario_path, const std::string& ou
   say("  state size " + std::to_string(sr.state) + " = " + std::to_string(sr.positions) + " positions + " +
       std::to_string(sr.velocities) + " velocities + " + std::to_string(sr.internal) +
       " internal variables; Jacobian nonzeros " + std::to_string(sr.jacobian_nnz));
-  say("  assembly (contacts + Jacobian) best " + fixed(sr.assembly_best_s, 3) + " s, mean " +
-      fixed(sr.assembly_mean_s, 3) + " s of " + std::to_string(sr.assembly_s.size()) + "; one RHS evaluation best " +
+  say("  system construction (contacts, laws, first Jacobian) best " + fixed(sr.assembly_best_s, 3) + " s, mean " +
+      fixed(sr.assembly_mean_s, 3) + " s of " + std::to_string(sr.assembly_s.size()) + "; Jacobian assembly best " +
+      fixed(sr.jacobian_assembly_best_s, 3) + " s, mean " + fixed(sr.jacobian_assembly_mean_s, 3) +
+      " s; one RHS evaluation best " +
       fixed(sr.rhs_best_s, 3) + " s, mean " + fixed(sr.rhs_mean_s, 3) + " s of " +
       std::to_string(sr.rhs_evaluations));
   say("  wrote " + txt + ", " + vtk + ", " + summary);

@@ -42,6 +42,10 @@ nlohmann::json SystemReport::to_json() const {
   j["jacobian_density"] = jacobian_density;
   j["assembly_s"] = {{"each", assembly_s}, {"best", assembly_best_s}, {"mean", assembly_mean_s},
                      {"what", "one DemSystem construction: contacts, laws, masses, layout and the CSC Jacobian"}};
+  j["jacobian_assembly_s"] = {{"each", jacobian_assembly_s},
+                              {"best", jacobian_assembly_best_s},
+                              {"mean", jacobian_assembly_mean_s},
+                              {"what", "DemSystem::assemble_jacobian into existing storage (values and pattern)"}};
   j["rhs_s"] = {{"evaluations", rhs_evaluations}, {"best", rhs_best_s}, {"mean", rhs_mean_s}};
   return j;
 }
@@ -72,6 +76,20 @@ SystemReport measure_system(const Specimen& specimen, const BondMaterials& mater
   r.assembly_best_s = *std::min_element(r.assembly_s.begin(), r.assembly_s.end());
   r.assembly_mean_s = std::accumulate(r.assembly_s.begin(), r.assembly_s.end(), 0.0) / repeats;
 
+  // Re-assembly of the Jacobian alone into storage that already exists (the first pass
+  // allocates it and is not counted).
+  {
+    CscMatrix J;
+    sys->assemble_jacobian(J);
+    for (int k = 0; k < repeats; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      sys->assemble_jacobian(J);
+      r.jacobian_assembly_s.push_back(seconds_since(t0));
+    }
+    r.jacobian_assembly_best_s = *std::min_element(r.jacobian_assembly_s.begin(), r.jacobian_assembly_s.end());
+    r.jacobian_assembly_mean_s =
+        std::accumulate(r.jacobian_assembly_s.begin(), r.jacobian_assembly_s.end(), 0.0) / repeats;
+  }
   r.layout = sys->layout();
   r.positions = sys->dof();
   r.velocities = sys->dof();

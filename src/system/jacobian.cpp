@@ -5,13 +5,16 @@
 //   d(dz/dt)/dq = (dz/du) B_c                              d(dz/dt)/dz = per-chain dense blocks
 // The diagonal is always present (explicit zeros where structurally empty), as CVODE adds I there.
 #include <algorithm>
+#include <array>
 #include <vector>
 
 #include "vedem/system/dem_system.hpp"
 
 namespace vedem {
 
-void DemSystem::build_jacobian() {
+void DemSystem::build_jacobian() { assemble_jacobian(jacobian_); }
+
+void DemSystem::assemble_jacobian(CscMatrix& J) const {
   const std::int64_t nd = layout_.dof, n = layout_.state;
   const int nodes = layout_.free_particles + (plate_node_ >= 0 ? 1 : 0);
   // Contacts incident to each node, with the entry index.
@@ -20,7 +23,6 @@ void DemSystem::build_jacobian() {
     for (int e = 0; e < contacts_[ci].entries; ++e)
       incident[contacts_[ci].entry[e].node].emplace_back(static_cast<int>(ci), e);
 
-  CscMatrix& J = jacobian_;
   J.rows = J.cols = n;
   J.col_ptr.assign(1, 0);
   J.row_ind.clear();
@@ -59,7 +61,36 @@ void DemSystem::build_jacobian() {
     const int nn = laws_[c.law].normal.internal_count(), nt = laws_[c.law].tangential.internal_count();
     return c.z_offset + (d == 0 ? 0 : nn + (d - 1) * nt);
   };
-  std::vector<double> dzdu, dzdz;
+  // Rate blocks of every law and direction, computed once: [law][0 normal, 1 tangential].
+  struct RateBlocks {
+    std::vector<double> dzdu, dzdz;
+  };
+  std::vector<std::array<RateBlocks, 2>> rates(laws_.size());
+  for (std::size_t l = 0; l < laws_.size(); ++l)
+    for (int t = 0; t < 2; ++t) {
+      const GKChain& ch = t == 0 ? laws_[l].normal : laws_[l].tangential;
+      const int m = ch.internal_count();
+      rates[l][t].dzdu.resize(m);
+      rates[l][t].dzdz.resize(static_cast<std::size_t>(m) * m);
+      if (m) ch.rate_jacobian(rates[l][t].dzdu.data(), rates[l][t].dzdz.data());
+    }
+  // Reserve an upper bound of the nonzeros (growing the arrays by doubling costs more than the
+  // assembly itself for the 3642-particle specimen). Per contact: its q columns touch the v rows
+  // of both ends and its z rows; its z columns touch the v rows of both ends, the diagonal and
+  // the chain block.
+  std::int64_t bound = 2 * nd;
+  for (const Contact& c : contacts_) {
+    std::int64_t mz = 0;
+    for (int d = 0; d < 3; ++d) {
+      const int m = chain(c, d).internal_count();
+      mz += m;
+      bound += static_cast<std::int64_t>(m) * (m + 1 + 6 * c.entries);
+    }
+    bound += static_cast<std::int64_t>(c.entries) * 6 * (6 * c.entries + mz);
+  }
+  J.row_ind.reserve(static_cast<std::size_t>(bound));
+  J.values.reserve(static_cast<std::size_t>(bound));
+  J.col_ptr.reserve(static_cast<std::size_t>(n) + 1);
 
   // q columns.
   for (int node = 0; node < nodes; ++node) {
@@ -82,9 +113,7 @@ void DemSystem::build_jacobian() {
           const GKChain& ch = chain(c, d);
           const int m = ch.internal_count();
           if (m == 0 || a[d] == 0.0) continue;
-          dzdu.resize(m);
-          dzdz.resize(static_cast<std::size_t>(m) * m);
-          ch.rate_jacobian(dzdu.data(), dzdz.data());
+          const std::vector<double>& dzdu = rates[c.law][d == 0 ? 0 : 1].dzdu;
           const std::int64_t base = 2 * nd + dir_offset(c, d);
           for (int i = 0; i < m; ++i) add(base + i, dzdu[i] * a[d]);
         }
@@ -104,9 +133,7 @@ void DemSystem::build_jacobian() {
       const GKChain& ch = chain(c, d);
       const int m = ch.internal_count();
       if (m == 0) continue;
-      dzdu.resize(m);
-      dzdz.resize(static_cast<std::size_t>(m) * m);
-      ch.rate_jacobian(dzdu.data(), dzdz.data());
+      const std::vector<double>& dzdz = rates[c.law][d == 0 ? 0 : 1].dzdz;
       const std::int64_t base = 2 * nd + dir_offset(c, d);
       for (int j = 0; j < m; ++j) {
         // df_d/dz_j = -k_m  =>  dQ/dz_j = -blk^T (-k_m) = k_m blk^T.

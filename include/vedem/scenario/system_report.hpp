@@ -33,6 +33,8 @@ struct SystemReport {
   double jacobian_density = 0;     // nnz / state^2
   std::vector<double> assembly_s;  // wall time of each assembly
   double assembly_best_s = 0, assembly_mean_s = 0;
+  std::vector<double> jacobian_assembly_s;  // the Jacobian alone, re-assembled into existing storage
+  double jacobian_assembly_best_s = 0, jacobian_assembly_mean_s = 0;
   int rhs_evaluations = 0;
   double rhs_best_s = 0, rhs_mean_s = 0;  // one right-hand-side evaluation
   nlohmann::json to_json() const;

@@ -119,6 +119,9 @@ class DemSystem {
   void accelerations(const double* f, double plate_input, double* vdot) const;
   // The constant Jacobian dF/dy (diagonal always present) with a sparsity pattern built once.
   const CscMatrix& jacobian() const { return jacobian_; }
+  // Assembles the same Jacobian into J, reusing J's storage (what a re-assembly costs once the
+  // memory exists; the constructor's first assembly also pays for first-touch page faults).
+  void assemble_jacobian(CscMatrix& J) const;
   // Relative displacements of contact c in its frame.
   std::array<double, 3> contact_displacement(int c, const double* y, double plate_input) const;
   // Force the contact resists with, in its frame [N].
