@@ -65,16 +65,18 @@ void add_counters(IntegratorSummary& total, const IntegratorSummary& s) {
   total.wall_s += s.wall_s;
 }
 
-IntegratorFactory make_factory(const IntegratorSpec& spec) {
+// strain: the test's strain amplitude (creep: an estimate), which sets CVODE's tolerance scales
+// through scales_for_plate_test on the system each run is given.
+IntegratorFactory make_factory(const IntegratorSpec& spec, double strain) {
   if (spec.kind == IntegratorKind::cvode) {
-    if (spec.linear_solver != LinearSolverKind::klu)
-      throw Error("[integrator] linear_solver = \"" + std::string(linear_solver_name(spec.linear_solver)) +
-                  "\" is not available in this build: the CVODE integrator uses KLU (linear_solver = \"klu\")");
     CvodeOptions o;
     o.rtol = spec.rtol;
     o.max_order = spec.max_order;
+    o.linear_solver = spec.linear_solver == LinearSolverKind::klu ? LinearSolver::klu : LinearSolver::condensed;
     o.validate();
-    return [o](const DemSystem& s, PlateInput in) { return std::make_unique<CvodeIntegrator>(s, std::move(in), o); };
+    return [o, strain](const DemSystem& s, PlateInput in) {
+      return std::make_unique<CvodeIntegrator>(s, std::move(in), scales_for_plate_test(s, strain, o));
+    };
   }
   ExplicitOptions o;
   o.safety = spec.safety;
@@ -169,7 +171,12 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
   const std::string mod = axial ? "Estar_Pa" : "Gstar_Pa";
   const bool time_domain = sc.integrator.kind != IntegratorKind::frequency;
   IntegratorFactory factory;
-  if (time_domain) factory = make_factory(sc.integrator);
+  // The strain that sets the tolerance scales: the test's amplitude, or for creep the macroscopic
+  // creep strain at the end of the run (the DEM's differs from it by the factor delta absorbs).
+  const double strain_scale = sc.test.kind == TestKind::creep
+                                  ? *sc.test.stress_Pa * macro.model.creep_compliance(*sc.test.duration_s)
+                                  : sc.test.strain;
+  if (time_domain) factory = make_factory(sc.integrator, strain_scale);
   DynamicTestOptions dyn;
   dyn.strain = sc.test.strain;
   dyn.ramp_cycles = sc.test.ramp_cycles;

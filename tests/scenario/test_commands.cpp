@@ -320,11 +320,6 @@ TEST_CASE("run_simulation: bad input is a one-line error and leaves nothing", "[
   CHECK_THAT(e, Contains("tiny.toml:") && Contains("wobble"));
   CHECK(e.find('\n') == std::string::npos);
   CHECK(!fs::exists(out));
-  // A rule of the run: the condensed linear solver is not available.
-  path = tiny_scenario(d, "kind = \"cvode\"\nlinear_solver = \"condensed\"");
-  e = error_of([&] { run_simulation(read_scenario(path), o); });
-  CHECK_THAT(e, Contains("[integrator] linear_solver = \"condensed\" is not available"));
-  CHECK(!fs::exists(out));
 }
 
 TEST_CASE("run_simulation, CVODE time domain: one point against the exact steady state", "[commands][simulate]") {
@@ -347,4 +342,11 @@ TEST_CASE("run_simulation, CVODE time domain: one point against the exact steady
   const auto& x = exact.summary["results"][0];
   CHECK(e["Gstar_Pa"].get<double>() == Approx(x["Gstar_Pa"].get<double>()).epsilon(1e-3));
   CHECK(std::abs(e["phase_deg"].get<double>() - x["phase_deg"].get<double>()) < 0.05);
+  // The condensed linear solver gives the same point to the integration tolerance.
+  write(path, replaced(text, "kind = \"cvode\"\nrtol = 1e-6", "kind = \"cvode\"\nrtol = 1e-6\nlinear_solver = \"condensed\""));
+  o.out_dir = d.file("out_condensed");
+  const SimulationRun cond = run_simulation(read_scenario(path), o);
+  const auto& c = cond.summary["results"][0];
+  CHECK(c["Gstar_Pa"].get<double>() == Approx(x["Gstar_Pa"].get<double>()).epsilon(1e-3));
+  CHECK(std::abs(c["phase_deg"].get<double>() - x["phase_deg"].get<double>()) < 0.05);
 }
