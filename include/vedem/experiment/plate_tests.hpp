@@ -60,9 +60,17 @@ struct HistoryPoint {
   double strain = 0.0, stress_Pa = 0.0;
 };
 
+// Creep and relaxation start from rest and raise the load (or strain) with smooth_ramp over ramp_s,
+// then hold it. The value at t is strain / stress (or stress / strain) with the load applied at t,
+// so before the ramp ends it is not J(t) or G(t); after it, the exact expectation is the
+// convolution X_ramp(t) = int_0^ramp_s X(t - s) r'(s) ds (about X(t - ramp_s / 2) for a slowly
+// varying X). The ramp must span many periods of the slowest inertial mode (for a loaded plate,
+// the plate on the specimen's spring): the residual ringing is ~840 / (w ramp_s)^4 of the static
+// response and barely damped, and an implicit integrator must resolve it once it exceeds rtol
+// (measured: a 1e-4 s ramp on a 44 kHz plate mode costs ~1e4 steps per millisecond).
 struct CreepOptions {
   double stress_Pa = 1e3;     // held shear (torsion) or axial stress
-  double ramp_s = 1e-5;       // the load rises smoothly over this time
+  double ramp_s = 1e-3;       // the load rises smoothly over this time
   std::vector<double> output_times_s;
   void validate() const;
 };
@@ -72,7 +80,7 @@ std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions
 
 struct RelaxationOptions {
   double strain = 5e-5;
-  double ramp_s = 1e-5;
+  double ramp_s = 1e-3;
   std::vector<double> output_times_s;
   void validate() const;
 };
