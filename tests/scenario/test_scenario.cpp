@@ -263,6 +263,7 @@ TEST_CASE("creep and relaxation: required keys and default output times", "[scen
   CHECK(c.test.output_times_s.back() == 10.0);
   CHECK(c.test.output_times_default);
   CHECK(make_system_options(c).drive == PlateDrive::loaded);
+  CHECK(c.integrator.max_order == 2);  // the creep default (inertial ringing after the load step)
 
   const Scenario r = parse(
       "[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
@@ -273,6 +274,7 @@ TEST_CASE("creep and relaxation: required keys and default output times", "[scen
   CHECK_FALSE(r.test.output_times_default);
   CHECK(make_system_options(r).mode == PlateMode::axial);
   CHECK(make_system_options(r).drive == PlateDrive::prescribed);
+  CHECK(r.integrator.max_order == 2);
 
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
                       "[test]\nkind = \"creep\"\nduration_s = 10.0\n"),

@@ -130,7 +130,7 @@ struct IntegratorSpec {
   bool inertia = true;      // false (quasi-static) only with kind = frequency
   double mass_scale = 1.0;  // every mass and inertia times this
   LinearSolverKind linear_solver = LinearSolverKind::klu;  // cvode
-  int max_order = 5;        // cvode: BDF order limit, 1..5
+  int max_order = 5;        // cvode: BDF order limit, 1..5 (default 2 for creep and relaxation)
   double safety = 0.5;      // explicit: dt = safety * 2 / omega_max, in (0, 1]
 };
 
