@@ -128,6 +128,10 @@ FrequencyPoint frequency_point_time(const DemSystem& system, double f, const Dyn
 void CreepOptions::validate() const {
   require_positive_finite("stress_Pa", stress_Pa);
   require_positive_finite("ramp_s", ramp_s);
+  require_non_negative_finite("unload_at_s", unload_at_s);
+  if (unload_at_s > 0.0 && unload_at_s < ramp_s)
+    throw Error("unload_at_s = " + format_value(unload_at_s) + " s must be 0 (no unloading) or at least ramp_s = " +
+                format_value(ramp_s) + " s");
   check_times(output_times_s, "creep");
 }
 
@@ -145,8 +149,10 @@ std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions
   const bool torsion = system.options().mode == PlateMode::torsion;
   // Load that gives the nominal stress: T = tau pi r^3 / 2, or F = sigma pi r^2.
   const double load = torsion ? opt.stress_Pa * kPi * r * r * r / 2.0 : opt.stress_Pa * kPi * r * r;
-  const double Tr = opt.ramp_s;
-  const PlateInput input = [=](double t) { return load * smooth_ramp(t, Tr); };
+  const double Tr = opt.ramp_s, tu = opt.unload_at_s;
+  // r(t) - r(t - tu): smooth_ramp is 0 for negative times.
+  const auto level = [=](double t) { return smooth_ramp(t, Tr) - (tu > 0.0 ? smooth_ramp(t - tu, Tr) : 0.0); };
+  const PlateInput input = [=](double t) { return load * level(t); };
   auto integ = make(system, input);
   std::vector<double> y(system.state_size(), 0.0);
   integ->reset(0.0, y);
@@ -157,8 +163,8 @@ std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions
     HistoryPoint p;
     p.t_s = t;
     p.strain = torsion ? y[ps] * r / h : y[ps] / h;
-    p.stress_Pa = opt.stress_Pa * smooth_ramp(t, Tr);
-    p.value = p.strain / p.stress_Pa;
+    p.stress_Pa = opt.stress_Pa * level(t);
+    p.value = p.strain / opt.stress_Pa;
     out.push_back(p);
   }
   if (summary) *summary = integ->summary();

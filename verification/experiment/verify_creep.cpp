@@ -28,6 +28,9 @@
 //   steps, 1.6 s each; without the ramp correction 0.12; relaxation max 2.4e-4 (torsion) and
 //   3.3e-4 (axial) at 0.018 s, where G has fallen to ~2e-3 G(0), tail |error| <= 6e-9 G(0), 1.2-1.5 s
 //   each; c constant to 2e-15 and the phase to 4e-14 deg.
+//   Creep and recovery (load held 10 s, then removed with the same ramp; torsion): expected
+//   [J_ramp(t) - J_ramp(t - 10 s)] / c within 5e-3, ending at the permanent set 10 s / (c C_m).
+//   Measured: max error 6.6e-6, final value equal to the permanent set to 1e-6; 7638 steps.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -186,6 +189,56 @@ TEST_CASE("creep of the Burgers assembly equals the closed-form creep over the g
     WARN(name << " creep: c = " << c << ", max |J_DEM / J_expected - 1| = " << worst << " at " << t_worst
               << " s (without the ramp correction " << worst_noramp << "); " << sum.one_line());
   }
+}
+
+TEST_CASE("creep and recovery of the Burgers assembly: strain after unloading equals the closed form") {
+  // Load held from 0 to t_u = 10 s, then removed with the same ramp. Expected strain per held
+  // stress: [J_ramp(t) - J_ramp(t - t_u)] / c; long after unloading it tends to the permanent set
+  // t_u / (c C_m) of the free dashpot (the Kelvin part recovers with its retardation time, 1 s).
+  const GKModel law = mastic_burgers();
+  const double Tr = 1e-3, tau0 = 1e3, tu = 10.0;
+  std::vector<double> times = log_times(1e-3, 1.0, 2);
+  for (double dt : log_times(2e-3, 1e3, 4)) times.push_back(tu + dt);
+  SystemOptions po;
+  const DemSystem prescribed(specimen(), uniform(law), po);
+  double spread = 0.0, dphase = 0.0;
+  const double c = geometric_constant(prescribed, law, &spread, &dphase);
+  SystemOptions lo = po;
+  lo.drive = PlateDrive::loaded;
+  const DemSystem loaded(specimen(), uniform(law), lo);
+  CreepOptions opt;
+  opt.stress_Pa = tau0;
+  opt.ramp_s = Tr;
+  opt.unload_at_s = tu;
+  opt.output_times_s = times;
+  CvodeOptions base;
+  base.rtol = 1e-6;
+  base.max_order = 2;
+  const CvodeOptions o = scales_for_plate_test(loaded, tau0 / (c * law.glassy_modulus_Pa()), base);
+  IntegratorSummary sum;
+  const auto h = creep_test(loaded, opt, cvode_factory(o), &sum);
+  REQUIRE(h.size() == times.size());
+  const auto J = [&](double s) { return s > 0.0 ? law.creep_compliance(s) : 0.0; };
+  double worst = 0.0, t_worst = 0.0;
+  for (const auto& p : h) {
+    double expected = ramped(J, p.t_s, Tr);
+    if (p.t_s > tu) expected -= ramped(J, p.t_s - tu, Tr);
+    expected /= c;
+    const double e = std::abs(p.value / expected - 1.0);
+    if (e > worst) {
+      worst = e;
+      t_worst = p.t_s;
+    }
+  }
+  // After unloading the stress is zero and the strain falls to the permanent set.
+  CHECK(h.back().stress_Pa == 0.0);
+  const double permanent = tu / (c * *law.free_dashpot());
+  CHECK(h.back().value == Approx(permanent).epsilon(5e-3));
+  INFO("recovery: max relative error " << worst << " at t = " << t_worst << " s; " << sum.one_line());
+  CHECK(worst <= 5e-3);
+  WARN("creep and recovery: max |strain / expected - 1| = " << worst << " at " << t_worst << " s, final "
+                                                            << h.back().value << " vs permanent set " << permanent
+                                                            << "; " << sum.one_line());
 }
 
 TEST_CASE("relaxation of the Burgers assembly equals the exact relaxation modulus times the constant") {

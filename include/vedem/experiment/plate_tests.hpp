@@ -71,10 +71,15 @@ struct HistoryPoint {
 struct CreepOptions {
   double stress_Pa = 1e3;     // held shear (torsion) or axial stress
   double ramp_s = 1e-3;       // the load rises smoothly over this time
+  // > 0: creep and recovery. The load is removed from this time on with the same ramp downwards,
+  // stress(t) = stress_Pa (r(t) - r(t - unload_at_s)); must be >= ramp_s. 0: held to the end.
+  double unload_at_s = 0.0;
   std::vector<double> output_times_s;
   void validate() const;
 };
-// Needs a DemSystem with a loaded plate. Returns J(t) at the output times.
+// Needs a DemSystem with a loaded plate. Returns, at the output times, value = strain / stress_Pa
+// (the held stress): J(t) while the load is held, the recovering compliance
+// J(t) - J(t - unload_at_s) (ramps convolved) after unloading.
 std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
                                      IntegratorSummary* summary = nullptr);
 
