@@ -117,6 +117,19 @@ double geometric_constant(const DemSystem& sys, const GKModel& law, double* spre
   return c0;
 }
 
+// Creep of the loaded system with CVODE (rtol 1e-6, BDF order <= 2, see above), tolerance scales
+// from the elastic strain tau0 / (c E_m).
+std::vector<HistoryPoint> run_creep(const DemSystem& loaded, const GKModel& law, double c, const CreepOptions& opt,
+                                    IntegratorSummary* sum) {
+  CvodeOptions base;
+  base.rtol = 1e-6;
+  base.max_order = 2;
+  const CvodeOptions o = scales_for_plate_test(loaded, opt.stress_Pa / (c * law.glassy_modulus_Pa()), base);
+  auto h = creep_test(loaded, opt, cvode_factory(o), sum);
+  REQUIRE(h.size() == opt.output_times_s.size());
+  return h;
+}
+
 }  // namespace
 
 TEST_CASE("the ramp convolution quadrature is exact for the closed-form parts") {
@@ -157,13 +170,8 @@ TEST_CASE("creep of the Burgers assembly equals the closed-form creep over the g
     opt.stress_Pa = tau0;
     opt.ramp_s = Tr;
     opt.output_times_s = times;
-    CvodeOptions base;
-    base.rtol = 1e-6;
-    base.max_order = 2;
-    const CvodeOptions o = scales_for_plate_test(loaded, tau0 / (c * law.glassy_modulus_Pa()), base);
     IntegratorSummary sum;
-    const auto h = creep_test(loaded, opt, cvode_factory(o), &sum);
-    REQUIRE(h.size() == times.size());
+    const auto h = run_creep(loaded, law, c, opt, &sum);
     double worst = 0.0, t_worst = 0.0;
     for (const auto& p : h) {
       const double expected = ramped([&](double s) { return law.creep_compliance(s); }, p.t_s, Tr) / c;
@@ -211,13 +219,8 @@ TEST_CASE("creep and recovery of the Burgers assembly: strain after unloading eq
   opt.ramp_s = Tr;
   opt.unload_at_s = tu;
   opt.output_times_s = times;
-  CvodeOptions base;
-  base.rtol = 1e-6;
-  base.max_order = 2;
-  const CvodeOptions o = scales_for_plate_test(loaded, tau0 / (c * law.glassy_modulus_Pa()), base);
   IntegratorSummary sum;
-  const auto h = creep_test(loaded, opt, cvode_factory(o), &sum);
-  REQUIRE(h.size() == times.size());
+  const auto h = run_creep(loaded, law, c, opt, &sum);
   const auto J = [&](double s) { return s > 0.0 ? law.creep_compliance(s) : 0.0; };
   double worst = 0.0, t_worst = 0.0;
   for (const auto& p : h) {
