@@ -116,7 +116,7 @@ wall=$(( $(date +%s) - t_start ))
     echo '```'
     case $name in
       fit_*) grep -E "^vedem fit: [^f]|  model |  overall:|  replicates:|  note:" "$log" | grep -v "fitting " ;;
-      specimen_*) grep -E "^vedem specimen|  system:|  state size|  assembly" "$log" ;;
+      specimen_*) grep -E "^vedem specimen|  system:|  state size|  system construction" "$log" ;;
       simulate_*) grep -E "point [0-9]+/|results in|DEM / macro" "$log" ;;
     esac
     echo '```'
