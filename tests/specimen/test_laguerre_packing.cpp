@@ -212,6 +212,12 @@ TEST_CASE("random packing options are validated with named messages", "[laguerre
   o.particles = 2;  // two generation spheres of 1.63 mm diameter do not fit a 1.5 mm gap
   CHECK_THROWS_WITH(make_laguerre_packing(o), Catch::StartsWith("height_m = 0.0015 must be >= the largest generation sphere diameter"));
   o = small_options();
+  // More particles than fit at the placement size: random placement gives up.
+  o.placement_radius_factor = 1.0;
+  o.packing_fraction = 0.64;
+  o.max_placement_attempts = 20;
+  CHECK_THROWS_WITH(make_laguerre_packing(o), Catch::StartsWith("max_placement_attempts = 20 reached placing sphere"));
+  o = small_options();
   o.max_relaxation_iterations = 1;
   CHECK_THROWS_WITH(make_laguerre_packing(o), Catch::StartsWith("max_relaxation_iterations = 1 reached"));
 }
