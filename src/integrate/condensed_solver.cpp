@@ -38,6 +38,8 @@ struct CondensedSolver::Cholmod {
 CondensedSolver::CondensedSolver(const DemSystem& system) : sys_(system), chol_(std::make_unique<Cholmod>()) {
   n_ = system.dof();
   if (n_ < 1) throw Error("condensed solver: the system has no degrees of freedom");
+  const int nodes = system.free_particles() + (system.plate_node() >= 0 ? 1 : 0);
+  for (int node = 0; node < nodes; ++node) mass_.push_back(system.mass_block(node));
   for (const auto& law : system.laws()) {
     for (const GKChain* g : {&law.normal, &law.tangential}) {
       Chain c;
@@ -87,9 +89,9 @@ void CondensedSolver::factor(double gamma) {
   }
   // S = M / gamma + gamma sum_c B_c^T kappa B_c, lower triangle.
   std::vector<Eigen::Triplet<double, std::int64_t>> t;
-  const int nodes = sys_.free_particles() + (sys_.plate_node() >= 0 ? 1 : 0);
-  for (int node = 0; node < nodes; ++node) {
-    const std::vector<double> M = sys_.mass_block(node);
+  t.reserve(21 * mass_.size() + 78 * sys_.contacts().size());  // lower triangles of the blocks
+  for (int node = 0; node < static_cast<int>(mass_.size()); ++node) {
+    const std::vector<double>& M = mass_[node];
     const int d = sys_.node_dof(node);
     const std::int64_t o = sys_.node_offset(node);
     for (int r = 0; r < d; ++r)
@@ -149,9 +151,8 @@ void CondensedSolver::solve(const double* b, double* x) const {
   cholmod_dense* rhs = cholmod_l_zeros(nd, 1, CHOLMOD_REAL, cm);
   double* r = static_cast<double*>(rhs->x);
   // r = M (b_v + b_q / gamma) + gamma sum_c B_c^T g_c.
-  const int nodes = sys_.free_particles() + (sys_.plate_node() >= 0 ? 1 : 0);
-  for (int node = 0; node < nodes; ++node) {
-    const std::vector<double> M = sys_.mass_block(node);
+  for (int node = 0; node < static_cast<int>(mass_.size()); ++node) {
+    const std::vector<double>& M = mass_[node];
     const int d = sys_.node_dof(node);
     const std::int64_t o = sys_.node_offset(node);
     for (int i = 0; i < d; ++i)

@@ -112,7 +112,7 @@ struct CvodeIntegrator::Impl {
       const double* a = self->atol.data();
       const double rtol = self->opt.rtol;
       const DemSystem& sys = self->sys;
-      const std::int64_t nd = sys.dof(), n = sys.state_size();
+      const std::int64_t nd = sys.dof();
       for (std::int64_t i = 0; i < 2 * nd; ++i) w[i] = 1.0 / (rtol * std::abs(y[i]) + a[i]);
       realtype t = 0.0;
       CVodeGetCurrentTime(self->mem.get(), &t);
@@ -129,7 +129,6 @@ struct CvodeIntegrator::Impl {
           for (int j = 0; j < chain.internal_count(); ++j, ++o) w[o] = 1.0 / (rtol * elongation_m + a[o]);
         }
       }
-      (void)n;
       return 0;
     } catch (const std::exception& e) {
       self->callback_error = e.what();

@@ -31,42 +31,38 @@ TEST_CASE("condensed solve equals the full sparse LU solve for every plate optio
   const auto mats = two_phase_materials();
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  for (auto mode : {PlateMode::torsion, PlateMode::axial})
-    for (auto drive : {PlateDrive::prescribed, PlateDrive::loaded})
-      for (auto bonding : {PlateBonding::rigid, PlateBonding::elastic}) {
-        SystemOptions o;
-        o.mode = mode;
-        o.drive = drive;
-        o.plates = bonding;
-        o.wall = {1e8, 1.0, 0.5};
-        const DemSystem sys(s, mats, o);
-        CondensedSolver cs(sys);
-        for (double gamma : {1e-8, 1e-5, 1e-2, 10.0}) {
-          const Eigen::SparseMatrix<double> P = newton_matrix(sys, gamma);
-          Eigen::SparseLU<Eigen::SparseMatrix<double>> lu(P);
-          REQUIRE(lu.info() == Eigen::Success);
-          Eigen::VectorXd b(P.rows());
-          for (int i = 0; i < b.size(); ++i) b[i] = U(rng);
-          const Eigen::VectorXd x_lu = lu.solve(b);
-          cs.factor(gamma);
-          Eigen::VectorXd x = b;
-          cs.solve(x.data(), x.data());  // in place: x aliases b
-          INFO("mode " << int(mode) << " drive " << int(drive) << " bonding " << int(bonding) << " gamma " << gamma);
-          // Backward error (normwise, relative to |P| |x| + |b|) at round-off for every option.
-          // The forward difference to the LU solution is bounded by the condition number of P,
-          // which in these unscaled units (m, m/s, internal displacements; |J| ~ k/m ~ 1e12 1/s^2)
-          // is small only for the rigid prescribed plate at moderate gamma: compared there.
-          const double res = (P * x - b).norm() / ((P.cwiseAbs() * x.cwiseAbs()).norm() + b.norm());
-          const double res_lu = (P * x_lu - b).norm() / ((P.cwiseAbs() * x_lu.cwiseAbs()).norm() + b.norm());
-          INFO("backward error condensed " << res << ", LU " << res_lu << "; difference "
-                                           << (x - x_lu).norm() / x_lu.norm());
-          CHECK(res <= 1e-14);
-          if (bonding == PlateBonding::rigid && drive == PlateDrive::prescribed && gamma <= 1e-2)
-            CHECK((x - x_lu).norm() <= 1e-8 * x_lu.norm());
-        }
-        CHECK(cs.factorizations() == 4);
-        CHECK(cs.condensed_size() == sys.dof());
-      }
+  for (const SystemOptions& o : all_plate_options()) {
+    const PlateMode mode = o.mode;
+    const PlateDrive drive = o.drive;
+    const PlateBonding bonding = o.plates;
+    const DemSystem sys(s, mats, o);
+    CondensedSolver cs(sys);
+    for (double gamma : {1e-8, 1e-5, 1e-2, 10.0}) {
+      const Eigen::SparseMatrix<double> P = newton_matrix(sys, gamma);
+      Eigen::SparseLU<Eigen::SparseMatrix<double>> lu(P);
+      REQUIRE(lu.info() == Eigen::Success);
+      Eigen::VectorXd b(P.rows());
+      for (int i = 0; i < b.size(); ++i) b[i] = U(rng);
+      const Eigen::VectorXd x_lu = lu.solve(b);
+      cs.factor(gamma);
+      Eigen::VectorXd x = b;
+      cs.solve(x.data(), x.data());  // in place: x aliases b
+      INFO("mode " << int(mode) << " drive " << int(drive) << " bonding " << int(bonding) << " gamma " << gamma);
+      // Backward error (normwise, relative to |P| |x| + |b|) at round-off for every option.
+      // The forward difference to the LU solution is bounded by the condition number of P,
+      // which in these unscaled units (m, m/s, internal displacements; |J| ~ k/m ~ 1e12 1/s^2)
+      // is small only for the rigid prescribed plate at moderate gamma: compared there.
+      const double res = (P * x - b).norm() / ((P.cwiseAbs() * x.cwiseAbs()).norm() + b.norm());
+      const double res_lu = (P * x_lu - b).norm() / ((P.cwiseAbs() * x_lu.cwiseAbs()).norm() + b.norm());
+      INFO("backward error condensed " << res << ", LU " << res_lu << "; difference "
+                                       << (x - x_lu).norm() / x_lu.norm());
+      CHECK(res <= 1e-14);
+      if (bonding == PlateBonding::rigid && drive == PlateDrive::prescribed && gamma <= 1e-2)
+        CHECK((x - x_lu).norm() <= 1e-8 * x_lu.norm());
+    }
+    CHECK(cs.factorizations() == 4);
+    CHECK(cs.condensed_size() == sys.dof());
+  }
 }
 
 TEST_CASE("condensed solver refuses to solve before factoring and rejects a bad gamma") {

@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "vedem/specimen/specimen.hpp"
 #include "vedem/system/bond_material.hpp"
+#include "vedem/system/dem_system.hpp"
 
 namespace vedem::testing {
 
@@ -89,6 +91,22 @@ inline BondMaterials two_phase_materials() {
   m.set(1, 1, agg);
   m.set(0, 1, BondMaterial{GKModel::maxwell(5e8, 1e7), std::nullopt, 1.2, 0.3});
   return m;
+}
+
+// Every combination of plate mode, drive and bonding (elastic walls of 1e8 Pa, delta 1, alpha 0.5).
+inline std::vector<SystemOptions> all_plate_options() {
+  std::vector<SystemOptions> all;
+  for (auto mode : {PlateMode::torsion, PlateMode::axial})
+    for (auto drive : {PlateDrive::prescribed, PlateDrive::loaded})
+      for (auto bonding : {PlateBonding::rigid, PlateBonding::elastic}) {
+        SystemOptions o;
+        o.mode = mode;
+        o.drive = drive;
+        o.plates = bonding;
+        o.wall = {1e8, 1.0, 0.5};
+        all.push_back(o);
+      }
+  return all;
 }
 
 }  // namespace vedem::testing

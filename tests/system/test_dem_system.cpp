@@ -56,26 +56,22 @@ double jacobian_fd_error(const DemSystem& sys, double plate_input) {
 TEST_CASE("analytic Jacobian equals finite differences for every plate option") {
   const Specimen s = small_specimen(3, 3, 4, true);
   const auto mats = two_phase_materials();
-  for (auto mode : {PlateMode::torsion, PlateMode::axial})
-    for (auto drive : {PlateDrive::prescribed, PlateDrive::loaded})
-      for (auto bonding : {PlateBonding::rigid, PlateBonding::elastic}) {
-        SystemOptions o;
-        o.mode = mode;
-        o.drive = drive;
-        o.plates = bonding;
-        o.wall = {1e8, 1.0, 0.5};
-        const DemSystem sys(s, mats, o);
-        // Every diagonal entry is in the pattern.
-        const auto& J = sys.jacobian();
-        for (std::int64_t c = 0; c < J.cols; ++c) {
-          bool diag = false;
-          for (auto k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k) diag |= J.row_ind[k] == c;
-          REQUIRE(diag);
-        }
-        const double err = jacobian_fd_error(sys, drive == PlateDrive::loaded ? 0.3 : 2e-7);
-        INFO("mode " << int(mode) << " drive " << int(drive) << " bonding " << int(bonding));
-        CHECK(err <= 1e-6);
-      }
+  for (const SystemOptions& o : all_plate_options()) {
+    const PlateMode mode = o.mode;
+    const PlateDrive drive = o.drive;
+    const PlateBonding bonding = o.plates;
+    const DemSystem sys(s, mats, o);
+    // Every diagonal entry is in the pattern.
+    const auto& J = sys.jacobian();
+    for (std::int64_t c = 0; c < J.cols; ++c) {
+      bool diag = false;
+      for (auto k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k) diag |= J.row_ind[k] == c;
+      REQUIRE(diag);
+    }
+    const double err = jacobian_fd_error(sys, drive == PlateDrive::loaded ? 0.3 : 2e-7);
+    INFO("mode " << int(mode) << " drive " << int(drive) << " bonding " << int(bonding));
+    CHECK(err <= 1e-6);
+  }
 }
 
 TEST_CASE("rigid translation and small rigid rotation create no contact force") {

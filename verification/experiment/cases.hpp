@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "vedem/experiment/plate_tests.hpp"
+#include "vedem/integrate/cvode_integrator.hpp"
 #include "vedem/rheology/gk_model.hpp"
 #include "vedem/specimen/cubic_array.hpp"
 #include "vedem/system/dem_system.hpp"
@@ -31,6 +33,11 @@ inline Specimen small_cubic(double diameter_m = 4e-3, double height_m = 2e-3) {
 
 inline BondMaterials uniform(const GKModel& law, double delta = 1.9, double alpha = 0.5) {
   return BondMaterials(BondMaterial{law, std::nullopt, delta, alpha});
+}
+
+// An integrator factory for the plate tests: CVODE with these options.
+inline IntegratorFactory cvode_factory(const CvodeOptions& o) {
+  return [o](const DemSystem& s, PlateInput in) { return std::make_unique<CvodeIntegrator>(s, std::move(in), o); };
 }
 
 }  // namespace vedem::verification

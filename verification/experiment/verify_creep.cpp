@@ -46,10 +46,6 @@ using namespace vedem::verification;
 
 namespace {
 
-IntegratorFactory cvode_factory(const CvodeOptions& o) {
-  return [o](const DemSystem& s, PlateInput in) { return std::make_unique<CvodeIntegrator>(s, std::move(in), o); };
-}
-
 // A Burgers set of the size a fit to a mastic near 30 C gives (glassy 3e8 Pa, Maxwell time 0.033 s,
 // retardation time 1 s).
 GKModel mastic_burgers() { return GKModel::burgers(3e8, 1e7, 1e6, 1e6); }

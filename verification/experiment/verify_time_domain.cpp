@@ -17,12 +17,6 @@
 using namespace vedem;
 using namespace vedem::verification;
 
-namespace {
-IntegratorFactory cvode_factory(const CvodeOptions& o) {
-  return [o](const DemSystem& s, PlateInput in) { return std::make_unique<CvodeIntegrator>(s, std::move(in), o); };
-}
-}  // namespace
-
 TEST_CASE("CVODE DSR points match the frequency-domain steady state, with KLU and with the condensed solver") {
   const DemSystem sys(small_cubic(), uniform(m0_30C()), SystemOptions{});
   DynamicTestOptions opt;

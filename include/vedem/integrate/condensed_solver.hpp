@@ -48,6 +48,7 @@ class CondensedSolver {
   double gamma_ = 0.0;
   long factorizations_ = 0;
   std::vector<Chain> chains_;  // 2 per law: normal, tangential
+  std::vector<std::vector<double>> mass_;  // mass block of every node (DemSystem::mass_block)
   std::unique_ptr<Cholmod> chol_;
 };
 
