@@ -98,6 +98,23 @@ std::vector<Seed002Case> read_seed002_cases(const std::string& dir) {
   return out;
 }
 
+std::vector<Measurement> seed002_curve_points(const Seed002Case& c) {
+  const double a = std::log10(c.f_lo_Hz), b = std::log10(c.f_hi_Hz);
+  const int n = static_cast<int>(std::ceil(10.0 * (b - a)));
+  std::vector<Measurement> points;
+  for (int i = 0; i <= n; ++i) {
+    Measurement m;
+    m.material = c.mastic;
+    m.T_C = c.Tref_C;
+    m.omega_rad_s = omega_from_hz(std::pow(10.0, a + (b - a) * i / n));
+    m.modulus_Pa = c.gk.modulus_abs_Pa(m.omega_rad_s);
+    m.phase_deg = c.gk.phase_deg(m.omega_rad_s);
+    m.line = static_cast<std::size_t>(i + 1);
+    points.push_back(m);
+  }
+  return points;
+}
+
 std::vector<Seed002Row> seed002_comparison(const std::string& dir, const std::string& objective) {
   const auto cases = read_seed002_cases(dir);
   std::map<std::string, double> t6;
@@ -109,24 +126,12 @@ std::vector<Seed002Row> seed002_comparison(const std::string& dir, const std::st
   std::vector<Seed002Row> rows;
   for (const auto& c : cases) {
     const auto t0 = std::chrono::steady_clock::now();
-    // The seed's curve as measured data: 10 points per decade over the master-curve range.
-    const double a = std::log10(c.f_lo_Hz), b = std::log10(c.f_hi_Hz);
-    const int n = static_cast<int>(std::ceil(10.0 * (b - a)));
+    // The seed's curve as measured data (seed002_curve_points).
     std::vector<double> f;
     Dataset d;
     d.source = "seed 002 " + c.mastic + " GK curve at " + format_value(c.Tref_C) + " C";
-    for (int i = 0; i <= n; ++i) {
-      const double fi = std::pow(10.0, a + (b - a) * i / n);
-      f.push_back(fi);
-      Measurement m;
-      m.material = c.mastic;
-      m.T_C = c.Tref_C;
-      m.omega_rad_s = omega_from_hz(fi);
-      m.modulus_Pa = c.gk.modulus_abs_Pa(m.omega_rad_s);
-      m.phase_deg = c.gk.phase_deg(m.omega_rad_s);
-      m.line = static_cast<std::size_t>(i + 1);
-      d.points.push_back(m);
-    }
+    d.points = seed002_curve_points(c);
+    for (const Measurement& m : d.points) f.push_back(m.omega_rad_s / (2.0 * kPi));
     FitOptions o;
     o.shift = "none";
     o.objective = objective;

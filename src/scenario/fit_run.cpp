@@ -70,25 +70,12 @@ Dataset seed002_dataset(const std::string& table_path, const std::string& mastic
     throw Error(table_path + ": " + mastic + " has master curves at " + joined_values(temps) +
                 " C: --tref must choose one");
   const calibrate::Seed002Case& c = *found.front();
-  // As calibrate::seed002_comparison: 10 points per decade over the master curve's range.
-  const double a = std::log10(c.f_lo_Hz), b = std::log10(c.f_hi_Hz);
-  const int n = static_cast<int>(std::ceil(10.0 * (b - a)));
   Dataset d;
   d.source = table_path + " (seed 002 " + c.mastic + " GK master curve at " + format_value(c.Tref_C) + " C)";
-  for (int i = 0; i <= n; ++i) {
-    const double f = std::pow(10.0, a + (b - a) * i / n);
-    calibrate::Measurement m;
-    m.material = c.mastic;
-    m.T_C = c.Tref_C;
-    m.omega_rad_s = omega_from_hz(f);
-    m.modulus_Pa = c.gk.modulus_abs_Pa(m.omega_rad_s);
-    m.phase_deg = c.gk.phase_deg(m.omega_rad_s);
-    m.line = static_cast<std::size_t>(i + 1);
-    d.points.push_back(m);
-  }
+  d.points = calibrate::seed002_curve_points(c);
   if (description)
     *description = "seed 002 " + c.mastic + " GK master curve (" + std::to_string(c.gk.kelvin_count()) +
-                   " Kelvin elements) at " + format_value(c.Tref_C) + " C, " + std::to_string(n + 1) +
+                   " Kelvin elements) at " + format_value(c.Tref_C) + " C, " + std::to_string(d.points.size()) +
                    " points from " + format_value(c.f_lo_Hz) + " to " + format_value(c.f_hi_Hz) + " Hz";
   return d;
 }

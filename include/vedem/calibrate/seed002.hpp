@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "vedem/calibrate/dataset.hpp"
 #include "vedem/calibrate/fit_errors.hpp"
 #include "vedem/rheology/gk_model.hpp"
 
@@ -24,6 +25,10 @@ struct Seed002Case {
   std::optional<GKModel> burgers;            // Table 4, SI (absent where the source is unreadable)
   double f_lo_Hz = 0.0, f_hi_Hz = 0.0;       // the master curve's range
 };
+
+// The seed's GK master curve of case c as measured data at its Tref: 10 points per decade over
+// [f_lo_Hz, f_hi_Hz], both ends included (line = index + 1).
+std::vector<Measurement> seed002_curve_points(const Seed002Case& c);
 
 // Reads data/seed002_gk_params.csv and data/seed002_burgers_params.csv under data_dir.
 std::vector<Seed002Case> read_seed002_cases(const std::string& data_dir);
