@@ -22,6 +22,7 @@ struct FitArgs {
   double tref = 0.0;
   std::string shift;
   bool no_plots = false;
+  double alpha = 1.0;
 };
 
 std::string g3(double v) {
@@ -55,6 +56,11 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
     say("  replicate " + std::to_string(h.rep) + " at " + g3(h.T_C) + " C " + h.action + " (factor " + g3(h.factor) +
         "): " + h.reason);
   for (const auto& n : r.notes) say("  note: " + n);
+  if (run.delta)
+    say("  delta " + g3(run.delta->delta) + " (alpha " + g3(run.delta->alpha) + ") on " +
+        std::to_string(run.delta_particles) + " particles of " + a.run.delta_scenario + "; spread over " +
+        g3(run.delta->freq_Hz.front()) + "-" + g3(run.delta->freq_Hz.back()) + " Hz " + g3(run.delta->spread) +
+        ", DEM-macro phase <= " + g3(run.delta->max_phase_difference_deg) + " deg (" + g3(run.delta->wall_s) + " s)");
   say("  " + run.plot_note);
   say("  wrote " + a.run.out_dir + "/{material.toml, fit.json, fit_points.csv, master_curve.csv, master_model.csv" +
       (run.files.size() > 5 ? ", *.png}" : "}") + " in " + g3(wall) + " s");
@@ -93,9 +99,19 @@ void register_fit(CLI::App& app) {
   sub->add_option("--replicate-policy", args->run.fit.replicate_policy,
                   "Disagreeing replicates: scale (onto the reference, default) | exclude")
       ->check(CLI::IsMember({"scale", "exclude"}));
+  sub->add_option("--delta-scenario", args->run.delta_scenario,
+                  "Scenario whose specimen and plates calibrate delta (one frequency-domain solve at the lowest "
+                  "and at the highest reduced frequency); material.toml then holds [dem] delta, alpha")
+      ->check(CLI::ExistingFile);
+  CLI::Option* alpha = sub->add_option("--alpha", args->alpha,
+                                       "Tangential/normal ratio for the delta calibration (default: the scenario's "
+                                       "[material] alpha, else 1)");
   sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
   sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
-  sub->callback([args, tref, shift] { run_fit_command(*args, tref->count() > 0, shift->count() > 0); });
+  sub->callback([args, tref, shift, alpha] {
+    if (alpha->count() > 0) args->run.alpha = args->alpha;
+    run_fit_command(*args, tref->count() > 0, shift->count() > 0);
+  });
 }
 
 }  // namespace vedem::cli

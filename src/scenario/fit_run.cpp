@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/csv.hpp"
+#include "vedem/scenario/build.hpp"
 #include "vedem/scenario/curve.hpp"
 #include "vedem/scenario/plot.hpp"
 #include "vedem/scenario/version.hpp"
@@ -28,6 +30,13 @@ std::string joined_values(const std::vector<double>& v) {
   std::string s;
   for (double x : v) s += (s.empty() ? "" : ", ") + format_value(x);
   return s;
+}
+
+// Four significant digits, for progress lines.
+std::string short_value(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
 }
 
 }  // namespace
@@ -130,18 +139,46 @@ FitRun run_fit(const FitRunOptions& opt) {
   // ---- fit (nothing is written before it succeeds)
   run.result = calibrate::fit_material(data, fo);
   const FitResult& r = run.result;
-
-  // ---- outputs
-  calibrate::write_fit_outputs(r, opt.out_dir);
-  const std::filesystem::path dir(opt.out_dir);
-  const std::string master = (dir / "master_curve.csv").string();
-  io::write_file_atomic(master, master_curve_csv(r));
-  double wlo = 0.0, whi = 0.0;
+  double wlo = 0.0, whi = 0.0;  // reduced angular frequency range of the data, rad/s
   for (const auto& p : r.points) {
     const double wr = p.aT * p.omega_rad_s;
     wlo = wlo == 0.0 ? wr : std::min(wlo, wr);
     whi = std::max(whi, wr);
   }
+
+  // ---- delta on the scenario's specimen (still before anything is written)
+  io::MaterialFile material = calibrate::to_material_file(r);
+  if (!opt.delta_scenario.empty()) {
+    ScenarioReadOptions ro;
+    ro.load_materials = false;
+    const Scenario s = read_scenario(opt.delta_scenario, ro);
+    double alpha = 1.0;
+    if (opt.alpha) {
+      if (!(*opt.alpha > 0.0) || !std::isfinite(*opt.alpha))
+        throw Error("--alpha = " + format_value(*opt.alpha) + " must be a positive number");
+      alpha = *opt.alpha;
+    } else if (s.material.law.alpha_source == "scenario") {
+      alpha = s.material.law.alpha;
+    }
+    if (opt.progress) opt.progress("vedem fit: building the specimen of " + opt.delta_scenario + " for delta ...");
+    const BuiltSpecimen built = build_specimen(s);
+    SystemOptions so = make_system_options(s);
+    so.drive = PlateDrive::prescribed;  // a creep scenario's loaded plate: delta is calibrated under a drive
+    if (opt.progress)
+      opt.progress("vedem fit: calibrating delta on " + std::to_string(built.specimen.particles.size()) +
+                   " particles (alpha " + format_value(alpha) + ", frequency domain at " +
+                   short_value(wlo / (2.0 * kPi)) + " and " + short_value(whi / (2.0 * kPi)) + " Hz) ...");
+    run.delta = calibrate_delta(built.specimen, r.model, alpha, so, {wlo / (2.0 * kPi), whi / (2.0 * kPi)});
+    run.delta_particles = built.specimen.particles.size();
+    material.dem = io::DemFactors{run.delta->delta, alpha};
+  }
+
+  // ---- outputs
+  calibrate::write_fit_outputs(r, opt.out_dir);
+  const std::filesystem::path dir(opt.out_dir);
+  if (run.delta) io::write_material_file((dir / "material.toml").string(), material);
+  const std::string master = (dir / "master_curve.csv").string();
+  io::write_file_atomic(master, master_curve_csv(r));
   const std::string model_csv = (dir / "master_model.csv").string();
   io::write_file_atomic(model_csv, curve_csv(r.model, log_spaced(wlo / (2.0 * kPi) / 3.0, whi / (2.0 * kPi) * 3.0, 241)));
   run.files = {(dir / "material.toml").string(), (dir / "fit.json").string(), (dir / "fit_points.csv").string(),
@@ -199,6 +236,18 @@ FitRun run_fit(const FitRunOptions& opt) {
                     {"shift_given", opt.shift_given},
                     {"vertical_shift", fo.vertical}};
   for (auto it = j.begin(); it != j.end(); ++it) head[it.key()] = it.value();
+  if (run.delta) {
+    const DeltaCalibration& d = *run.delta;
+    head["delta"] = {{"scenario", opt.delta_scenario},
+                     {"particles", run.delta_particles},
+                     {"delta", d.delta},
+                     {"alpha", d.alpha},
+                     {"freq_Hz", d.freq_Hz},
+                     {"delta_at_freq", d.delta_at},
+                     {"spread", d.spread},
+                     {"max_phase_difference_deg", d.max_phase_difference_deg},
+                     {"wall_s", d.wall_s}};
+  }
   head["plots"] = run.plot_note;
   head["files"] = run.files;
   io::write_file_atomic(fit_json, head.dump(2) + "\n");

@@ -206,6 +206,55 @@ TEST_CASE("run_fit: files, errors of a known Burgers law, exact material round t
   CHECK(s.material.law.normal.data->model.Em_Pa() == run.result.model.Em_Pa());
 }
 
+TEST_CASE("run_fit with --delta-scenario: delta in material.toml makes the DEM modulus the macro one", "[commands][fit]") {
+  TempDir d("fit_delta");
+  write(d.file("data.csv"), synthetic_csv());
+  // The scenario gives the specimen and plates; its own delta (2.0) and material are not used.
+  const std::string scenario = tiny_scenario(d);
+  FitRunOptions o;
+  o.data = d.file("data.csv");
+  o.fit.model = "burgers";
+  o.fit.Tref_C = 30.0;
+  o.out_dir = d.file("out");
+  o.plots = false;
+  o.delta_scenario = scenario;
+  o.alpha = 0.5;
+  const FitRun run = run_fit(o);
+  REQUIRE(run.delta);
+  // Rigid plates, one law: delta is frequency independent (the identity, DESIGN.md section 1) to
+  // the round-off of two sparse solves.
+  CHECK(run.delta->spread < 1e-9);
+  CHECK(run.delta->alpha == 0.5);
+  CHECK(run.delta->delta > 0.0);
+  const io::MaterialFile back = io::read_material_file(o.out_dir + "/material.toml");
+  REQUIRE(back.dem);
+  CHECK(*back.dem->delta == run.delta->delta);
+  CHECK(*back.dem->alpha == 0.5);
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/fit.json"));
+  CHECK(j["delta"]["delta"].get<double>() == run.delta->delta);
+  CHECK(j["delta"]["particles"].get<std::size_t>() == run.delta_particles);
+  // A scenario on the same specimen that names the fitted material and gives no delta or alpha
+  // inherits them, and its frequency-domain DEM |G*| is then the macro |G*| itself.
+  write(d.file("use.toml"), "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.6e-3\nradius_m = 1e-4\n"
+                            "[material]\nfile = \"out/material.toml\"\n[test]\nkind = \"dsr\"\n"
+                            "freq_Hz = [0.1, 10.0]\nstrain = 5e-5\ntemp_C = 30.0\n"
+                            "[integrator]\nkind = \"frequency\"\ninertia = false\n");
+  const Scenario s = read_scenario(d.file("use.toml"));
+  CHECK(s.material.law.delta_source == "material");
+  CHECK(s.material.law.alpha_source == "material");
+  SimulateOptions so;
+  so.out_dir = d.file("sim");
+  run_simulation(s, so);
+  const auto sj = nlohmann::json::parse(io::read_text_file(so.out_dir + "/summary.json"));
+  REQUIRE(sj["results"].size() == 2);
+  for (const auto& e : sj["results"]) CHECK(e["ratio_to_macro"].get<double>() == Approx(1.0).epsilon(1e-9));
+  // A bad alpha names the option, before anything is written.
+  o.alpha = -1.0;
+  o.out_dir = d.file("bad");
+  CHECK_THAT(error_of([&] { run_fit(o); }), Contains("--alpha = -1"));
+  CHECK_FALSE(fs::exists(d.file("bad")));
+}
+
 TEST_CASE("run_fit: bad data name file, line, column and value, and leave nothing", "[commands][fit][errors]") {
   TempDir d("fit_bad");
   std::string csv = synthetic_csv();

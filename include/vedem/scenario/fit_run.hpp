@@ -11,6 +11,10 @@
 //   master_curve.csv  the data reduced to Tref and the model at each reduced frequency
 //   master_model.csv  the model on a fine grid over the reduced range (vedem curve columns)
 //   *.png             |G*| and phase master curves (data vs fit) and the Black diagram (gnuplot)
+// With delta_scenario, the fitted law at Tref is also put into every bond of that scenario's
+// specimen (its plates, Model II with alpha) and delta is calibrated on it (experiment/
+// delta_calibration.hpp: frequency-domain solves at the lowest and highest reduced frequency of the
+// data); material.toml then holds [dem] delta and alpha, and fit.json a "delta" section.
 // Every file is written atomically, and only after the fit has succeeded: bad input leaves nothing.
 // Units: Pa, Hz, rad/s, degrees, C.
 #pragma once
@@ -22,6 +26,7 @@
 
 #include "vedem/calibrate/dataset.hpp"
 #include "vedem/calibrate/fit_material.hpp"
+#include "vedem/experiment/delta_calibration.hpp"
 
 namespace vedem {
 
@@ -31,6 +36,12 @@ struct FitRunOptions {
   bool shift_given = false;    // false: shift "free" with 2+ temperatures, "none" with one
   std::string out_dir;
   bool plots = true;
+  // Scenario whose specimen and plates calibrate delta ("" = no delta calibration; material.toml
+  // then has no [dem] table). Its [material] is not read.
+  std::string delta_scenario;
+  // Tangential / normal ratio for the delta calibration (default: the scenario's [material] alpha
+  // when it gives one, else 1).
+  std::optional<double> alpha;
   // Called once the data are read and checked, before the fit (may be empty).
   std::function<void(const std::string&)> progress;
 };
@@ -40,6 +51,9 @@ struct FitRun {
   std::string data_description;  // what was fitted, one line
   std::vector<std::string> files;
   std::string plot_note;         // one line
+  // Set when delta was calibrated (FitRunOptions::delta_scenario).
+  std::optional<DeltaCalibration> delta;
+  std::size_t delta_particles = 0;
 };
 
 // True when the CSV has the columns of data/seed002_gk_params.csv (mastic, Tref_C, element,
