@@ -96,6 +96,11 @@ void register_fit(CLI::App& app) {
                                        "none for data at one temperature)")
                            ->check(CLI::IsMember({"free", "wlf", "arrhenius", "none"}));
   sub->add_flag("--vertical-shift", args->run.fit.vertical, "Fit vertical shift factors bT as well");
+  sub->add_option("--replicates", args->run.fit.replicates, "Replicates to fit, e.g. 1 or 1,2 (default: all)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--refine-shifts", args->run.fit.refine_shifts,
+                "Refine the free (and vertical) shifts jointly with the model (default: model-free shifts)");
   sub->add_option("--replicate-policy", args->run.fit.replicate_policy,
                   "Disagreeing replicates: scale (onto the reference, default) | exclude")
       ->check(CLI::IsMember({"scale", "exclude"}));

@@ -234,7 +234,10 @@ FitRun run_fit(const FitRunOptions& opt) {
                     {"Tref_C", fo.Tref_C ? nlohmann::ordered_json(*fo.Tref_C) : nlohmann::ordered_json(nullptr)},
                     {"shift", fo.shift},
                     {"shift_given", opt.shift_given},
-                    {"vertical_shift", fo.vertical}};
+                    {"vertical_shift", fo.vertical},
+                    {"replicates", fo.replicates},
+                    {"refine_shifts", fo.refine_shifts},
+                    {"delta_scenario", opt.delta_scenario}};
   for (auto it = j.begin(); it != j.end(); ++it) head[it.key()] = it.value();
   if (run.delta) {
     const DeltaCalibration& d = *run.delta;

@@ -10,6 +10,8 @@
 #include <string>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "vedem/io/atomic_file.hpp"
 
 namespace fs = std::filesystem;
@@ -85,6 +87,21 @@ TEST_CASE("the vedem program: commands run, bad input is one line on stderr and 
   CHECK_THAT(r.err, Contains("vedem fit: error: ") && Contains("--tref = 40 must be"));
   CHECK(lines(r.err) == 1);
   CHECK(!fs::exists(dir / "bad_fit"));
+
+  // --replicates and --refine-shifts reach the fit (echoed in fit.json); a replicate 0 is refused.
+  r = run(vedem, "fit --data " + src + "/data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 --model gk:4 "
+                 "--replicates 1,2 --refine-shifts --no-plots --out " + (dir / "fit_rep").string(), dir);
+  REQUIRE(r.status == 0);
+  {
+    const auto j = nlohmann::json::parse(vedem::io::read_text_file((dir / "fit_rep" / "fit.json").string()));
+    CHECK(j["inputs"]["replicates"] == nlohmann::json::array({1, 2}));
+    CHECK(j["inputs"]["refine_shifts"] == true);
+  }
+  r = run(vedem, "fit --data " + src + "/data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 --replicates 0 "
+                 "--out " + (dir / "bad_rep").string(), dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("--replicates"));
+  CHECK(!fs::exists(dir / "bad_rep"));
 
   std::ofstream(dir / "bad.toml") << "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.6e-3\n"
                                      "radius_m = 1e-4\n[material]\nfile = \"" << src
