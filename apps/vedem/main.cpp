@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   vedem::cli::register_specimen(app);
   vedem::cli::register_fit(app);
   vedem::cli::register_simulate(app);
+  vedem::cli::register_verify(app);
 
   try {
     app.parse(argc, argv);

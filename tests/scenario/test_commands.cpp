@@ -22,6 +22,7 @@
 #include "vedem/scenario/simulate.hpp"
 #include "vedem/scenario/specimen_run.hpp"
 #include "vedem/scenario/system_report.hpp"
+#include "vedem/scenario/verify_run.hpp"
 
 using namespace vedem;
 using Catch::Matchers::Contains;
@@ -398,4 +399,28 @@ TEST_CASE("run_simulation, CVODE time domain: one point against the exact steady
   const auto& c = cond.summary["results"][0];
   CHECK(c["Gstar_Pa"].get<double>() == Approx(x["Gstar_Pa"].get<double>()).epsilon(1e-3));
   CHECK(std::abs(c["phase_deg"].get<double>() - x["phase_deg"].get<double>()) < 0.05);
+}
+
+TEST_CASE("run_verification --quick: every case passes, each with its measured value, and is written", "[commands][verify]") {
+  TempDir d("verify");
+  VerifyOptions o;
+  o.quick = true;
+  o.out_dir = d.file("out");
+  int lines = 0;
+  o.progress = [&](const std::string&) { ++lines; };
+  const VerifyRun run = run_verification(o);
+  REQUIRE(run.cases.size() == 7);
+  CHECK(lines == 7);
+  CHECK(run.failed == 0);
+  for (const auto& c : run.cases) {
+    INFO(c.id << ": " << c.measured << " (bound " << c.bound << ")");
+    CHECK(c.passed);
+    CHECK(std::isfinite(c.measured));
+    CHECK(c.measured <= c.bound);
+  }
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/summary.json"));
+  CHECK(j["command"] == "verify");
+  CHECK(j["passed"] == true);
+  CHECK(j["cases"].size() == 7);
+  CHECK(io::read_csv_file(o.out_dir + "/verify.csv").rows.size() == 7);
 }

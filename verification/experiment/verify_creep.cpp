@@ -38,6 +38,7 @@
 
 #include "cases.hpp"
 #include "vedem/experiment/plate_tests.hpp"
+#include "vedem/experiment/ramp_convolution.hpp"
 #include "vedem/integrate/cvode_integrator.hpp"
 #include "vedem/rheology/prony.hpp"
 
@@ -50,41 +51,10 @@ namespace {
 // retardation time 1 s).
 GKModel mastic_burgers() { return GKModel::burgers(3e8, 1e7, 1e6, 1e6); }
 
-// Gauss-Legendre nodes and weights on [0, 1] (Newton on P_n, Golub-free and self-contained).
-void gauss_legendre01(int n, std::vector<double>& x, std::vector<double>& w) {
-  x.assign(n, 0.0);
-  w.assign(n, 0.0);
-  for (int i = 0; i < n; ++i) {
-    double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0.0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1.0, p1 = z;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = n * (z * p1 - p0) / (z * z - 1.0);
-      const double dz = p1 / dp;
-      z -= dz;
-      if (std::abs(dz) < 1e-16) break;
-    }
-    x[i] = 0.5 * (1.0 - z);
-    w[i] = 1.0 / ((1.0 - z * z) * dp * dp);  // 2 / ((1 - z^2) P'^2), halved for [0, 1]
-  }
-}
-
-// int_0^T X(t - s) r'(s) ds for t >= T, r the ramp of plate_tests.hpp.
+// int_0^T X(t - s) r'(s) ds for t >= T, r the ramp of plate_tests.hpp (experiment/ramp_convolution.hpp).
 template <class F>
 double ramped(const F& X, double t, double T) {
-  static std::vector<double> x, w;
-  if (x.empty()) gauss_legendre01(24, x, w);
-  double sum = 0.0;
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    const double u = x[k];
-    const double dr = 140.0 * u * u * u * (1.0 - u) * (1.0 - u) * (1.0 - u);  // T r'(u T)
-    sum += w[k] * dr * X(t - u * T);
-  }
-  return sum;
+  return ramp_convolution(X, t, T);
 }
 
 // Five layers as small_cubic() but 2.4 mm across (105 particles, 63 free): a quarter of the states.
