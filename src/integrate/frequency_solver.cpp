@@ -1,8 +1,12 @@
 #include "vedem/integrate/frequency_solver.hpp"
 
+#include <cholmod.h>
+
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "vedem/core/error.hpp"
 
@@ -11,17 +15,75 @@ namespace vedem {
 using cd = std::complex<double>;
 using SpMat = Eigen::SparseMatrix<cd, Eigen::ColMajor, int>;
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+void FrequencySolverOptions::validate() const {
+  require_positive_finite("rtol", rtol);
+  if (rtol >= 1.0) throw Error("rtol = " + format_value(rtol) + " must be below 1");
+  if (max_refinement_steps < 0)
+    throw Error("max_refinement_steps = " + std::to_string(max_refinement_steps) + " must not be negative");
+  if (max_iterations < 1)
+    throw Error("max_iterations = " + std::to_string(max_iterations) + " must be at least 1");
+  if (restart < 1) throw Error("restart = " + std::to_string(restart) + " must be at least 1");
+}
+
 struct FrequencySolver::Impl {
-  SpMat K;
+  SpMat K;                 // A(w), full pattern (both triangles)
+  std::vector<double> P;   // P(w) on K's pattern
+  Eigen::VectorXcd rhs;
+  std::vector<std::array<cd, 3>> kstar;  // per contact (n, t1, t2) at the last assembly
   // For each contact: the positions in K.valuePtr() of its block entries, in the order
   // (entry a, entry b, dof ka, dof kb).
   std::vector<std::vector<int>> slots;
+  std::vector<std::pair<int, double>> mass;  // (slot, M entry) of every nonzero mass entry
+  std::vector<int> diag_slot;                // slot of every diagonal entry
+  Eigen::VectorXd d;                         // Jacobi scaling diag(P)^-1/2
+  // LU
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
-  bool analysed = false;
+  bool lu_analysed = false;
+  // CHOLMOD (64-bit indices): lower triangle of P and its factor
+  cholmod_common cm;
+  cholmod_sparse* Pl = nullptr;
+  std::vector<int> lower_slot;  // slot in K of every entry of Pl
+  cholmod_factor* L = nullptr;
+  double shift = 0.0;  // relative diagonal shift that made P definite (0: none needed)
+  cholmod_dense *B = nullptr, *X = nullptr, *Y = nullptr, *E = nullptr;
+  Impl() {
+    cholmod_l_start(&cm);
+    cm.print = 0;  // a non-definite P is handled (shifted), not printed
+  }
+  ~Impl() {
+    if (B) cholmod_l_free_dense(&B, &cm);
+    if (X) cholmod_l_free_dense(&X, &cm);
+    if (Y) cholmod_l_free_dense(&Y, &cm);
+    if (E) cholmod_l_free_dense(&E, &cm);
+    if (L) cholmod_l_free_factor(&L, &cm);
+    if (Pl) cholmod_l_free_sparse(&Pl, &cm);
+    cholmod_l_finish(&cm);
+  }
+  // z = P^-1 r (complex r, real P: the real and imaginary parts as two right-hand sides).
+  void precondition(const Eigen::VectorXcd& r, Eigen::VectorXcd& z) {
+    const Eigen::Index n = r.size();
+    double* b = static_cast<double*>(B->x);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      b[i] = r[i].real();
+      b[n + i] = r[i].imag();
+    }
+    if (!cholmod_l_solve2(CHOLMOD_A, L, B, nullptr, &X, nullptr, &Y, &E, &cm))
+      throw Error("frequency solver: CHOLMOD solve failed (status " + std::to_string(cm.status) + ")");
+    const double* x = static_cast<const double*>(X->x);
+    z.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) z[i] = cd(x[i], x[n + i]);
+  }
 };
 
-FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia)
-    : sys_(system), inertia_(inertia), impl_(std::make_unique<Impl>()) {
+FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia, const FrequencySolverOptions& options)
+    : sys_(system), inertia_(inertia), options_(options), impl_(std::make_unique<Impl>()) {
+  options_.validate();
   if (system.plate_node() >= 0)
     throw Error("the frequency-domain solver needs a prescribed plate (the test drives its motion)");
   const int n = static_cast<int>(system.dof());
@@ -36,10 +98,19 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia)
                               static_cast<int>(system.node_offset(c.entry[b].node)) + kb, cd(0.0));
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < 6; ++k) trip.emplace_back(i, (i / 6) * 6 + k, cd(0.0));
-  impl_->K.resize(n, n);
-  impl_->K.setFromTriplets(trip.begin(), trip.end());
-  impl_->K.makeCompressed();
-  // Slot lookup for fast refills.
+  SpMat& K = impl_->K;
+  K.resize(n, n);
+  K.setFromTriplets(trip.begin(), trip.end());
+  K.makeCompressed();
+  trip.clear();
+  trip.shrink_to_fit();
+  auto slot = [&K](int r, int col) {
+    const int* begin = K.innerIndexPtr() + K.outerIndexPtr()[col];
+    const int* end = K.innerIndexPtr() + K.outerIndexPtr()[col + 1];
+    const int* it = std::lower_bound(begin, end, r);
+    if (it == end || *it != r) throw Error("frequency solver: entry missing from the pattern (internal)");
+    return static_cast<int>(it - K.innerIndexPtr());
+  };
   impl_->slots.resize(system.contacts().size());
   for (std::size_t ci = 0; ci < system.contacts().size(); ++ci) {
     const auto& c = system.contacts()[ci];
@@ -47,31 +118,47 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia)
     for (int a = 0; a < c.entries; ++a)
       for (int b = 0; b < c.entries; ++b)
         for (int ka = 0; ka < 6; ++ka)
-          for (int kb = 0; kb < 6; ++kb) {
-            const int r = static_cast<int>(system.node_offset(c.entry[a].node)) + ka;
-            const int col = static_cast<int>(system.node_offset(c.entry[b].node)) + kb;
-            const int* begin = impl_->K.innerIndexPtr() + impl_->K.outerIndexPtr()[col];
-            const int* end = impl_->K.innerIndexPtr() + impl_->K.outerIndexPtr()[col + 1];
-            sl.push_back(static_cast<int>(std::lower_bound(begin, end, r) - impl_->K.innerIndexPtr()));
-          }
+          for (int kb = 0; kb < 6; ++kb)
+            sl.push_back(slot(static_cast<int>(system.node_offset(c.entry[a].node)) + ka,
+                              static_cast<int>(system.node_offset(c.entry[b].node)) + kb));
   }
+  for (int node = 0; node < system.free_particles(); ++node) {
+    const auto M = system.mass_block(node);
+    const int o = static_cast<int>(system.node_offset(node));
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c)
+        if (M[r * 6 + c] != 0.0) impl_->mass.emplace_back(slot(o + r, o + c), M[r * 6 + c]);
+  }
+  impl_->diag_slot.resize(n);
+  for (int i = 0; i < n; ++i) impl_->diag_slot[i] = slot(i, i);
+  impl_->P.assign(K.nonZeros(), 0.0);
+  impl_->rhs.resize(n);
 }
 
 FrequencySolver::~FrequencySolver() = default;
 
-FrequencyResult FrequencySolver::solve(double omega) {
-  const auto t0 = std::chrono::steady_clock::now();
-  require_non_negative_finite("omega_rad_s", omega);
+std::int64_t FrequencySolver::matrix_nonzeros() const { return impl_->K.nonZeros(); }
+
+void FrequencySolver::assemble(double omega) {
   const int n = static_cast<int>(sys_.dof());
   SpMat& K = impl_->K;
-  std::fill(K.valuePtr(), K.valuePtr() + K.nonZeros(), cd(0.0));
-  Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(n);
-  std::vector<std::array<cd, 3>> kstar(sys_.contacts().size());
+  cd* kv = K.valuePtr();
+  double* pv = impl_->P.data();
+  std::fill(kv, kv + K.nonZeros(), cd(0.0));
+  std::fill(impl_->P.begin(), impl_->P.end(), 0.0);
+  Eigen::VectorXcd& rhs = impl_->rhs;
+  rhs.setZero(n);
+  auto& kstar = impl_->kstar;
+  kstar.resize(sys_.contacts().size());
+  // Complex stiffnesses once per law (direction n, t).
+  std::vector<std::array<cd, 2>> law_k(sys_.laws().size());
+  for (std::size_t l = 0; l < sys_.laws().size(); ++l)
+    law_k[l] = {sys_.laws()[l].normal.stiffness(omega), sys_.laws()[l].tangential.stiffness(omega)};
   for (std::size_t ci = 0; ci < sys_.contacts().size(); ++ci) {
     const auto& c = sys_.contacts()[ci];
-    const auto& law = sys_.laws()[c.law];
-    const cd kn = law.normal.stiffness(omega), kt = law.tangential.stiffness(omega);
+    const cd kn = law_k[c.law][0], kt = law_k[c.law][1];
     kstar[ci] = {kn, kt, kt};
+    const double mag[3] = {std::abs(kn), std::abs(kt), std::abs(kt)};
     const auto& sl = impl_->slots[ci];
     int idx = 0;
     for (int a = 0; a < c.entries; ++a)
@@ -79,8 +166,15 @@ FrequencyResult FrequencySolver::solve(double omega) {
         for (int ka = 0; ka < 6; ++ka)
           for (int kb = 0; kb < 6; ++kb) {
             cd v = 0.0;
-            for (int d = 0; d < 3; ++d) v += c.entry[a].blk[d][ka] * kstar[ci][d] * c.entry[b].blk[d][kb];
-            K.valuePtr()[sl[idx++]] += v;
+            double p = 0.0;
+            for (int d = 0; d < 3; ++d) {
+              const double bb = c.entry[a].blk[d][ka] * c.entry[b].blk[d][kb];
+              v += bb * kstar[ci][d];
+              p += bb * mag[d];
+            }
+            kv[sl[idx]] += v;
+            pv[sl[idx]] += p;
+            ++idx;
           }
     for (int a = 0; a < c.entries; ++a)
       for (int ka = 0; ka < 6; ++ka) {
@@ -90,23 +184,236 @@ FrequencyResult FrequencySolver::solve(double omega) {
       }
   }
   if (inertia_) {
-    for (int node = 0; node < sys_.free_particles(); ++node) {
-      const auto M = sys_.mass_block(node);
-      const int o = static_cast<int>(sys_.node_offset(node));
-      for (int r = 0; r < 6; ++r)
-        for (int c = 0; c < 6; ++c)
-          if (M[r * 6 + c] != 0.0) K.coeffRef(o + r, o + c) -= omega * omega * M[r * 6 + c];
+    const double w2 = omega * omega;
+    for (const auto& [s, m] : impl_->mass) {
+      kv[s] -= w2 * m;
+      pv[s] += w2 * m;
     }
   }
-  if (!impl_->analysed) {
-    impl_->lu.analyzePattern(K);
-    impl_->analysed = true;
+  impl_->d.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const double pii = pv[impl_->diag_slot[i]];
+    if (!(pii > 0.0))
+      throw Error("frequency solver: degree of freedom " + std::to_string(i) + " of free particle " +
+                  std::to_string(i / 6) + " has no stiffness (P_ii = " + format_value(pii) +
+                  " must be positive: a particle without contacts)");
+    impl_->d[i] = 1.0 / std::sqrt(pii);
   }
-  impl_->lu.factorize(K);
+}
+
+double FrequencySolver::scaled_residual() const {
+  Eigen::Map<const Eigen::VectorXcd> Q(q_.data(), static_cast<Eigen::Index>(q_.size()));
+  const Eigen::VectorXcd r = (impl_->K * Q - impl_->rhs).cwiseProduct(impl_->d);
+  const double bn = impl_->rhs.cwiseProduct(impl_->d).norm();
+  return bn > 0.0 ? r.norm() / bn : r.norm();
+}
+
+void FrequencySolver::solve_lu(FrequencyResult& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!impl_->lu_analysed) {
+    impl_->lu.analyzePattern(impl_->K);
+    impl_->lu_analysed = true;
+  }
+  impl_->lu.factorize(impl_->K);
   if (impl_->lu.info() != Eigen::Success)
-    throw Error("frequency-domain LU failed at omega = " + format_value(omega) + " rad/s: " + impl_->lu.lastErrorMessage());
-  Eigen::VectorXcd Q = impl_->lu.solve(rhs);
+    throw Error("frequency-domain LU failed at omega = " + format_value(out.omega_rad_s) +
+                " rad/s: " + impl_->lu.lastErrorMessage());
+  out.factor_s += seconds_since(t0);
+  out.factor_nonzeros = static_cast<double>(impl_->lu.nnzL() + impl_->lu.nnzU());
+  const auto t1 = std::chrono::steady_clock::now();
+  Eigen::VectorXcd Q = impl_->lu.solve(impl_->rhs);
+  q_.assign(Q.data(), Q.data() + Q.size());
+  // Iterative refinement: the LU's own backward error grows with the conditioning (measured up to
+  // 6e-10 on a mixed-law specimen at 1e-3 Hz), a few corrections bring it to rtol.
+  for (out.refinement_steps = 0; out.refinement_steps < options_.max_refinement_steps; ++out.refinement_steps) {
+    if (scaled_residual() <= options_.rtol) break;
+    const Eigen::VectorXcd r = impl_->rhs - impl_->K * Q;
+    Q += impl_->lu.solve(r);
+    q_.assign(Q.data(), Q.data() + Q.size());
+  }
+  out.solve_s += seconds_since(t1);
+  out.method = "lu";
+}
+
+// Restarted GMRES, right-preconditioned, on the scaled system (D A D) x = D rhs, Q = D x, with the
+// preconditioner D P D (applied as D^-1 P^-1 D^-1). Complex Givens rotations; classical Gram-Schmidt
+// done twice (orthogonal to round-off, which a 1e-12 residual needs).
+bool FrequencySolver::solve_krylov(FrequencyResult& out) {
+  Impl& im = *impl_;
+  const Eigen::Index n = im.rhs.size();
+  const auto t0 = std::chrono::steady_clock::now();
+  cholmod_common* cm = &im.cm;
+  if (!im.Pl) {
+    // Lower triangle of K's (symmetric) pattern.
+    std::int64_t nnz = 0;
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (int k = im.K.outerIndexPtr()[j]; k < im.K.outerIndexPtr()[j + 1]; ++k)
+        if (im.K.innerIndexPtr()[k] >= j) ++nnz;
+    im.Pl = cholmod_l_allocate_sparse(n, n, nnz, 1, 1, -1, CHOLMOD_REAL, cm);
+    if (!im.Pl) throw Error("frequency solver: CHOLMOD could not allocate P");
+    auto* p = static_cast<std::int64_t*>(im.Pl->p);
+    auto* ri = static_cast<std::int64_t*>(im.Pl->i);
+    std::int64_t t = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      p[j] = t;
+      for (int k = im.K.outerIndexPtr()[j]; k < im.K.outerIndexPtr()[j + 1]; ++k)
+        if (im.K.innerIndexPtr()[k] >= j) {
+          ri[t++] = im.K.innerIndexPtr()[k];
+          im.lower_slot.push_back(k);
+        }
+    }
+    p[n] = t;
+  }
+  double* px = static_cast<double*>(im.Pl->x);
+  const auto* pp = static_cast<const std::int64_t*>(im.Pl->p);
+  if (!im.L) {
+    for (std::size_t t = 0; t < im.lower_slot.size(); ++t) px[t] = im.P[im.lower_slot[t]];
+    im.L = cholmod_l_analyze(im.Pl, cm);
+    if (!im.L) throw Error("frequency solver: CHOLMOD analysis failed (status " + std::to_string(cm->status) + ")");
+    im.B = cholmod_l_allocate_dense(n, 2, n, CHOLMOD_REAL, cm);
+    if (!im.B) throw Error("frequency solver: CHOLMOD could not allocate the right-hand sides");
+  }
+  // P is singular when the assembly has zero-energy modes (B x = 0: e.g. the counter-rotating
+  // "gear" modes of a cubic array, which no contact resists). A then is singular too, but
+  // consistently so (rhs is orthogonal to null(B)); such modes carry no reaction. P is then made
+  // definite by a diagonal shift P + eps diag(P), eps from 1e-14 up by 100x until CHOLMOD accepts it
+  // (kept for the next frequency); GMRES corrects for it.
+  for (;;) {
+    for (std::size_t t = 0; t < im.lower_slot.size(); ++t) px[t] = im.P[im.lower_slot[t]];
+    for (Eigen::Index j = 0; j < n; ++j) px[pp[j]] *= 1.0 + im.shift;  // first lower entry = diagonal
+    cholmod_l_factorize(im.Pl, im.L, cm);
+    if (cm->status != CHOLMOD_NOT_POSDEF) break;
+    im.shift = im.shift == 0.0 ? 1e-14 : 100.0 * im.shift;
+    if (im.shift > 1e-4)
+      throw Error("frequency solver: P is not positive definite at omega = " + format_value(out.omega_rad_s) +
+                  " rad/s even with a diagonal shift of 1e-4 (column " + std::to_string(im.L->minor) + ")");
+  }
+  if (cm->status < 0) throw Error("frequency solver: CHOLMOD factorization failed (status " + std::to_string(cm->status) + ")");
+  out.preconditioner_shift = im.shift;
+  out.factor_s += seconds_since(t0);
+  out.factor_nonzeros = cm->lnz;
+
+  const auto t1 = std::chrono::steady_clock::now();
+  const Eigen::VectorXd& d = im.d;
+  const Eigen::VectorXcd b = im.rhs.cwiseProduct(d);
+  const double bnorm = b.norm();
+  Eigen::VectorXcd x = Eigen::VectorXcd::Zero(n);  // scaled unknown, Q = D x
+  if (bnorm == 0.0) {
+    q_.assign(n, cd(0.0));
+    out.relative_residual = 0.0;
+    out.krylov_converged = true;
+    out.solve_s += seconds_since(t1);
+    return true;
+  }
+  // Operators on scaled vectors.
+  Eigen::VectorXcd tmp(n), z(n);
+  auto apply_A = [&](const Eigen::VectorXcd& v, Eigen::VectorXcd& w) {
+    tmp = v.cwiseProduct(d);
+    w = im.K * tmp;
+    w = w.cwiseProduct(d);
+  };
+  auto apply_Minv = [&](const Eigen::VectorXcd& v, Eigen::VectorXcd& w) {
+    tmp = v.cwiseQuotient(d);
+    im.precondition(tmp, w);
+    w = w.cwiseQuotient(d);
+  };
+  const int m = std::min<int>(options_.restart, options_.max_iterations);
+  std::vector<Eigen::VectorXcd> V;
+  Eigen::MatrixXcd H = Eigen::MatrixXcd::Zero(m + 1, m);
+  std::vector<double> cs(m);
+  std::vector<cd> sn(m);
+  Eigen::VectorXcd g(m + 1);
+  Eigen::VectorXcd r = b;  // x = 0
+  double rnorm = bnorm;
+  int total = 0;
+  bool converged = false;
+  while (total < options_.max_iterations) {
+    V.resize(1);
+    V[0] = r / rnorm;
+    g.setZero();
+    g[0] = rnorm;
+    H.setZero();
+    int j = 0;
+    for (; j < m && total < options_.max_iterations; ++j) {
+      ++total;
+      Eigen::VectorXcd w(n);
+      apply_Minv(V[j], z);
+      apply_A(z, w);
+      for (int pass = 0; pass < 2; ++pass)
+        for (int i = 0; i <= j; ++i) {
+          const cd h = V[i].dot(w);  // conj(V_i)^T w
+          H(i, j) += h;
+          w -= h * V[i];
+        }
+      const double hn = w.norm();
+      H(j + 1, j) = hn;
+      for (int i = 0; i < j; ++i) {
+        const cd t = cs[i] * H(i, j) + sn[i] * H(i + 1, j);
+        H(i + 1, j) = -std::conj(sn[i]) * H(i, j) + cs[i] * H(i + 1, j);
+        H(i, j) = t;
+      }
+      const cd a = H(j, j);
+      const double nu = std::hypot(std::abs(a), hn);
+      if (std::abs(a) == 0.0) {
+        cs[j] = 0.0;
+        sn[j] = 1.0;
+      } else {
+        cs[j] = std::abs(a) / nu;
+        sn[j] = (a / std::abs(a)) * hn / nu;
+      }
+      H(j, j) = cs[j] * a + sn[j] * hn;
+      H(j + 1, j) = 0.0;
+      g[j + 1] = -std::conj(sn[j]) * g[j];
+      g[j] = cs[j] * g[j];
+      if (hn > 0.0) V.push_back(w / hn);
+      // Stop a little below the tolerance so that the recomputed residual passes too.
+      if (std::abs(g[j + 1]) <= 0.5 * options_.rtol * bnorm || hn == 0.0) {
+        ++j;
+        break;
+      }
+    }
+    // y = H^-1 g (upper triangular j x j), x += M^-1 V y.
+    Eigen::VectorXcd y = H.topLeftCorner(j, j).triangularView<Eigen::Upper>().solve(g.head(j));
+    Eigen::VectorXcd u = Eigen::VectorXcd::Zero(n);
+    for (int i = 0; i < j; ++i) u += y[i] * V[i];
+    apply_Minv(u, z);
+    x += z;
+    apply_A(x, r);
+    r = b - r;
+    rnorm = r.norm();
+    if (rnorm <= options_.rtol * bnorm) {
+      converged = true;
+      break;
+    }
+  }
+  const Eigen::VectorXcd Q = x.cwiseProduct(d);
   q_.assign(Q.data(), Q.data() + n);
+  out.iterations = total;
+  out.krylov_converged = converged;
+  out.solve_s += seconds_since(t1);
+  out.method = "krylov";
+  return converged;
+}
+
+FrequencyResult FrequencySolver::solve(double omega) {
+  const auto t0 = std::chrono::steady_clock::now();
+  require_non_negative_finite("omega_rad_s", omega);
+  FrequencyResult out;
+  out.omega_rad_s = omega;
+  assemble(omega);
+  out.assemble_s = seconds_since(t0);
+  if (options_.method == FrequencyMethod::lu) {
+    solve_lu(out);
+  } else if (!solve_krylov(out)) {
+    const double reached = scaled_residual();
+    if (!options_.lu_fallback)
+      throw Error("frequency solver: GMRES did not reach rtol = " + format_value(options_.rtol) +
+                  " at omega = " + format_value(omega) + " rad/s within max_iterations = " +
+                  std::to_string(options_.max_iterations) + " (scaled residual " + format_value(reached) + ")");
+    solve_lu(out);
+  }
+  out.relative_residual = scaled_residual();
+  const Eigen::Map<const Eigen::VectorXcd> Q(q_.data(), static_cast<Eigen::Index>(q_.size()));
   cd R = 0.0;
   for (std::size_t ci = 0; ci < sys_.contacts().size(); ++ci) {
     const auto& c = sys_.contacts()[ci];
@@ -115,13 +422,11 @@ FrequencyResult FrequencySolver::solve(double omega) {
       cd u = c.b[d];
       for (int a = 0; a < c.entries; ++a)
         for (int ka = 0; ka < 6; ++ka) u += c.entry[a].blk[d][ka] * Q[sys_.node_offset(c.entry[a].node) + ka];
-      R += c.b[d] * kstar[ci][d] * u;
+      R += c.b[d] * impl_->kstar[ci][d] * u;
     }
   }
-  FrequencyResult out;
-  out.omega_rad_s = omega;
   out.plate_stiffness = R;
-  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.wall_s = seconds_since(t0);
   return out;
 }
 
