@@ -1,0 +1,231 @@
+// The diagnosis run blind on data with one effect hidden (cases.hpp): the named cause, where it
+// is, and the gain the truth implies; two null cases; every case at two noise levels.
+// The gain bound: the extended model cannot be expected to beat the truth itself against the same
+// noisy data, and with a few parameters more than the truth's effect it overfits a little; its
+// error must come within 25 % of the truth's own (the spread of a mean absolute error over
+// ~128-256 points is ~5-7 %, so 25 % is several standard deviations, yet far below the baseline
+// misfits, which are 3x to 100x the noise here).
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <iostream>
+
+#include "cases.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/diagnose/diagnose.hpp"
+
+using namespace vedem;
+using namespace vedem::diagnose;
+
+namespace {
+
+struct Noise {
+  const char* name;
+  double G_pct, phase_deg;
+};
+const Noise kNoise[] = {{"low noise (0.5 %, 0.1 deg)", 0.5, 0.1},
+                        {"high noise (2 %, 0.4 deg)", 2.0, 0.4}};
+
+Diagnosis run(const testing::CaseSpec& c, const std::string& model, testing::Generated* g) {
+  *g = testing::generate(c);
+  DiagnoseOptions o;
+  o.model = model;
+  Diagnosis d = diagnose::diagnose(g->data, o);
+  std::cout << d.summary() << "truth: " << g->truth_errors.text() << "\n\n";
+  return d;
+}
+
+// The extended model reaches the truth's own error, and the baseline-to-extended factor is the one
+// the truth implies (baseline error / truth error), within the 25 % stated above.
+void check_gain(const Diagnosis& d, const testing::Generated& g) {
+  const auto& before = d.baseline.quality.errors;
+  const auto& after = d.extended_quality.errors;
+  const auto& truth = g.truth_errors;
+  CHECK(after.Gstar_pct <= 1.25 * truth.Gstar_pct);
+  CHECK(after.phase_deg <= 1.25 * truth.phase_deg);
+  CHECK(before.Gstar_pct / after.Gstar_pct >= before.Gstar_pct / truth.Gstar_pct / 1.25);
+  CHECK(d.extended_residuals.within_noise);
+}
+
+}  // namespace
+
+TEST_CASE("diagnose: null case, GK data with a GK baseline -> none", "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "none");
+    CHECK(d.causes.size() == 1);
+    CHECK(d.baseline.quality.errors.Gstar_pct <= 1.25 * g.truth_errors.Gstar_pct);
+    CHECK(d.baseline.quality.errors.phase_deg <= 1.25 * g.truth_errors.phase_deg);
+  }
+}
+
+TEST_CASE("diagnose: null case, Burgers data with a Burgers baseline -> none", "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.truth = GKModel::burgers(1e7, 1e5, 1e4, 1e3);  // phase 11-87 deg over 28-64 C
+    c.temps = {28, 46, 64};
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "burgers", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "none");
+    CHECK(d.causes.size() == 1);
+  }
+}
+
+TEST_CASE("diagnose: a broad spectrum behind a Burgers baseline -> missing_retardation_modes",
+          "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "burgers", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "missing_retardation_modes");
+    CHECK(!d.causes.front().where.reduced_freq_Hz.empty());
+    CHECK(d.extended.shear.kelvin_count() >= 4);
+    check_gain(d, g);
+  }
+}
+
+TEST_CASE("diagnose: an elastic network (solid) behind a GK baseline -> no_terminal_flow",
+          "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.truth = testing::solid_law();
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "no_terminal_flow");
+    // where: the lowest reduced frequencies, i.e. the warmest sweep
+    CHECK(d.causes.front().where.T_C == std::vector<double>{64.0});
+    CHECK(d.extended.shear.is_solid());
+    check_gain(d, g);
+  }
+}
+
+TEST_CASE("diagnose: isotherms that need vertical shifts -> tts_vertical_shift", "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.vertical_slope = -0.004;  // log10 bT = -0.004 (T - 46): x1.39 at 10 C, x0.85 at 64 C
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "tts_vertical_shift");
+    // where: every isotherm but the reference (the middle one, 28 C); the factors recovered
+    const double Tref = d.extended.T_C[static_cast<std::size_t>(d.extended.ref_group)];
+    std::vector<double> away;
+    for (double T : c.temps)
+      if (T != Tref) away.push_back(T);
+    CHECK(d.causes.front().where.T_C == away);
+    REQUIRE(d.extended.vertical);
+    for (std::size_t i = 0; i < d.extended.T_C.size(); ++i) {
+      // bT relative to Tref, within 4 of its standard errors (the fit's covariance, which holds
+      // the trade of bT with aT along the phase)
+      const double se = d.extended_fit.log10_bT_se[i];
+      INFO("T " << d.extended.T_C[i] << " log10 bT " << d.extended.log10_bT[i] << " +- " << se);
+      CHECK(std::abs(d.extended.log10_bT[i] - (-0.004 * (d.extended.T_C[i] - Tref))) <
+            4.0 * se + 1e-9);
+      CHECK(se < 0.02);  // and the factors are determined (a few % at most)
+    }
+    check_gain(d, g);
+  }
+}
+
+TEST_CASE("diagnose: uncorrected instrument inertia -> inertia", "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.inertia_Pa_s2 = 65.0;  // K w^2 = 6.5e5 Pa at 100 rad/s, against G' = 8e5 Pa at 64 C
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "inertia");
+    // where: the softest sweep, at its highest frequencies
+    const auto& w = d.causes.front().where;
+    REQUIRE(!w.T_C.empty());
+    CHECK(w.T_C.front() == 64.0);
+    REQUIRE(!w.freq_Hz.empty());
+    CHECK(w.freq_Hz.front().second == Approx(100.0 / (2 * kPi)).epsilon(1e-6));
+    REQUIRE(d.extended.inertia);
+    // K recovered within 4 standard errors (relative, from the fit's covariance)
+    INFO("K " << d.extended.inertia_Pa_s2 << " Pa s^2 +- "
+              << 100 * d.extended_fit.inertia_relative_se << " %");
+    CHECK(std::abs(std::log(d.extended.inertia_Pa_s2 / 65.0)) <
+          4.0 * d.extended_fit.inertia_relative_se);
+    check_gain(d, g);
+  }
+}
+
+TEST_CASE("diagnose: shear and axial rows from different chains -> normal_shear_mismatch",
+          "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    // Axial: the binder's springs x3 (an incompressible material) but its dashpots x6: retardation
+    // times twice as long, so |E*|/|G*| and the phase difference change with frequency.
+    const GKModel b = testing::binder_law();
+    std::vector<KelvinElement> k = b.kelvin();
+    for (auto& e : k) {
+      e.E_Pa *= 3.0;
+      e.C_Pa_s *= 6.0;
+    }
+    const GKModel ax(3.0 * b.Em_Pa(), 6.0 * b.Cm_Pa_s(), k);
+    c.axial = [ax](double w) { return ax.modulus(w); };
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "normal_shear_mismatch");
+    CHECK(d.extended.axial.has_value());
+    check_gain(d, g);
+  }
+}
+
+TEST_CASE("diagnose: one replicate off by a geometry factor -> replicate_inconsistency first",
+          "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.rep_factor = {1.0, 1.25};  // a gap error of 25 % on replicate 2
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "replicate_inconsistency");
+    CHECK(d.causes.front().where.T_C == c.temps);
+    CHECK(d.causes.size() == 1);  // nothing else is wrong
+    check_gain(d, g);
+  }
+}
+
+TEST_CASE("diagnose: options are checked", "[diagnose]") {
+  DiagnoseOptions o;
+  o.model = "maxwell";
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("model = 'maxwell'"));
+  o = DiagnoseOptions{};
+  o.noise_Gstar_pct = 1.0;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("both"));
+  o.noise_phase_deg = -1.0;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("noise_phase_deg"));
+}
