@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <memory>
 
 #include "vedem/core/error.hpp"
 #include "vedem/experiment/harmonic_fit.hpp"
@@ -23,6 +25,97 @@ void check_times(const std::vector<double>& t, const char* what) {
                   " must be greater than the one before");
   }
 }
+// A time-domain run in segments: advances the integrator, takes the scheduled checkpoints
+// (CheckpointPolicy, plate_tests.hpp) on the way and answers stop requests. With no checkpoints
+// and no resume it is one integrator from rest, exactly the plain run.
+class SegmentedRun {
+ public:
+  SegmentedRun(const DemSystem& sys, PlateInput input, const IntegratorFactory& make, const CheckpointPolicy& pol,
+               std::string test, std::function<void(TestCheckpoint&)> fill)
+      : sys_(sys), input_(std::move(input)), make_(make), pol_(pol), test_(std::move(test)), fill_(std::move(fill)) {
+    pol_.validate();
+    double t0 = 0.0;
+    y_.assign(static_cast<std::size_t>(sys.state_size()), 0.0);
+    if (pol_.resume) {
+      const TestCheckpoint& c = *pol_.resume;
+      if (c.test != test_) throw Error("checkpoint of a " + c.test + " test cannot resume a " + test_ + " test");
+      if (c.y.size() != y_.size())
+        throw Error("checkpoint state has " + std::to_string(c.y.size()) + " entries, the system " +
+                    std::to_string(y_.size()));
+      t0 = c.t_s;
+      y_ = c.y;
+      done_ = c.counters;
+    }
+    integ_ = make_(sys_, input_);
+    integ_->reset(t0, y_);
+    if (pol_.every_s > 0.0) {
+      next_k_ = static_cast<long>(std::floor(t0 / pol_.every_s)) + 1;
+      while (next_k_ * pol_.every_s <= t0) ++next_k_;
+    }
+  }
+  const std::vector<double>& y() const { return y_; }
+  // Advances to t, taking the checkpoints due strictly before t (the caller's position, as its fill
+  // reads it, is "t not yet reached").
+  void advance(double t) {
+    while (pol_.every_s > 0.0 && next_time() < t) {
+      const double tc = next_time();
+      integ_->advance(tc, y_);
+      take(tc, true);
+      poll(tc);
+    }
+    integ_->advance(t, y_);
+  }
+  // After the caller recorded what it reads at t: the checkpoint due at t, then a stop request.
+  void after(double t) {
+    if (pol_.every_s > 0.0 && next_time() == t) take(t, true);
+    poll(t);
+  }
+  IntegratorSummary summary() const {
+    IntegratorSummary s = done_;
+    add_integrator_counters(s, integ_->summary());
+    return s;
+  }
+
+ private:
+  double next_time() const { return static_cast<double>(next_k_) * pol_.every_s; }
+  TestCheckpoint snapshot(double t, bool scheduled) {
+    TestCheckpoint c;
+    c.test = test_;
+    c.t_s = t;
+    c.y = y_;
+    c.scheduled = scheduled;
+    fill_(c);
+    c.counters = summary();
+    return c;
+  }
+  // A scheduled checkpoint: saved, then the integrator restarts from it (as a resumed run does).
+  void take(double t, bool scheduled) {
+    const TestCheckpoint c = snapshot(t, scheduled);
+    if (pol_.save) pol_.save(c);
+    add_integrator_counters(done_, integ_->summary());
+    integ_ = make_(sys_, input_);
+    integ_->reset(t, y_);
+    ++next_k_;
+    just_saved_ = t;
+  }
+  void poll(double t) {
+    if (!pol_.stop_requested || !pol_.stop_requested()) return;
+    if (just_saved_ != t && pol_.save) pol_.save(snapshot(t, false));
+    throw TestStopped(test_ + " test stopped on request at t = " + format_value(t) + " s after writing a checkpoint");
+  }
+
+  const DemSystem& sys_;
+  PlateInput input_;
+  const IntegratorFactory& make_;
+  const CheckpointPolicy& pol_;
+  std::string test_;
+  std::function<void(TestCheckpoint&)> fill_;
+  std::unique_ptr<Integrator> integ_;
+  std::vector<double> y_;
+  IntegratorSummary done_;
+  long next_k_ = 0;
+  double just_saved_ = -1.0;
+};
 }  // namespace
 
 double smooth_ramp(double t, double T) {
@@ -68,6 +161,11 @@ FrequencyPoint frequency_point_exact(const DemSystem& system, double f, bool ine
 
 FrequencyPoint frequency_point_time(const DemSystem& system, double f, const DynamicTestOptions& opt,
                                     const IntegratorFactory& make) {
+  return frequency_point_time(system, f, opt, make, CheckpointPolicy{});
+}
+
+FrequencyPoint frequency_point_time(const DemSystem& system, double f, const DynamicTestOptions& opt,
+                                    const IntegratorFactory& make, const CheckpointPolicy& checkpoints) {
   require_positive_finite("freq_Hz", f);
   opt.validate();
   if (system.plate_node() >= 0) throw Error("a dynamic frequency point needs a prescribed plate");
@@ -75,23 +173,39 @@ FrequencyPoint frequency_point_time(const DemSystem& system, double f, const Dyn
   const double w = omega_from_hz(f), period = 1.0 / f, s0 = plate_amplitude(system, opt.strain);
   const double Tr = opt.ramp_cycles * period;
   const PlateInput input = [=](double t) { return s0 * smooth_ramp(t, Tr) * std::sin(w * t); };
-  auto integ = make(system, input);
-  std::vector<double> y(system.state_size(), 0.0);
-  integ->reset(0.0, y);
   const int total = opt.ramp_cycles + opt.steady_cycles;
   const int n = opt.samples_per_cycle;
   std::vector<double> ts, torque, angle;
+  long next = 0;  // the next sample, 0-based over all cycles
+  if (checkpoints.resume) {
+    const TestCheckpoint& c = *checkpoints.resume;
+    ts = c.ts;
+    torque = c.reaction;
+    angle = c.drive;
+    next = c.next;
+    if (next < 0 || next > static_cast<long>(total) * n)
+      throw Error("checkpoint sample " + std::to_string(next) + " is outside the run's " +
+                  std::to_string(static_cast<long>(total) * n) + " samples");
+  }
+  SegmentedRun run(system, input, make, checkpoints, "dynamic", [&](TestCheckpoint& c) {
+    c.next = next;
+    c.ts = ts;
+    c.reaction = torque;
+    c.drive = angle;
+  });
   const int first_kept = total - opt.fit_cycles - 1;  // keep one more cycle for the agreement check
-  for (int cyc = 0; cyc < total; ++cyc) {
-    for (int k = 1; k <= n; ++k) {
-      const double t = (cyc + static_cast<double>(k) / n) * period;
-      integ->advance(t, y);
-      if (cyc >= first_kept) {
-        ts.push_back(t);
-        torque.push_back(system.plate_reaction(y.data(), input(t)));
-        angle.push_back(input(t));
-      }
+  for (long j = next; j < static_cast<long>(total) * n; ++j) {
+    const int cyc = static_cast<int>(j / n), k = static_cast<int>(j % n) + 1;
+    const double t = (cyc + static_cast<double>(k) / n) * period;
+    run.advance(t);
+    const std::vector<double>& y = run.y();
+    if (cyc >= first_kept) {
+      ts.push_back(t);
+      torque.push_back(system.plate_reaction(y.data(), input(t)));
+      angle.push_back(input(t));
     }
+    next = j + 1;
+    run.after(t);
   }
   // Read the last fit_cycles cycles together, and the last two single cycles apart.
   auto slice = [&](const std::vector<double>& v, int from_cycle, int cycles) {
@@ -115,7 +229,7 @@ FrequencyPoint frequency_point_time(const DemSystem& system, double f, const Dyn
   while (ph > 180.0) ph -= 360.0;
   while (ph <= -180.0) ph += 360.0;
   p.phase_deg = ph;
-  p.summary = integ->summary();
+  p.summary = run.summary();
   p.integrator = p.summary.integrator;
   p.cycles_used = opt.fit_cycles;
   p.cycle_amplitude_change = std::abs(r2 / r1 - 1.0);
@@ -143,6 +257,42 @@ void RelaxationOptions::validate() const {
 
 std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
                                      IntegratorSummary* summary) {
+  return creep_test(system, opt, make, summary, CheckpointPolicy{});
+}
+
+// The history tests (creep, relaxation): one output at each output time, checkpointed.
+namespace {
+std::vector<HistoryPoint> history_run(const DemSystem& system, const std::vector<double>& times, PlateInput input,
+                                      const IntegratorFactory& make, IntegratorSummary* summary,
+                                      const CheckpointPolicy& checkpoints, const std::string& test,
+                                      const std::function<HistoryPoint(double, const std::vector<double>&)>& read) {
+  std::vector<HistoryPoint> out;
+  long next = 0;
+  if (checkpoints.resume) {
+    out = checkpoints.resume->history;
+    next = checkpoints.resume->next;
+    if (next < 0 || next > static_cast<long>(times.size()) || static_cast<long>(out.size()) != next)
+      throw Error("checkpoint output index " + std::to_string(next) + " does not fit the test's " +
+                  std::to_string(times.size()) + " output times (" + std::to_string(out.size()) + " recorded)");
+  }
+  SegmentedRun run(system, std::move(input), make, checkpoints, test, [&](TestCheckpoint& c) {
+    c.next = next;
+    c.history = out;
+  });
+  for (long i = next; i < static_cast<long>(times.size()); ++i) {
+    const double t = times[static_cast<std::size_t>(i)];
+    run.advance(t);
+    out.push_back(read(t, run.y()));
+    next = i + 1;
+    run.after(t);
+  }
+  if (summary) *summary = run.summary();
+  return out;
+}
+}  // namespace
+
+std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
+                                     IntegratorSummary* summary, const CheckpointPolicy& checkpoints) {
   opt.validate();
   if (system.plate_node() < 0) throw Error("a creep test needs a loaded plate (PlateDrive::loaded)");
   const double r = system.radius_m(), h = system.height_m();
@@ -153,46 +303,60 @@ std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions
   // r(t) - r(t - tu): smooth_ramp is 0 for negative times.
   const auto level = [=](double t) { return smooth_ramp(t, Tr) - (tu > 0.0 ? smooth_ramp(t - tu, Tr) : 0.0); };
   const PlateInput input = [=](double t) { return load * level(t); };
-  auto integ = make(system, input);
-  std::vector<double> y(system.state_size(), 0.0);
-  integ->reset(0.0, y);
   const std::int64_t ps = system.node_offset(system.plate_node());
-  std::vector<HistoryPoint> out;
-  for (double t : opt.output_times_s) {
-    integ->advance(t, y);
-    HistoryPoint p;
-    p.t_s = t;
-    p.strain = torsion ? y[ps] * r / h : y[ps] / h;
-    p.stress_Pa = opt.stress_Pa * level(t);
-    p.value = p.strain / opt.stress_Pa;
-    out.push_back(p);
-  }
-  if (summary) *summary = integ->summary();
-  return out;
+  return history_run(system, opt.output_times_s, input, make, summary, checkpoints, "creep",
+                     [&](double t, const std::vector<double>& y) {
+                       HistoryPoint p;
+                       p.t_s = t;
+                       p.strain = torsion ? y[ps] * r / h : y[ps] / h;
+                       p.stress_Pa = opt.stress_Pa * level(t);
+                       p.value = p.strain / opt.stress_Pa;
+                       return p;
+                     });
 }
 
 std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
                                           const IntegratorFactory& make, IntegratorSummary* summary) {
+  return relaxation_test(system, opt, make, summary, CheckpointPolicy{});
+}
+
+std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
+                                          const IntegratorFactory& make, IntegratorSummary* summary,
+                                          const CheckpointPolicy& checkpoints) {
   opt.validate();
   if (system.plate_node() >= 0) throw Error("a relaxation test needs a prescribed plate");
   const double s0 = plate_amplitude(system, opt.strain), Tr = opt.ramp_s;
   const PlateInput input = [=](double t) { return s0 * smooth_ramp(t, Tr); };
-  auto integ = make(system, input);
-  std::vector<double> y(system.state_size(), 0.0);
-  integ->reset(0.0, y);
-  std::vector<HistoryPoint> out;
-  for (double t : opt.output_times_s) {
-    integ->advance(t, y);
-    HistoryPoint p;
-    p.t_s = t;
-    p.strain = opt.strain * smooth_ramp(t, Tr);
-    // stress per unit reaction = modulus_factor * (strain per unit s) = modulus_factor / s(strain = 1).
-    p.stress_Pa = system.plate_reaction(y.data(), input(t)) * modulus_factor(system) / plate_amplitude(system, 1.0);
-    p.value = p.stress_Pa / p.strain;
-    out.push_back(p);
-  }
-  if (summary) *summary = integ->summary();
-  return out;
+  return history_run(system, opt.output_times_s, input, make, summary, checkpoints, "relaxation",
+                     [&](double t, const std::vector<double>& y) {
+                       HistoryPoint p;
+                       p.t_s = t;
+                       p.strain = opt.strain * smooth_ramp(t, Tr);
+                       // stress per unit reaction = modulus_factor * (strain per unit s) = modulus_factor / s(strain = 1).
+                       p.stress_Pa = system.plate_reaction(y.data(), input(t)) * modulus_factor(system) /
+                                     plate_amplitude(system, 1.0);
+                       p.value = p.stress_Pa / p.strain;
+                       return p;
+                     });
+}
+
+void CheckpointPolicy::validate() const { require_non_negative_finite("checkpoint every_s", every_s); }
+
+void add_integrator_counters(IntegratorSummary& total, const IntegratorSummary& s) {
+  if (total.integrator.empty()) total.integrator = s.integrator;
+  if (total.linear_solver.empty()) total.linear_solver = s.linear_solver;
+  total.steps += s.steps;
+  total.rhs_evals += s.rhs_evals;
+  total.jac_evals += s.jac_evals;
+  total.factorizations += s.factorizations;
+  total.newton_iters += s.newton_iters;
+  total.newton_conv_fails += s.newton_conv_fails;
+  total.error_test_fails += s.error_test_fails;
+  total.last_order = s.last_order;
+  total.last_step_s = s.last_step_s;
+  total.dt_s = s.dt_s;
+  total.mass_scale = s.mass_scale;
+  total.wall_s += s.wall_s;
 }
 
 }  // namespace vedem

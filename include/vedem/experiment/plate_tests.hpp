@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "vedem/core/error.hpp"
 #include "vedem/integrate/integrator.hpp"
 #include "vedem/system/dem_system.hpp"
 
@@ -92,6 +93,55 @@ struct RelaxationOptions {
 // Needs a prescribed plate. Returns G(t) at the output times.
 std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
                                           const IntegratorFactory& make, IntegratorSummary* summary = nullptr);
+
+// ---- Checkpointed time-domain runs (additive: the functions above are unchanged).
+// A TestCheckpoint is everything a time-domain plate test needs to continue from simulated time
+// t_s: the full state y (positions, velocities, contact internal displacements, as the
+// integrator's state vector), where the test stands (next output time or sample), the results
+// read so far and the integrator counters of the work before t_s.
+// Checkpoints are taken every `every_s` of SIMULATED time (t = k every_s, k = 1, 2, ...). At each
+// one the integrator is discarded and a new one is started from (t_s, y) (a cold BDF restart),
+// both in an uninterrupted run and in a run resumed from that checkpoint, so the two perform the
+// same arithmetic from the same state and agree to round-off. A run with checkpoints differs from
+// one without by the restarts (a fresh start from a state carrying the integrator's error), i.e.
+// within the integrator tolerance. A stop request (polled after every advance: each sample of a
+// dynamic point, each output or checkpoint time of creep/relaxation) saves an unscheduled
+// checkpoint at the current time and throws TestStopped; resuming from it is a restart there.
+struct TestCheckpoint {
+  std::string test;          // "creep" | "relaxation" | "dynamic"
+  double t_s = 0.0;          // simulated time of y
+  std::vector<double> y;     // full state at t_s
+  long next = 0;             // creep/relaxation: index of the next output time; dynamic: next sample (0-based)
+  bool scheduled = true;     // false: written on a stop request, between checkpoint times
+  std::vector<HistoryPoint> history;          // creep/relaxation: outputs before t_s
+  std::vector<double> ts, reaction, drive;    // dynamic: kept samples before t_s (s, reaction, plate input)
+  IntegratorSummary counters;                 // summed over the integrators used before t_s
+};
+
+struct CheckpointPolicy {
+  double every_s = 0.0;  // simulated seconds between checkpoints; 0: none (then no restarts)
+  const TestCheckpoint* resume = nullptr;                // continue from here (must match the test)
+  std::function<void(const TestCheckpoint&)> save;       // called at each checkpoint (may be empty)
+  std::function<bool()> stop_requested;                  // polled after every advance (may be empty)
+  void validate() const;
+};
+
+// Thrown after the checkpoint of a stop request was saved.
+class TestStopped : public Error {
+ public:
+  using Error::Error;
+};
+
+// Sums counters (steps, evaluations, wall time) of `more` into `total`; last_* from `more`.
+void add_integrator_counters(IntegratorSummary& total, const IntegratorSummary& more);
+
+FrequencyPoint frequency_point_time(const DemSystem& system, double freq_Hz, const DynamicTestOptions& opt,
+                                    const IntegratorFactory& make, const CheckpointPolicy& checkpoints);
+std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
+                                     IntegratorSummary* summary, const CheckpointPolicy& checkpoints);
+std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
+                                          const IntegratorFactory& make, IntegratorSummary* summary,
+                                          const CheckpointPolicy& checkpoints);
 
 // The smooth ramp x^4 (35 - 84 x + 70 x^2 - 20 x^3), x = t / T, for t < T, 1 after: its first
 // three derivatives vanish at both ends, so a load ramped over many inertial periods excites the
