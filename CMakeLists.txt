@@ -77,6 +77,16 @@ vedem_module(calibrate  DEPS vedem_io Eigen3::Eigen NLopt::nlopt)
 vedem_module(diagnose   DEPS vedem_calibrate vedem_experiment)
 # scenario: scenario files and the runs the program drives (everything to its left).
 vedem_module(scenario   DEPS vedem_diagnose)
+# Optional MPI (Debian libopenmpi-dev): `mpirun -n N vedem simulate ...` spreads the work items over
+# the ranks (scenario/work_queue.hpp). Without it the program runs on one process.
+option(VEDEM_MPI "Use MPI when it is found" ON)
+if(VEDEM_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    target_link_libraries(vedem_scenario PUBLIC MPI::MPI_C)
+    target_compile_definitions(vedem_scenario PRIVATE VEDEM_HAVE_MPI)
+  endif()
+endif()
 
 add_library(vedem INTERFACE)
 target_link_libraries(vedem INTERFACE vedem_scenario)

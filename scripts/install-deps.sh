@@ -7,6 +7,7 @@ packages=(
   libsundials-dev libsuitesparse-dev libeigen3-dev libopenblas0-pthread
   catch2 voro++-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libnlopt-cxx-dev
   gnuplot-nox
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do

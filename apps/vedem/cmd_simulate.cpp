@@ -1,5 +1,6 @@
 // vedem simulate: runs the test a scenario file describes on its DEM specimen
 // (scenario/simulate.hpp) and writes summary.json, results.csv, a plot and a particle VTK.
+#include <csignal>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -9,6 +10,7 @@
 #include "commands.hpp"
 #include "vedem/scenario/scenario.hpp"
 #include "vedem/scenario/simulate.hpp"
+#include "vedem/scenario/work_queue.hpp"
 
 namespace vedem::cli {
 
@@ -17,7 +19,14 @@ namespace {
 struct SimulateArgs {
   std::string scenario;
   std::string out;
+  bool resume = false;
+  int threads = 1;
 };
+
+// SIGINT / SIGTERM: ask the run to checkpoint and stop (simulate.hpp); a second signal is not
+// waited for by anything but the same flag.
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) { g_stop = 1; }
 
 }  // namespace
 
@@ -32,14 +41,41 @@ void register_simulate(CLI::App& app) {
       "[output] plots DIR/results.png (DEM vs macro), with [output] vtk DIR/particles.vtk (phase,\n"
       "displacement, stress tensor). Both files are rewritten after every finished point, so a killed\n"
       "run keeps what it finished. One progress line per point on stderr unless --quiet.\n"
+      "Work items (frequency points x [specimen] seeds, or one creep/relaxation run per seed) are\n"
+      "independent: --threads N runs N at a time; `mpirun -n R vedem simulate ...` spreads them over\n"
+      "R ranks (rank 0 hands them out and writes the files). Each finished item goes to\n"
+      "DIR/items/<id>.json; [run] checkpoint_every_s (simulated s) checkpoints time-domain runs in\n"
+      "DIR/checkpoints; SIGINT/SIGTERM write a checkpoint and stop; --resume continues (the scenario\n"
+      "must be unchanged). [specimen] seeds = [...] adds ensemble statistics (DIR/ensemble.csv).\n"
       "Example: vedem simulate examples/cubic_small_dsr.toml --out out/cubic_sim\n");
   sub->add_option("scenario", args->scenario, "Scenario file (TOML)")->required();
   sub->add_option("--out", args->out, "Output directory (created if missing)")->required();
+  sub->add_flag("--resume", args->resume,
+                "Continue the run in --out: skip finished items, restart the others from their checkpoints "
+                "(a fresh run when --out holds no summary.json)");
+  sub->add_option("--threads", args->threads, "Work items run at the same time in this process (default 1)")
+      ->check(CLI::Range(1, 4096));
   sub->callback([args] {
     SimulateOptions o;
     o.out_dir = args->out;
+    o.resume = args->resume;
+    o.threads = args->threads;
+    g_stop = 0;
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+    o.stop_requested = [] { return g_stop != 0; };
     if (!global_options().quiet) o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
-    const SimulationRun run = run_simulation(read_scenario(args->scenario), o);
+    SimulationRun run;
+    try {
+      run = run_simulation(read_scenario(args->scenario), o);
+    } catch (const std::exception& e) {
+      // With MPI, the other ranks may wait for this one: say why, then end them all.
+      if (process_world().mpi) {
+        std::cerr << "vedem simulate: error (rank " << process_world().rank << "): " << e.what() << std::endl;
+        abort_world(1);
+      }
+      throw;
+    }
     for (const auto& line : run.lines) say(line);
   });
 }

@@ -237,7 +237,8 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
   const std::vector<std::string> cubic_keys{"radius_m", "area", "mass_basis"};
   const std::vector<std::string> random_keys{"particles",        "diameter_min_m",       "diameter_max_m",
                                              "radius_min_m",     "radius_max_m",         "seed",
-                                             "packing_fraction", "max_overlap_fraction", "expansion_stages"};
+                                             "seeds",            "packing_fraction",     "max_overlap_fraction",
+                                             "expansion_stages"};
   std::vector<std::string> known = common, used = common;
   known.insert(known.end(), cubic_keys.begin(), cubic_keys.end());
   known.insert(known.end(), random_keys.begin(), random_keys.end());
@@ -299,6 +300,30 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
                             " must not exceed " + hi_key + " = " +
                             format_value(by_radius ? p.diameter_max_m / 2 : p.diameter_max_m));
     p.seed = static_cast<unsigned>(r.integer(t, "seed", p.seed, 0, std::numeric_limits<unsigned>::max()));
+    if (const toml::node* n = t.node->get("seeds")) {
+      // An ensemble: the same test on one specimen per seed (scenario.hpp).
+      if (t.node->get("seed"))
+        r.fail(t, "seeds", "gives both seed and seeds = " + Reader::show(*n) + "; give one of them");
+      if (!s.file.empty())
+        r.fail(t, "seeds", "seeds = " + Reader::show(*n) + " is not used with file = \"" + s.file +
+                               "\" (a specimen read from a file has no seed); remove one of them");
+      if (!n->is_array() || n->as_array()->empty())
+        r.fail(t, "seeds", "seeds = " + Reader::show(*n) + " must be a non-empty array of integers");
+      const toml::array& a = *n->as_array();
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        const toml::node& e = *a.get(i);
+        const std::string item = t.name + " seeds[" + std::to_string(i) + "] = " + Reader::show(e);
+        if (!e.is_integer()) throw Error(r.at(&e) + item + " must be an integer");
+        const std::int64_t v = *e.value<std::int64_t>();
+        if (v < 0 || v > static_cast<std::int64_t>(std::numeric_limits<unsigned>::max()))
+          throw Error(r.at(&e) + item + " must be an integer in [0, " +
+                      std::to_string(std::numeric_limits<unsigned>::max()) + "]");
+        if (std::find(s.seeds.begin(), s.seeds.end(), static_cast<unsigned>(v)) != s.seeds.end())
+          throw Error(r.at(&e) + item + " repeats an earlier seed; each specimen seed may be given once");
+        s.seeds.push_back(static_cast<unsigned>(v));
+      }
+      p.seed = s.seeds.front();
+    }
     p.packing_fraction = r.number(t, "packing_fraction", p.packing_fraction,
                                   [](double x) { return x > 0.0 && x <= 0.64; }, "in (0, 0.64]");
     p.max_overlap_fraction = r.number(t, "max_overlap_fraction", p.max_overlap_fraction,
@@ -543,6 +568,16 @@ OutputSpec read_output(const Reader& r, const Table& t) {
   return o;
 }
 
+RunSpec read_run(const Reader& r, const Table& t) {
+  RunSpec run;
+  if (!t.node) return run;
+  r.check_keys(t, {"checkpoint_every_s"});
+  run.checkpoint_every_s = r.number(t, "checkpoint_every_s", run.checkpoint_every_s,
+                                    [](double x) { return x >= 0.0 && std::isfinite(x); },
+                                    "0 (no checkpoints) or a positive, finite simulated time in s");
+  return run;
+}
+
 // ---------------------------------------------------------------- materials
 
 void load(const Reader& r, const toml::table& root, MaterialRef& ref, const std::string& where) {
@@ -654,7 +689,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source, const 
                 std::to_string(e.source().begin.column) + ": TOML syntax: " + std::string(e.description()));
   }
   const Reader r(source);
-  const std::vector<std::string> tables{"specimen", "material", "test", "plates", "integrator", "output"};
+  const std::vector<std::string> tables{"specimen", "material", "test", "plates", "integrator", "output", "run"};
   for (auto&& [k, v] : root) {
     const std::string key(k.str());
     if (key == "description") {
@@ -677,6 +712,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source, const 
   s.plates = read_plates(r, r.table(top, "plates", "[plates]"));
   s.integrator = read_integrator(r, r.table(top, "integrator", "[integrator]"), s.test);
   s.output = read_output(r, r.table(top, "output", "[output]"));
+  s.run = read_run(r, r.table(top, "run", "[run]"));
   if (options.load_materials) load_materials(r, root, s);
   return s;
 }

@@ -77,6 +77,7 @@ json specimen_to_json(const SpecimenSpec& s) {
     j["diameter_min_m"] = p.diameter_min_m;
     j["diameter_max_m"] = p.diameter_max_m;
     j["seed"] = p.seed;
+    if (!s.seeds.empty()) j["seeds"] = s.seeds;
     j["density_kg_m3"] = p.density_kg_m3;
     j["packing_fraction"] = p.packing_fraction;
     j["max_overlap_fraction"] = p.max_overlap_fraction;
@@ -157,6 +158,7 @@ nlohmann::json scenario_to_json(const Scenario& s) {
   }
   j["integrator"] = integ;
   j["output"] = {{"vtk", s.output.vtk}, {"plots", s.output.plots}};
+  j["run"] = {{"checkpoint_every_s", s.run.checkpoint_every_s}};
   return j;
 }
 

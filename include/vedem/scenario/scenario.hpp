@@ -6,6 +6,8 @@
 //               cubic: radius_m, area = "circle" | "square", mass_basis = "sphere" | "cell";
 //               random: particles, diameter_min_m, diameter_max_m (or radius_min_m, radius_max_m),
 //               seed, packing_fraction, max_overlap_fraction, expansion_stages;
+//               seeds = [s1, s2, ...] (instead of seed): an ensemble, the same test on one random
+//               specimen per packing seed (the phases keep their own seed);
 //               file = a specimen file written by `vedem specimen` (then it is read, not built;
 //               the other keys are checked and echoed only);
 //               [[specimen.phases]] name, volume_fraction, seed: particles given to phases other
@@ -22,6 +24,8 @@
 //   [integrator] kind = "cvode" | "explicit" | "frequency"; inertia, mass_scale (all kinds);
 //               cvode: rtol, linear_solver = "klu" | "condensed", max_order; explicit: safety.
 //   [output]    vtk, plots (booleans).
+//   [run]       checkpoint_every_s: simulated time [s] between checkpoints of each time-domain
+//               run (cvode/explicit dsr/uniaxial points, creep, relaxation); 0 (default): none.
 // Every value is checked; unknown tables, unknown keys and keys the chosen kind does not use are
 // errors. Messages read "<file>:<line>: [table] key = value must be <rule>".
 //
@@ -61,6 +65,9 @@ struct SpecimenSpec {
   std::string file;            // as written in the scenario; empty: build the specimen
   std::string file_path;       // resolved against the scenario's directory
   std::vector<PhaseSpec> phases;
+  // random, no file: the packing seeds of an ensemble (random.seed = seeds.front()); empty: one
+  // specimen with random.seed.
+  std::vector<unsigned> seeds;
 
   // "mastic" then the phases' names: index = Particle::phase.
   std::vector<std::string> phase_names() const;
@@ -139,6 +146,12 @@ struct OutputSpec {
   bool plots = false;
 };
 
+// How a run is carried out (not what it computes, except that checkpoints restart the integrator:
+// experiment/plate_tests.hpp CheckpointPolicy).
+struct RunSpec {
+  double checkpoint_every_s = 0.0;  // simulated seconds between checkpoints; 0: none
+};
+
 struct Scenario {
   std::string source;    // the scenario file as given
   std::string base_dir;  // its directory (relative paths in it are resolved against this)
@@ -148,6 +161,7 @@ struct Scenario {
   PlatesSpec plates;
   IntegratorSpec integrator;
   OutputSpec output;
+  RunSpec run;
 };
 
 // Names of the enum values as written in the file.

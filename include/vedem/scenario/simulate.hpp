@@ -20,6 +20,27 @@
 //                 average stress tensor [Pa] in the steady state at the last frequency, at the
 //                 instant of peak plate motion (from the frequency-domain solution)
 // Nothing is written before the specimen and system are built: bad input leaves nothing.
+//
+// Work items: one per frequency (dsr/uniaxial) or one creep/relaxation run, for every specimen
+// seed ([specimen] seeds: an ensemble; item ids "f003" or "seed7_f003", "creep", "seed7_creep").
+// Items are independent and deterministic; they run in order of increasing frequency (the costly
+// low frequencies first) over threads and MPI ranks (work_queue.hpp); results are listed in the
+// scenario's order whatever the order they finished in. Each finished item is written to
+// DIR/items/<id>.json (atomically) before summary.json and results.csv are rewritten.
+// A failing item is recorded with its inputs and the reason ("failed_items") and the others go on.
+// Ensembles add "ensemble" to summary.json and DIR/ensemble.csv: per frequency (or output time)
+// the number of specimens, mean, standard deviation (n - 1 denominator; 0 for one) and range of
+// |G*| (|E*|), phase and delta_for_macro = delta x macro / DEM modulus (the delta that matches the
+// macroscopic modulus when the modulus scales with delta: one law, rigid plates), or of J / G.
+// Checkpoints ([run] checkpoint_every_s, simulated seconds): DIR/checkpoints/<id>.ckpt, written by
+// the process that runs the item (with MPI: DIR must be on a file system all ranks share).
+// Resume (SimulateOptions::resume): with DIR/summary.json present, its "inputs" must equal the
+// scenario's (else an Error names the first key that differs); finished items are read back
+// from DIR/items, the others run again, from their checkpoint when one exists. Without
+// summary.json it is a fresh run. A fresh run removes DIR/items and DIR/checkpoints first.
+// Stop (SimulateOptions::stop_requested true, e.g. on SIGINT/SIGTERM): running time-domain items
+// write a checkpoint and stop, no item is started, status becomes "stopped", and Error is thrown
+// saying to continue with --resume.
 #pragma once
 
 #include <functional>
@@ -36,6 +57,9 @@ struct SimulateOptions {
   std::string out_dir;
   // Called with one line when the system is built and after each finished point (may be empty).
   std::function<void(const std::string&)> progress;
+  bool resume = false;
+  int threads = 1;                       // compute threads of this process (rank 0)
+  std::function<bool()> stop_requested;  // polled often; true: checkpoint and stop (may be empty)
 };
 
 struct SimulationRun {
