@@ -1,0 +1,113 @@
+// vedem diagnose: where a fitted law disagrees with measured sweeps, the named cause, the extended
+// law and the gain (scenario/diagnose_run.hpp).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/scenario/diagnose_run.hpp"
+
+namespace vedem::cli {
+
+namespace {
+
+struct DiagnoseArgs {
+  DiagnoseRunOptions run;
+  double tref = 0.0, noise_G = 0.0, noise_phase = 0.0;
+  bool no_plots = false;
+};
+
+std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
+                          bool noise_phase_given) {
+  a.run.diagnose.Tref_C = tref_given ? std::optional<double>(a.tref) : std::nullopt;
+  if (noise_G_given) a.run.diagnose.noise_Gstar_pct = a.noise_G;
+  if (noise_phase_given) a.run.diagnose.noise_phase_deg = a.noise_phase;
+  a.run.plots = !a.no_plots;
+  a.run.diagnose.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!global_options().quiet)
+    a.run.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  const DiagnoseRun run = run_diagnose(a.run);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto& d = run.diagnosis;
+  say("vedem diagnose: " + run.data_description);
+  say("  noise (" + d.noise.source + "): |G*| " + g3(100 * std::expm1(d.noise.sigma_lnG)) +
+      " %, phase " + g3(d.noise.sigma_phase_rad * 180.0 / kPi) + " deg");
+  say("  baseline " + d.baseline.model.describe() + ": " + d.baseline.quality.errors.text());
+  for (std::size_t i = 0; i < d.causes.size(); ++i) {
+    const auto& c = d.causes[i];
+    say("  cause " + std::to_string(i + 1) + ": " + c.id + " (BIC gain " + g3(c.score) +
+        "), where: " + c.where.text);
+    if (!c.extension.empty()) say("    extension: " + c.extension);
+  }
+  say("  extended " + d.extended.describe() + ": " + d.extended_quality.errors.text());
+  say("  " + run.plot_note);
+  say("  wrote " + a.run.out_dir + "/{diagnosis.json, report.md, points.csv, curves.csv" +
+      (run.files.size() > 4 ? ", ...}" : "}") + " in " + g3(wall) + " s");
+}
+
+}  // namespace
+
+void register_diagnose(CLI::App& app) {
+  auto args = std::make_shared<DiagnoseArgs>();
+  CLI::App* sub = app.add_subcommand("diagnose",
+                                     "Shows where a fitted law disagrees with measured sweeps, "
+                                     "names the cause, extends the law and "
+                                     "measures the gain");
+  sub->footer(
+      "Data: the measured-data CSV of DESIGN.md section 4. The named law (burgers, gk with N by "
+      "BIC, or\n"
+      "gk:N) is fitted with free shift factors; its residuals are judged against the replicate "
+      "scatter (or\n"
+      "--noise-gstar-pct and --noise-phase-deg), for size and for structure (runs, "
+      "reduced-frequency and\n"
+      "temperature bands), beside model-free checks (G' must not fall with frequency, "
+      "Booij-Thoone,\n"
+      "van Gurp-Palmen overlap, low-frequency plateau, shear/axial ratio). Each cause whose "
+      "signature is\n"
+      "present is tested by its extension (more Kelvin elements, solid GK, vertical shifts, "
+      "inertia term\n"
+      "G* - K w^2, separate axial chain, replicate factors) and ranked by BIC; causes: "
+      "replicate_inconsistency,\n"
+      "missing_retardation_modes, no_terminal_flow, tts_vertical_shift, inertia, "
+      "normal_shear_mismatch,\n"
+      "none, unexplained. Writes DIR/diagnosis.json, report.md, points.csv, curves.csv,\n"
+      "extended_material.toml and PNG plots (gnuplot). --dem is not implemented yet.\n"
+      "Example: vedem diagnose --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 "
+      "--model gk\n"
+      "         --tref 46 --out out/diagnose_lane1\n");
+  sub->add_option("--data", args->run.data, "Measured data (CSV)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--material", args->run.diagnose.material,
+                  "Material (the CSV's material column)");
+  sub->add_option("--model", args->run.diagnose.model,
+                  "Baseline law: burgers | gk (N by BIC) | gk:N")
+      ->default_str("burgers");
+  CLI::Option* tref = sub->add_option(
+      "--tref", args->tref, "Reference temperature in C (default: the middle measured one)");
+  CLI::Option* ng =
+      sub->add_option("--noise-gstar-pct", args->noise_G,
+                      "Stated noise: standard deviation of |G*| in % (with --noise-phase-deg)");
+  CLI::Option* np = sub->add_option("--noise-phase-deg", args->noise_phase,
+                                    "Stated noise: standard deviation of the phase in deg");
+  sub->add_option("--dem", args->run.dem_scenario,
+                  "DEM scenario for a DEM baseline (not implemented yet)");
+  sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
+  sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
+  sub->callback([args, tref, ng, np] {
+    run_diagnose_command(*args, tref->count() > 0, ng->count() > 0, np->count() > 0);
+  });
+}
+
+}  // namespace vedem::cli

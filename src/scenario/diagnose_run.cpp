@@ -1,0 +1,539 @@
+// run_diagnose: `vedem diagnose` as a library function (diagnose_run.hpp).
+#include "vedem/scenario/diagnose_run.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "vedem/core/error.hpp"
+#include "vedem/io/atomic_file.hpp"
+#include "vedem/io/csv.hpp"
+#include "vedem/io/material_file.hpp"
+#include "vedem/scenario/curve.hpp"
+#include "vedem/scenario/plot.hpp"
+#include "vedem/scenario/version.hpp"
+
+namespace vedem {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+using diagnose::Diagnosis;
+using diagnose::ExtendedModel;
+
+constexpr double kDeg = kPi / 180.0;
+
+std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+json errors_json(const calibrate::ErrorSummary& e) {
+  return {{"n", e.n},
+          {"Gstar_pct", e.Gstar_pct},
+          {"phase_pct", e.phase_pct},
+          {"phase_deg", e.phase_deg},
+          {"max_Gstar_pct", e.max_Gstar_pct},
+          {"max_phase_deg", e.max_phase_deg}};
+}
+
+json law_json(const GKModel& m) {
+  json j;
+  j["kind"] = m.kind();
+  j["Em_Pa"] = m.has_free_spring() ? json(m.Em_Pa()) : json(nullptr);
+  j["Cm_Pa_s"] = m.has_free_dashpot() ? json(m.Cm_Pa_s()) : json(nullptr);
+  j["kelvin"] = json::array();
+  for (const auto& k : m.kelvin())
+    j["kelvin"].push_back({{"E_Pa", k.E_Pa}, {"C_Pa_s", k.C_Pa_s}, {"tau_s", k.tau_s()}});
+  return j;
+}
+
+json model_json(const ExtendedModel& m, const diagnose::FitQuality& q) {
+  json j;
+  j["model"] = m.describe();
+  j["shear_law"] = law_json(m.shear);
+  if (m.axial)
+    j["axial_law"] = law_json(*m.axial);
+  else if (m.has_axial_rows)
+    j["axial_ratio"] = m.axial_ratio;
+  j["inertia_Pa_s2"] = m.inertia ? json(m.inertia_Pa_s2) : json(nullptr);
+  j["shifts"] = {{"Tref_C", m.T_C.empty() ? json(nullptr)
+                                          : json(m.T_C[static_cast<std::size_t>(m.ref_group)])},
+                 {"T_C", m.T_C},
+                 {"log10_aT", m.log10_aT},
+                 {"log10_bT", m.vertical ? json(m.log10_bT) : json(nullptr)}};
+  if (!m.replicate_factor.empty()) {
+    json f = json::array();
+    for (const auto& [k, v] : m.replicate_factor)
+      f.push_back(
+          {{"rep", k.first}, {"T_C", m.T_C[static_cast<std::size_t>(k.second)]}, {"factor", v}});
+    j["replicate_factors"] = f;
+  }
+  j["parameters"] = q.k;
+  j["errors"] = errors_json(q.errors);
+  j["bic"] = q.bic;
+  j["chi2"] = {{"Gstar", q.chi2_G}, {"phase", q.chi2_phase}, {"expected", 2.0 * q.n - q.k}};
+  return j;
+}
+
+json where_json(const diagnose::Where& w) {
+  json j;
+  j["text"] = w.text;
+  json b = json::array();
+  for (const auto& r : w.reduced_freq_Hz) b.push_back({r.first, r.second});
+  j["reduced_freq_Hz"] = b;
+  j["T_C"] = w.T_C;
+  json f = json::array();
+  for (const auto& r : w.freq_Hz) f.push_back({r.first, r.second});
+  j["freq_Hz"] = f;
+  return j;
+}
+
+json residuals_json(const diagnose::ResidualAnalysis& a) {
+  json j;
+  j["text"] = a.text;
+  j["within_noise"] = a.within_noise;
+  j["chi2_Gstar"] = a.chi2_G;
+  j["chi2_phase"] = a.chi2_phase;
+  j["chi2_expected"] = a.expected;
+  j["chi2_allowance"] = a.allowance;
+  j["runs_z_Gstar"] = a.runs_z_G;
+  j["runs_z_phase"] = a.runs_z_phase;
+  auto bands = [](const std::vector<diagnose::Band>& v) {
+    json out = json::array();
+    for (const auto& b : v)
+      out.push_back({{"lo", b.lo},
+                     {"hi", b.hi},
+                     {"n", b.n},
+                     {"mean_dGstar_pct", b.mean_dG_pct},
+                     {"mean_dphase_deg", b.mean_dphase_deg},
+                     {"z_Gstar", b.z_G},
+                     {"z_phase", b.z_phase},
+                     {"significant", b.significant}});
+    return out;
+  };
+  j["reduced_frequency_bands_Hz"] = bands(a.frequency_bands);
+  j["temperatures_C"] = bands(a.temperature_bands);
+  return j;
+}
+
+std::string points_csv(const Diagnosis& d) {
+  std::ostringstream o;
+  o << "T_C,rep,kind,line,freq_Hz,reduced_freq_Hz,bT,modulus_Pa,phase_deg,baseline_modulus_Pa,"
+       "baseline_phase_deg,"
+       "extended_modulus_Pa,extended_phase_deg,baseline_dGstar_pct,baseline_dphase_deg,extended_"
+       "dGstar_pct,"
+       "extended_dphase_deg,baseline_reduced_freq_Hz\n";
+  for (const auto& p : d.points) {
+    const auto a = d.baseline.model.predict(p), b = d.extended.predict(p);
+    const std::size_t g = static_cast<std::size_t>(p.group);
+    const double f = p.omega_rad_s / (2 * kPi);
+    const double bT = d.extended.vertical ? std::pow(10.0, d.extended.log10_bT[g]) : 1.0;
+    const double pa = std::atan2(a.imag(), a.real()) / kDeg,
+                 pb = std::atan2(b.imag(), b.real()) / kDeg;
+    o << io::csv_number(p.T_C) << ',' << p.rep << ',' << calibrate::modulus_kind_name(p.kind) << ','
+      << p.line << ',' << io::csv_number(f) << ','
+      << io::csv_number(f * std::pow(10.0, d.extended.log10_aT[g])) << ',' << io::csv_number(bT)
+      << ',' << io::csv_number(p.modulus_Pa) << ',' << io::csv_number(p.phase_deg) << ','
+      << io::csv_number(std::abs(a)) << ',' << io::csv_number(pa) << ','
+      << io::csv_number(std::abs(b)) << ',' << io::csv_number(pb) << ','
+      << io::csv_number(100.0 * (std::abs(a) / p.modulus_Pa - 1.0)) << ','
+      << io::csv_number(pa - p.phase_deg) << ','
+      << io::csv_number(100.0 * (std::abs(b) / p.modulus_Pa - 1.0)) << ','
+      << io::csv_number(pb - p.phase_deg) << ','
+      << io::csv_number(f * std::pow(10.0, d.baseline.model.log10_aT[g])) << '\n';
+  }
+  return o.str();
+}
+
+// Both shear laws at Tref (inertia is a property of the instrument, not of the material: left out).
+std::string curves_csv(const Diagnosis& d) {
+  double lo = 1e300, hi = 0;
+  for (const auto& p : d.points)
+    for (const ExtendedModel* m : {&d.baseline.model, &d.extended}) {
+      const double fr = p.omega_rad_s / (2 * kPi) *
+                        std::pow(10.0, m->log10_aT[static_cast<std::size_t>(p.group)]);
+      lo = std::min(lo, fr);
+      hi = std::max(hi, fr);
+    }
+  std::ostringstream o;
+  o << "reduced_freq_Hz,baseline_Gstar_Pa,baseline_phase_deg,extended_Gstar_Pa,extended_phase_"
+       "deg\n";
+  for (double f : log_spaced(lo / 3.0, hi * 3.0, 241)) {
+    const double w = 2 * kPi * f;
+    o << io::csv_number(f) << ',' << io::csv_number(d.baseline.model.shear.modulus_abs_Pa(w)) << ','
+      << io::csv_number(d.baseline.model.shear.phase_deg(w)) << ','
+      << io::csv_number(d.extended.shear.modulus_abs_Pa(w)) << ','
+      << io::csv_number(d.extended.shear.phase_deg(w)) << '\n';
+  }
+  return o.str();
+}
+
+std::string errors_line(const calibrate::ErrorSummary& e) {
+  return "|G*| " + g3(e.Gstar_pct) + " %, phase " + g3(e.phase_pct) + " % (" + g3(e.phase_deg) +
+         " deg)";
+}
+
+std::string plain_cause(const std::string& id) {
+  if (id == "missing_retardation_modes")
+    return "the law's relaxation spectrum is too narrow for the material";
+  if (id == "no_terminal_flow")
+    return "the material does not flow at the lowest reduced frequencies (an elastic network)";
+  if (id == "tts_vertical_shift")
+    return "the isotherms do not superpose by a horizontal shift alone (thermorheologically "
+           "complex)";
+  if (id == "inertia")
+    return "the instrument's inertia is left in the measured torque at the highest frequencies";
+  if (id == "normal_shear_mismatch") return "shear and axial responses need separate chains";
+  if (id == "replicate_inconsistency")
+    return "replicate specimens disagree beyond their scatter (specimen or geometry, not the "
+           "material)";
+  if (id == "none") return "nothing significant: the law fits within the measurement noise";
+  return "a structured misfit that no known cause explains";
+}
+
+std::string report_md(const Diagnosis& d, const DiagnoseRun& run) {
+  std::ostringstream o;
+  o << "# Diagnosis: " << (d.material.empty() ? std::string("material") : d.material)
+    << " against a " << d.model_name << " law\n\n";
+  o << "Data: " << run.data_description << ".\n\n";
+  o << "Measurement noise (" << d.noise.source << "): " << g3(100 * std::expm1(d.noise.sigma_lnG))
+    << " % in |G*|, " << g3(d.noise.sigma_phase_rad / kDeg) << " deg in phase.\n\n";
+  o << "## Finding\n\n";
+  for (std::size_t i = 0; i < d.causes.size(); ++i) {
+    const auto& c = d.causes[i];
+    o << i + 1 << ". **" << c.id << "**: " << plain_cause(c.id) << ".\n";
+    o << "   - where: " << c.where.text << "\n";
+    if (!c.extension.empty()) o << "   - remedy: " << c.extension << "\n";
+    if (c.id != "none" && c.id != "unexplained")
+      o << "   - error " << errors_line(c.errors_before) << " -> " << errors_line(c.errors_after)
+        << "; BIC gain " << g3(c.score) << "\n";
+    o << "   - evidence: " << c.evidence << "\n";
+  }
+  o << "\n## Checks that need no model\n\n";
+  for (const auto& l : d.checks.lines) o << "- " << l << "\n";
+  o << "\n## Gain\n\n| | baseline | extended |\n|---|---|---|\n";
+  o << "| law | " << d.baseline.model.describe() << " | " << d.extended.describe() << " |\n";
+  o << "| parameters | " << d.baseline.quality.k << " | " << d.extended_quality.k << " |\n";
+  o << "| mean error of abs(G*) (%) | " << g3(d.baseline.quality.errors.Gstar_pct) << " | "
+    << g3(d.extended_quality.errors.Gstar_pct) << " |\n";
+  o << "| mean error of phase (%) | " << g3(d.baseline.quality.errors.phase_pct) << " | "
+    << g3(d.extended_quality.errors.phase_pct) << " |\n";
+  o << "| mean error of phase (deg) | " << g3(d.baseline.quality.errors.phase_deg) << " | "
+    << g3(d.extended_quality.errors.phase_deg) << " |\n";
+  o << "| BIC | " << g3(d.baseline.quality.bic) << " | " << g3(d.extended_quality.bic) << " |\n";
+  o << "| residuals | " << (d.baseline_residuals.within_noise ? "within noise" : "beyond noise")
+    << " | " << (d.extended_residuals.within_noise ? "within noise" : "beyond noise") << " |\n\n";
+  o << "Per temperature (mean |G*| error %, phase error deg, baseline -> extended):\n\n";
+  for (const auto& t : d.per_temperature)
+    o << "- " << g3(t.T_C) << " C: " << g3(t.before.Gstar_pct) << " % / " << g3(t.before.phase_deg)
+      << " deg -> " << g3(t.after.Gstar_pct) << " % / " << g3(t.after.phase_deg) << " deg\n";
+  o << "\nErrors are seed 002's: mean relative error of |G*| and of the phase angle, and the mean "
+       "phase error "
+       "in degrees, against every measured point at its own temperature. The causes are ranked by "
+       "the "
+       "Bayesian information criterion, which charges every added parameter; a cause is named only "
+       "when its "
+       "model-free signature is in the data and its remedy removes most of the misfit.\n";
+  for (const auto& n : d.notes) o << "\nNote: " << n << "\n";
+  o << "\nPlots: " << run.plot_note << ".\n";
+  return o.str();
+}
+
+}  // namespace
+
+DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
+  if (opt.out_dir.empty()) throw Error("--out must name an output directory");
+  if (!opt.dem_scenario.empty())
+    throw Error("--dem = '" + opt.dem_scenario +
+                "': the DEM baseline and its error budget are not implemented yet; run without "
+                "--dem for the "
+                "macroscopic diagnosis");
+  opt.diagnose.validate();
+  DiagnoseRun run;
+  const calibrate::Dataset data = calibrate::read_dataset(opt.data);
+  {
+    const calibrate::Dataset mine = data.select(opt.diagnose.material);
+    const auto Ts = mine.temperatures();
+    if (opt.diagnose.Tref_C &&
+        (*opt.diagnose.Tref_C < Ts.front() || *opt.diagnose.Tref_C > Ts.back()))
+      throw Error("--tref = " + format_value(*opt.diagnose.Tref_C) +
+                  " must lie within the measured temperatures (" + format_value(Ts.front()) +
+                  " to " + format_value(Ts.back()) + " C)");
+    std::string t;
+    for (double T : Ts) t += (t.empty() ? "" : ", ") + format_value(T);
+    run.data_description =
+        opt.data + ": " +
+        (mine.points.front().material.empty() ? std::string("(no material column)")
+                                              : mine.points.front().material) +
+        ", " + std::to_string(mine.points.size()) + " points at " + std::to_string(Ts.size()) +
+        " temperatures (" + t + " C)";
+  }
+  if (opt.progress)
+    opt.progress("vedem diagnose: " + run.data_description + ", baseline " + opt.diagnose.model +
+                 " ...");
+  run.diagnosis = diagnose::diagnose(data, opt.diagnose);
+  const Diagnosis& d = run.diagnosis;
+
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out_dir, ec);
+  if (ec) throw Error("cannot create output directory " + opt.out_dir + ": " + ec.message());
+  const std::filesystem::path dir(opt.out_dir);
+  auto path = [&](const char* name) { return (dir / name).string(); };
+
+  io::write_file_atomic(path("points.csv"), points_csv(d));
+  io::write_file_atomic(path("curves.csv"), curves_csv(d));
+  run.files = {path("diagnosis.json"), path("report.md"), path("points.csv"), path("curves.csv")};
+  // The extended law as a material file (shear law, shift table, vertical shifts).
+  std::string material_note;
+  if (!d.extended.axial && d.extended.T_C.size() >= 2) {
+    try {
+      io::MaterialFile mf{d.extended.shear,
+                          ShiftFunction::table(d.extended.T_C, d.extended.log10_aT), std::nullopt,
+                          std::nullopt, std::nullopt};
+      if (d.extended.vertical) mf.vertical = io::VerticalShift{d.extended.T_C, d.extended.log10_bT};
+      io::Provenance pv;
+      pv.source_file = opt.data;
+      pv.material = d.material;
+      pv.modulus = d.modulus;
+      pv.model = d.extended.describe();
+      pv.created_by = "vedem diagnose";
+      pv.note = d.extended.inertia
+                    ? "the inertia term K is the instrument's and is not part of the law"
+                    : "";
+      pv.err_Gstar_pct = d.extended_quality.errors.Gstar_pct;
+      pv.err_phase_pct = d.extended_quality.errors.phase_pct;
+      pv.err_phase_deg = d.extended_quality.errors.phase_deg;
+      mf.provenance = pv;
+      io::write_material_file(path("extended_material.toml"), mf);
+      run.files.push_back(path("extended_material.toml"));
+    } catch (const Error& e) {
+      material_note = std::string("extended_material.toml not written: ") + e.what();
+    }
+  }
+
+  if (opt.plots) {
+    const std::string title = (d.material.empty() ? std::string("material") : d.material) + ": " +
+                              d.model_name + " baseline vs extended (" +
+                              (d.causes.empty() ? "" : d.causes.front().id) + ")";
+    const std::string shear = "(strcol(3) eq 'shear' ? ";
+    std::vector<PlotRequest> plots;
+    plots.push_back(
+        {"diagnose_Gstar.png",
+         "set title " + gnuplot_quote(title) +
+             " noenhanced\nset logscale xy\nset format x '10^{%T}'\nset format y '10^{%T}'\n"
+             "set xlabel 'reduced frequency a_T f (Hz), extended shifts'\nset ylabel '|G*| / b_T "
+             "(Pa)'\n"
+             "set cblabel 'T (C)'\nplot 'points.csv' every ::1 using 6:" +
+             shear +
+             "$8/$7 : 1/0):1 with points pt 7 ps 0.6 lc palette title 'data', "
+             "'curves.csv' every ::1 using 1:2 with lines lw 2 dt 2 lc rgb 'red' title 'baseline "
+             "law', "
+             "'curves.csv' every ::1 using 1:4 with lines lw 2 lc rgb 'black' title 'extended "
+             "law'"});
+    plots.push_back(
+        {"diagnose_phase.png",
+         "set title " + gnuplot_quote(title) +
+             " noenhanced\nset logscale x\nset format x '10^{%T}'\nset xlabel 'reduced frequency "
+             "a_T f (Hz), extended "
+             "shifts'\nset ylabel 'phase angle (deg)'\nset cblabel 'T (C)'\nset key bottom left\n"
+             "plot 'points.csv' every ::1 using 6:" +
+             shear +
+             "$9 : 1/0):1 with points pt 7 ps 0.6 lc palette title 'data', "
+             "'curves.csv' every ::1 using 1:3 with lines lw 2 dt 2 lc rgb 'red' title 'baseline "
+             "law', "
+             "'curves.csv' every ::1 using 1:5 with lines lw 2 lc rgb 'black' title 'extended "
+             "law'"});
+    plots.push_back(
+        {"diagnose_black.png",
+         "set title " + gnuplot_quote("Black diagram: " + title) +
+             " noenhanced\nset logscale x\nset format x '10^{%T}'\nset xlabel '|G*| / b_T (Pa)'\n"
+             "set ylabel 'phase angle (deg)'\nset cblabel 'T (C)'\nset key bottom left\n"
+             "plot 'points.csv' every ::1 using " +
+             shear +
+             "$8/$7 : 1/0):9:1 with points pt 7 ps 0.6 lc palette title 'data', "
+             "'curves.csv' every ::1 using 2:3 with lines lw 2 dt 2 lc rgb 'red' title 'baseline "
+             "law', "
+             "'curves.csv' every ::1 using 4:5 with lines lw 2 lc rgb 'black' title 'extended "
+             "law'"});
+    plots.push_back(
+        {"residuals_frequency.png",
+         "set title " + gnuplot_quote("residuals (model - data): " + title) +
+             " noenhanced\nset multiplot layout 2,1\nset logscale x\nset format x '10^{%T}'\n"
+             "set ylabel '|G*| (%)'\nplot 'points.csv' every ::1 using 18:14 with points pt 6 ps "
+             "0.6 lc "
+             "rgb 'red' title 'baseline', 'points.csv' every ::1 using 6:16 with points pt 7 ps "
+             "0.5 lc rgb "
+             "'black' title 'extended', 0 with lines lc rgb 'gray' notitle\n"
+             "set xlabel 'reduced frequency a_T f (Hz), each law''s shifts'\nset ylabel 'phase "
+             "(deg)'\n"
+             "unset title\nplot 'points.csv' every ::1 using 18:15 with points pt 6 ps 0.6 lc rgb "
+             "'red' "
+             "title 'baseline', 'points.csv' every ::1 using 6:17 with points pt 7 ps 0.5 lc rgb "
+             "'black' "
+             "title 'extended', 0 with lines lc rgb 'gray' notitle\nunset multiplot"});
+    plots.push_back(
+        {"residuals_temperature.png",
+         "set title " + gnuplot_quote("residuals (model - data) by temperature: " + title) +
+             " noenhanced\nset multiplot layout 2,1\nset ylabel '|G*| (%)'\n"
+             "plot 'points.csv' every ::1 using ($1-0.6):14 with points pt 6 ps 0.6 lc rgb 'red' "
+             "title "
+             "'baseline', 'points.csv' every ::1 using ($1+0.6):16 with points pt 7 ps 0.5 lc rgb "
+             "'black' "
+             "title 'extended', 0 with lines lc rgb 'gray' notitle\nset xlabel 'T (C)'\n"
+             "set ylabel 'phase (deg)'\nunset title\nplot 'points.csv' every ::1 using ($1-0.6):15 "
+             "with "
+             "points pt 6 ps 0.6 lc rgb 'red' title 'baseline', 'points.csv' every ::1 using "
+             "($1+0.6):17 "
+             "with points pt 7 ps 0.5 lc rgb 'black' title 'extended', 0 with lines lc rgb 'gray' "
+             "notitle\nunset multiplot"});
+    const PlotOutcome po = draw_plots(opt.out_dir, "diagnose_plots.gp", plots);
+    run.plot_note = po.note;
+    for (const auto& f : po.files) run.files.push_back(f);
+  } else {
+    run.plot_note = "plots not requested";
+  }
+
+  // ---- diagnosis.json
+  json j;
+  j["vedem_version"] = kVersion;
+  j["command"] = "diagnose";
+  j["inputs"] = {
+      {"data", opt.data},
+      {"data_description", run.data_description},
+      {"material", opt.diagnose.material},
+      {"model", opt.diagnose.model},
+      {"Tref_C", opt.diagnose.Tref_C ? json(*opt.diagnose.Tref_C) : json(nullptr)},
+      {"noise_Gstar_pct",
+       opt.diagnose.noise_Gstar_pct ? json(*opt.diagnose.noise_Gstar_pct) : json(nullptr)},
+      {"noise_phase_deg",
+       opt.diagnose.noise_phase_deg ? json(*opt.diagnose.noise_phase_deg) : json(nullptr)},
+      {"delta_bic_min", opt.diagnose.delta_bic_min},
+      {"explained_fraction_min", opt.diagnose.explained_fraction_min}};
+  j["baseline"] = model_json(d.baseline.model, d.baseline.quality);
+  j["baseline"]["residuals"] = residuals_json(d.baseline_residuals);
+  j["causes"] = json::array();
+  for (const auto& c : d.causes)
+    j["causes"].push_back({{"id", c.id},
+                           {"evidence", c.evidence},
+                           {"where", where_json(c.where)},
+                           {"score", c.score},
+                           {"extension", c.extension},
+                           {"errors_before", errors_json(c.errors_before)},
+                           {"errors_after", errors_json(c.errors_after)},
+                           {"bic_before", c.bic_before},
+                           {"bic_after", c.bic_after}});
+  j["extended"] = model_json(d.extended, d.extended_quality);
+  j["extended"]["residuals"] = residuals_json(d.extended_residuals);
+  const auto& b = d.baseline.quality.errors;
+  const auto& e = d.extended_quality.errors;
+  auto ratio = [](double x, double y) { return y > 0 ? json(x / y) : json(nullptr); };
+  j["gain"] = {{"Gstar_pct",
+                {{"before", b.Gstar_pct},
+                 {"after", e.Gstar_pct},
+                 {"factor", ratio(b.Gstar_pct, e.Gstar_pct)}}},
+               {"phase_pct",
+                {{"before", b.phase_pct},
+                 {"after", e.phase_pct},
+                 {"factor", ratio(b.phase_pct, e.phase_pct)}}},
+               {"phase_deg",
+                {{"before", b.phase_deg},
+                 {"after", e.phase_deg},
+                 {"factor", ratio(b.phase_deg, e.phase_deg)}}},
+               {"bic",
+                {{"before", d.baseline.quality.bic},
+                 {"after", d.extended_quality.bic},
+                 {"gain", d.baseline.quality.bic - d.extended_quality.bic}}},
+               {"chi2",
+                {{"before", d.baseline.quality.chi2_G + d.baseline.quality.chi2_phase},
+                 {"after", d.extended_quality.chi2_G + d.extended_quality.chi2_phase}}},
+               {"parameters", {{"before", d.baseline.quality.k}, {"after", d.extended_quality.k}}},
+               {"per_temperature", json::array()}};
+  for (const auto& t : d.per_temperature)
+    j["gain"]["per_temperature"].push_back(
+        {{"T_C", t.T_C}, {"before", errors_json(t.before)}, {"after", errors_json(t.after)}});
+  j["noise"] = {{"source", d.noise.source},
+                {"sigma_Gstar_pct", 100 * std::expm1(d.noise.sigma_lnG)},
+                {"sigma_phase_deg", d.noise.sigma_phase_rad / kDeg},
+                {"dof", d.noise.dof}};
+  j["replicates"] = {{"summary", d.replicates.summary()},
+                     {"reference_rep", d.replicates.reference_rep},
+                     {"findings", json::array()}};
+  for (const auto& f : d.replicates.findings) j["replicates"]["findings"].push_back(f.text);
+  json checks;
+  checks["lines"] = d.checks.lines;
+  checks["storage_ok"] = d.checks.storage_ok;
+  checks["storage_falls"] = json::array();
+  for (const auto& f : d.checks.storage_falls)
+    checks["storage_falls"].push_back({{"T_C", f.T_C},
+                                       {"f_lo_Hz", f.f_lo_Hz},
+                                       {"f_hi_Hz", f.f_hi_Hz},
+                                       {"slope", f.slope},
+                                       {"z", f.z}});
+  checks["booij_thoone_rms_deg"] = d.checks.booij_thoone_rms_deg;
+  checks["booij_thoone"] = json::array();
+  for (const auto& x : d.checks.booij_thoone)
+    checks["booij_thoone"].push_back(
+        {{"T_C", x.T_C}, {"rms_deg", x.rms_deg}, {"max_deg", x.max_deg}});
+  if (d.checks.vgp) {
+    checks["van_gurp_palmen"] = {{"worst_rms_deg", d.checks.vgp->worst_rms_deg},
+                                 {"tolerance_deg", d.checks.vgp->tolerance_deg},
+                                 {"acceptable", d.checks.vgp->acceptable}};
+    json pairs = json::array();
+    for (const auto& p : d.checks.vgp->pairs)
+      pairs.push_back({{"T_cold_C", p.T_cold_C},
+                       {"T_warm_C", p.T_warm_C},
+                       {"rms_deg", p.rms_deg},
+                       {"max_deg", p.max_deg}});
+    checks["van_gurp_palmen"]["pairs"] = pairs;
+  }
+  checks["plateau"] = {{"T_C", d.checks.plateau_T_C},
+                       {"slope_deg_per_decade", d.checks.plateau_slope_deg_per_decade},
+                       {"z", d.checks.plateau_z},
+                       {"present", d.checks.plateau}};
+  if (d.checks.has_shear_and_axial)
+    checks["shear_axial"] = {
+        {"matched", d.checks.shear_axial_matched},
+        {"ratio_mean", d.checks.ratio_mean},
+        {"ratio_slope_per_decade", d.checks.ratio_slope_per_decade},
+        {"phase_difference_mean_deg", d.checks.phase_diff_mean_deg},
+        {"phase_difference_slope_deg_per_decade", d.checks.phase_diff_slope_deg},
+        {"vary", d.checks.shear_axial_vary}};
+  j["checks"] = checks;
+  j["steps"] = json::array();
+  for (const auto& s : d.steps) {
+    json st;
+    st["from"] = s.current.describe();
+    st["residuals"] = s.residuals.text;
+    st["hypotheses"] = json::array();
+    for (const auto& h : s.hypotheses)
+      st["hypotheses"].push_back(
+          {{"id", h.id},
+           {"signature", h.signature},
+           {"evidence", h.evidence},
+           {"extension", h.extension},
+           {"evaluated", h.evaluated},
+           {"model", h.fit ? json(h.fit->model.describe()) : json(nullptr)},
+           {"errors", h.fit ? errors_json(h.fit->quality.errors) : json(nullptr)},
+           {"delta_bic", h.delta_bic},
+           {"explained_fraction", h.explained},
+           {"accepted", h.accepted},
+           {"verdict", h.verdict}});
+    j["steps"].push_back(st);
+  }
+  j["notes"] = d.notes;
+  if (!material_note.empty()) j["notes"].push_back(material_note);
+  j["not_done"] =
+      "--dem (DEM baseline, error budget) and held-out-temperature validation are not implemented";
+  j["seconds"] = d.seconds;
+  j["plots"] = run.plot_note;
+  j["files"] = run.files;
+  io::write_file_atomic(path("report.md"), report_md(d, run));
+  io::write_file_atomic(path("diagnosis.json"), j.dump(2) + "\n");
+  return run;
+}
+
+}  // namespace vedem
