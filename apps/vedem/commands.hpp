@@ -28,5 +28,6 @@ void register_fit(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_diagnose(CLI::App& app);
 void register_verify(CLI::App& app);
+void register_bench(CLI::App& app);
 
 }  // namespace vedem::cli

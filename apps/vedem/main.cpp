@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
   vedem::cli::register_simulate(app);
   vedem::cli::register_diagnose(app);
   vedem::cli::register_verify(app);
+  vedem::cli::register_bench(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,44 @@
+// vedem bench: the benchmarks of issue 8 (scenario/bench_run.hpp): implicit vs explicit vs frequency
+// domain on seed 002's specimen, linear solvers side by side, scaling; a table on stdout and
+// DIR/bench.json (machine, version, load beside every timing).
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/scenario/bench_run.hpp"
+
+namespace vedem::cli {
+
+void register_bench(CLI::App& app) {
+  auto opt = std::make_shared<BenchOptions>();
+  opt->out_dir = "out/bench";
+  CLI::App* sub = app.add_subcommand("bench", "Benchmarks: CVODE vs explicit vs frequency domain, linear solvers, scaling");
+  sub->footer(
+      "Seed 002's 3642-particle Laguerre specimen, GK9 M-0 at 30 C, DSR at 0.01..100 Hz: frequency-domain\n"
+      "solve, CVODE points (condensed; KLU full measured on 500 particles, projected on 3642), explicit\n"
+      "Verlet cost (projected from its measured cost per step), speedup at equal accuracy, 1e4 s creep,\n"
+      "linear solvers on one Newton matrix, scaling over 500..60000 particles, a 31-point sweep.\n"
+      "A full run takes about 30 min on an idle 2-core machine; --quick (500 particles, a subset) under\n"
+      "2 min. Timings are only reference timings on an otherwise idle machine: the load is recorded.\n");
+  sub->add_flag("--quick", opt->quick, "A small subset on a 500-particle specimen (under 2 minutes)");
+  sub->add_option("--out", opt->out_dir, "Output directory (created if missing)")->default_str("out/bench");
+  sub->add_option("--sections", opt->sections,
+                  "Only these sections: frequency, solvers, cvode, explicit, creep, scaling, sweep")
+      ->delimiter(',');
+  sub->add_option("--scaling-particles", opt->scaling_particles, "Particle counts of the scaling section")
+      ->delimiter(',');
+  sub->callback([opt] {
+    if (!global_options().quiet) opt->progress = [](const std::string& line) { std::cout << line << std::endl; };
+    const BenchRun run = run_bench(*opt);
+    std::ostringstream s;
+    s << "vedem bench: done in " << static_cast<long>(run.wall_s) << " s; " << opt->out_dir << "/bench.json";
+    say(s.str());
+  });
+}
+
+}  // namespace vedem::cli

@@ -1,0 +1,73 @@
+// vedem::run_bench: what `vedem bench [--quick] [--out DIR]` does (issue 8). Benchmarks, not tests:
+// they measure and report, nothing passes or fails. Specimen: seed 002's random Laguerre specimen
+// (8 x 2 mm, 3642 particles; --quick: 500 particles of the same cell size), seed 002's 9-element GK
+// law of M-0 at 30 C on every bond (delta 1.91, alpha 1), rigid plates, DSR at strain 5e-5.
+// Sections (all in a full run; --quick runs the subset named below on the 500-particle specimen):
+//   frequency  frequency-domain solve (GMRES + CHOLMOD, frequency_solver.hpp) per frequency 0.01,
+//              0.1, 1, 10, 100 Hz: wall, assembly / factor / solve split, iterations, residual; the
+//              complex LU at 1 Hz beside it. It is the reference the time-domain errors are read
+//              against (with inertia).
+//   cvode      one time-domain DSR point per frequency (2 ramp + 3 steady cycles, CVODE BDF rtol 1e-6,
+//              condensed linear solver): wall, steps, factorizations, RHS evaluations, peak resident
+//              memory of the run, |G*| and phase error vs the frequency-domain answer. KLU on the full
+//              Jacobian at 1 Hz on the 500-particle specimen (measured), and for the seed 002 one
+//              projected from the condensed run's factorization count and the measured KLU factor time
+//              (the KLU run would take ~30 min there; the JSON says "projected").
+//   explicit   velocity Verlet at its stability limit (safety 0.9 of 2 / w_max): cost per step
+//              measured over a few hundred steps, times the steps a point needs
+//              (5 periods / dt): projected wall time, and speedup_at_equal_accuracy = explicit
+//              time / CVODE time per frequency. The explicit error at its stability limit is far
+//              below 0.05 deg (9e-8 deg measured on the small cubic specimen), so no larger explicit
+//              step reaches 0.05 deg: its time at 0.05 deg is the stability-limited one; CVODE's time
+//              is taken at rtol 1e-6, whose measured error must be <= 0.05 deg (reported as
+//              implicit_meets_accuracy; a conservative ratio, a looser rtol would be cheaper).
+//   creep      1e4 s of creep (loaded plate, 1 kPa, ramp 1e-3 s), CVODE condensed, BDF order <= 2:
+//              steps and wall, vs the explicit steps 1e4 s / dt and their projected time.
+//   solvers    the Newton matrix I - gamma J at gamma = 1e-3 s: KLU on the full Jacobian (AMD),
+//              and the condensed SPD matrix S (condensed_solver.hpp) by KLU (AMD, COLAMD) and CHOLMOD
+//              supernodal (AMD, METIS nested dissection): analyse, factor, solve times and factor
+//              nonzeros (fill); which BLAS is linked.
+//   scaling    specimens of about 500, 3642, 15000, 60000 particles (quick: 500, 3642) of the same cell
+//              size: frequency-domain time per point and peak memory, CVODE condensed time per 1 Hz
+//              point up to 15000 particles (60000: frequency domain and condensed factorization
+//              only, said so), fitted exponents t ~ N^p, factor fill.
+//   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency domain, and the CVODE
+//              sweep time projected from the cvode section's per-point times.
+// Every measurement records the 1-minute load average (getloadavg) beside it: timings taken while
+// other jobs run are not reference timings. Output: DIR/bench.json (machine: CPU, cores, memory,
+// BLAS, OS; version; options; each section; status "running" / "complete"), rewritten atomically
+// after each section so a killed run keeps the finished ones; a table on the progress callback.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace vedem {
+
+struct BenchOptions {
+  bool quick = false;
+  std::string out_dir;
+  // Sections to run (names above); empty: all of the mode.
+  std::vector<std::string> sections;
+  // Particle counts of the scaling section (empty: 500, 3642, 15000, 60000; quick: 500, 3642).
+  std::vector<int> scaling_particles;
+  std::function<void(const std::string&)> progress;  // one line per measurement (may be empty)
+  void validate() const;
+};
+
+struct BenchRun {
+  nlohmann::json report;  // as written to DIR/bench.json
+  double wall_s = 0.0;
+};
+
+BenchRun run_bench(const BenchOptions& options);
+
+// Resident-memory helpers (Linux /proc): the peak resident set size of this process [bytes] since
+// the last reset, and the reset (writes 5 to /proc/self/clear_refs; a no-op where not allowed).
+double peak_rss_bytes();
+void reset_peak_rss();
+
+}  // namespace vedem
