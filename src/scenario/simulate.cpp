@@ -738,6 +738,8 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
   // ---- plot
   if (sc.output.plots) {
     std::vector<PlotRequest> plots;
+    // results.csv columns (an ensemble's first column is the seed; its points are drawn per seed).
+    auto col = [&](int c) { return std::to_string(ensemble ? c + 1 : c); };
     if (dynamic) {
       const std::string M = axial ? "|E*|" : "|G*|";
       plots.push_back(
@@ -746,17 +748,17 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
                                                             ", " + integrator_kind_name(sc.integrator.kind) + ", " +
                                                             std::to_string(st.particles) + " particles") +
                "\nset logscale xy\nset format x '10^{%T}'\nset format y '10^{%T}'\nset xlabel 'frequency (Hz)'\nset ylabel '" + M +
-               " (Pa)'\nplot 'results.csv' every ::1 using 1:2 with linespoints pt 7 lw 2 title 'DEM', "
-               "'results.csv' every ::1 using 1:4 with linespoints pt 6 lw 1 dt 2 title 'macro law'\n"
+               " (Pa)'\nplot 'results.csv' every ::1 using " + col(1) + ":" + col(2) + " with linespoints pt 7 lw 2 title 'DEM', "
+               "'results.csv' every ::1 using " + col(1) + ":" + col(4) + " with linespoints pt 6 lw 1 dt 2 title 'macro law'\n"
                "unset logscale y\nset format y '%g'\nset ylabel 'phase angle (deg)'\n"
-               "plot 'results.csv' every ::1 using 1:3 with linespoints pt 7 lw 2 title 'DEM', "
-               "'results.csv' every ::1 using 1:5 with linespoints pt 6 lw 1 dt 2 title 'macro law'\nunset multiplot"});
+               "plot 'results.csv' every ::1 using " + col(1) + ":" + col(3) + " with linespoints pt 7 lw 2 title 'DEM', "
+               "'results.csv' every ::1 using " + col(1) + ":" + col(5) + " with linespoints pt 6 lw 1 dt 2 title 'macro law'\nunset multiplot"});
     } else {
       const bool creep = sc.test.kind == TestKind::creep;
       plots.push_back({"results.png", std::string("set logscale xy\nset format x '10^{%T}'\nset xlabel 't (s)'\n") +
                                           "set ylabel '" + (creep ? "J(t) (1/Pa)" : "G(t) (Pa)") +
-                                          "'\nplot 'results.csv' every ::1 using 1:2 with linespoints pt 7 lw 2 "
-                                          "title 'DEM', 'results.csv' every ::1 using 1:3 with lines dt 2 lw 1 "
+                                          "'\nplot 'results.csv' every ::1 using " + col(1) + ":" + col(2) + " with linespoints pt 7 lw 2 "
+                                          "title 'DEM', 'results.csv' every ::1 using " + col(1) + ":" + col(3) + " with lines dt 2 lw 1 "
                                           "title 'macro law'"});
     }
     const PlotOutcome po = draw_plots(opt.out_dir, "results_plot.gp", plots);
