@@ -56,7 +56,9 @@ NoiseModel noise_from_residuals(const std::vector<DataPoint>& pts, const Extende
     }
   }
   NoiseModel n;
-  n.source = "residual second differences along frequency (no replicates, no stated noise)";
+  n.source =
+      "second differences of a GK smoother's residuals along frequency (no replicates, no stated "
+      "noise)";
   n.sigma_lnG = 1.4826 * median(eg) / std::sqrt(6.0);
   n.sigma_phase_rad = 1.4826 * median(ep) / std::sqrt(6.0);
   n.dof = static_cast<int>(eg.size());
@@ -104,6 +106,22 @@ GKModel reselect(const std::vector<DataPoint>& pts, const ExtendedModel& cur,
                     std::min(p.phase_deg, 90.0)});
     }
   return calibrate::select_gk(mp, 0, noise.sigma_lnG, noise.sigma_phase_rad).best.model;
+}
+
+// GK with N by BIC: the start refined, then N re-chosen on the data reduced with the refined
+// shifts (the model-free shifts of a first pass carry the noise of the isotherms they were
+// matched on) and refined again, while the BIC improves.
+ExtendedFit fit_gk_by_bic(const std::vector<DataPoint>& pts, const ExtendedModel& start,
+                          const NoiseModel& noise, const ExtendedFitOptions& fo) {
+  ExtendedFit best = fit_extended(pts, start, noise, fo);
+  for (int pass = 0; pass < 2; ++pass) {
+    ExtendedModel s = best.model;
+    s.shear = reselect(pts, best.model, noise);
+    const ExtendedFit f = fit_extended(pts, s, noise, fo);
+    if (f.quality.bic >= best.quality.bic) break;
+    best = f;
+  }
+  return best;
 }
 
 struct Context {
@@ -309,25 +327,33 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
     D.noise.dof = D.replicates.noise_dof;
     D.noise.source = "replicate scatter";
   } else {
+    // A flexible smoother of the data, not the baseline: GK with N by BIC (equal weights), whose
+    // residuals' second differences along frequency hold the noise and little else.
     NoiseModel unit{1.0, 1.0, 0, "unit"};
-    const ExtendedFit pre = fit_extended(pts, start, unit, opt.fit_options);
-    D.noise = noise_from_residuals(pts, pre.model);
-    start = pre.model;
+    ExtendedModel smooth = start;
+    if (opt.model != "gk") {
+      calibrate::FitOptions fg = fo;
+      fg.model = "gk";
+      smooth.shear = calibrate::fit_material(data, fg).model;
+    }
+    // Iterated: each estimate weights the next smoothing fit (equal weights at first), so the
+    // smoother's own misfit does not stay in the estimate.
+    NoiseModel w = unit;
+    for (int pass = 0; pass < 4; ++pass) {
+      const ExtendedFit pre = fit_gk_by_bic(pts, smooth, w, opt.fit_options);
+      smooth = pre.model;
+      const NoiseModel next = noise_from_residuals(pts, pre.model);
+      const bool settled = std::abs(next.sigma_lnG / w.sigma_lnG - 1) < 0.05 &&
+                           std::abs(next.sigma_phase_rad / w.sigma_phase_rad - 1) < 0.05;
+      w = next;
+      if (settled) break;
+    }
+    D.noise = w;
   }
 
   // ---- baseline
-  D.baseline = fit_extended(pts, start, D.noise, opt.fit_options);
-  if (opt.model == "gk") {
-    // N by BIC once more, on the data reduced with the jointly refined shifts (the model-free
-    // shifts of the first pass carry the noise of the isotherms they were matched on).
-    for (int pass = 0; pass < 2; ++pass) {
-      ExtendedModel s = D.baseline.model;
-      s.shear = reselect(pts, D.baseline.model, D.noise);
-      const ExtendedFit f = fit_extended(pts, s, D.noise, opt.fit_options);
-      if (f.quality.bic >= D.baseline.quality.bic) break;
-      D.baseline = f;
-    }
-  }
+  D.baseline = opt.model == "gk" ? fit_gk_by_bic(pts, start, D.noise, opt.fit_options)
+                                 : fit_extended(pts, start, D.noise, opt.fit_options);
   D.baseline_residuals = analyse_residuals(pts, D.baseline.model, D.noise, opt.residual_options);
   D.checks = physical_checks(pts, D.noise, static_cast<int>(D.replicates.replicates.size()),
                              flagged, opt.check_options);
@@ -405,6 +431,9 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       std::vector<std::pair<double, double>> bands;
       for (const auto& b : ra.frequency_bands)
         if (b.significant) bands.push_back({b.lo, b.hi});
+      // Misfit beyond the noise but in no single band: spread over the whole reduced range.
+      if (bands.empty() && ra.size_beyond_noise && !ra.frequency_bands.empty())
+        bands.push_back({ra.frequency_bands.front().lo, ra.frequency_bands.back().hi});
       h.signature = (ra.structured || ra.size_beyond_noise) && !bands.empty();
       h.evidence = h.signature
                        ? "misfit of one sign follows reduced frequency (runs z " + g3(ra.runs_z_G) +
@@ -622,6 +651,25 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         c.id = "unexplained";
         c.where = where_of(ra);
         c.evidence = ra.text + "; no hypothesis with its signature present removes it";
+        if (D.checks.vgp && !D.checks.vgp_ok) {
+          std::string after;
+          for (const auto& h : st.hypotheses)
+            if (h.id == "tts_vertical_shift" && h.fit) {
+              const calibrate::VgpCheck v = vgp_after_vertical(pts, temps, h.fit->model.log10_bT,
+                                                               D.checks.vgp->tolerance_deg);
+              after = ", and still " + g3(v.worst_rms_deg) + " deg after the best vertical shifts";
+            }
+          c.evidence =
+              "the isotherms do not superpose: at equal |G*| their phase angles differ by up to " +
+              g3(D.checks.vgp->worst_rms_deg) + " deg rms (van Gurp-Palmen, tolerance " +
+              g3(D.checks.vgp->tolerance_deg) + " deg)" + after +
+              ", so neither time-temperature superposition nor vertical shift factors describe "
+              "these data "
+              "exactly (a thermorheologically complex material, or a temperature-dependent "
+              "measurement "
+              "effect); " +
+              c.evidence;
+        }
         for (const auto& h : st.hypotheses)
           c.evidence += "; " + h.id + ": " + (h.verdict.empty() ? h.evidence : h.verdict);
         c.errors_before = c.errors_after = curq.errors;

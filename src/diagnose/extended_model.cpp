@@ -273,13 +273,15 @@ ExtendedFit fit_extended(const std::vector<DataPoint>& pts, const ExtendedModel&
           rt.squaredNorm() < cost) {
         const double c_new = rt.squaredNorm();
         const double rel = (cost - c_new) / std::max(cost, 1e-300);
+        const bool near_gauss_newton =
+            lambda <= 1e-2;  // a tiny gain from a damped step is not convergence
         p = q;
         cur = trial;
         r = rt;
         cost = c_new;
         lambda = std::max(lambda / 3.0, 1e-12);
         accepted = true;
-        if (rel < opt.relative_tolerance) {
+        if (rel < opt.relative_tolerance && near_gauss_newton) {
           out.how = "converged (relative chi2 change below tolerance)";
           converged = true;
         }

@@ -229,3 +229,49 @@ TEST_CASE("diagnose: options are checked", "[diagnose]") {
   o.noise_phase_deg = -1.0;
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("noise_phase_deg"));
 }
+
+TEST_CASE("diagnose: one replicate only, noise from the residuals' second differences",
+          "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.reps = 1;
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    // the broad spectrum behind a Burgers baseline is still found ...
+    const Diagnosis d = run(c, "burgers", &g);
+    CHECK(d.noise.source.find("second differences") != std::string::npos);
+    // ... with a noise estimate of the right size: MAD of second differences over ~56 of them
+    // has a relative spread of ~20 %; a factor 1.6 either way is 2.5 of those
+    CHECK(std::expm1(d.noise.sigma_lnG) * 100 == Approx(n.G_pct).epsilon(0.6));
+    CHECK(d.noise.sigma_phase_rad * 180 / kPi == Approx(n.phase_deg).epsilon(0.6));
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "missing_retardation_modes");
+    check_gain(d, g);
+    // and the same data with the truth's own law family as baseline: nothing
+    const Diagnosis d0 = run(c, "gk", &g);
+    REQUIRE(!d0.causes.empty());
+    CHECK(d0.causes.front().id == "none");
+  }
+}
+
+TEST_CASE("diagnose: a stated noise model is used as given", "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.vertical_slope = -0.004;
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    const testing::Generated g = testing::generate(c);
+    DiagnoseOptions o;
+    o.model = "gk";
+    o.noise_Gstar_pct = n.G_pct;
+    o.noise_phase_deg = n.phase_deg;
+    const Diagnosis d = diagnose::diagnose(g.data, o);
+    CHECK(d.noise.source == "stated noise model");
+    CHECK(d.noise.sigma_phase_rad == Approx(n.phase_deg * kPi / 180));
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "tts_vertical_shift");
+  }
+}
