@@ -39,6 +39,14 @@ foreach(src ${bench_srcs})
   target_link_libraries(bench_${name} PRIVATE vedem)
 endforeach()
 
+# examples/studies/<name>.cpp -> example_<name>: the seed studies as programs (examples/README.md).
+file(GLOB study_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/examples/studies/*.cpp")
+foreach(src ${study_srcs})
+  get_filename_component(name "${src}" NAME_WE)
+  add_executable(example_${name} ${src})
+  target_link_libraries(example_${name} PRIVATE vedem)
+endforeach()
+
 if(VEDEM_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
   include(CTest)
