@@ -112,11 +112,12 @@ GKModel reselect(const std::vector<DataPoint>& pts, const ExtendedModel& cur,
 // shifts (the model-free shifts of a first pass carry the noise of the isotherms they were
 // matched on) and refined again, while the BIC improves.
 ExtendedFit fit_gk_by_bic(const std::vector<DataPoint>& pts, const ExtendedModel& start,
-                          const NoiseModel& noise, const ExtendedFitOptions& fo) {
+                          const NoiseModel& noise, const ExtendedFitOptions& fo,
+                          calibrate::ModulusKind primary) {
   ExtendedFit best = fit_extended(pts, start, noise, fo);
   for (int pass = 0; pass < 2; ++pass) {
     ExtendedModel s = best.model;
-    s.shear = reselect(pts, best.model, noise);
+    s.shear = reselect(pts, best.model, noise, primary);
     const ExtendedFit f = fit_extended(pts, s, noise, fo);
     if (f.quality.bic >= best.quality.bic) break;
     best = f;
@@ -129,6 +130,7 @@ struct Context {
   NoiseModel noise;
   DiagnoseOptions opt;
   PhysicalChecks checks;
+  calibrate::ModulusKind primary;  // the kind the main (shear) law describes
 };
 
 // Adds Kelvin elements (1 .. max_added_elements, log-spaced over the reduced-frequency bands where
@@ -170,7 +172,7 @@ ExtendedFit grow(const Context& cx, const ExtendedFit& start, bool shear, bool a
         continue;
       ExtendedModel s = best.model;
       if (which == 0)
-        s.shear = reselect(*cx.pts, best.model, cx.noise);
+        s.shear = reselect(*cx.pts, best.model, cx.noise, cx.primary);
       else
         s.axial = reselect(*cx.pts, best.model, cx.noise, calibrate::ModulusKind::axial);
       ExtendedFit f = fit_extended(*cx.pts, s, cx.noise, cx.opt.fit_options);
@@ -340,7 +342,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
     // smoother's own misfit does not stay in the estimate.
     NoiseModel w = unit;
     for (int pass = 0; pass < 4; ++pass) {
-      const ExtendedFit pre = fit_gk_by_bic(pts, smooth, w, opt.fit_options);
+      const ExtendedFit pre = fit_gk_by_bic(pts, smooth, w, opt.fit_options, primary);
       smooth = pre.model;
       const NoiseModel next = noise_from_residuals(pts, pre.model);
       const bool settled = std::abs(next.sigma_lnG / w.sigma_lnG - 1) < 0.05 &&
@@ -352,13 +354,13 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
   }
 
   // ---- baseline
-  D.baseline = opt.model == "gk" ? fit_gk_by_bic(pts, start, D.noise, opt.fit_options)
+  D.baseline = opt.model == "gk" ? fit_gk_by_bic(pts, start, D.noise, opt.fit_options, primary)
                                  : fit_extended(pts, start, D.noise, opt.fit_options);
   D.baseline_residuals = analyse_residuals(pts, D.baseline.model, D.noise, opt.residual_options);
   D.checks = physical_checks(pts, D.noise, static_cast<int>(D.replicates.replicates.size()),
                              flagged, opt.check_options);
 
-  Context cx{&pts, D.noise, opt, D.checks};
+  Context cx{&pts, D.noise, opt, D.checks, primary};
   ExtendedModel cur = D.baseline.model;
   FitQuality curq = D.baseline.quality;
   ExtendedFit curfit = D.baseline;
@@ -461,7 +463,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         }
         if (liquid(cur) && cur.T_C.size() >= 1) {
           // N by BIC on the grid (calibrate), at the current shifts: the same law, re-spread.
-          const GKModel sel = reselect(pts, cur, D.noise);
+          const GKModel sel = reselect(pts, cur, D.noise, primary);
           // And GK with N by BIC on model-free shifts: the current shifts may have been bent to
           // make up for a spectrum that was too narrow.
           if (!cal_gk) {

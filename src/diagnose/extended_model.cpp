@@ -146,13 +146,14 @@ std::complex<double> ExtendedModel::predict(const DataPoint& p) const {
     if (it != replicate_factor.end()) f = it->second;
   }
   const double wr = aT * p.omega_rad_s;
-  if (p.kind == calibrate::ModulusKind::axial) {
+  if (p.kind == calibrate::ModulusKind::axial && has_axial_rows) {  // axial rows beside shear rows
     const std::complex<double> E =
         axial ? law_modulus(*axial, wr) : axial_ratio * law_modulus(shear, wr);
     return f * bT * E;
   }
   std::complex<double> G = bT * law_modulus(shear, wr);
-  if (inertia) G -= inertia_Pa_s2 * p.omega_rad_s * p.omega_rad_s;
+  if (inertia && p.kind == calibrate::ModulusKind::shear)
+    G -= inertia_Pa_s2 * p.omega_rad_s * p.omega_rad_s;
   return f * G;
 }
 

@@ -2,7 +2,8 @@
 // sweeps. What the fitted law gets wrong, why (a named cause), the extension that cause calls for,
 // and the gain. Steps:
 //   1. noise: stated, else the replicate scatter (calibrate/replicates.hpp), else the second
-//      differences of the baseline residuals along frequency (smooth misfit cancels there):
+//      differences along frequency of the residuals of a flexible smoother (GK, N by BIC, refitted
+//      with each new estimate as weights until it settles; smooth misfit cancels in them):
 //      sigma = 1.4826 MAD(r_{i-1} - 2 r_i + r_{i+1}) / sqrt(6)
 //   2. baseline: the named law (burgers | gk | gk:N) fitted by calibrate::fit_material with free
 //      shifts, then refined jointly with the shifts against the noise (extended_model.hpp)
@@ -20,9 +21,14 @@
 //        inertia                    G' falls with frequency (or phase > 90 deg); G* - K w^2
 //        normal_shear_mismatch      shear and axial rows whose ratio or phase difference moves
 //                                   with frequency; a separate axial chain
-//      When residuals are within the noise at the first step the cause is `none` (a solid in
-//      disguise is still named no_terminal_flow when the plateau is seen and dropping the dashpot
-//      costs nothing by BIC); structure that no hypothesis removes is `unexplained`, with where.
+//      Hypotheses with their signature present are tested even when the residuals are within the
+//      noise (then the BIC gain alone must reach delta_bic_min). Nothing named and residuals within
+//      the noise: `none` (a solid in disguise is still named no_terminal_flow when the plateau is
+//      seen and dropping the dashpot costs nothing by BIC); structure that no hypothesis removes is
+//      `unexplained`, with where. Vertical shifts are accepted only when they change monotonically
+//      with temperature and make the isotherms overlap (van Gurp-Palmen after bT). After a cause
+//      is accepted, a GK law (or one already widened) and a new axial chain re-earn N by BIC.
+//   Not done: held-out-temperature validation (the ranking is by BIC only).
 // Units: Pa, Hz, rad/s, deg, C.
 #pragma once
 

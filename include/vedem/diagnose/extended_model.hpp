@@ -2,7 +2,9 @@
 // fitted with it, and its weighted least-squares fit. One point of data at temperature group g,
 // angular frequency w [rad/s], replicate r:
 //   shear  G*_pred = f_r,g * ( bT_g G*_gk(aT_g w) - K w^2 )
-//   axial  E*_pred = f_r,g * bT_g * ( c G*_gk(aT_g w)   or   E*_gk,axial(aT_g w) )
+//   axial  E*_pred = f_r,g * bT_g * ( c G*_gk(aT_g w)   or   E*_gk,axial(aT_g w) )   beside shear
+//   rows
+//          (data with axial rows only: the law is theirs, E*_pred = f_r,g bT_g E*_gk(aT_g w))
 // G*_gk = 1 / J*, J* = J_m + F_m/(i w) + sum_k J_k / (1 + i w tau_k) (gk_model.hpp; F_m absent for
 // a solid). aT_g, bT_g: horizontal and vertical shift factors (1 at the reference group); K [Pa
 // s^2]: uncorrected inertia of the measuring system, K = 2 h I / (pi R^4) for a parallel-plate DSR
