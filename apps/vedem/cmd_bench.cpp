@@ -32,6 +32,8 @@ void register_bench(CLI::App& app) {
       ->delimiter(',');
   sub->add_option("--scaling-particles", opt->scaling_particles, "Particle counts of the scaling section")
       ->delimiter(',');
+  sub->add_option("--scaling-cvode-max", opt->scaling_cvode_max_particles,
+                  "Largest particle count of the scaling section that gets a CVODE point (default 15000, quick 500)");
   sub->callback([opt] {
     if (!global_options().quiet) opt->progress = [](const std::string& line) { std::cout << line << std::endl; };
     const BenchRun run = run_bench(*opt);

@@ -24,6 +24,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 void FrequencySolverOptions::validate() const {
   require_positive_finite("rtol", rtol);
   if (rtol >= 1.0) throw Error("rtol = " + format_value(rtol) + " must be below 1");
+  if (reuse_max_iterations < 1)
+    throw Error("reuse_max_iterations = " + std::to_string(reuse_max_iterations) + " must be at least 1");
   if (max_refinement_steps < 0)
     throw Error("max_refinement_steps = " + std::to_string(max_refinement_steps) + " must not be negative");
   if (max_iterations < 1)
@@ -50,6 +52,7 @@ struct FrequencySolver::Impl {
   cholmod_sparse* Pl = nullptr;
   std::vector<int> lower_slot;  // slot in K of every entry of Pl
   cholmod_factor* L = nullptr;
+  bool factored = false;  // L holds a numerical factor of P (of the last factored frequency)
   double shift = 0.0;  // relative diagonal shift that made P definite (0: none needed)
   cholmod_dense *B = nullptr, *X = nullptr, *Y = nullptr, *E = nullptr;
   Impl() {
@@ -235,10 +238,8 @@ void FrequencySolver::solve_lu(FrequencyResult& out) {
   out.method = "lu";
 }
 
-// Restarted GMRES, right-preconditioned, on the scaled system (D A D) x = D rhs, Q = D x, with the
-// preconditioner D P D (applied as D^-1 P^-1 D^-1). Complex Givens rotations; classical Gram-Schmidt
-// done twice (orthogonal to round-off, which a 1e-12 residual needs).
-bool FrequencySolver::solve_krylov(FrequencyResult& out) {
+// CHOLMOD Cholesky of P at the frequency of the last assembly (pattern analysed once).
+void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   Impl& im = *impl_;
   const Eigen::Index n = im.rhs.size();
   const auto t0 = std::chrono::steady_clock::now();
@@ -292,7 +293,16 @@ bool FrequencySolver::solve_krylov(FrequencyResult& out) {
   out.preconditioner_shift = im.shift;
   out.factor_s += seconds_since(t0);
   out.factor_nonzeros = cm->lnz;
+  im.factored = true;
+  ++factorizations_;
+}
 
+// Restarted GMRES, right-preconditioned, on the scaled system (D A D) x = D rhs, Q = D x, with the
+// preconditioner D P D (applied as D^-1 P^-1 D^-1). Complex Givens rotations; classical Gram-Schmidt
+// done twice (orthogonal to round-off, which a 1e-12 residual needs).
+bool FrequencySolver::gmres(FrequencyResult& out, int max_iterations) {
+  Impl& im = *impl_;
+  const Eigen::Index n = im.rhs.size();
   const auto t1 = std::chrono::steady_clock::now();
   const Eigen::VectorXd& d = im.d;
   const Eigen::VectorXcd b = im.rhs.cwiseProduct(d);
@@ -317,7 +327,7 @@ bool FrequencySolver::solve_krylov(FrequencyResult& out) {
     im.precondition(tmp, w);
     w = w.cwiseQuotient(d);
   };
-  const int m = std::min<int>(options_.restart, options_.max_iterations);
+  const int m = std::min<int>(options_.restart, max_iterations);
   std::vector<Eigen::VectorXcd> V;
   Eigen::MatrixXcd H = Eigen::MatrixXcd::Zero(m + 1, m);
   std::vector<double> cs(m);
@@ -327,14 +337,14 @@ bool FrequencySolver::solve_krylov(FrequencyResult& out) {
   double rnorm = bnorm;
   int total = 0;
   bool converged = false;
-  while (total < options_.max_iterations) {
+  while (total < max_iterations) {
     V.resize(1);
     V[0] = r / rnorm;
     g.setZero();
     g[0] = rnorm;
     H.setZero();
     int j = 0;
-    for (; j < m && total < options_.max_iterations; ++j) {
+    for (; j < m && total < max_iterations; ++j) {
       ++total;
       Eigen::VectorXcd w(n);
       apply_Minv(V[j], z);
@@ -388,11 +398,24 @@ bool FrequencySolver::solve_krylov(FrequencyResult& out) {
   }
   const Eigen::VectorXcd Q = x.cwiseProduct(d);
   q_.assign(Q.data(), Q.data() + n);
-  out.iterations = total;
+  out.iterations += total;
   out.krylov_converged = converged;
   out.solve_s += seconds_since(t1);
   out.method = "krylov";
   return converged;
+}
+
+bool FrequencySolver::solve_krylov(FrequencyResult& out) {
+  const bool reuse = options_.reuse_factor && impl_->factored;
+  if (!reuse) factor_preconditioner(out);
+  out.factor_reused = reuse;
+  bool ok = gmres(out, reuse ? std::min(options_.reuse_max_iterations, options_.max_iterations) : options_.max_iterations);
+  if (!ok && reuse) {  // the old factor is too far from this frequency's P: factor it and start again
+    factor_preconditioner(out);
+    out.factor_reused = false;
+    ok = gmres(out, options_.max_iterations);
+  }
+  return ok;
 }
 
 FrequencyResult FrequencySolver::solve(double omega) {

@@ -557,7 +557,8 @@ json section_scaling(Context& c) {
   json s;
   std::vector<int> counts = c.opt.scaling_particles;
   if (counts.empty()) counts = c.opt.quick ? std::vector<int>{500, 3642} : std::vector<int>{500, 3642, 15000, 60000};
-  const int cvode_limit = c.opt.quick ? 500 : 15000;
+  const int cvode_limit =
+      c.opt.scaling_cvode_max_particles >= 0 ? c.opt.scaling_cvode_max_particles : (c.opt.quick ? 500 : 15000);
   json rows = json::array();
   std::vector<double> n_fd, t_fd, n_cv, t_cv, n_ch, t_ch;
   for (int N : counts) {
@@ -645,23 +646,33 @@ json section_sweep(Context& c) {
   json s;
   std::vector<double> f;
   for (int i = 0; i < 31; ++i) f.push_back(std::pow(10.0, -2.0 + 4.0 * i / 30.0));
-  auto t0 = Clock::now();
-  FrequencySolver fs(*c.sys, true);
-  double worst = 0.0;
-  for (double x : f) worst = std::max(worst, fs.solve(omega_from_hz(x)).relative_residual);
-  const double wall = since(t0);
+  for (bool reuse : {false, true}) {
+    FrequencySolverOptions fo;
+    fo.reuse_factor = reuse;
+    auto t0 = Clock::now();
+    FrequencySolver fs(*c.sys, true, fo);
+    double worst = 0.0;
+    int iterations = 0;
+    for (double x : f) {
+      const auto r = fs.solve(omega_from_hz(x));
+      worst = std::max(worst, r.relative_residual);
+      iterations += r.iterations;
+    }
+    const double w = since(t0);
+    s[reuse ? "frequency_domain_reuse_factor" : "frequency_domain"] = {
+        {"wall_s", w}, {"factorizations", fs.factorizations()}, {"gmres_iterations", iterations},
+        {"worst_relative_residual", worst}, {"load_1min", load1()}};
+    c.say("  sweep: 31 points in the frequency domain" + std::string(reuse ? " (factor reused)" : "") + ": " +
+          fmt("%.1f", w) + " s, " + std::to_string(fs.factorizations()) + " factorizations" + load_tag());
+  }
   s["points"] = 31;
   s["range_Hz"] = {0.01, 100.0};
-  s["frequency_domain_wall_s"] = wall;
-  s["worst_relative_residual"] = worst;
-  s["load_1min"] = load1();
   if (!c.cvode_wall.empty()) {
     double mean = 0.0;
     for (double w : c.cvode_wall) mean += w / c.cvode_wall.size();
     s["cvode_projected_wall_s"] = 31 * mean;
     s["cvode_how"] = "projected: 31 x the mean CVODE point time of the cvode section (points run one after another)";
   }
-  c.say("  sweep: 31 points in the frequency domain " + fmt("%.1f", wall) + " s" + load_tag());
   return s;
 }
 

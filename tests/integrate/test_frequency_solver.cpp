@@ -115,6 +115,41 @@ TEST_CASE("frequency solver options are checked") {
   o = {};
   o.max_refinement_steps = -1;
   CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("max_refinement_steps = -1 must not be negative"));
+  o = {};
+  o.reuse_max_iterations = 0;
+  CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("reuse_max_iterations = 0 must be at least 1"));
+  o = {};
+  o.max_refinement_steps = -1;
+  CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("max_refinement_steps = -1 must not be negative"));
   FrequencySolver ok(sys, true);
   CHECK_THROWS_WITH(ok.solve(-1.0), Catch::Contains("omega_rad_s"));
+}
+
+TEST_CASE("reusing the preconditioner factor over a sweep gives the same answers with fewer factorizations") {
+  const Specimen s = small_specimen(4, 4, 5, true);
+  for (bool mixed : {false, true}) {
+    const BondMaterials mats =
+        mixed ? two_phase_materials() : BondMaterials(BondMaterial{test_gk9(), std::nullopt, 1.9, 0.6});
+    const DemSystem sys(s, mats, SystemOptions{});
+    FrequencySolverOptions ro;
+    ro.reuse_factor = true;
+    ro.lu_fallback = false;
+    FrequencySolver reuse(sys, true, ro), fresh(sys, true);
+    int solves = 0;
+    for (double lf = -2.0; lf <= 2.0001; lf += 0.25, ++solves) {
+      const double w = kTwoPi * std::pow(10.0, lf);
+      const FrequencyResult a = reuse.solve(w), b = fresh.solve(w);
+      INFO("mixed " << mixed << " f " << std::pow(10.0, lf) << " Hz: reused " << a.factor_reused << ", iterations "
+                    << a.iterations << ", residual " << a.relative_residual);
+      CHECK(a.relative_residual <= ro.rtol);
+      // Same system, both residuals <= 1e-12: as in the LU comparison above.
+      CHECK(std::abs(a.plate_stiffness - b.plate_stiffness) <= 1e-9 * std::abs(b.plate_stiffness));
+    }
+    CHECK(fresh.factorizations() == solves);
+    INFO("mixed " << mixed << ": " << reuse.factorizations() << " factorizations for " << solves << " frequencies");
+    // One law: P(w) differs between frequencies only by scale and by w^2 M (~1e-10 of K here), so
+    // the first factor serves the whole sweep.
+    if (!mixed) CHECK(reuse.factorizations() == 1);
+    else CHECK(reuse.factorizations() < solves);
+  }
 }

@@ -52,6 +52,12 @@ struct FrequencySolverOptions {
   int restart = 60;          // GMRES restart length (Krylov vectors kept)
   bool lu_fallback = true;   // rtol not reached by GMRES: solve by LU (true) or throw (false)
   int max_refinement_steps = 5;  // LU: iterative refinement corrections at most
+  // Krylov, for sweeps: precondition with the factor of P from the last factored frequency as long
+  // as GMRES converges with it within reuse_max_iterations (P(w) changes with w only by the
+  // relative weights of the laws and of w^2 M; for one law without inertia not at all, up to
+  // scale); otherwise P is factored at this frequency and GMRES starts again.
+  bool reuse_factor = false;
+  int reuse_max_iterations = 20;
   void validate() const;
 };
 
@@ -61,6 +67,7 @@ struct FrequencyResult {
   std::string method;                    // "krylov" or "lu" (also after a Krylov fallback)
   int iterations = 0;                    // GMRES iterations (0 for lu)
   int refinement_steps = 0;              // LU iterative refinement corrections
+  bool factor_reused = false;            // Krylov: preconditioned with an earlier frequency's factor
   bool krylov_converged = false;
   // ||D (A Q - rhs)|| / ||D rhs||, D = diag(P)^-1/2, recomputed from the returned Q (both methods).
   double relative_residual = 0.0;
@@ -86,18 +93,22 @@ class FrequencySolver {
   const std::vector<std::complex<double>>& displacement() const { return q_; }
   const FrequencySolverOptions& options() const { return options_; }
   std::int64_t matrix_nonzeros() const;  // of A (full pattern, both triangles)
+  long factorizations() const { return factorizations_; }  // CHOLMOD factorizations of P so far
 
  private:
   struct Impl;
   void assemble(double omega_rad_s);
   void solve_lu(FrequencyResult& out);
   bool solve_krylov(FrequencyResult& out);
+  void factor_preconditioner(FrequencyResult& out);
+  bool gmres(FrequencyResult& out, int max_iterations);
   double scaled_residual() const;
   const DemSystem& sys_;
   bool inertia_;
   FrequencySolverOptions options_;
   std::unique_ptr<Impl> impl_;
   std::vector<std::complex<double>> q_;
+  long factorizations_ = 0;
 };
 
 }  // namespace vedem

@@ -31,8 +31,9 @@
 //              size: frequency-domain time per point and peak memory, CVODE condensed time per 1 Hz
 //              point up to 15000 particles (60000: frequency domain and condensed factorization
 //              only, said so), fitted exponents t ~ N^p, factor fill.
-//   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency domain, and the CVODE
-//              sweep time projected from the cvode section's per-point times.
+//   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency domain
+//              (P factored at every frequency, and with FrequencySolverOptions::reuse_factor), and the
+//              CVODE sweep time projected from the cvode section's per-point times.
 // Every measurement records the 1-minute load average (getloadavg) beside it: timings taken while
 // other jobs run are not reference timings. Output: DIR/bench.json (machine: CPU, cores, memory,
 // BLAS, OS; version; options; each section; status "running" / "complete"), rewritten atomically
@@ -54,6 +55,8 @@ struct BenchOptions {
   std::vector<std::string> sections;
   // Particle counts of the scaling section (empty: 500, 3642, 15000, 60000; quick: 500, 3642).
   std::vector<int> scaling_particles;
+  // Largest particle count of the scaling section that gets a CVODE point (-1: 15000; quick: 500).
+  int scaling_cvode_max_particles = -1;
   std::function<void(const std::string&)> progress;  // one line per measurement (may be empty)
   void validate() const;
 };
