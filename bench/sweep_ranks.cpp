@@ -7,6 +7,7 @@
 // time domain, --cycles steady cycles). Run from the repository root (the material file is
 // examples/materials/seed002_M-0_30C_gk.toml). Results: --json FILE (default
 // bench/results/sweep_ranks.json), with the machine load (/proc/loadavg) before and after.
+// --repeats N alternates the two runs N times and reports the shortest of each.
 //
 // Projection to P ranks: every rank builds the specimen and system once (the measured build
 // time B), then rank 0 hands the items out in the run's order (lowest frequency first) to the
@@ -25,6 +26,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -44,9 +46,20 @@ std::string loadavg() {
   return a + " " + b + " " + c;
 }
 
+// CPU time (user + system) of the finished child processes so far [s].
+double children_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec + 1e-6 * u.ru_stime.tv_usec;
+}
+
+double last_cpu_s = 0.0;  // CPU time of the last run_timed command (all its processes)
+
 double run_timed(const std::string& cmd) {
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = children_cpu_s();
   const int rc = std::system(cmd.c_str());
+  last_cpu_s = children_cpu_s() - c0;
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!WIFEXITED(rc) || WEXITSTATUS(rc) != 0) {
     std::cerr << "bench_sweep_ranks: command failed: " << cmd << "\n";
@@ -67,7 +80,7 @@ double list_schedule(const std::vector<double>& costs, int ranks) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int particles = 3642, points = 31, ranks = 2, cycles = 3;
+  int particles = 3642, points = 31, ranks = 2, cycles = 3, repeats = 1;
   std::string integrator = "frequency", out_json = "bench/results/sweep_ranks.json";
   std::string material = "examples/materials/seed002_M-0_30C_gk.toml";
   for (int i = 1; i < argc; ++i) {
@@ -84,11 +97,12 @@ int main(int argc, char** argv) {
     else if (a == "--ranks") ranks = std::stoi(next());
     else if (a == "--integrator") integrator = next();
     else if (a == "--cycles") cycles = std::stoi(next());
+    else if (a == "--repeats") repeats = std::max(1, std::stoi(next()));
     else if (a == "--json") out_json = next();
     else if (a == "--material") material = next();
     else {
       std::cerr << "usage: bench_sweep_ranks [--particles N] [--points N] [--ranks R] [--integrator frequency|cvode]"
-                   " [--cycles N] [--json FILE] [--material FILE]\n";
+                   " [--cycles N] [--repeats N] [--json FILE] [--material FILE]\n";
       return 2;
     }
   }
@@ -125,19 +139,58 @@ int main(int argc, char** argv) {
   r["what"] = "wall time of a " + std::to_string(points) + "-point DSR sweep (" + integrator + "), " +
               std::to_string(particles) + "-particle random specimen, 1 process vs mpirun -n " + std::to_string(ranks);
   r["scenario"] = sc.str();
-  r["load_before"] = loadavg();
-  std::cerr << "bench_sweep_ranks: 1 process ... (load " << loadavg() << ")\n";
+  // --repeats N: 1 process and R ranks alternate N times (the machine's other load changes over
+  // minutes); the figures use the shortest time of each (the least disturbed run), all are kept.
   const std::string quiet = " --quiet > " + (dir / "log.txt").string() + " 2>&1";
-  const double t1 = run_timed(vedem.string() + " simulate " + scenario.string() + " --out " + (dir / "r1").string() + quiet);
-  const std::string load_mid = loadavg();
-  std::cerr << "bench_sweep_ranks: " << t1 << " s; " << ranks << " ranks ... (load " << load_mid << ")\n";
-  const double tr = run_timed("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
-                              "--allow-run-as-root -n " + std::to_string(ranks) + " " + vedem.string() + " simulate " +
-                              scenario.string() + " --out " + (dir / "rR").string() + quiet);
-  r["load_after"] = loadavg();
-  r["load_between"] = load_mid;
-  std::cerr << "bench_sweep_ranks: " << tr << " s (load " << loadavg() << ")\n";
-
+  json t1s = json::array(), trs = json::array(), m1s = json::array(), loads = json::array();
+  json cpu1s = json::array(), cpurs = json::array();
+  double t1 = 0.0, tr = 0.0, m1 = 0.0;
+  for (int rep = 0; rep < repeats; ++rep) {
+    fs::remove_all(dir / "r1");
+    fs::remove_all(dir / "rR");
+    const std::string l0 = loadavg();
+    std::cerr << "bench_sweep_ranks: 1 process ... (load " << l0 << ")\n";
+    const double a = run_timed(vedem.string() + " simulate " + scenario.string() + " --out " + (dir / "r1").string() + quiet);
+    cpu1s.push_back(last_cpu_s);
+    const std::string l1 = loadavg();
+    std::cerr << "bench_sweep_ranks: " << a << " s; " << ranks << " ranks ... (load " << l1 << ")\n";
+    const double b = run_timed("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
+                               "--allow-run-as-root -n " + std::to_string(ranks) + " " + vedem.string() + " simulate " +
+                               scenario.string() + " --out " + (dir / "rR").string() + quiet);
+    cpurs.push_back(last_cpu_s);
+    std::cerr << "bench_sweep_ranks: " << b << " s; mpirun -n 1 ... (load " << loadavg() << ")\n";
+    fs::remove_all(dir / "m1");
+    const double m = run_timed("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
+                               "--allow-run-as-root -n 1 " + vedem.string() + " simulate " + scenario.string() +
+                               " --out " + (dir / "m1").string() + quiet);
+    std::cerr << "bench_sweep_ranks: " << m << " s (load " << loadavg() << ")\n";
+    t1s.push_back(a);
+    trs.push_back(b);
+    m1s.push_back(m);
+    m1 = rep == 0 ? m : std::min(m1, m);
+    loads.push_back({l0, l1, loadavg()});
+    t1 = rep == 0 ? a : std::min(t1, a);
+    tr = rep == 0 ? b : std::min(tr, b);
+  }
+  r["load_before"] = loads[0][0];
+  r["load_between"] = loads[0][1];
+  r["load_after"] = loads.back()[2];
+  r["repeats"] = repeats;
+  r["wall_s_1_process_all"] = t1s;
+  r["wall_s_ranks_all"] = trs;
+  // mpirun -n 1: one rank, so the serial run (no MPI), but started by mpirun, which binds it to
+  // one core: the fair 1-rank reference (a plain process lets OpenBLAS start threads that spin
+  // on the loaded cores).
+  r["cpu_s_1_process_all"] = cpu1s;
+  r["cpu_s_ranks_all"] = cpurs;
+  // CPU efficiency: the CPU time of the 1-process run over that of the R-rank run (1: distributing
+  // cost nothing; it does not depend on the other jobs' load as wall time does).
+  r["cpu_efficiency"] = cpu1s[0].get<double>() / cpurs[0].get<double>();
+  r["wall_s_mpirun_1"] = m1;
+  r["wall_s_mpirun_1_all"] = m1s;
+  r["speedup_vs_mpirun_1"] = m1 / tr;
+  r["efficiency_vs_mpirun_1"] = m1 / tr / ranks;
+  r["load_per_repeat"] = loads;
   const json s1 = read_json(dir / "r1" / "summary.json"), sr = read_json(dir / "rR" / "summary.json");
   double worst = 0.0;
   for (std::size_t i = 0; i < s1["results"].size(); ++i) {
@@ -146,11 +199,13 @@ int main(int argc, char** argv) {
     worst = std::max({worst, std::abs(b / a - 1.0), std::abs(pb / pa - 1.0)});
   }
   // Per-item costs in hand-out order (lowest frequency first), from the 1-process run.
-  std::vector<std::pair<double, double>> fc;
+  std::vector<std::pair<double, double>> fc, cpu_items;
   for (const auto& e : fs::directory_iterator(dir / "r1" / "items")) {
     const json it = read_json(e.path());
     fc.emplace_back(it["inputs"]["freq_Hz"].get<double>(), it["wall_s"].get<double>());
+    cpu_items.emplace_back(it["inputs"]["freq_Hz"].get<double>(), it.value("cpu_s", 0.0));
   }
+  std::sort(cpu_items.begin(), cpu_items.end());
   std::sort(fc.begin(), fc.end());
   std::vector<double> costs;
   double sum = 0.0;
@@ -160,6 +215,7 @@ int main(int argc, char** argv) {
     sum += c;
     per_item.push_back({{"freq_Hz", fr}, {"wall_s", c}});
   }
+  for (std::size_t k = 0; k < cpu_items.size() && k < per_item.size(); ++k) per_item[k]["cpu_s"] = cpu_items[k].second;
   const double build = s1["specimen"]["build_wall_s"].get<double>() + s1["system"]["assembly_wall_s"].get<double>();
   const double overhead = std::max(0.0, t1 - build - sum);
   json proj = json::array();
@@ -167,6 +223,18 @@ int main(int argc, char** argv) {
     const double tp = build + list_schedule(costs, p) + overhead;
     proj.push_back({{"ranks", p}, {"projected_wall_s", tp}, {"speedup", t1 / tp}, {"efficiency", t1 / tp / p}});
   }
+  // On dedicated cores an item takes about its CPU time: the same projection from the CPU costs
+  // (build counted as wall time, as measured).
+  std::vector<double> cpu_costs;
+  for (const auto& fcpu : cpu_items) cpu_costs.push_back(fcpu.second);
+  json proj_cpu = json::array();
+  double cpu_sum = 0.0;
+  for (double c : cpu_costs) cpu_sum += c;
+  for (int p : {1, 2, 4, 8, 16, 32, 64})
+    proj_cpu.push_back({{"ranks", p}, {"projected_wall_s", build + list_schedule(cpu_costs, p)}});
+  r["items_cpu_sum_s"] = cpu_sum;
+  r["projection_dedicated_cores"] = {{"how", "as projection, with each item's CPU time as its cost (a core to itself)"},
+                                     {"points", proj_cpu}};
   r["particles"] = particles;
   r["points"] = points;
   r["integrator"] = integrator;
@@ -188,9 +256,9 @@ int main(int argc, char** argv) {
   fs::create_directories(fs::path(out_json).parent_path().empty() ? "." : fs::path(out_json).parent_path());
   vedem::io::write_file_atomic(out_json, r.dump(2) + "\n");
   std::printf("sweep %d points x %d particles (%s): 1 process %.2f s, %d ranks %.2f s, speedup %.2f, efficiency %.2f, "
-              "max rel diff %.2g; projected 64 ranks %.2f s; load %s -> %s\n",
+              "max rel diff %.2g; projected 64 ranks %.2f s; mpirun -n 1 %.2f s (speedup %.2f); load %s -> %s\n",
               points, particles, integrator.c_str(), t1, ranks, tr, t1 / tr, t1 / tr / ranks, worst,
-              proj.back()["projected_wall_s"].get<double>(), r["load_before"].get<std::string>().c_str(),
+              proj.back()["projected_wall_s"].get<double>(), m1, m1 / tr, r["load_before"].get<std::string>().c_str(),
               r["load_after"].get<std::string>().c_str());
   fs::remove_all(dir);
   return 0;

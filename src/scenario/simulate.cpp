@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <mutex>
@@ -37,6 +38,14 @@ using cplx = std::complex<double>;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU time of the calling thread [s] (an item's cost without the other jobs on the machine;
+// threads a library starts for itself are not counted).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 std::string g4(double v) {
@@ -558,6 +567,7 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
     const WorkItem& w = items[idx];
     json r{{"id", w.id}, {"inputs", w.inputs}, {"rank", world.rank}};
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = thread_cpu_s();
     const std::string ck_path = (ck_dir / (w.id + ".ckpt")).string();
     try {
       const SeedSystem& S = systems.get(w.seed_k);
@@ -651,6 +661,7 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
       r["error"] = e.what();
     }
     r["wall_s"] = seconds_since(t0);
+    r["cpu_s"] = thread_cpu_s() - cpu0;
     return r.dump();
   };
 

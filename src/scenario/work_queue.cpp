@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
+#include <exception>
 #include <mutex>
 #include <thread>
 #include <utility>
@@ -133,11 +134,21 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
   // Rank 0: hand-out under one lock, shared by the local threads and the other ranks.
   std::mutex hand_m;
   std::size_t next = 0;
+  std::exception_ptr failure;  // from done(): no more hand-outs, the running items end, then rethrown
   auto hand_out = [&](std::size_t* item) {
     std::lock_guard<std::mutex> g(hand_m);
-    if (next >= order.size() || stopping()) return false;
+    if (next >= order.size() || stopping() || failure) return false;
     *item = order[next++];
     return true;
+  };
+  auto deliver = [&](std::size_t i, const std::string& text) {
+    if (failure) return;
+    try {
+      done(i, text);
+    } catch (...) {
+      std::lock_guard<std::mutex> g(hand_m);
+      failure = std::current_exception();
+    }
   };
   LocalPool pool;
   int running_threads = opt.threads;
@@ -165,7 +176,7 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
         auto r = std::move(pool.results.front());
         pool.results.pop_front();
         g.unlock();
-        done(r.first, r.second);
+        deliver(r.first, r.second);
         g.lock();
         busy = true;
       }
@@ -186,7 +197,7 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
         if (st.MPI_TAG == kResult) {
           long long index = 0;
           std::memcpy(&index, msg.data(), 8);
-          done(static_cast<std::size_t>(index), msg.substr(8));
+          deliver(static_cast<std::size_t>(index), msg.substr(8));
         }
         std::size_t item = 0;
         if (hand_out(&item)) {
@@ -207,6 +218,7 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
     }
   }
   for (auto& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace vedem

@@ -37,7 +37,7 @@ DemSystem make_system(PlateDrive drive) {
 
 }  // namespace
 
-TEST_CASE("creep with checkpoints: every checkpoint resumes to the same results; stop and resume",
+TEST_CASE("creep with checkpoints: every checkpoint resumes to the same results, stop and resume",
           "[experiment][checkpoint]") {
   const DemSystem sys = make_system(PlateDrive::loaded);
   CreepOptions c;

@@ -107,6 +107,8 @@ TEST_CASE("vedem simulate: serial, 2 threads and 2 MPI ranks give the same sweep
     return;
   }
   const std::string mpirun =
+      // Open MPI keeps some memory to the end: under the sanitizers leak reports would fail the run.
+      "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
       "mpirun --oversubscribe --allow-run-as-root -n 2 ";
   REQUIRE(sh(mpirun + vedem + " simulate " + sc + " --out " + (dir / "mpi").string() + q) == 0);

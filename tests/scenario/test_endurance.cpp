@@ -152,7 +152,7 @@ TEST_CASE("scenario: [run] checkpoint_every_s and [specimen] seeds are read and 
                     Contains("seeds = [ 1 ] is not used with kind = \"cubic\""));
 }
 
-TEST_CASE("checkpoint files: exact round trip; truncated or foreign files are named errors", "[scenario][endurance]") {
+TEST_CASE("checkpoint files: exact round trip, truncated or foreign files are named errors", "[scenario][endurance]") {
   const fs::path dir = fresh_dir("ckpt");
   vedem::CheckpointFile c;
   c.item = "seed3_f002";
@@ -251,7 +251,7 @@ TEST_CASE("vedem simulate: a creep run killed with SIGKILL and resumed equals th
   fs::remove_all(dir);
 }
 
-TEST_CASE("vedem simulate: SIGTERM checkpoints and stops; --resume finishes; a changed scenario is refused",
+TEST_CASE("vedem simulate: SIGTERM checkpoints and stops, --resume finishes, a changed scenario is refused",
           "[cli][endurance]") {
   const std::string vedem = vedem_program();
   if (vedem.empty()) {

@@ -28,6 +28,11 @@
 // scenario's order whatever the order they finished in. Each finished item is written to
 // DIR/items/<id>.json (atomically) before summary.json and results.csv are rewritten.
 // A failing item is recorded with its inputs and the reason ("failed_items") and the others go on.
+// summary.json "work": items, finished, ranks, threads, mpi_built, resumed; every item file holds
+// its inputs, status ("ok" | "failed"), the rank that ran it, wall_s, cpu_s (the CPU time of the
+// thread that ran it) and its results ("entries").
+// With an ensemble, results.csv starts with a seed column, every result carries its seed, the
+// VTK view is of the first seed's specimen and there is no "identity" headline.
 // Ensembles add "ensemble" to summary.json and DIR/ensemble.csv: per frequency (or output time)
 // the number of specimens, mean, standard deviation (n - 1 denominator; 0 for one) and range of
 // |G*| (|E*|), phase and delta_for_macro = delta x macro / DEM modulus (the delta that matches the

@@ -41,7 +41,8 @@ struct WorkQueueOptions {
 // Runs work(i) for every i in `order` (each once, unless stopped), on every rank; on rank 0,
 // done(i, result) is called on the calling thread as each result arrives (in completion order).
 // `work` must not throw (it reports its failures in its result). Returns on every rank when all
-// handed-out items are done. The other ranks must call it with the same `order`.
+// handed-out items are done. The other ranks must call it with the same `order`. An exception
+// from `done` stops the hand-out; it is rethrown once the running items have ended.
 void run_work_items(const std::vector<std::size_t>& order, const std::function<std::string(std::size_t)>& work,
                     const std::function<void(std::size_t, const std::string&)>& done, const WorkQueueOptions& options);
 
