@@ -1,0 +1,50 @@
+// Benchmark: one time-domain DSR point with CVODE on seed 002's Laguerre specimen (M-0 at 30 C,
+// GK9, delta 1.91, alpha 1, rigid plates; 2 ramp + 3 steady cycles), for profiling (perf record).
+// Prints wall time, counters and the error against the frequency-domain answer.
+//   bench_cvode_point [--particles N] [--freq f] [--klu] [--rtol r]
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "vedem/experiment/plate_tests.hpp"
+#include "vedem/experiment/reference_cases.hpp"
+#include "vedem/integrate/cvode_integrator.hpp"
+#include "vedem/specimen/laguerre_packing.hpp"
+
+using namespace vedem;
+
+int main(int argc, char** argv) {
+  RandomPackingOptions po;
+  double f = 1.0, rtol = 1e-6;
+  LinearSolver ls = LinearSolver::condensed;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--particles") && i + 1 < argc) po.particles = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--freq") && i + 1 < argc) f = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--rtol") && i + 1 < argc) rtol = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--klu")) ls = LinearSolver::klu;
+    else {
+      std::fprintf(stderr, "usage: bench_cvode_point [--particles N] [--freq f] [--klu] [--rtol r]\n");
+      return 2;
+    }
+  }
+  if (po.particles != 3642) {  // same cell size
+    const double s = std::cbrt(po.particles / 3642.0);
+    po.diameter_m *= s;
+    po.height_m *= s;
+  }
+  const Specimen sp = make_laguerre_packing(po);
+  const DemSystem sys(sp, uniform_bonds(m0_30C(), 1.91, 1.0), SystemOptions{});
+  const FrequencyPoint ex = frequency_point_exact(sys, f, true);
+  CvodeOptions base;
+  base.rtol = rtol;
+  base.linear_solver = ls;
+  const DynamicTestOptions dyn;
+  const FrequencyPoint p = frequency_point_time(sys, f, dyn, [&](const DemSystem& s, PlateInput in) {
+    return std::make_unique<CvodeIntegrator>(s, std::move(in), scales_for_plate_test(s, dyn.strain, base));
+  });
+  std::printf("%zu particles, %lld states, %g Hz, %s: %.2f s, %s; phase error %.3e deg, |G*| error %.3e\n",
+              sp.particles.size(), (long long)sys.state_size(), f, ls == LinearSolver::klu ? "klu" : "condensed",
+              p.wall_s, p.summary.one_line().c_str(), p.phase_deg - ex.phase_deg, p.modulus_Pa / ex.modulus_Pa - 1.0);
+  return 0;
+}
