@@ -121,7 +121,17 @@ TEST_CASE("vedem simulate: serial, 2 threads and 2 MPI ranks give the same sweep
     on_rank1 += json::parse(vedem::io::read_text_file(e.path().string()))["rank"] == 1;
   CHECK(on_rank1 > 0);
   CHECK(on_rank1 < 15);
-  CHECK(vedem::io::read_text_file((dir / "serial" / "ensemble.csv").string()) ==
-        vedem::io::read_text_file((dir / "mpi" / "ensemble.csv").string()));
+  // The ensemble figures from results equal to 1e-12: mean, min, max to 1e-12 relative; the
+  // standard deviation, a difference of nearly equal numbers, to 1e-12 of the mean.
+  const json &ps = s["ensemble"]["points"], &pm = m["ensemble"]["points"];
+  REQUIRE(ps.size() == pm.size());
+  for (std::size_t k = 0; k < ps.size(); ++k)
+    for (const char* key : {"Gstar_Pa", "phase_deg", "delta_for_macro"}) {
+      const json &a = ps[k][key], &b = pm[k][key];
+      const double mean = a["mean"].get<double>();
+      for (const char* st : {"mean", "min", "max"})
+        CHECK(std::abs(b[st].get<double>() / a[st].get<double>() - 1.0) <= 1e-12);
+      CHECK(std::abs(b["std"].get<double>() - a["std"].get<double>()) <= 1e-12 * std::abs(mean));
+    }
   fs::remove_all(dir);
 }
