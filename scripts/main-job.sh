@@ -4,7 +4,8 @@
 #   bash scripts/main-job.sh [OUT]
 # Steps: vedem fit of TFHRC PTF lane 1 (model auto = GK with N by BIC, and Burgers; disagreeing
 # replicates scaled onto the reference, the fit's default), vedem fit of seed 002's M-0 GK master
-# curve at 30 C (auto and Burgers), vedem specimen of seed 002's 3642-particle specimen (state size,
+# curve at 30 C (auto and Burgers), vedem diagnose of lane 1 with a Burgers baseline (causes,
+# extension, gain), vedem verify --quick, vedem specimen of seed 002's 3642-particle specimen (state size,
 # Jacobian nonzeros, assembly time), and frequency-domain DSR sweeps (vedem simulate) with GK and
 # Burgers contacts on a small cubic specimen and at 10 Hz on the seed 002 specimen (each of those
 # two given at most VEDEM_SEED002_TIMEOUT_S seconds, default 120). A few minutes on 2 cores.
@@ -64,6 +65,13 @@ if [ -f data/seed002_gk_params.csv ]; then
     --model burgers --out "$out/fit_seed002_M-0_burgers"
 fi
 
+# ---- what the lab data say the model gets wrong (discrepancy analysis, Burgers baseline)
+run diagnose_lane1_burgers 0 "$vedem" diagnose --data "$lanes" --material ptf-lane-1 --model burgers --tref 46 \
+  --out "$out/diagnose_lane1_burgers"
+
+# ---- the physics checks of this build
+run verify 0 "$vedem" verify --quick --out "$out/verify"
+
 # ---- the seed 002 specimen and its assembled system
 run specimen_seed002 "$seed002_timeout" "$vedem" specimen examples/seed002_dsr_m0_30C.toml --out "$out/specimen_seed002"
 
@@ -95,6 +103,8 @@ wall=$(( $(date +%s) - t_start ))
       fit_lane1_burgers) what="TFHRC PTF lane 1, Burgers" ;;
       fit_seed002_M-0_auto) what="seed 002 M-0 GK master curve at 30 C as data, GK, N by BIC" ;;
       fit_seed002_M-0_burgers) what="seed 002 M-0 GK master curve at 30 C as data, Burgers" ;;
+      diagnose_lane1_burgers) what="TFHRC PTF lane 1: Burgers baseline, named causes, extended law and its gain" ;;
+      verify) what="physics checks of this build against closed forms (vedem verify --quick)" ;;
       specimen_seed002) what="seed 002 random 3642-particle specimen and its assembled 9-element GK system" ;;
       simulate_cubic_gk) what="DSR sweep 0.01-1000 Hz, 148-particle cubic array, GK contacts, frequency domain" ;;
       simulate_cubic_burgers) what="same, Burgers contacts" ;;
@@ -116,6 +126,8 @@ wall=$(( $(date +%s) - t_start ))
     echo '```'
     case $name in
       fit_*) grep -E "^vedem fit: [^f]|  model |  overall:|  replicates:|  note:" "$log" | grep -v "fitting " ;;
+      diagnose_*) head -n 20 "$out/$name/report.md" 2>/dev/null || tail -n 5 "$log" ;;
+      verify) grep -E "vedem verify" "$log" ;;
       specimen_*) grep -E "^vedem specimen|  system:|  state size|  system construction" "$log" ;;
       simulate_*) grep -E "point [0-9]+/|results in|DEM / macro" "$log" ;;
     esac
@@ -128,6 +140,9 @@ wall=$(( $(date +%s) - t_start ))
   echo "  files), fit.json (errors per temperature and overall, shift factors, replicate findings, model"
   echo "  size choice, notes), fit_points.csv, master_curve.csv (data reduced to Tref with the model),"
   echo "  master_model.csv, master_Gstar.png, master_phase.png, black_diagram.png."
+  echo "- \`diagnose_*/\`: diagnosis.json (baseline, ranked causes, extended law, gain), report.md,"
+  echo "  extended_material.toml, points.csv, curves.csv and PNG plots (data vs baseline vs extended, residuals)."
+  echo "- \`verify/\`: summary.json and verify.csv (each check's measured value and bound)."
   echo "- \`specimen_*/\`: specimen.txt, specimen.vtk, summary.json (\"system\": state size and split,"
   echo "  Jacobian nonzeros, assembly and RHS wall times)."
   echo "- \`simulate_*/\`: summary.json (per frequency: DEM and macro |G*| and phase, integrator, steps,"

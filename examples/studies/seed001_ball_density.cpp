@@ -5,6 +5,8 @@
 //     real DSR data of TFHRC PTF lane 1, replicate 1, over its whole master curve at 46 C; the
 //     uniaxial law is E* = 3 G* (incompressible isotropic binder; seed 001's mixture data are not
 //     in its text), and alpha = 1 (Model II);
+//   - radii 1, 0.75, 0.5, 0.375 mm (91 to 2420 particles; r = 0.25 mm, 8500 particles, costs minutes
+//     per frequency-domain point with the direct LU on this machine and is left out);
 //   - per radius: particles, bonds, the geometric constant c = |E*|_DEM / |E*|_macro at delta = 1
 //     and so the delta that calibrates it (delta = 1/c), the DEM |E*| and phase with inertia at
 //     0.1..1000 Hz against the macroscopic law, and the internal stress distribution at the peak of
@@ -93,7 +95,8 @@ int main(int argc, char** argv) {
        << "| r (mm) | particles | bonds | c = DEM/macro at delta 1 | delta | phase DEM - macro at 1000 Hz (deg) "
           "| |E*| DEM/macro at 1000 Hz | mean sigma_zz / nominal | sigma_zz CV | q05 / mean | q95 / mean |\n"
           "|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (double r : {1.0e-3, 0.75e-3, 0.5e-3, 0.375e-3, 0.25e-3}) {
+    std::filesystem::create_directories(out);
+    for (double r : {1.0e-3, 0.75e-3, 0.5e-3, 0.375e-3}) {
       CubicArrayOptions co;
       co.diameter_m = 10e-3;
       co.height_m = 15e-3;
@@ -142,12 +145,12 @@ int main(int argc, char** argv) {
          << " | " << fmt("%.3f", delta) << " | " << fmt("%.3g", last_dphase) << " | " << fmt("%.5f", last_ratio) << " | "
          << fmt("%.4f", mean / nominal) << " | " << fmt("%.3g", cv) << " | " << fmt("%.3f", quantile(szz, 0.05) / mean) << " | "
          << fmt("%.3f", quantile(szz, 0.95) / mean) << " |\n";
+      // Finished radii are kept: both files are rewritten after every radius.
+      io::write_file_atomic(out + "/seed001_ball_density.json", j.dump(1) + "\n");
+      io::write_file_atomic(out + "/seed001_ball_density.md", md.str());
       std::cerr << "seed001_ball_density: r = " << r * 1e3 << " mm, " << sp.particles.size() << " particles, c = " << c
                 << ", stress CV " << cv << "\n";
     }
-    std::filesystem::create_directories(out);
-    io::write_file_atomic(out + "/seed001_ball_density.json", j.dump(1) + "\n");
-    io::write_file_atomic(out + "/seed001_ball_density.md", md.str());
     std::cout << md.str();
   } catch (const std::exception& e) {
     std::cerr << "example_seed001_ball_density: error: " << e.what() << "\n";
