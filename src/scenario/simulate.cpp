@@ -15,6 +15,7 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/experiment/plate_tests.hpp"
+#include "vedem/experiment/steady_state.hpp"
 #include "vedem/integrate/cvode_integrator.hpp"
 #include "vedem/integrate/explicit_integrator.hpp"
 #include "vedem/integrate/frequency_solver.hpp"
@@ -98,43 +99,6 @@ IntegratorFactory make_factory(const IntegratorSpec& spec, double strain) {
   return [o](const DemSystem& s, PlateInput in) { return std::make_unique<ExplicitIntegrator>(s, std::move(in), o); };
 }
 
-// The steady state at the instant the plate is at its peak, s = s0, from the frequency-domain
-// solution: q = Re(Q) s0, v = Re(i w Q) s0, and every chain's internal displacements from its
-// complex force f = k*(w) u: u_i = f / (k_i + i w c_i), u_vp = f / (i w c_m) (GKChain order).
-std::vector<double> steady_state_snapshot(const DemSystem& sys, double omega, bool inertia, double s0,
-                                          cplx* plate_stiffness) {
-  FrequencySolver solver(sys, inertia);
-  *plate_stiffness = solver.solve(omega).plate_stiffness;
-  const auto& Q = solver.displacement();
-  const std::int64_t nd = sys.dof();
-  std::vector<double> y(static_cast<std::size_t>(sys.state_size()), 0.0), yim(y.size(), 0.0);
-  for (std::int64_t k = 0; k < nd; ++k) {
-    y[k] = Q[k].real() * s0;
-    yim[k] = Q[k].imag() * s0;
-    y[nd + k] = (cplx(0.0, omega) * Q[k]).real() * s0;
-  }
-  const auto& contacts = sys.contacts();
-  for (std::size_t ci = 0; ci < contacts.size(); ++ci) {
-    const auto& c = contacts[ci];
-    const auto ure = sys.contact_displacement(static_cast<int>(ci), y.data(), s0);
-    const auto uim = sys.contact_displacement(static_cast<int>(ci), yim.data(), 0.0);
-    const auto& law = sys.laws()[c.law];
-    std::int64_t off = 2 * nd + c.z_offset;
-    for (int d = 0; d < 3; ++d) {
-      const GKChain& ch = d == 0 ? law.normal : law.tangential;
-      const cplx u(ure[d], uim[d]);
-      cplx J = 1.0 / ch.k_m();
-      if (ch.has_dashpot()) J += 1.0 / (cplx(0.0, omega) * ch.c_m());
-      for (int i = 0; i < ch.kelvin_count(); ++i) J += 1.0 / cplx(ch.k()[i], omega * ch.c()[i]);
-      const cplx f = u / J;
-      for (int i = 0; i < ch.kelvin_count(); ++i) y[off + i] = (f / cplx(ch.k()[i], omega * ch.c()[i])).real();
-      if (ch.has_dashpot()) y[off + ch.kelvin_count()] = (f / (cplx(0.0, omega) * ch.c_m())).real();
-      off += ch.internal_count();
-    }
-  }
-  return y;
-}
-
 std::string particles_vtk(const Specimen& sp, const std::vector<Vec3>& u, const std::vector<std::array<double, 6>>& sig,
                           const std::string& title) {
   std::ostringstream o;
@@ -158,6 +122,39 @@ std::string particles_vtk(const Specimen& sp, const std::vector<Vec3>& u, const 
   return o.str();
 }
 
+
+// The contacts as VTK lines: each bond joins its two particle centres, each plate or wall contact
+// joins its particle to the contact point. Cell data: the force f the contact resists with
+// (DemSystem::contact_force, from the relative displacement of j with respect to i) in the global
+// frame [N], and its normal component [N], positive when the bond is stretched.
+std::string contacts_vtk(const Specimen& sp, const DemSystem& sys, const double* y, double s0, const std::string& title) {
+  std::ostringstream o;
+  o.precision(9);
+  const auto& contacts = sys.contacts();
+  const std::size_t np = sp.particles.size(), nc = contacts.size();
+  std::size_t nwall = 0;
+  for (const auto& c : contacts) nwall += c.j < 0 ? 1 : 0;
+  o << "# vtk DataFile Version 3.0\n" << title << "\nASCII\nDATASET POLYDATA\nPOINTS " << np + nwall << " double\n";
+  for (const auto& p : sp.particles) o << p.x_m[0] << ' ' << p.x_m[1] << ' ' << p.x_m[2] << '\n';
+  for (const auto& c : contacts)
+    if (c.j < 0) o << c.point[0] << ' ' << c.point[1] << ' ' << c.point[2] << '\n';
+  o << "LINES " << nc << ' ' << 3 * nc << '\n';
+  std::size_t w = np;
+  for (const auto& c : contacts) o << "2 " << c.i << ' ' << (c.j < 0 ? w++ : static_cast<std::size_t>(c.j)) << '\n';
+  o << "CELL_DATA " << nc << "\nSCALARS wall int 1\nLOOKUP_TABLE default\n";
+  for (const auto& c : contacts) o << (c.j < 0 ? 1 : 0) << '\n';
+  std::vector<std::array<double, 3>> f(nc);
+  for (std::size_t k = 0; k < nc; ++k) f[k] = sys.contact_force(static_cast<int>(k), y, s0);
+  o << "SCALARS normal_force_N double 1\nLOOKUP_TABLE default\n";
+  for (const auto& fk : f) o << fk[0] << '\n';
+  o << "VECTORS force_N double\n";  // local (n, t1, t2) components to the global frame
+  for (std::size_t k = 0; k < nc; ++k) {
+    const auto& fr = contacts[k].frame;
+    for (int a = 0; a < 3; ++a) o << (a ? " " : "") << f[k][0] * fr[0][a] + f[k][1] * fr[1][a] + f[k][2] * fr[2][a];
+    o << '\n';
+  }
+  return o.str();
+}
 
 // One specimen seed's specimen and system, built on first use (by whichever thread needs it).
 struct SeedSystem {
@@ -728,8 +725,9 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
   // ---- particles (VTK): the steady state at the last frequency, at peak plate motion
   if (sc.output.vtk && dynamic) {
     const double f = sc.test.freq_Hz.back(), s0 = plate_amplitude(sys, sc.test.strain);
-    cplx R;
-    const std::vector<double> y = steady_state_snapshot(sys, omega_from_hz(f), sc.integrator.inertia, s0, &R);
+    const SteadyStateSnapshot snap = steady_state_snapshot(sys, omega_from_hz(f), sc.integrator.inertia, s0);
+    const std::vector<double>& y = snap.y;
+    const cplx R = snap.plate_stiffness;
     const double reaction = sys.plate_reaction(y.data(), s0);
     const double check = std::abs(reaction - R.real() * s0) / (std::abs(R) * s0);
     const std::string vtk = (dir / "particles.vtk").string();
@@ -737,7 +735,12 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
                                              sys.particle_stress(y.data(), s0),
                                              "vedem simulate: steady state at " + g4(f) + " Hz, peak plate motion"));
     run.files.push_back(vtk);
+    const std::string cvtk = (dir / "contacts.vtk").string();
+    io::write_file_atomic(cvtk, contacts_vtk(sp, sys, y.data(), s0,
+                                             "vedem simulate: contact forces at " + g4(f) + " Hz, peak plate motion"));
+    run.files.push_back(cvtk);
     j["vtk"] = {{"file", vtk},
+                {"contacts_file", cvtk},
                 {"freq_Hz", f},
                 {"instant", "peak plate motion, s = s0 (steady state from the frequency-domain solution)"},
                 {"plate_amplitude", s0},

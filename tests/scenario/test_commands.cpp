@@ -328,6 +328,13 @@ TEST_CASE("run_simulation, frequency domain without inertia: the DEM identity, f
   const std::string vtk = io::read_text_file(o.out_dir + "/particles.vtk");
   CHECK_THAT(vtk, Contains("VECTORS displacement_m double") && Contains("TENSORS stress_Pa double") &&
                       Contains("SCALARS phase int 1"));
+  // contacts.vtk: one line per contact with its force; the plate-contact forces of the top layer
+  // sum (as torque about the axis) to the plate reaction, which the summary checked above, so here
+  // the file's structure and counts are checked.
+  const std::string cvtk = io::read_text_file(o.out_dir + "/contacts.vtk");
+  CHECK_THAT(cvtk, Contains("VECTORS force_N double") && Contains("SCALARS normal_force_N double 1"));
+  const std::size_t contacts = j["system"]["active_contacts"].get<std::size_t>();
+  CHECK_THAT(cvtk, Contains("LINES " + std::to_string(contacts) + " " + std::to_string(3 * contacts)));
   const io::CsvTable t = io::read_csv_file(o.out_dir + "/results.csv");
   CHECK(t.rows.size() == 3);
   CHECK(t.column("macro_Gstar_Pa"));

@@ -19,6 +19,9 @@
 //   particles.vtk when [output] vtk, dsr/uniaxial: every particle's phase, displacement [m] and
 //                 average stress tensor [Pa] in the steady state at the last frequency, at the
 //                 instant of peak plate motion (from the frequency-domain solution)
+//   contacts.vtk  with particles.vtk, the same instant: every contact as a line (bond: centre to
+//                 centre; plate contact: centre to contact point) with its force vector [N] and
+//                 normal force [N] (positive in tension)
 // Nothing is written before the specimen and system are built: bad input leaves nothing.
 //
 // Work items: one per frequency (dsr/uniaxial) or one creep/relaxation run, for every specimen
