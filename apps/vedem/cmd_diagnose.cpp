@@ -51,6 +51,17 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
     if (!c.extension.empty()) say("    extension: " + c.extension);
   }
   say("  extended " + d.extended.describe() + ": " + d.extended_quality.errors.text());
+  if (run.dem) {
+    const auto& m = *run.dem;
+    say("  DEM " + m.scenario + " (" + std::to_string(m.particles) + " particles): delta " +
+        g3(m.baseline.delta) + " (baseline), " + g3(m.extended.delta) + " (extended)");
+    say("    budget: model form " + m.baseline.model_form.text());
+    say("            DEM homogenisation " + m.baseline.dem_vs_law.text());
+    say("            integration " +
+        (m.integration.measured ? m.integration.error.text() : "0 (" + m.integration.reason + ")"));
+    say("    DEM baseline " + m.baseline.dem_vs_data.text());
+    say("    DEM extended " + m.extended.dem_vs_data.text());
+  }
   say("  " + run.plot_note);
   say("  wrote " + a.run.out_dir + "/{diagnosis.json, report.md, points.csv, curves.csv" +
       (run.files.size() > 4 ? ", ...}" : "}") + " in " + g3(wall) + " s");
@@ -82,10 +93,25 @@ void register_diagnose(CLI::App& app) {
       "missing_retardation_modes, no_terminal_flow, tts_vertical_shift, inertia, "
       "normal_shear_mismatch,\n"
       "none, unexplained. Writes DIR/diagnosis.json, report.md, points.csv, curves.csv,\n"
-      "extended_material.toml and PNG plots (gnuplot). --dem is not implemented yet.\n"
+      "extended_material.toml and PNG plots (gnuplot).\n"
+      "--dem S.toml: the DEM of both laws on the DSR scenario's specimen and plates (its "
+      "[material] is\n"
+      "not read: the fitted law goes in every bond, alpha from the scenario or 1): delta "
+      "calibrated at\n"
+      "Tref (one quasi-static solve), frequency-domain DEM with inertia at up to "
+      "--dem-frequencies\n"
+      "physical frequencies per isotherm, and the error budget in seed 002 units over the shear "
+      "points:\n"
+      "model form (law vs data), DEM homogenisation (DEM vs law), integration (the scenario's "
+      "cvode or\n"
+      "explicit integrator vs exact at two frequencies; 0 for kind = frequency) and signal reading "
+      "(cycle\n"
+      "changes; not measured in the frequency domain). Shear rows and DSR scenarios only.\n"
       "Example: vedem diagnose --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 "
       "--model gk\n"
-      "         --tref 46 --out out/diagnose_lane1\n");
+      "         --tref 46 --out out/diagnose_lane1\n"
+      "         (add --dem examples/diagnose_dem_lane1.toml for the DEM baseline and its "
+      "budget)\n");
   sub->add_option("--data", args->run.data, "Measured data (CSV)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -102,7 +128,10 @@ void register_diagnose(CLI::App& app) {
   CLI::Option* np = sub->add_option("--noise-phase-deg", args->noise_phase,
                                     "Stated noise: standard deviation of the phase in deg");
   sub->add_option("--dem", args->run.dem_scenario,
-                  "DEM scenario for a DEM baseline (not implemented yet)");
+                  "DSR scenario for a DEM baseline and its error budget (specimen, plates, test)");
+  sub->add_option("--dem-frequencies", args->run.dem_frequencies_per_temperature,
+                  "DEM solves per isotherm (log-spaced physical frequencies, >= 2)")
+      ->default_str("10");
   sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
   sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
   sub->callback([args, tref, ng, np] {

@@ -1,18 +1,27 @@
 // run_diagnose: `vedem diagnose` as a library function (diagnose_run.hpp).
 #include "vedem/scenario/diagnose_run.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "vedem/core/error.hpp"
+#include "vedem/experiment/delta_calibration.hpp"
+#include "vedem/experiment/plate_tests.hpp"
+#include "vedem/integrate/cvode_integrator.hpp"
+#include "vedem/integrate/explicit_integrator.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/csv.hpp"
 #include "vedem/io/material_file.hpp"
+#include "vedem/scenario/build.hpp"
 #include "vedem/scenario/curve.hpp"
 #include "vedem/scenario/plot.hpp"
+#include "vedem/scenario/scenario.hpp"
 #include "vedem/scenario/version.hpp"
 
 namespace vedem {
@@ -20,6 +29,7 @@ namespace vedem {
 namespace {
 
 using json = nlohmann::ordered_json;
+using diagnose::DataPoint;
 using diagnose::Diagnosis;
 using diagnose::ExtendedModel;
 
@@ -243,16 +253,342 @@ std::string report_md(const Diagnosis& d, const DiagnoseRun& run) {
   return o.str();
 }
 
+// ---- DEM baseline (--dem)
+
+double arg_deg(std::complex<double> z) { return std::atan2(z.imag(), z.real()) / kDeg; }
+
+// The scenario of --dem, read and checked before anything else is done (its [material] is not
+// read: the law is the diagnosis').
+Scenario read_dem_scenario(const std::string& path) {
+  Scenario s;
+  try {
+    ScenarioReadOptions ro;
+    ro.load_materials = false;
+    s = read_scenario(path, ro);
+  } catch (const Error& e) {
+    throw Error("--dem " + path + ": " + e.what());
+  }
+  if (s.test.kind != TestKind::dsr)
+    throw Error("--dem " + path +
+                ": [test] kind must be \"dsr\" (the DEM is compared with the shear rows of the "
+                "data; uniaxial, creep and relaxation are not supported by diagnose)");
+  return s;
+}
+
+// Chosen physical frequencies of one isotherm: all distinct ones when there are at most n,
+// else n log-spaced ones from the lowest to the highest.
+std::vector<double> chosen_frequencies(std::vector<double> f, int n) {
+  std::sort(f.begin(), f.end());
+  f.erase(std::unique(f.begin(), f.end(),
+                      [](double a, double b) { return std::abs(a / b - 1.0) < 1e-9; }),
+          f.end());
+  if (static_cast<int>(f.size()) <= n) return f;
+  return log_spaced(f.front(), f.back(), n);
+}
+
+// r(f) = G*_DEM / G*_law, interpolated linearly in log f (ln|r| and arg r), held beyond the ends.
+std::complex<double> ratio_at(const std::vector<double>& f,
+                              const std::vector<std::complex<double>>& r, double x) {
+  if (f.size() == 1 || x <= f.front()) return r.front();
+  if (x >= f.back()) return r.back();
+  const std::size_t i =
+      static_cast<std::size_t>(std::upper_bound(f.begin(), f.end(), x) - f.begin());
+  const double t = std::log(x / f[i - 1]) / std::log(f[i] / f[i - 1]);
+  const std::complex<double> a = std::log(r[i - 1]), b = std::log(r[i]);
+  return std::exp(a + t * (b - a));
+}
+
+DemLawRun dem_law_run(const Specimen& specimen, const SystemOptions& so, double alpha, bool inertia,
+                      const ExtendedModel& m, const std::vector<DataPoint>& shear, int per_T) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DemLawRun out;
+  out.law = m.describe();
+  const std::size_t ref = static_cast<std::size_t>(m.ref_group);
+  const double bref = m.vertical ? std::pow(10.0, m.log10_bT[ref]) : 1.0;
+  const GKModel law_ref = m.shear.scaled(bref).time_scaled(std::pow(10.0, m.log10_aT[ref]));
+  // delta: one quasi-static solve at the geometric mean of the reduced frequency range.
+  double lo = 1e300, hi = 0.0;
+  for (const auto& p : shear) {
+    const double fr =
+        p.omega_rad_s / (2 * kPi) * std::pow(10.0, m.log10_aT[static_cast<std::size_t>(p.group)]);
+    lo = std::min(lo, fr);
+    hi = std::max(hi, fr);
+  }
+  const DeltaCalibration dc = calibrate_delta(specimen, law_ref, alpha, so, {std::sqrt(lo * hi)});
+  out.delta = dc.delta;
+  out.delta_spread = dc.spread;
+  out.solves = 1;
+  calibrate::ErrorAccumulator form, hom, tot;
+  for (std::size_t g = 0; g < m.T_C.size(); ++g) {
+    std::vector<const DataPoint*> pts;
+    std::vector<double> fs;
+    for (const auto& p : shear)
+      if (static_cast<std::size_t>(p.group) == g) {
+        pts.push_back(&p);
+        fs.push_back(p.omega_rad_s / (2 * kPi));
+      }
+    if (pts.empty()) continue;
+    const double bT = m.vertical ? std::pow(10.0, m.log10_bT[g]) : 1.0;
+    const GKModel law = m.shear.scaled(bT).time_scaled(std::pow(10.0, m.log10_aT[g]));
+    const DemSystem sys(specimen, BondMaterials(BondMaterial{law, std::nullopt, dc.delta, alpha}),
+                        so);
+    const std::vector<double> f = chosen_frequencies(fs, per_T);
+    std::vector<std::complex<double>> r;
+    for (double x : f) {
+      const FrequencyPoint fp = frequency_point_exact(sys, x, inertia);
+      r.push_back(std::polar(fp.modulus_Pa, fp.phase_deg * kDeg) / law.modulus(omega_from_hz(x)));
+      ++out.solves;
+    }
+    calibrate::ErrorAccumulator fT, hT, tT;
+    for (const DataPoint* p : pts) {
+      const double fHz = p->omega_rad_s / (2 * kPi);
+      const auto it = m.replicate_factor.find({p->rep, p->group});
+      const double rf = it == m.replicate_factor.end() ? 1.0 : it->second;
+      const std::complex<double> G_law = rf * law.modulus(p->omega_rad_s);
+      const std::complex<double> macro = m.predict(*p);
+      const std::complex<double> dem = macro + (ratio_at(f, r, fHz) - 1.0) * G_law;
+      for (auto* a : {&form, &fT})
+        a->add(p->modulus_Pa, std::abs(macro), p->phase_deg, arg_deg(macro));
+      for (auto* a : {&tot, &tT}) a->add(p->modulus_Pa, std::abs(dem), p->phase_deg, arg_deg(dem));
+      for (auto* a : {&hom, &hT})
+        a->add(std::abs(macro), std::abs(dem), arg_deg(macro), arg_deg(dem));
+    }
+    out.per_temperature.push_back({m.T_C[g], fT.summary(), tT.summary(), hT.summary()});
+  }
+  out.model_form = form.summary();
+  out.dem_vs_law = hom.summary();
+  out.dem_vs_data = tot.summary();
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+IntegratorFactory time_domain_factory(const IntegratorSpec& spec, double strain) {
+  if (spec.kind == IntegratorKind::cvode) {
+    CvodeOptions o;
+    o.rtol = spec.rtol;
+    o.max_order = spec.max_order;
+    o.linear_solver =
+        spec.linear_solver == LinearSolverKind::klu ? LinearSolver::klu : LinearSolver::condensed;
+    o.validate();
+    return [o, strain](const DemSystem& s, PlateInput in) {
+      return std::make_unique<CvodeIntegrator>(s, std::move(in),
+                                               scales_for_plate_test(s, strain, o));
+    };
+  }
+  ExplicitOptions o;
+  o.safety = spec.safety;
+  o.validate();
+  return [o](const DemSystem& s, PlateInput in) {
+    return std::make_unique<ExplicitIntegrator>(s, std::move(in), o);
+  };
+}
+
+// The scenario's time-domain integrator against the exact answer on the baseline's Tref isotherm.
+DemIntegrationCheck integration_check(const Scenario& sc, const Specimen& specimen,
+                                      const SystemOptions& so, double alpha, const ExtendedModel& m,
+                                      double delta, const std::vector<DataPoint>& shear) {
+  DemIntegrationCheck c;
+  if (sc.integrator.kind == IntegratorKind::frequency) {
+    c.integrator = "frequency";
+    c.reason =
+        "frequency-domain integrator: exact (the steady state is solved for, no time stepping, no "
+        "signal "
+        "to read)";
+    return c;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  c.integrator = sc.integrator.kind == IntegratorKind::cvode ? "cvode" : "explicit";
+  const std::size_t ref = static_cast<std::size_t>(m.ref_group);
+  std::vector<double> fs;
+  for (const auto& p : shear)
+    if (static_cast<std::size_t>(p.group) == ref) fs.push_back(p.omega_rad_s / (2 * kPi));
+  if (fs.empty()) {
+    c.reason = "no shear points on the reference isotherm";
+    return c;
+  }
+  std::sort(fs.begin(), fs.end());
+  c.freq_Hz = {fs.front()};
+  if (fs.back() > fs.front() * (1 + 1e-9)) c.freq_Hz.push_back(fs.back());
+  const double bT = m.vertical ? std::pow(10.0, m.log10_bT[ref]) : 1.0;
+  const GKModel law = m.shear.scaled(bT).time_scaled(std::pow(10.0, m.log10_aT[ref]));
+  const DemSystem sys(specimen, BondMaterials(BondMaterial{law, std::nullopt, delta, alpha}), so);
+  DynamicTestOptions dyn;
+  dyn.strain = sc.test.strain;
+  dyn.ramp_cycles = sc.test.ramp_cycles;
+  dyn.steady_cycles = sc.test.cycles;
+  dyn.fit_cycles = std::max(1, std::min(2, sc.test.cycles - 1));
+  dyn.samples_per_cycle = sc.test.samples_per_cycle;
+  dyn.validate();
+  const IntegratorFactory make = time_domain_factory(sc.integrator, sc.test.strain);
+  calibrate::ErrorAccumulator acc;
+  for (double f : c.freq_Hz) {
+    const FrequencyPoint exact = frequency_point_exact(sys, f, sc.integrator.inertia);
+    const FrequencyPoint td = frequency_point_time(sys, f, dyn, make);
+    acc.add(exact.modulus_Pa, td.modulus_Pa, exact.phase_deg, td.phase_deg);
+    c.max_cycle_amplitude_change =
+        std::max(c.max_cycle_amplitude_change, std::abs(td.cycle_amplitude_change));
+    c.max_cycle_phase_change_deg =
+        std::max(c.max_cycle_phase_change_deg, std::abs(td.cycle_phase_change_deg));
+  }
+  c.error = acc.summary();
+  c.measured = true;
+  c.reason = c.integrator +
+             " vs the frequency-domain answer at the lowest and highest frequency of the " +
+             format_value(m.T_C[ref]) + " C isotherm (baseline law)";
+  c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return c;
+}
+
+DemDiagnosis run_dem(const Scenario& sc, const std::string& path, const Diagnosis& d, int per_T,
+                     const std::function<void(const std::string&)>& progress) {
+  DemDiagnosis out;
+  out.scenario = path;
+  std::vector<DataPoint> shear;
+  for (const auto& p : d.points)
+    if (p.kind == calibrate::ModulusKind::shear) shear.push_back(p);
+  if (shear.empty())
+    throw Error("--dem " + path +
+                ": the data have no shear rows; the DEM DSR test is compared with shear rows only");
+  out.alpha = sc.material.law.alpha_source == "scenario" ? sc.material.law.alpha : 1.0;
+  out.inertia = sc.integrator.inertia;
+  if (progress) progress("vedem diagnose: building the specimen of " + path + " ...");
+  const BuiltSpecimen built = build_specimen(sc);
+  out.particles = built.specimen.particles.size();
+  SystemOptions so = make_system_options(sc);
+  so.drive = PlateDrive::prescribed;
+  if (progress)
+    progress("vedem diagnose: DEM of the baseline law on " + std::to_string(out.particles) +
+             " particles ...");
+  out.baseline =
+      dem_law_run(built.specimen, so, out.alpha, out.inertia, d.baseline.model, shear, per_T);
+  if (progress) progress("vedem diagnose: DEM of the extended law ...");
+  out.extended = dem_law_run(built.specimen, so, out.alpha, out.inertia, d.extended, shear, per_T);
+  if (sc.integrator.kind != IntegratorKind::frequency && progress)
+    progress("vedem diagnose: time-domain integration check ...");
+  out.integration = integration_check(sc, built.specimen, so, out.alpha, d.baseline.model,
+                                      out.baseline.delta, shear);
+  return out;
+}
+
+json dem_law_json(const DemLawRun& r) {
+  json j;
+  j["law"] = r.law;
+  j["delta"] = r.delta;
+  j["delta_spread"] = r.delta_spread;
+  j["solves"] = r.solves;
+  j["seconds"] = r.wall_s;
+  j["errors"] = errors_json(r.dem_vs_data);
+  j["model_form"] = errors_json(r.model_form);
+  j["dem_homogenisation"] = errors_json(r.dem_vs_law);
+  j["per_temperature"] = json::array();
+  for (const auto& t : r.per_temperature)
+    j["per_temperature"].push_back({{"T_C", t.T_C},
+                                    {"law_vs_data", errors_json(t.law_vs_data)},
+                                    {"dem_vs_data", errors_json(t.dem_vs_data)},
+                                    {"dem_vs_law", errors_json(t.dem_vs_law)}});
+  return j;
+}
+
+json dem_json(const DemDiagnosis& dm, int per_T) {
+  json j;
+  j["scenario"] = dm.scenario;
+  j["particles"] = dm.particles;
+  j["alpha"] = dm.alpha;
+  j["inertia"] = dm.inertia;
+  j["delta"] = dm.baseline.delta;
+  j["frequencies"] =
+      "per isotherm up to " + std::to_string(per_T) +
+      " log-spaced physical frequencies of its shear points (all when fewer), each point read "
+      "through G*_DEM / G*_law interpolated in log f";
+  j["baseline"] = dem_law_json(dm.baseline);
+  j["extended"] = dem_law_json(dm.extended);
+  const auto& ic = dm.integration;
+  json integ = {{"integrator", ic.integrator}, {"measured", ic.measured}, {"reason", ic.reason}};
+  json signal;
+  if (ic.measured) {
+    integ["freq_Hz"] = ic.freq_Hz;
+    integ["errors"] = errors_json(ic.error);
+    integ["seconds"] = ic.wall_s;
+    signal = {{"measured", true},
+              {"max_cycle_amplitude_change_pct", 100.0 * ic.max_cycle_amplitude_change},
+              {"max_cycle_phase_change_deg", ic.max_cycle_phase_change_deg},
+              {"how", "change between the last two single cycles of the time-domain runs"}};
+  } else {
+    integ["errors"] = errors_json(calibrate::ErrorSummary{});
+    signal = {{"measured", false},
+              {"how", "not measured: the frequency-domain solver reads no signal"}};
+  }
+  j["budget"] = {
+      {"units", "seed 002 errors: mean relative |G*| %, mean relative phase %, mean phase deg"},
+      {"model_form", errors_json(dm.baseline.model_form)},
+      {"dem_homogenisation", errors_json(dm.baseline.dem_vs_law)},
+      {"integration", integ},
+      {"signal_reading", signal},
+      {"total", errors_json(dm.baseline.dem_vs_data)}};
+  const auto& b = dm.baseline.dem_vs_data;
+  const auto& e = dm.extended.dem_vs_data;
+  j["gain"] = {{"Gstar_pct", {{"before", b.Gstar_pct}, {"after", e.Gstar_pct}}},
+               {"phase_pct", {{"before", b.phase_pct}, {"after", e.phase_pct}}},
+               {"phase_deg", {{"before", b.phase_deg}, {"after", e.phase_deg}}}};
+  return j;
+}
+
+std::string dem_report(const DemDiagnosis& dm) {
+  std::ostringstream o;
+  o << "\n## DEM (" << dm.scenario << ", " << dm.particles << " particles)\n\n";
+  o << "The fitted law in every bond (alpha " << g3(dm.alpha)
+    << "), delta calibrated at Tref in one quasi-static "
+    << "solve: " << g3(dm.baseline.delta) << " (baseline), " << g3(dm.extended.delta)
+    << " (extended); frequency-domain DEM " << (dm.inertia ? "with" : "without")
+    << " inertia at each isotherm's physical frequencies.\n\n";
+  o << "Error budget of the DEM baseline (seed 002 errors over the same shear points):\n\n"
+    << "| part | abs(G*) (%) | phase (%) | phase (deg) |\n|---|---|---|---|\n";
+  auto row = [&](const std::string& name, const calibrate::ErrorSummary& e) {
+    o << "| " << name << " | " << g3(e.Gstar_pct) << " | " << g3(e.phase_pct) << " | "
+      << g3(e.phase_deg) << " |\n";
+  };
+  row("model form (law vs data)", dm.baseline.model_form);
+  row("DEM homogenisation (DEM vs law)", dm.baseline.dem_vs_law);
+  if (dm.integration.measured)
+    row("integration (" + dm.integration.integrator + " vs exact)", dm.integration.error);
+  else
+    o << "| integration | 0 | 0 | 0 |\n";
+  row("total (DEM vs data)", dm.baseline.dem_vs_data);
+  o << "\nIntegration: " << dm.integration.reason << ". Signal reading: "
+    << (dm.integration.measured
+            ? "last two cycles differ by " + g3(100.0 * dm.integration.max_cycle_amplitude_change) +
+                  " % in amplitude and " + g3(dm.integration.max_cycle_phase_change_deg) +
+                  " deg in phase"
+            : std::string("not measured (no signal is read in the frequency domain)"))
+    << ".\n\n";
+  o << "Errors per temperature (Table 6 style; abs(G*) % / phase deg):\n\n"
+    << "| T (C) | macro baseline | DEM baseline | macro extended | DEM extended "
+       "|\n|---|---|---|---|---|\n";
+  auto cell = [](const calibrate::ErrorSummary& e) {
+    return g3(e.Gstar_pct) + " / " + g3(e.phase_deg);
+  };
+  for (std::size_t i = 0;
+       i < dm.baseline.per_temperature.size() && i < dm.extended.per_temperature.size(); ++i) {
+    const auto& b = dm.baseline.per_temperature[i];
+    const auto& e = dm.extended.per_temperature[i];
+    o << "| " << g3(b.T_C) << " | " << cell(b.law_vs_data) << " | " << cell(b.dem_vs_data) << " | "
+      << cell(e.law_vs_data) << " | " << cell(e.dem_vs_data) << " |\n";
+  }
+  o << "| all | " << cell(dm.baseline.model_form) << " | " << cell(dm.baseline.dem_vs_data) << " | "
+    << cell(dm.extended.model_form) << " | " << cell(dm.extended.dem_vs_data) << " |\n";
+  return o.str();
+}
+
 }  // namespace
 
 DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   if (opt.out_dir.empty()) throw Error("--out must name an output directory");
-  if (!opt.dem_scenario.empty())
-    throw Error("--dem = '" + opt.dem_scenario +
-                "': the DEM baseline and its error budget are not implemented yet; run without "
-                "--dem for the "
-                "macroscopic diagnosis");
   opt.diagnose.validate();
+  if (opt.dem_frequencies_per_temperature < 2)
+    throw Error("dem_frequencies_per_temperature = " +
+                std::to_string(opt.dem_frequencies_per_temperature) + " must be at least 2");
+  std::optional<Scenario> dem_scenario;
+  if (!opt.dem_scenario.empty()) dem_scenario = read_dem_scenario(opt.dem_scenario);
   DiagnoseRun run;
   const calibrate::Dataset data = calibrate::read_dataset(opt.data);
   {
@@ -277,6 +613,9 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
                  " ...");
   run.diagnosis = diagnose::diagnose(data, opt.diagnose);
   const Diagnosis& d = run.diagnosis;
+  if (dem_scenario)
+    run.dem = run_dem(*dem_scenario, opt.dem_scenario, d, opt.dem_frequencies_per_temperature,
+                      opt.progress);
 
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
@@ -524,14 +863,17 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
            {"verdict", h.verdict}});
     j["steps"].push_back(st);
   }
+  if (run.dem) j["dem"] = dem_json(*run.dem, opt.dem_frequencies_per_temperature);
   j["notes"] = d.notes;
   if (!material_note.empty()) j["notes"].push_back(material_note);
   j["not_done"] =
-      "--dem (DEM baseline, error budget) and held-out-temperature validation are not implemented";
+      "held-out-temperature validation is not implemented; --dem compares shear rows with a DSR "
+      "scenario only (no axial rows, no elastic aggregate phase for no_terminal_flow)";
   j["seconds"] = d.seconds;
   j["plots"] = run.plot_note;
   j["files"] = run.files;
-  io::write_file_atomic(path("report.md"), report_md(d, run));
+  io::write_file_atomic(path("report.md"),
+                        report_md(d, run) + (run.dem ? dem_report(*run.dem) : std::string()));
   io::write_file_atomic(path("diagnosis.json"), j.dump(2) + "\n");
   return run;
 }

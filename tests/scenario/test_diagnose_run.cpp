@@ -1,0 +1,208 @@
+// `vedem diagnose` end to end (run_diagnose, scenario/diagnose_run.hpp) on small synthetic data:
+// Burgers sweeps at 3 temperatures with a WLF shift and a small deterministic scatter. The files
+// and the diagnosis.json contract (baseline, ranked causes with id/evidence/where/score, extended,
+// gain); with --dem on a tiny cubic scenario, the dem section and its error budget; a bad --dem
+// scenario is refused before anything is written.
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "vedem/core/error.hpp"
+#include "vedem/io/atomic_file.hpp"
+#include "vedem/rheology/gk_model.hpp"
+#include "vedem/scenario/diagnose_run.hpp"
+
+using namespace vedem;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name) {
+    path =
+        fs::temp_directory_path() / ("vedem_test_diag_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// Burgers data at 20, 30, 40 C (WLF-like shift, Tref 30 C), 13 frequencies 0.1-100 Hz each, with a
+// deterministic scatter of about 0.5 % in |G*| and 0.1 deg in phase.
+std::string synthetic_csv() {
+  const GKModel m = GKModel::burgers(7.47e7, 2.53e6, 1.87e6, 1.87e6);
+  std::string csv = "material,T_C,freq_Hz,Gstar_Pa,phase_deg\n";
+  int k = 0;
+  for (double T : {20.0, 30.0, 40.0}) {
+    const double log10_aT = -8.0 * (T - 30.0) / (100.0 + T - 30.0);
+    for (int i = 0; i <= 12; ++i, ++k) {
+      const double f = std::pow(10.0, -1.0 + 3.0 * i / 12.0);
+      const double wr = omega_from_hz(f) * std::pow(10.0, log10_aT);
+      csv += "mix," + format_value(T) + "," + format_value(f) + "," +
+             format_value(m.modulus_abs_Pa(wr) * (1.0 + 0.005 * std::sin(7.3 * k))) + "," +
+             format_value(m.phase_deg(wr) + 0.1 * std::cos(5.1 * k)) + "\n";
+    }
+  }
+  return csv;
+}
+
+// A tiny cubic DSR scenario: 0.8 mm x 0.6 mm, radius 0.1 mm, rigid plates. Its material file is
+// named but not read by diagnose (and need not exist).
+std::string tiny_dem_scenario(const TempDir& d, const std::string& integrator) {
+  const std::string path = d.file("dem.toml");
+  write(path,
+        "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.6e-3\nradius_m = 1e-4\n"
+        "density_kg_m3 = 2000.0\n[material]\nfile = \"unused.toml\"\nalpha = 1.0\n"
+        "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\nstrain = 5e-5\n[plates]\ncontact = \"rigid\"\n"
+        "[integrator]\n" +
+            integrator + "\n");
+  return path;
+}
+
+DiagnoseRunOptions options(const TempDir& d) {
+  write(d.file("data.csv"), synthetic_csv());
+  DiagnoseRunOptions o;
+  o.data = d.file("data.csv");
+  o.diagnose.material = "mix";
+  o.diagnose.model = "burgers";
+  o.diagnose.Tref_C = 30.0;
+  o.out_dir = d.file("out");
+  o.plots = false;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("run_diagnose: files and the diagnosis.json contract on synthetic Burgers data",
+          "[commands][diagnose]") {
+  TempDir d("macro");
+  const DiagnoseRunOptions o = options(d);
+  const DiagnoseRun run = run_diagnose(o);
+  for (const char* f : {"diagnosis.json", "report.md", "points.csv", "curves.csv"})
+    CHECK(fs::exists(fs::path(o.out_dir) / f));
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/diagnosis.json"));
+  CHECK(j["command"] == "diagnose");
+  REQUIRE(j.contains("baseline"));
+  CHECK(j["baseline"]["errors"]["n"].get<int>() == 39);
+  // The data are the Burgers law with 0.5 % / 0.1 deg of scatter: the baseline fits to about that.
+  CHECK(j["baseline"]["errors"]["Gstar_pct"].get<double>() < 1.0);
+  CHECK(j["baseline"]["errors"]["phase_deg"].get<double>() < 0.3);
+  REQUIRE(j["causes"].is_array());
+  REQUIRE(!j["causes"].empty());
+  for (const auto& c : j["causes"]) {
+    CHECK(c.contains("id"));
+    CHECK(c.contains("evidence"));
+    CHECK(c.contains("where"));
+    CHECK(c.contains("score"));
+  }
+  CHECK(j["causes"][0]["id"].get<std::string>() == run.diagnosis.causes.front().id);
+  CHECK(j.contains("extended"));
+  CHECK(j["gain"]["Gstar_pct"]["before"].get<double>() ==
+        j["baseline"]["errors"]["Gstar_pct"].get<double>());
+  CHECK(j["gain"]["Gstar_pct"]["after"].get<double>() ==
+        j["extended"]["errors"]["Gstar_pct"].get<double>());
+  CHECK(!j.contains("dem"));
+  CHECK(!run.dem);
+}
+
+TEST_CASE(
+    "run_diagnose --dem: DEM baseline, error budget and the extended law through the same DEM",
+    "[commands][diagnose][dem]") {
+  TempDir d("dem");
+  DiagnoseRunOptions o = options(d);
+  o.dem_scenario = tiny_dem_scenario(d, "kind = \"frequency\"\ninertia = true");
+  const DiagnoseRun run = run_diagnose(o);
+  REQUIRE(run.dem);
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/diagnosis.json"));
+  REQUIRE(j.contains("dem"));
+  const auto& dem = j["dem"];
+  CHECK(dem["scenario"] == o.dem_scenario);
+  CHECK(dem["particles"].get<std::size_t>() == run.dem->particles);
+  CHECK(run.dem->particles > 0);
+  CHECK(dem["delta"].get<double>() > 0.0);
+  for (const char* k : {"baseline", "extended", "budget", "gain"}) CHECK(dem.contains(k));
+  for (const char* k :
+       {"model_form", "dem_homogenisation", "integration", "signal_reading", "total"})
+    CHECK(dem["budget"].contains(k));
+
+  // Model form is the macro law against the data over the same (all shear) points: the baseline's
+  // own errors, the same sums in another order (round-off).
+  const auto& mb = run.diagnosis.baseline.quality.errors;
+  const auto& mf = run.dem->baseline.model_form;
+  CHECK(mf.n == mb.n);
+  CHECK(mf.Gstar_pct == Approx(mb.Gstar_pct).epsilon(1e-9));
+  CHECK(mf.phase_pct == Approx(mb.phase_pct).epsilon(1e-9));
+  CHECK(mf.phase_deg == Approx(mb.phase_deg).epsilon(1e-9));
+  CHECK(dem["budget"]["model_form"]["Gstar_pct"].get<double>() == mf.Gstar_pct);
+
+  // DEM homogenisation: one law in every bond and rigid plates make the quasi-static DEM the law
+  // itself once delta is calibrated (the identity, DESIGN.md section 1); the one departure is the
+  // specimen's inertia, of relative size about rho w^2 H^2 / |G*|. Largest here: rho = 2000 kg/m^3,
+  // w = 2 pi 100 Hz, H = 0.6 mm, |G*| >= 1e5 Pa (the softest point is ~3e5 Pa): 2.8e-6. Bound:
+  // ten times that in |G*| (as %) and in phase (as deg of a relative imaginary part), plus 1e-7 for
+  // the round-off of the sparse solves and the delta calibration.
+  const double rho = 2000.0, w = omega_from_hz(100.0), H = 0.6e-3, Gmin = 1e5;
+  const double eps = rho * w * w * H * H / Gmin;
+  const auto& h = run.dem->baseline.dem_vs_law;
+  CHECK(h.n == 39);
+  CHECK(h.Gstar_pct < 100.0 * 10.0 * eps + 1e-7);
+  CHECK(h.phase_deg < 10.0 * eps * 180.0 / kPi + 1e-7);
+  const auto& he = run.dem->extended.dem_vs_law;
+  CHECK(he.Gstar_pct < 100.0 * 10.0 * eps + 1e-7);
+  CHECK(he.phase_deg < 10.0 * eps * 180.0 / kPi + 1e-7);
+  // So the DEM's error against the data is the model form's to within the homogenisation error.
+  CHECK(std::abs(run.dem->baseline.dem_vs_data.Gstar_pct - mf.Gstar_pct) <= h.max_Gstar_pct + 1e-9);
+  // delta is a property of the specimen for one law (the same for the baseline and extended laws
+  // to round-off) and frequency independent.
+  CHECK(run.dem->extended.delta == Approx(run.dem->baseline.delta).epsilon(1e-9));
+  CHECK(run.dem->baseline.delta_spread == 0.0);  // one frequency
+  // Frequency-domain integrator: integration is exact, signal reading not measured.
+  CHECK(!run.dem->integration.measured);
+  CHECK(dem["budget"]["integration"]["errors"]["Gstar_pct"].get<double>() == 0.0);
+  CHECK(dem["budget"]["signal_reading"]["measured"].get<bool>() == false);
+  // 3 isotherms x 10 solves (13 frequencies each, 10 chosen) + 1 for delta.
+  CHECK(run.dem->baseline.solves == 31);
+  CHECK(run.dem->baseline.per_temperature.size() == 3);
+  const std::string report = io::read_text_file(o.out_dir + "/report.md");
+  CHECK_THAT(report, Contains("## DEM"));
+  CHECK_THAT(report,
+             Contains("| T (C) | macro baseline | DEM baseline | macro extended | DEM extended |"));
+}
+
+TEST_CASE("run_diagnose --dem: a bad scenario is named and nothing is written",
+          "[commands][diagnose][dem]") {
+  TempDir d("dem_bad");
+  DiagnoseRunOptions o = options(d);
+  SECTION("missing file") {
+    o.dem_scenario = d.file("nowhere.toml");
+    CHECK_THROWS_WITH(run_diagnose(o), Contains("nowhere.toml"));
+  }
+  SECTION("unknown key") {
+    o.dem_scenario = tiny_dem_scenario(d, "kind = \"frequency\"\ninertia = true\nbogus = 1");
+    CHECK_THROWS_WITH(run_diagnose(o), Contains("dem.toml") && Contains("bogus"));
+  }
+  SECTION("not a DSR test") {
+    const std::string path = d.file("creep.toml");
+    write(path,
+          "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.6e-3\nradius_m = 1e-4\n"
+          "[material]\nfile = \"unused.toml\"\n[test]\nkind = \"creep\"\nstress_Pa = "
+          "100.0\nduration_s = 1.0\n"
+          "[integrator]\nkind = \"cvode\"\n");
+    o.dem_scenario = path;
+    CHECK_THROWS_WITH(run_diagnose(o), Contains("creep.toml") && Contains("dsr"));
+  }
+  CHECK(!fs::exists(o.out_dir));
+}
