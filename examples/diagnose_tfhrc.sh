@@ -15,3 +15,7 @@ for lane in $LANES; do
       --model $model --tref 46 --out "$out"
   done
 done
+# Lane 1 with the DEM baseline (examples/diagnose_dem_lane1.toml: small cubic array, frequency
+# domain with inertia): the error budget and the Table 6-style gain table in report.md.
+"$VEDEM" diagnose --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 --model burgers \
+  --tref 46 --dem examples/diagnose_dem_lane1.toml --out out/diagnose_dem_lane1

@@ -150,19 +150,21 @@ TEST_CASE(
 
   // DEM homogenisation: one law in every bond and rigid plates make the quasi-static DEM the law
   // itself once delta is calibrated (the identity, DESIGN.md section 1); the one departure is the
-  // specimen's inertia, of relative size about rho w^2 H^2 / |G*|. Largest here: rho = 2000 kg/m^3,
-  // w = 2 pi 100 Hz, H = 0.6 mm, |G*| >= 1e5 Pa (the softest point is ~3e5 Pa): 2.8e-6. Bound:
-  // ten times that in |G*| (as %) and in phase (as deg of a relative imaginary part), plus 1e-7 for
-  // the round-off of the sparse solves and the delta calibration.
+  // specimen's inertia, of relative size at most about rho w^2 H^2 / |G*|. Largest here: rho = 2000
+  // kg/m^3, w = 2 pi 100 Hz, H = 0.6 mm, |G*| >= 1e5 Pa (the softest point is ~3e5 Pa): 2.8e-6.
+  // The largest point error must stay below it, in |G*| (as %) and in phase (as deg of a relative
+  // imaginary part); the round-off of the sparse solves and of delta is ~1e-12. Measured (27
+  // particles): max 9.3e-6 % in |G*| and 3.2e-6 deg in phase, against bounds of 2.8e-4 % and
+  // 1.6e-4 deg.
   const double rho = 2000.0, w = omega_from_hz(100.0), H = 0.6e-3, Gmin = 1e5;
   const double eps = rho * w * w * H * H / Gmin;
   const auto& h = run.dem->baseline.dem_vs_law;
   CHECK(h.n == 39);
-  CHECK(h.Gstar_pct < 100.0 * 10.0 * eps + 1e-7);
-  CHECK(h.phase_deg < 10.0 * eps * 180.0 / kPi + 1e-7);
+  CHECK(h.max_Gstar_pct < 100.0 * eps);
+  CHECK(h.max_phase_deg < eps * 180.0 / kPi);
   const auto& he = run.dem->extended.dem_vs_law;
-  CHECK(he.Gstar_pct < 100.0 * 10.0 * eps + 1e-7);
-  CHECK(he.phase_deg < 10.0 * eps * 180.0 / kPi + 1e-7);
+  CHECK(he.max_Gstar_pct < 100.0 * eps);
+  CHECK(he.max_phase_deg < eps * 180.0 / kPi);
   // So the DEM's error against the data is the model form's to within the homogenisation error.
   CHECK(std::abs(run.dem->baseline.dem_vs_data.Gstar_pct - mf.Gstar_pct) <= h.max_Gstar_pct + 1e-9);
   // delta is a property of the specimen for one law (the same for the baseline and extended laws
@@ -180,6 +182,35 @@ TEST_CASE(
   CHECK_THAT(report, Contains("## DEM"));
   CHECK_THAT(report,
              Contains("| T (C) | macro baseline | DEM baseline | macro extended | DEM extended |"));
+}
+
+TEST_CASE(
+    "run_diagnose --dem with cvode: integration and signal reading measured against the exact "
+    "answer",
+    "[commands][diagnose][dem]") {
+  TempDir d("dem_cvode");
+  DiagnoseRunOptions o = options(d);
+  o.dem_scenario = tiny_dem_scenario(d, "kind = \"cvode\"\nrtol = 1e-6");
+  const DiagnoseRun run = run_diagnose(o);
+  REQUIRE(run.dem);
+  const auto& ic = run.dem->integration;
+  REQUIRE(ic.measured);
+  CHECK(ic.integrator == "cvode");
+  // The lowest and highest frequency of the 30 C isotherm.
+  REQUIRE(ic.freq_Hz.size() == 2);
+  CHECK(ic.freq_Hz[0] == Approx(0.1));
+  CHECK(ic.freq_Hz[1] == Approx(100.0));
+  CHECK(ic.error.n == 2);
+  // A time-domain point is read once its last two cycles agree to cycle_tolerance = 1e-3 (relative
+  // amplitude, rad of phase), so it cannot be trusted beyond that: 0.1 % and 0.057 deg. CVODE at
+  // rtol 1e-6 lands far inside (measured 3.4e-4 % and 2.4e-4 deg).
+  CHECK(ic.error.max_Gstar_pct < 0.1);
+  CHECK(ic.error.max_phase_deg < 1e-3 * 180.0 / kPi);
+  CHECK(ic.max_cycle_amplitude_change <= 1e-3);
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/diagnosis.json"));
+  CHECK(j["dem"]["budget"]["integration"]["measured"].get<bool>());
+  CHECK(j["dem"]["budget"]["signal_reading"]["measured"].get<bool>());
+  CHECK(j["dem"]["budget"]["integration"]["errors"]["n"].get<int>() == 2);
 }
 
 TEST_CASE("run_diagnose --dem: a bad scenario is named and nothing is written",
