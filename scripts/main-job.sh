@@ -4,8 +4,8 @@
 #   bash scripts/main-job.sh [OUT]
 # Steps: vedem fit of TFHRC PTF lane 1 (model auto = GK with N by BIC, and Burgers; disagreeing
 # replicates scaled onto the reference, the fit's default), vedem fit of seed 002's M-0 GK master
-# curve at 30 C (auto and Burgers), vedem diagnose of lane 1 with a Burgers baseline (causes,
-# extension, gain), vedem verify --quick, vedem specimen of seed 002's 3642-particle specimen (state size,
+# curve at 30 C (auto and Burgers), vedem diagnose of lane 1 with a Burgers baseline, also through
+# the DEM of a small cubic specimen (causes, extension, error budget, gain), vedem verify --quick, vedem specimen of seed 002's 3642-particle specimen (state size,
 # Jacobian nonzeros, assembly time), and frequency-domain DSR sweeps (vedem simulate) with GK and
 # Burgers contacts on a small cubic specimen and at 10 Hz on the seed 002 specimen (each of those
 # two given at most VEDEM_SEED002_TIMEOUT_S seconds, default 120). A few minutes on 2 cores.
@@ -67,7 +67,7 @@ fi
 
 # ---- what the lab data say the model gets wrong (discrepancy analysis, Burgers baseline)
 run diagnose_lane1_burgers 0 "$vedem" diagnose --data "$lanes" --material ptf-lane-1 --model burgers --tref 46 \
-  --out "$out/diagnose_lane1_burgers"
+  --dem examples/diagnose_dem_lane1.toml --out "$out/diagnose_lane1_burgers"
 
 # ---- the physics checks of this build
 run verify 0 "$vedem" verify --quick --out "$out/verify"
@@ -103,7 +103,7 @@ wall=$(( $(date +%s) - t_start ))
       fit_lane1_burgers) what="TFHRC PTF lane 1, Burgers" ;;
       fit_seed002_M-0_auto) what="seed 002 M-0 GK master curve at 30 C as data, GK, N by BIC" ;;
       fit_seed002_M-0_burgers) what="seed 002 M-0 GK master curve at 30 C as data, Burgers" ;;
-      diagnose_lane1_burgers) what="TFHRC PTF lane 1: Burgers baseline, named causes, extended law and its gain" ;;
+      diagnose_lane1_burgers) what="TFHRC PTF lane 1: Burgers baseline (macro and DEM), named causes, extended law, error budget and gain" ;;
       verify) what="physics checks of this build against closed forms (vedem verify --quick)" ;;
       specimen_seed002) what="seed 002 random 3642-particle specimen and its assembled 9-element GK system" ;;
       simulate_cubic_gk) what="DSR sweep 0.01-1000 Hz, 148-particle cubic array, GK contacts, frequency domain" ;;
