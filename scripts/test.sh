@@ -10,9 +10,7 @@ cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVEDEM_SANITIZE=ON
 cmake --build build-asan -j"$jobs"
-# Everything again under the sanitizers, except the two frequency-domain identity sweeps: they do
-# hundreds of complex sparse LU factorizations, which take 200 s and more than 10 minutes under
-# ASan/UBSan (about 2 and 7 s in the Release run above, which runs them).
+# Everything again under the sanitizers (the frequency-domain identity sweeps included: with the
+# preconditioned GMRES solver all four identity cases take 44 s under ASan/UBSan here).
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" \
-  -E "identity: DEM phase equals macro phase|identity with inertia"
+  ctest --test-dir build-asan --output-on-failure -j"$jobs"
