@@ -671,6 +671,16 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
     progress("vedem simulate: resuming: " + std::to_string(items.size() - order.size()) + " of " +
              std::to_string(items.size()) + " items finished before");
   std::size_t finished_now = items.size() - order.size();
+  const std::size_t finished_before = finished_now;
+  const auto t_queue = std::chrono::steady_clock::now();
+  // "about N s left": the wall time per item finished in this run times the items still to run
+  // (a rough estimate: items run lowest frequency first, and those usually cost most).
+  auto time_left = [&]() -> std::string {
+    const std::size_t here = finished_now - finished_before, left = items.size() - finished_now;
+    if (here == 0 || left == 0) return "";
+    const double per_item = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_queue).count() / here;
+    return ", about " + g4(per_item * static_cast<double>(left)) + " s left";
+  };
   bool stopped = false;
   auto done = [&](std::size_t idx, const std::string& text) {
     json r = json::parse(text);
@@ -698,12 +708,13 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
                g4(e[mod]) + " Pa (macro " + g4(e["macro_" + mod]) + "), phase " + g4(e["phase_deg"]) +
                " deg (macro " + g4(e["macro_phase_deg"]) + "), " + e["integrator"].get<std::string>() + ", " +
                std::to_string(e["steps"].get<long>()) + " steps, " + g4(e["wall_s"]) + " s" +
-               (e.value("steady", true) ? "" : " (NOT steady)"));
+               (e.value("steady", true) ? "" : " (NOT steady)") + time_left());
     } else {
       const json& es = r["entries"];
       progress("vedem simulate: " + std::string(test_kind_name(sc.test.kind)) + ", " + who +
                std::to_string(es.size()) + " output times to " + g4(es.empty() ? 0.0 : es.back()["t_s"].get<double>()) +
-               " s, " + std::to_string(r["counters"]["steps"].get<long>()) + " steps, " + g4(r["wall_s"]) + " s");
+               " s, " + std::to_string(r["counters"]["steps"].get<long>()) + " steps, " + g4(r["wall_s"]) + " s" +
+               time_left());
     }
   };
   WorkQueueOptions wq;
