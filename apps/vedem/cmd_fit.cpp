@@ -62,8 +62,11 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
         g3(run.delta->freq_Hz.front()) + "-" + g3(run.delta->freq_Hz.back()) + " Hz " + g3(run.delta->spread) +
         ", DEM-macro phase <= " + g3(run.delta->max_phase_difference_deg) + " deg (" + g3(run.delta->wall_s) + " s)");
   say("  " + run.plot_note);
-  say("  wrote " + a.run.out_dir + "/{material.toml, fit.json, fit_points.csv, master_curve.csv, master_model.csv" +
-      (run.files.size() > 5 ? ", *.png}" : "}") + " in " + g3(wall) + " s");
+  bool png = false;
+  for (const auto& f : run.files) png = png || (f.size() > 4 && f.compare(f.size() - 4, 4, ".png") == 0);
+  say("  wrote " + a.run.out_dir +
+      "/{material.toml, fit.json, summary.json, fit_points.csv, master_curve.csv, master_model.csv" +
+      (png ? ", *.png}" : "}") + " in " + g3(wall) + " s");
 }
 
 }  // namespace

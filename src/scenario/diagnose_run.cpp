@@ -22,6 +22,7 @@
 #include "vedem/scenario/curve.hpp"
 #include "vedem/scenario/plot.hpp"
 #include "vedem/scenario/scenario.hpp"
+#include "vedem/scenario/run_summary.hpp"
 #include "vedem/scenario/version.hpp"
 
 namespace vedem {
@@ -583,6 +584,7 @@ std::string dem_report(const DemDiagnosis& dm) {
 
 DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   if (opt.out_dir.empty()) throw Error("--out must name an output directory");
+  const auto t_run = std::chrono::steady_clock::now();
   opt.diagnose.validate();
   if (opt.dem_frequencies_per_temperature < 2)
     throw Error("dem_frequencies_per_temperature = " +
@@ -871,10 +873,20 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
       "scenario only (no axial rows, no elastic aggregate phase for no_terminal_flow)";
   j["seconds"] = d.seconds;
   j["plots"] = run.plot_note;
+  run.files.push_back(path("summary.json"));
   j["files"] = run.files;
   io::write_file_atomic(path("report.md"),
                         report_md(d, run) + (run.dem ? dem_report(*run.dem) : std::string()));
   io::write_file_atomic(path("diagnosis.json"), j.dump(2) + "\n");
+  // ---- summary.json: inputs, the headline results, wall time and files (details in diagnosis.json)
+  json results;
+  results["named_cause"] = j["causes"].empty() ? json(nullptr) : j["causes"][0]["id"];
+  for (const char* k : {"baseline", "extended", "gain"})
+    if (j.contains(k)) results[k] = j[k].contains("errors") ? j[k]["errors"] : j[k];
+  if (j.contains("dem") && j["dem"].contains("budget")) results["dem_budget"] = j["dem"]["budget"];
+  results["details"] = path("diagnosis.json");
+  write_run_summary(opt.out_dir, "diagnose", j["inputs"], results,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count(), run.files);
   return run;
 }
 

@@ -2,6 +2,7 @@
 #include "vedem/scenario/fit_run.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include "vedem/io/csv.hpp"
 #include "vedem/scenario/build.hpp"
 #include "vedem/scenario/curve.hpp"
+#include "vedem/scenario/run_summary.hpp"
 #include "vedem/scenario/plot.hpp"
 #include "vedem/scenario/version.hpp"
 
@@ -106,6 +108,7 @@ std::string master_curve_csv(const FitResult& r) {
 
 FitRun run_fit(const FitRunOptions& opt) {
   if (opt.out_dir.empty()) throw Error("--out must name an output directory");
+  const auto t_start = std::chrono::steady_clock::now();
   FitRun run;
   // ---- data
   Dataset data;
@@ -252,8 +255,20 @@ FitRun run_fit(const FitRunOptions& opt) {
                      {"wall_s", d.wall_s}};
   }
   head["plots"] = run.plot_note;
+  run.files.push_back((dir / "summary.json").string());
   head["files"] = run.files;
   io::write_file_atomic(fit_json, head.dump(2) + "\n");
+  // ---- summary.json: inputs, the headline results, wall time and files (details in fit.json)
+  nlohmann::ordered_json results;
+  results["material"] = r.material;
+  results["model"] = r.model_choice;
+  results["shift"] = r.shift.kind_name();
+  results["Tref_C"] = r.shift.Tref_C();
+  if (head.contains("errors") && head["errors"].contains("overall")) results["errors"] = head["errors"]["overall"];
+  if (run.delta) results["delta"] = head["delta"];
+  results["details"] = fit_json;
+  write_run_summary(opt.out_dir, "fit", head["inputs"], results,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), run.files);
   return run;
 }
 

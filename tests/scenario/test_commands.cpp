@@ -169,8 +169,17 @@ TEST_CASE("run_fit: files, errors of a known Burgers law, exact material round t
   o.out_dir = d.file("out");
   o.plots = true;
   const FitRun run = run_fit(o);
-  for (const char* f : {"material.toml", "fit.json", "fit_points.csv", "master_curve.csv", "master_model.csv"})
+  for (const char* f : {"material.toml", "fit.json", "fit_points.csv", "master_curve.csv", "master_model.csv",
+                        "summary.json"})
     CHECK(fs::exists(fs::path(o.out_dir) / f));
+  {
+    const auto sj = nlohmann::json::parse(io::read_text_file(o.out_dir + "/summary.json"));
+    CHECK(sj["command"] == "fit");
+    CHECK(sj["status"] == "complete");
+    CHECK(sj["inputs"]["model"] == "burgers");
+    CHECK(sj["results"]["errors"]["Gstar_pct"].get<double>() == run.result.overall.Gstar_pct);
+    CHECK(sj["wall_s"].get<double>() > 0.0);
+  }
   // The data are the model itself: the fit recovers it (seed 002 errors far below 1 %).
   CHECK(run.result.overall.n == 39);
   CHECK(run.result.overall.Gstar_pct < 0.5);

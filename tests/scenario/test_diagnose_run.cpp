@@ -91,10 +91,20 @@ TEST_CASE("run_diagnose: files and the diagnosis.json contract on synthetic Burg
   TempDir d("macro");
   const DiagnoseRunOptions o = options(d);
   const DiagnoseRun run = run_diagnose(o);
-  for (const char* f : {"diagnosis.json", "report.md", "points.csv", "curves.csv"})
+  for (const char* f : {"diagnosis.json", "report.md", "points.csv", "curves.csv", "summary.json"})
     CHECK(fs::exists(fs::path(o.out_dir) / f));
   const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/diagnosis.json"));
   CHECK(j["command"] == "diagnose");
+  {
+    // summary.json: the headline of diagnosis.json, with the inputs and the wall time.
+    const auto sj = nlohmann::json::parse(io::read_text_file(o.out_dir + "/summary.json"));
+    CHECK(sj["command"] == "diagnose");
+    CHECK(sj["status"] == "complete");
+    CHECK(sj["inputs"] == j["inputs"]);
+    CHECK(sj["results"]["baseline"] == j["baseline"]["errors"]);
+    CHECK(sj["results"]["named_cause"] == j["causes"][0]["id"]);
+    CHECK(sj["wall_s"].get<double>() > 0.0);
+  }
   REQUIRE(j.contains("baseline"));
   CHECK(j["baseline"]["errors"]["n"].get<int>() == 39);
   // The data are the Burgers law with 0.5 % / 0.1 deg of scatter: the baseline fits to about that.
