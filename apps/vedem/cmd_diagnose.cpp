@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/scenario/diagnose_run.hpp"
 
@@ -20,12 +21,6 @@ struct DiagnoseArgs {
   double tref = 0.0, noise_G = 0.0, noise_phase = 0.0;
   bool no_plots = false;
 };
-
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
 
 void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
                           bool noise_phase_given) {
@@ -41,12 +36,12 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& d = run.diagnosis;
   say("vedem diagnose: " + run.data_description);
-  say("  noise (" + d.noise.source + "): |G*| " + g3(100 * std::expm1(d.noise.sigma_lnG)) +
-      " %, phase " + g3(d.noise.sigma_phase_rad * 180.0 / kPi) + " deg");
+  say("  noise (" + d.noise.source + "): |G*| " + format_significant(100 * std::expm1(d.noise.sigma_lnG), 3) +
+      " %, phase " + format_significant(d.noise.sigma_phase_rad * 180.0 / kPi, 3) + " deg");
   say("  baseline " + d.baseline.model.describe() + ": " + d.baseline.quality.errors.text());
   for (std::size_t i = 0; i < d.causes.size(); ++i) {
     const auto& c = d.causes[i];
-    say("  cause " + std::to_string(i + 1) + ": " + c.id + " (BIC gain " + g3(c.score) +
+    say("  cause " + std::to_string(i + 1) + ": " + c.id + " (BIC gain " + format_significant(c.score, 3) +
         "), where: " + c.where.text);
     if (!c.extension.empty()) say("    extension: " + c.extension);
   }
@@ -54,7 +49,7 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
   if (run.dem) {
     const auto& m = *run.dem;
     say("  DEM " + m.scenario + " (" + std::to_string(m.particles) + " particles): delta " +
-        g3(m.baseline.delta) + " (baseline), " + g3(m.extended.delta) + " (extended)");
+        format_significant(m.baseline.delta, 3) + " (baseline), " + format_significant(m.extended.delta, 3) + " (extended)");
     say("    budget: model form " + m.baseline.model_form.text());
     say("            DEM homogenisation " + m.baseline.dem_vs_law.text());
     say("            integration " +
@@ -64,7 +59,7 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
   }
   say("  " + run.plot_note);
   say("  wrote " + a.run.out_dir + "/{diagnosis.json, report.md, points.csv, curves.csv" +
-      (run.files.size() > 4 ? ", ...}" : "}") + " in " + g3(wall) + " s");
+      (run.files.size() > 4 ? ", ...}" : "}") + " in " + format_significant(wall, 3) + " s");
 }
 
 }  // namespace

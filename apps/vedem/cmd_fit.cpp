@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/scenario/fit_run.hpp"
 
@@ -24,12 +25,6 @@ struct FitArgs {
   bool no_plots = false;
   double alpha = 1.0;
 };
-
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
 
 void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
   a.run.fit.Tref_C = tref_given ? std::optional<double>(a.tref) : std::nullopt;
@@ -47,26 +42,26 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
       " C" + (r.vertical ? " + vertical shifts" : ""));
   say("  overall: " + r.overall.text());
   for (const auto& t : r.per_temperature)
-    say("  " + g3(t.T_C) + " C (log10 aT " + g3(t.log10_aT) + "): " + t.errors.text());
+    say("  " + format_significant(t.T_C, 3) + " C (log10 aT " + format_significant(t.log10_aT, 3) + "): " + t.errors.text());
   {
     std::istringstream lines(r.replicates.summary());
     for (std::string line; std::getline(lines, line);) say("  replicates: " + line.substr(line.find_first_not_of(' ')));
   }
   for (const auto& h : r.replicate_handling)
-    say("  replicate " + std::to_string(h.rep) + " at " + g3(h.T_C) + " C " + h.action + " (factor " + g3(h.factor) +
+    say("  replicate " + std::to_string(h.rep) + " at " + format_significant(h.T_C, 3) + " C " + h.action + " (factor " + format_significant(h.factor, 3) +
         "): " + h.reason);
   for (const auto& n : r.notes) say("  note: " + n);
   if (run.delta)
-    say("  delta " + g3(run.delta->delta) + " (alpha " + g3(run.delta->alpha) + ") on " +
+    say("  delta " + format_significant(run.delta->delta, 3) + " (alpha " + format_significant(run.delta->alpha, 3) + ") on " +
         std::to_string(run.delta_particles) + " particles of " + a.run.delta_scenario + "; spread over " +
-        g3(run.delta->freq_Hz.front()) + "-" + g3(run.delta->freq_Hz.back()) + " Hz " + g3(run.delta->spread) +
-        ", DEM-macro phase <= " + g3(run.delta->max_phase_difference_deg) + " deg (" + g3(run.delta->wall_s) + " s)");
+        format_significant(run.delta->freq_Hz.front(), 3) + "-" + format_significant(run.delta->freq_Hz.back(), 3) + " Hz " + format_significant(run.delta->spread, 3) +
+        ", DEM-macro phase <= " + format_significant(run.delta->max_phase_difference_deg, 3) + " deg (" + format_significant(run.delta->wall_s, 3) + " s)");
   say("  " + run.plot_note);
   bool png = false;
   for (const auto& f : run.files) png = png || (f.size() > 4 && f.compare(f.size() - 4, 4, ".png") == 0);
   say("  wrote " + a.run.out_dir +
       "/{material.toml, fit.json, summary.json, fit_points.csv, master_curve.csv, master_model.csv" +
-      (png ? ", *.png}" : "}") + " in " + g3(wall) + " s");
+      (png ? ", *.png}" : "}") + " in " + format_significant(wall, 3) + " s");
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
 
 namespace vedem::diagnose {
@@ -17,12 +18,6 @@ namespace {
 
 constexpr double kDeg = kPi / 180.0;
 constexpr double kLn10 = 2.302585092994046;
-
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
 
 bool liquid(const ExtendedModel& m) { return m.shear.has_free_dashpot(); }
 
@@ -391,7 +386,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
                   " factor(s)): a specimen or geometry problem, not the material";
     evaluate_candidate(cx, st, h, {s});
     h.accepted = true;  // reported first whatever the models do
-    h.verdict = "replicates disagree beyond their scatter; BIC gain " + g3(h.delta_bic);
+    h.verdict = "replicates disagree beyond their scatter; BIC gain " + format_significant(h.delta_bic, 3);
     st.hypotheses.push_back(h);
     st.accepted = 0;
     Cause c;
@@ -438,8 +433,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         bands.push_back({ra.frequency_bands.front().lo, ra.frequency_bands.back().hi});
       h.signature = (ra.structured || ra.size_beyond_noise) && !bands.empty();
       h.evidence = h.signature
-                       ? "misfit of one sign follows reduced frequency (runs z " + g3(ra.runs_z_G) +
-                             " / " + g3(ra.runs_z_phase) + ") in " + ra.where()
+                       ? "misfit of one sign follows reduced frequency (runs z " + format_significant(ra.runs_z_G, 3) +
+                             " / " + format_significant(ra.runs_z_phase, 3) + ") in " + ra.where()
                        : "no reduced-frequency band with structured misfit";
       if (h.signature) {
         const double flo = bands.front().first, fhi = bands.back().second;
@@ -500,7 +495,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
                       (axial_grew ? "axial" : "shear") + " chain (" + before.kind() +
                       " N = " + std::to_string(before.kelvin_count()) + " -> " +
                       std::to_string(after.kelvin_count()) +
-                      "), placed where the misfit lives (aT f " + g3(flo) + "-" + g3(fhi) + " Hz)";
+                      "), placed where the misfit lives (aT f " + format_significant(flo, 3) + "-" + format_significant(fhi, 3) + " Hz)";
       }
       st.hypotheses.push_back(h);
     }
@@ -510,11 +505,11 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       Hypothesis h;
       h.id = "no_terminal_flow";
       h.signature = D.checks.plateau;
-      h.evidence = "phase on the warmest sweep (" + g3(D.checks.plateau_T_C) + " C) " +
+      h.evidence = "phase on the warmest sweep (" + format_significant(D.checks.plateau_T_C, 3) + " C) " +
                    (D.checks.plateau_slope_deg_per_decade > 0 ? "falls" : "rises") +
                    " toward low frequency by " +
-                   g3(std::abs(D.checks.plateau_slope_deg_per_decade)) + " deg per decade (z " +
-                   g3(D.checks.plateau_z) + ")";
+                   format_significant(std::abs(D.checks.plateau_slope_deg_per_decade), 3) + " deg per decade (z " +
+                   format_significant(D.checks.plateau_z, 3) + ")";
       if (h.signature) {
         ExtendedModel a = cur, b = cur;
         a.shear = GKModel::solid(cur.shear.Em_Pa(), cur.shear.kelvin());
@@ -526,7 +521,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         evaluate_candidate(cx, st, h, {a, b});
         h.extension = "free dashpot dropped (solid GK, N = " +
                       std::to_string(h.fit->model.shear.kelvin_count()) + ", equilibrium modulus " +
-                      g3(h.fit->model.shear.equilibrium_modulus_Pa()) + " Pa)";
+                      format_significant(h.fit->model.shear.equilibrium_modulus_Pa(), 3) + " Pa)";
       }
       st.hypotheses.push_back(h);
     }
@@ -543,8 +538,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         evaluate_candidate(cx, st, h, {s});
         std::string b;
         for (std::size_t g = 0; g < temps.size(); ++g)
-          b += (b.empty() ? "" : ", ") + g3(temps[g]) +
-               " C: " + g3(std::pow(10.0, h.fit->model.log10_bT[g]));
+          b += (b.empty() ? "" : ", ") + format_significant(temps[g], 3) +
+               " C: " + format_significant(std::pow(10.0, h.fit->model.log10_bT[g]), 3);
         h.extension = "vertical shift factors bT per temperature (" + b + ")";
         // Physical vertical shifts change smoothly with temperature (monotone, within the fit's
         // noise) and make the isotherms overlap in phase at equal |G*| / bT; factors that do
@@ -565,8 +560,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
               (!(up || down)
                    ? "do not change monotonically with temperature"
                    : "leave the isotherms apart in phase at equal |G*| (van Gurp-Palmen rms " +
-                         g3(after.worst_rms_deg) + " deg)") +
-              ", so they absorb another effect (BIC gain " + g3(h.delta_bic) + ")";
+                         format_significant(after.worst_rms_deg, 3) + " deg)") +
+              ", so they absorb another effect (BIC gain " + format_significant(h.delta_bic, 3) + ")";
         }
       }
       st.hypotheses.push_back(h);
@@ -594,7 +589,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         h.extension =
             "inertia term in the measured torque, G*_measured = G*_material - K w^2, K = 2 h I / "
             "(pi R^4) = " +
-            g3(h.fit->model.inertia_Pa_s2) + " Pa s^2 (fitted)";
+            format_significant(h.fit->model.inertia_Pa_s2, 3) + " Pa s^2 (fitted)";
       }
       st.hypotheses.push_back(h);
     }
@@ -642,7 +637,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       const bool ok = simplification ? h.delta_bic > 0
                                      : h.delta_bic >= opt.delta_bic_min &&
                                            (within || h.explained >= opt.explained_fraction_min);
-      h.verdict = "BIC gain " + g3(h.delta_bic) + ", removes " + g3(100 * h.explained) +
+      h.verdict = "BIC gain " + format_significant(h.delta_bic, 3) + ", removes " + format_significant(100 * h.explained, 3) +
                   " % of the excess chi2" + (ok ? "" : " (not enough)");
       if (ok && (pick < 0 || h.delta_bic > st.hypotheses[static_cast<std::size_t>(pick)].delta_bic))
         pick = static_cast<int>(i);
@@ -659,12 +654,12 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
             if (h.id == "tts_vertical_shift" && h.fit) {
               const calibrate::VgpCheck v = vgp_after_vertical(pts, temps, h.fit->model.log10_bT,
                                                                D.checks.vgp->tolerance_deg);
-              after = ", and still " + g3(v.worst_rms_deg) + " deg after the best vertical shifts";
+              after = ", and still " + format_significant(v.worst_rms_deg, 3) + " deg after the best vertical shifts";
             }
           c.evidence =
               "the isotherms do not superpose: at equal |G*| their phase angles differ by up to " +
-              g3(D.checks.vgp->worst_rms_deg) + " deg rms (van Gurp-Palmen, tolerance " +
-              g3(D.checks.vgp->tolerance_deg) + " deg)" + after +
+              format_significant(D.checks.vgp->worst_rms_deg, 3) + " deg rms (van Gurp-Palmen, tolerance " +
+              format_significant(D.checks.vgp->tolerance_deg, 3) + " deg)" + after +
               ", so neither time-temperature superposition nor vertical shift factors describe "
               "these data "
               "exactly (a thermorheologically complex material, or a temperature-dependent "
@@ -723,8 +718,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       for (const auto& f : D.checks.storage_falls) {
         c.where.T_C.push_back(f.T_C);
         c.where.freq_Hz.push_back({f.f_lo_Hz, f.f_hi_Hz});
-        c.where.text += (c.where.text.empty() ? "" : "; ") + g3(f.T_C) + " C, " + g3(f.f_lo_Hz) +
-                        "-" + g3(f.f_hi_Hz) + " Hz";
+        c.where.text += (c.where.text.empty() ? "" : "; ") + format_significant(f.T_C, 3) + " C, " + format_significant(f.f_lo_Hz, 3) +
+                        "-" + format_significant(f.f_hi_Hz, 3) + " Hz";
       }
       c.where.text =
           "G' falls at " + c.where.text + " (the softest sweeps at the highest frequencies)";
@@ -733,7 +728,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       c.where.T_C = {D.checks.plateau_T_C};
       c.where.reduced_freq_Hz = {{wlo / (2 * kPi), std::min(whi, wlo * 100.0) / (2 * kPi)}};
       c.where.text =
-          "lowest reduced frequencies (the warmest sweep, " + g3(D.checks.plateau_T_C) + " C)";
+          "lowest reduced frequencies (the warmest sweep, " + format_significant(D.checks.plateau_T_C, 3) + " C)";
     } else if (h.id == "tts_vertical_shift") {
       c.where.reduced_freq_Hz.clear();
       c.where.T_C.clear();
@@ -743,7 +738,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         if (std::abs(b) > 0.005) c.where.T_C.push_back(temps[g]);
         bmax = std::max(bmax, std::abs(b));
       }
-      c.where.text = "isotherms away from Tref (|log10 bT| up to " + g3(bmax) + ")";
+      c.where.text = "isotherms away from Tref (|log10 bT| up to " + format_significant(bmax, 3) + ")";
     }
     cur = h.fit->model;
     curq = h.fit->quality;
@@ -788,14 +783,14 @@ std::string Diagnosis::summary() const {
   std::ostringstream o;
   o << "material '" << material << "' (" << modulus << ", " << source << "), baseline "
     << model_name << "\n";
-  o << "  noise (" << noise.source << "): |G*| " << g3(100 * std::expm1(noise.sigma_lnG))
-    << " %, phase " << g3(noise.sigma_phase_rad / kDeg) << " deg\n";
+  o << "  noise (" << noise.source << "): |G*| " << format_significant(100 * std::expm1(noise.sigma_lnG), 3)
+    << " %, phase " << format_significant(noise.sigma_phase_rad / kDeg, 3) << " deg\n";
   o << "  baseline: " << baseline.model.describe() << "\n    " << baseline.quality.errors.text()
     << "\n    " << baseline_residuals.text << "\n";
   for (const auto& l : checks.lines) o << "  check: " << l << "\n";
   for (std::size_t i = 0; i < causes.size(); ++i) {
     const auto& c = causes[i];
-    o << "  cause " << i + 1 << ": " << c.id << " (score " << g3(c.score)
+    o << "  cause " << i + 1 << ": " << c.id << " (score " << format_significant(c.score, 3)
       << "), where: " << c.where.text << "\n";
     if (!c.extension.empty()) o << "    extension: " << c.extension << "\n";
     o << "    evidence: " << c.evidence << "\n";
@@ -812,8 +807,8 @@ std::string Diagnosis::summary() const {
   }
   o << "  extended: " << extended.describe() << "\n    " << extended_quality.errors.text()
     << "\n    " << extended_residuals.text << "\n";
-  o << "  BIC " << g3(baseline.quality.bic) << " -> " << g3(extended_quality.bic) << "; time "
-    << g3(seconds) << " s\n";
+  o << "  BIC " << format_significant(baseline.quality.bic, 3) << " -> " << format_significant(extended_quality.bic, 3) << "; time "
+    << format_significant(seconds, 3) << " s\n";
   for (const auto& n : notes) o << "  note: " << n << "\n";
   return o.str();
 }

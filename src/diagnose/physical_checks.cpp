@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 
+#include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
 
 namespace vedem::diagnose {
@@ -14,12 +15,6 @@ namespace {
 
 constexpr double kDeg = kPi / 180.0;
 constexpr double kLn10 = 2.302585092994046;
-
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
 
 struct SweepPoint {
   double x = 0;      // log10 w
@@ -202,8 +197,8 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
         "of "
         "uncorrected instrument inertia) at";
     for (const auto& f : c.storage_falls)
-      s += " " + g3(f.T_C) + " C " + g3(f.f_lo_Hz) + "-" + g3(f.f_hi_Hz) + " Hz (slope " +
-           g3(f.slope) + ", z " + g3(f.z) + ");";
+      s += " " + format_significant(f.T_C, 3) + " C " + format_significant(f.f_lo_Hz, 3) + "-" + format_significant(f.f_hi_Hz, 3) + " Hz (slope " +
+           format_significant(f.slope, 3) + ", z " + format_significant(f.z, 3) + ");";
     c.lines.push_back(s);
   }
   if (flagged > 0)
@@ -211,7 +206,7 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
                       " point(s) with phase > 90 deg in the file (left out of the fits): "
                       "the measured torque is dominated by inertia there");
   c.lines.push_back("Booij-Thoone (phase vs 90 deg x slope of log|G*|): rms deviation " +
-                    g3(c.booij_thoone_rms_deg) +
+                    format_significant(c.booij_thoone_rms_deg, 3) +
                     " deg over all sweeps (first-order Kramers-Kronig; a few degrees is normal)");
 
   // ---- van Gurp-Palmen
@@ -281,9 +276,9 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
     c.plateau_z = se > 0 ? b / se : 0.0;
     c.plateau = b > 0 && c.plateau_z > opt.z_critical;
     c.lines.push_back(
-        std::string("lowest frequencies of the warmest sweep (") + g3(c.plateau_T_C) +
+        std::string("lowest frequencies of the warmest sweep (") + format_significant(c.plateau_T_C, 3) +
         " C): phase " + (b > 0 ? "falls" : "rises") + " toward low frequency by " +
-        g3(std::abs(b)) + " deg per decade (z " + g3(c.plateau_z) + "): " +
+        format_significant(std::abs(b), 3) + " deg per decade (z " + format_significant(c.plateau_z, 3) + "): " +
         (c.plateau ? "an elastic plateau (no terminal flow in sight)" : "consistent with flow"));
   }
 
@@ -346,10 +341,10 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
                            std::abs(zmean) > opt.z_critical;
       c.lines.push_back(
           "shear and axial sweeps at " + std::to_string(n) +
-          " equal (T, f): |E*|/|G*| = " + g3(c.ratio_mean) + ", changing by " +
-          g3(100 * c.ratio_slope_per_decade) + " % per decade (z " + g3(c.ratio_z) +
-          "); phase difference " + g3(c.phase_diff_mean_deg) + " deg, changing " +
-          g3(c.phase_diff_slope_deg) + " deg per decade (z " + g3(c.phase_diff_z) +
+          " equal (T, f): |E*|/|G*| = " + format_significant(c.ratio_mean, 3) + ", changing by " +
+          format_significant(100 * c.ratio_slope_per_decade, 3) + " % per decade (z " + format_significant(c.ratio_z, 3) +
+          "); phase difference " + format_significant(c.phase_diff_mean_deg, 3) + " deg, changing " +
+          format_significant(c.phase_diff_slope_deg, 3) + " deg per decade (z " + format_significant(c.phase_diff_z, 3) +
           "): " + (c.shear_axial_vary ? "one chain cannot carry both" : "one chain carries both"));
     } else {
       c.lines.push_back("shear and axial rows share too few (T, f) points to compare directly");

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 
+#include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
 
 namespace vedem::diagnose {
@@ -13,12 +14,6 @@ namespace vedem::diagnose {
 namespace {
 
 constexpr double kDeg = kPi / 180.0;
-
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
 
 // Runs z-score of the signs of `v` (sequences given as index lists).
 double runs_z(const std::vector<std::vector<double>>& seqs) {
@@ -159,10 +154,10 @@ ResidualAnalysis analyse_residuals(const std::vector<DataPoint>& pts, const Exte
   for (const auto& [T, v] : byT)
     a.temperature_bands.push_back(make_band("T_C", T, T, v, nz, opt.z_critical));
 
-  a.text = "chi2 |G*| " + g3(a.chi2_G) + ", phase " + g3(a.chi2_phase) + " for " + g3(a.expected) +
-           " +- " + g3(a.allowance) +
-           " expected from the noise; runs of one sign z = " + g3(a.runs_z_G) + " (|G*|), " +
-           g3(a.runs_z_phase) + " (phase): " +
+  a.text = "chi2 |G*| " + format_significant(a.chi2_G, 3) + ", phase " + format_significant(a.chi2_phase, 3) + " for " + format_significant(a.expected, 3) +
+           " +- " + format_significant(a.allowance, 3) +
+           " expected from the noise; runs of one sign z = " + format_significant(a.runs_z_G, 3) + " (|G*|), " +
+           format_significant(a.runs_z_phase, 3) + " (phase): " +
            (a.within_noise ? "within the noise"
                            : std::string(a.size_beyond_noise ? "misfit beyond the noise" : "") +
                                  (a.size_beyond_noise && a.structured ? ", " : "") +
@@ -183,15 +178,15 @@ std::string ResidualAnalysis::where() const {
       if (std::abs(frequency_bands[j].mean_dphase_deg) > std::abs(mp))
         mp = frequency_bands[j].mean_dphase_deg;
     }
-    s += (s.empty() ? "" : "; ") + std::string("aT f ") + g3(frequency_bands[i].lo) + "-" +
-         g3(frequency_bands[j - 1].hi) + " Hz (mean model-minus-data up to |G*| " + g3(mg) +
-         " %, phase " + g3(mp) + " deg)";
+    s += (s.empty() ? "" : "; ") + std::string("aT f ") + format_significant(frequency_bands[i].lo, 3) + "-" +
+         format_significant(frequency_bands[j - 1].hi, 3) + " Hz (mean model-minus-data up to |G*| " + format_significant(mg, 3) +
+         " %, phase " + format_significant(mp, 3) + " deg)";
     i = j - 1;
   }
   for (const auto& b : temperature_bands)
     if (b.significant)
-      s += (s.empty() ? "" : "; ") + g3(b.lo) + " C (|G*| " + g3(b.mean_dG_pct) + " %, phase " +
-           g3(b.mean_dphase_deg) + " deg)";
+      s += (s.empty() ? "" : "; ") + format_significant(b.lo, 3) + " C (|G*| " + format_significant(b.mean_dG_pct, 3) + " %, phase " +
+           format_significant(b.mean_dphase_deg, 3) + " deg)";
   return s.empty() ? "nowhere significant" : s;
 }
 

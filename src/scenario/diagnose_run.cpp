@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/experiment/delta_calibration.hpp"
 #include "vedem/experiment/plate_tests.hpp"
@@ -35,12 +36,6 @@ using diagnose::Diagnosis;
 using diagnose::ExtendedModel;
 
 constexpr double kDeg = kPi / 180.0;
-
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
 
 json errors_json(const calibrate::ErrorSummary& e) {
   return {{"n", e.n},
@@ -184,7 +179,7 @@ std::string curves_csv(const Diagnosis& d) {
 }
 
 std::string errors_line(const calibrate::ErrorSummary& e) {
-  return "|G*| " + g3(e.Gstar_pct) + " %, phase " + g3(e.phase_pct) + " % (" + g3(e.phase_deg) +
+  return "|G*| " + format_significant(e.Gstar_pct, 3) + " %, phase " + format_significant(e.phase_pct, 3) + " % (" + format_significant(e.phase_deg, 3) +
          " deg)";
 }
 
@@ -211,8 +206,8 @@ std::string report_md(const Diagnosis& d, const DiagnoseRun& run) {
   o << "# Diagnosis: " << (d.material.empty() ? std::string("material") : d.material)
     << " against a " << d.model_name << " law\n\n";
   o << "Data: " << run.data_description << ".\n\n";
-  o << "Measurement noise (" << d.noise.source << "): " << g3(100 * std::expm1(d.noise.sigma_lnG))
-    << " % in |G*|, " << g3(d.noise.sigma_phase_rad / kDeg) << " deg in phase.\n\n";
+  o << "Measurement noise (" << d.noise.source << "): " << format_significant(100 * std::expm1(d.noise.sigma_lnG), 3)
+    << " % in |G*|, " << format_significant(d.noise.sigma_phase_rad / kDeg, 3) << " deg in phase.\n\n";
   o << "## Finding\n\n";
   for (std::size_t i = 0; i < d.causes.size(); ++i) {
     const auto& c = d.causes[i];
@@ -221,7 +216,7 @@ std::string report_md(const Diagnosis& d, const DiagnoseRun& run) {
     if (!c.extension.empty()) o << "   - remedy: " << c.extension << "\n";
     if (c.id != "none" && c.id != "unexplained")
       o << "   - error " << errors_line(c.errors_before) << " -> " << errors_line(c.errors_after)
-        << "; BIC gain " << g3(c.score) << "\n";
+        << "; BIC gain " << format_significant(c.score, 3) << "\n";
     o << "   - evidence: " << c.evidence << "\n";
   }
   o << "\n## Checks that need no model\n\n";
@@ -229,19 +224,19 @@ std::string report_md(const Diagnosis& d, const DiagnoseRun& run) {
   o << "\n## Gain\n\n| | baseline | extended |\n|---|---|---|\n";
   o << "| law | " << d.baseline.model.describe() << " | " << d.extended.describe() << " |\n";
   o << "| parameters | " << d.baseline.quality.k << " | " << d.extended_quality.k << " |\n";
-  o << "| mean error of abs(G*) (%) | " << g3(d.baseline.quality.errors.Gstar_pct) << " | "
-    << g3(d.extended_quality.errors.Gstar_pct) << " |\n";
-  o << "| mean error of phase (%) | " << g3(d.baseline.quality.errors.phase_pct) << " | "
-    << g3(d.extended_quality.errors.phase_pct) << " |\n";
-  o << "| mean error of phase (deg) | " << g3(d.baseline.quality.errors.phase_deg) << " | "
-    << g3(d.extended_quality.errors.phase_deg) << " |\n";
-  o << "| BIC | " << g3(d.baseline.quality.bic) << " | " << g3(d.extended_quality.bic) << " |\n";
+  o << "| mean error of abs(G*) (%) | " << format_significant(d.baseline.quality.errors.Gstar_pct, 3) << " | "
+    << format_significant(d.extended_quality.errors.Gstar_pct, 3) << " |\n";
+  o << "| mean error of phase (%) | " << format_significant(d.baseline.quality.errors.phase_pct, 3) << " | "
+    << format_significant(d.extended_quality.errors.phase_pct, 3) << " |\n";
+  o << "| mean error of phase (deg) | " << format_significant(d.baseline.quality.errors.phase_deg, 3) << " | "
+    << format_significant(d.extended_quality.errors.phase_deg, 3) << " |\n";
+  o << "| BIC | " << format_significant(d.baseline.quality.bic, 3) << " | " << format_significant(d.extended_quality.bic, 3) << " |\n";
   o << "| residuals | " << (d.baseline_residuals.within_noise ? "within noise" : "beyond noise")
     << " | " << (d.extended_residuals.within_noise ? "within noise" : "beyond noise") << " |\n\n";
   o << "Per temperature (mean |G*| error %, phase error deg, baseline -> extended):\n\n";
   for (const auto& t : d.per_temperature)
-    o << "- " << g3(t.T_C) << " C: " << g3(t.before.Gstar_pct) << " % / " << g3(t.before.phase_deg)
-      << " deg -> " << g3(t.after.Gstar_pct) << " % / " << g3(t.after.phase_deg) << " deg\n";
+    o << "- " << format_significant(t.T_C, 3) << " C: " << format_significant(t.before.Gstar_pct, 3) << " % / " << format_significant(t.before.phase_deg, 3)
+      << " deg -> " << format_significant(t.after.Gstar_pct, 3) << " % / " << format_significant(t.after.phase_deg, 3) << " deg\n";
   o << "\nErrors are seed 002's: mean relative error of |G*| and of the phase angle, and the mean "
        "phase error "
        "in degrees, against every measured point at its own temperature. The causes are ranked by "
@@ -537,16 +532,16 @@ json dem_json(const DemDiagnosis& dm, int per_T) {
 std::string dem_report(const DemDiagnosis& dm) {
   std::ostringstream o;
   o << "\n## DEM (" << dm.scenario << ", " << dm.particles << " particles)\n\n";
-  o << "The fitted law in every bond (alpha " << g3(dm.alpha)
+  o << "The fitted law in every bond (alpha " << format_significant(dm.alpha, 3)
     << "), delta calibrated at Tref in one quasi-static "
-    << "solve: " << g3(dm.baseline.delta) << " (baseline), " << g3(dm.extended.delta)
+    << "solve: " << format_significant(dm.baseline.delta, 3) << " (baseline), " << format_significant(dm.extended.delta, 3)
     << " (extended); frequency-domain DEM " << (dm.inertia ? "with" : "without")
     << " inertia at each isotherm's physical frequencies.\n\n";
   o << "Error budget of the DEM baseline (seed 002 errors over the same shear points):\n\n"
     << "| part | abs(G*) (%) | phase (%) | phase (deg) |\n|---|---|---|---|\n";
   auto row = [&](const std::string& name, const calibrate::ErrorSummary& e) {
-    o << "| " << name << " | " << g3(e.Gstar_pct) << " | " << g3(e.phase_pct) << " | "
-      << g3(e.phase_deg) << " |\n";
+    o << "| " << name << " | " << format_significant(e.Gstar_pct, 3) << " | " << format_significant(e.phase_pct, 3) << " | "
+      << format_significant(e.phase_deg, 3) << " |\n";
   };
   row("model form (law vs data)", dm.baseline.model_form);
   row("DEM homogenisation (DEM vs law)", dm.baseline.dem_vs_law);
@@ -557,8 +552,8 @@ std::string dem_report(const DemDiagnosis& dm) {
   row("total (DEM vs data)", dm.baseline.dem_vs_data);
   o << "\nIntegration: " << dm.integration.reason << ". Signal reading: "
     << (dm.integration.measured
-            ? "last two cycles differ by " + g3(100.0 * dm.integration.max_cycle_amplitude_change) +
-                  " % in amplitude and " + g3(dm.integration.max_cycle_phase_change_deg) +
+            ? "last two cycles differ by " + format_significant(100.0 * dm.integration.max_cycle_amplitude_change, 3) +
+                  " % in amplitude and " + format_significant(dm.integration.max_cycle_phase_change_deg, 3) +
                   " deg in phase"
             : std::string("not measured (no signal is read in the frequency domain)"))
     << ".\n\n";
@@ -566,13 +561,13 @@ std::string dem_report(const DemDiagnosis& dm) {
     << "| T (C) | macro baseline | DEM baseline | macro extended | DEM extended "
        "|\n|---|---|---|---|---|\n";
   auto cell = [](const calibrate::ErrorSummary& e) {
-    return g3(e.Gstar_pct) + " / " + g3(e.phase_deg);
+    return format_significant(e.Gstar_pct, 3) + " / " + format_significant(e.phase_deg, 3);
   };
   for (std::size_t i = 0;
        i < dm.baseline.per_temperature.size() && i < dm.extended.per_temperature.size(); ++i) {
     const auto& b = dm.baseline.per_temperature[i];
     const auto& e = dm.extended.per_temperature[i];
-    o << "| " << g3(b.T_C) << " | " << cell(b.law_vs_data) << " | " << cell(b.dem_vs_data) << " | "
+    o << "| " << format_significant(b.T_C, 3) << " | " << cell(b.law_vs_data) << " | " << cell(b.dem_vs_data) << " | "
       << cell(e.law_vs_data) << " | " << cell(e.dem_vs_data) << " |\n";
   }
   o << "| all | " << cell(dm.baseline.model_form) << " | " << cell(dm.baseline.dem_vs_data) << " | "

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vedem/core/format.hpp"
 #include "vedem/calibrate/seed002.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
@@ -32,13 +33,6 @@ std::string joined_values(const std::vector<double>& v) {
   std::string s;
   for (double x : v) s += (s.empty() ? "" : ", ") + format_value(x);
   return s;
-}
-
-// Four significant digits, for progress lines.
-std::string short_value(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
 }
 
 }  // namespace
@@ -170,7 +164,7 @@ FitRun run_fit(const FitRunOptions& opt) {
     if (opt.progress)
       opt.progress("vedem fit: calibrating delta on " + std::to_string(built.specimen.particles.size()) +
                    " particles (alpha " + format_value(alpha) + ", frequency domain at " +
-                   short_value(wlo / (2.0 * kPi)) + " and " + short_value(whi / (2.0 * kPi)) + " Hz) ...");
+                   format_significant(wlo / (2.0 * kPi), 4) + " and " + format_significant(whi / (2.0 * kPi), 4) + " Hz) ...");
     run.delta = calibrate_delta(built.specimen, r.model, alpha, so, {wlo / (2.0 * kPi), whi / (2.0 * kPi)});
     run.delta_particles = built.specimen.particles.size();
     material.dem = io::DemFactors{run.delta->delta, alpha};

@@ -13,6 +13,7 @@
 #include <optional>
 #include <sstream>
 
+#include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/experiment/steady_state.hpp"
@@ -49,35 +50,12 @@ double thread_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-std::string g4(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-
 json counters_json(const IntegratorSummary& s) {
   return {{"integrator", s.integrator},     {"linear_solver", s.linear_solver}, {"steps", s.steps},
           {"rhs_evals", s.rhs_evals},       {"jac_evals", s.jac_evals},         {"factorizations", s.factorizations},
           {"newton_iters", s.newton_iters}, {"newton_conv_fails", s.newton_conv_fails},
           {"error_test_fails", s.error_test_fails}, {"last_order", s.last_order}, {"last_step_s", s.last_step_s},
           {"dt_s", s.dt_s},                 {"mass_scale", s.mass_scale},       {"wall_s", s.wall_s}};
-}
-
-void add_counters(IntegratorSummary& total, const IntegratorSummary& s) {
-  if (total.integrator.empty()) total.integrator = s.integrator;
-  if (total.linear_solver.empty()) total.linear_solver = s.linear_solver;
-  total.steps += s.steps;
-  total.rhs_evals += s.rhs_evals;
-  total.jac_evals += s.jac_evals;
-  total.factorizations += s.factorizations;
-  total.newton_iters += s.newton_iters;
-  total.newton_conv_fails += s.newton_conv_fails;
-  total.error_test_fails += s.error_test_fails;
-  total.last_order = s.last_order;
-  total.last_step_s = s.last_step_s;
-  total.dt_s = s.dt_s;
-  total.mass_scale = s.mass_scale;
-  total.wall_s += s.wall_s;
 }
 
 // strain: the test's strain amplitude (creep: an estimate), which sets CVODE's tolerance scales
@@ -428,7 +406,7 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
                  {"mpi_built", mpi_built()},
                  {"resumed", resuming}};
     progress("vedem simulate: " + std::to_string(st.particles) + " particles, " + std::to_string(L.active_contacts) +
-             " contacts, state " + std::to_string(L.state) + ", system built in " + g4(first->system_s) + " s; " +
+             " contacts, state " + std::to_string(L.state) + ", system built in " + format_significant(first->system_s, 4) + " s; " +
              test_kind_name(sc.test.kind) + " with " + integrator_kind_name(sc.integrator.kind) + "; " +
              std::to_string(items.size()) + " items on " + std::to_string(world.size) + " rank(s) x " +
              std::to_string(opt.threads) + " thread(s)");
@@ -475,7 +453,7 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
         s.dt_s = c["dt_s"];
         s.mass_scale = c["mass_scale"];
         s.wall_s = c["wall_s"];
-        add_counters(total, s);
+        add_integrator_counters(total, s);
       }
       const std::string sv = ensemble ? std::to_string(items[i].seed) + "," : "";
       for (const json& e : r["entries"]) {
@@ -679,7 +657,7 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
     const std::size_t here = finished_now - finished_before, left = items.size() - finished_now;
     if (here == 0 || left == 0) return "";
     const double per_item = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_queue).count() / here;
-    return ", about " + g4(per_item * static_cast<double>(left)) + " s left";
+    return ", about " + format_significant(per_item * static_cast<double>(left), 4) + " s left";
   };
   bool stopped = false;
   auto done = [&](std::size_t idx, const std::string& text) {
@@ -704,16 +682,16 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
     }
     if (dynamic) {
       const json& e = r["entries"][0];
-      progress("vedem simulate: point " + n + ": " + who + g4(w.freq_Hz) + " Hz, |" + (axial ? "E" : "G") + "*| " +
-               g4(e[mod]) + " Pa (macro " + g4(e["macro_" + mod]) + "), phase " + g4(e["phase_deg"]) +
-               " deg (macro " + g4(e["macro_phase_deg"]) + "), " + e["integrator"].get<std::string>() + ", " +
-               std::to_string(e["steps"].get<long>()) + " steps, " + g4(e["wall_s"]) + " s" +
+      progress("vedem simulate: point " + n + ": " + who + format_significant(w.freq_Hz, 4) + " Hz, |" + (axial ? "E" : "G") + "*| " +
+               format_significant(e[mod], 4) + " Pa (macro " + format_significant(e["macro_" + mod], 4) + "), phase " + format_significant(e["phase_deg"], 4) +
+               " deg (macro " + format_significant(e["macro_phase_deg"], 4) + "), " + e["integrator"].get<std::string>() + ", " +
+               std::to_string(e["steps"].get<long>()) + " steps, " + format_significant(e["wall_s"], 4) + " s" +
                (e.value("steady", true) ? "" : " (NOT steady)") + time_left());
     } else {
       const json& es = r["entries"];
       progress("vedem simulate: " + std::string(test_kind_name(sc.test.kind)) + ", " + who +
-               std::to_string(es.size()) + " output times to " + g4(es.empty() ? 0.0 : es.back()["t_s"].get<double>()) +
-               " s, " + std::to_string(r["counters"]["steps"].get<long>()) + " steps, " + g4(r["wall_s"]) + " s" +
+               std::to_string(es.size()) + " output times to " + format_significant(es.empty() ? 0.0 : es.back()["t_s"].get<double>(), 4) +
+               " s, " + std::to_string(r["counters"]["steps"].get<long>()) + " steps, " + format_significant(r["wall_s"], 4) + " s" +
                time_left());
     }
   };
@@ -744,11 +722,11 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
     const std::string vtk = (dir / "particles.vtk").string();
     io::write_file_atomic(vtk, particles_vtk(sp, sys.particle_displacement(y.data(), s0),
                                              sys.particle_stress(y.data(), s0),
-                                             "vedem simulate: steady state at " + g4(f) + " Hz, peak plate motion"));
+                                             "vedem simulate: steady state at " + format_significant(f, 4) + " Hz, peak plate motion"));
     run.files.push_back(vtk);
     const std::string cvtk = (dir / "contacts.vtk").string();
     io::write_file_atomic(cvtk, contacts_vtk(sp, sys, y.data(), s0,
-                                             "vedem simulate: contact forces at " + g4(f) + " Hz, peak plate motion"));
+                                             "vedem simulate: contact forces at " + format_significant(f, 4) + " Hz, peak plate motion"));
     run.files.push_back(cvtk);
     j["vtk"] = {{"file", vtk},
                 {"contacts_file", cvtk},
@@ -803,9 +781,9 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
       dmax = std::max(dmax, dphi);
     }
     j["identity"] = {{"ratio_to_macro_min", rmin}, {"ratio_to_macro_max", rmax}, {"max_abs_phase_minus_macro_deg", dmax}};
-    run.lines.push_back("  DEM / macro " + std::string(axial ? "|E*|" : "|G*|") + " ratio " + g4(rmin) +
-                        (rmax != rmin ? " to " + g4(rmax) : std::string()) + ", largest |phase - macro phase| " +
-                        g4(dmax) + " deg");
+    run.lines.push_back("  DEM / macro " + std::string(axial ? "|E*|" : "|G*|") + " ratio " + format_significant(rmin, 4) +
+                        (rmax != rmin ? " to " + format_significant(rmax, 4) : std::string()) + ", largest |phase - macro phase| " +
+                        format_significant(dmax, 4) + " deg");
   }
   const std::size_t nfailed = j["failed_items"].size();
   flush(nfailed ? "complete: " + std::to_string(nfailed) + " of " + std::to_string(items.size()) + " items failed"
@@ -818,7 +796,7 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
                 f0["id"].get<std::string>() + " " + f0["inputs"].dump() + ": " + f0["error"].get<std::string>());
   }
   run.lines.insert(run.lines.begin(), "vedem simulate: " + std::to_string(j["results"].size()) + " results in " +
-                                          g4(seconds_since(t_start)) + " s -> " + opt.out_dir + "/summary.json");
+                                          format_significant(seconds_since(t_start), 4) + " s -> " + opt.out_dir + "/summary.json");
   return run;
 }
 

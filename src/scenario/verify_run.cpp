@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vedem/core/format.hpp"
 #include "vedem/contact/gk_chain.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/experiment/plate_tests.hpp"
@@ -197,12 +198,6 @@ double explicit_order_case() {
   return std::abs(o1 - 2.0) > std::abs(o2 - 2.0) ? o1 : o2;  // the one further from 2
 }
 
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
-
 }  // namespace
 
 VerifyRun run_verification(const VerifyOptions& opt) {
@@ -274,9 +269,9 @@ VerifyRun run_verification(const VerifyOptions& opt) {
     run.failed += c.passed ? 0 : 1;
     if (opt.progress)
       opt.progress("vedem verify: [" + std::to_string(k + 1) + "/" + std::to_string(specs.size()) + "] " + c.id + ": " +
-                   (c.passed ? "pass" : "FAIL") + ", " + g3(c.measured) + " " + c.unit + " (" +
-                   (c.rule == "within" ? g3(c.target) + " +/- " : std::string("<= ")) + g3(c.bound) + "), " +
-                   g3(c.wall_s) + " s" + (failure.empty() ? "" : ": " + failure));
+                   (c.passed ? "pass" : "FAIL") + ", " + format_significant(c.measured, 3) + " " + c.unit + " (" +
+                   (c.rule == "within" ? format_significant(c.target, 3) + " +/- " : std::string("<= ")) + format_significant(c.bound, 3) + "), " +
+                   format_significant(c.wall_s, 3) + " s" + (failure.empty() ? "" : ": " + failure));
     run.cases.push_back(c);
   }
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count();
