@@ -326,7 +326,9 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
   } else {
     // A flexible smoother of the data, not the baseline: GK with N by BIC (equal weights), whose
     // residuals' second differences along frequency hold the noise and little else.
-    NoiseModel unit{1.0, 1.0, 0, "unit"};
+    NoiseModel unit;
+    unit.sigma_lnG = unit.sigma_phase_rad = 1.0;
+    unit.source = "unit";
     ExtendedModel smooth = start;
     if (opt.model != "gk") {
       calibrate::FitOptions fg = fo;
@@ -346,6 +348,23 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       if (settled) break;
     }
     D.noise = w;
+  }
+  {
+    // The resolution floor (extended_model.hpp NoiseModel): no noise estimate falls below it.
+    std::vector<double> mod, ph;
+    for (const auto& p : pts) {
+      mod.push_back(p.modulus_Pa);
+      ph.push_back(p.phase_deg);
+    }
+    const auto [rg, rp] = recorded_resolution(mod, ph);
+    D.noise.resolution_lnG = rg;
+    D.noise.resolution_phase_rad = rp;
+    D.noise.resolution_source =
+        "recorded precision of the values (median rounding) or 1e3 machine epsilons, the larger";
+    if (!opt.noise_Gstar_pct) {
+      D.noise.sigma_lnG = std::max(D.noise.sigma_lnG, rg);
+      D.noise.sigma_phase_rad = std::max(D.noise.sigma_phase_rad, rp);
+    }
   }
 
   // ---- baseline
@@ -784,7 +803,9 @@ std::string Diagnosis::summary() const {
   o << "material '" << material << "' (" << modulus << ", " << source << "), baseline "
     << model_name << "\n";
   o << "  noise (" << noise.source << "): |G*| " << format_significant(100 * std::expm1(noise.sigma_lnG), 3)
-    << " %, phase " << format_significant(noise.sigma_phase_rad / kDeg, 3) << " deg\n";
+    << " %, phase " << format_significant(noise.sigma_phase_rad / kDeg, 3)
+    << " deg; resolution floor " << format_significant(100 * noise.resolution_lnG, 3) << " %, "
+    << format_significant(noise.resolution_phase_rad / kDeg, 3) << " deg\n";
   o << "  baseline: " << baseline.model.describe() << "\n    " << baseline.quality.errors.text()
     << "\n    " << baseline_residuals.text << "\n";
   for (const auto& l : checks.lines) o << "  check: " << l << "\n";

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "vedem/core/error.hpp"
@@ -134,7 +135,38 @@ bool residuals(const std::vector<DataPoint>& pts, const ExtendedModel& m, const 
   return true;
 }
 
+// Standard deviation of the rounding of x as recorded: the fewest significant digits d that
+// reproduce x exactly, a rounding unit u = 10^(floor(log10 |x|) - d + 1), uniform rounding u/sqrt(12).
+double rounding_sd(double x) {
+  if (!(std::abs(x) > 0.0) || !std::isfinite(x)) return 0.0;
+  char buf[64];
+  int d = 1;
+  for (; d < 17; ++d) {
+    std::snprintf(buf, sizeof buf, "%.*e", d - 1, x);
+    if (std::strtod(buf, nullptr) == x) break;
+  }
+  const double e = std::floor(std::log10(std::abs(x)));
+  return std::pow(10.0, e - d + 1) / std::sqrt(12.0);
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 }  // namespace
+
+std::pair<double, double> recorded_resolution(const std::vector<double>& modulus_Pa,
+                                              const std::vector<double>& phase_deg) {
+  // The double-precision evaluation of a law (sums of a few dozen complex terms, log, atan2).
+  const double arithmetic = 1e3 * std::numeric_limits<double>::epsilon();
+  std::vector<double> g, p;
+  for (double x : modulus_Pa)
+    if (x > 0.0) g.push_back(rounding_sd(x) / x);
+  for (double x : phase_deg) p.push_back(rounding_sd(x) * kDeg);
+  return {std::max(arithmetic, median_of(g)), std::max(arithmetic, median_of(p))};
+}
 
 std::complex<double> ExtendedModel::predict(const DataPoint& p) const {
   const std::size_t g = static_cast<std::size_t>(p.group);

@@ -114,10 +114,15 @@ ResidualAnalysis analyse_residuals(const std::vector<DataPoint>& pts, const Exte
   std::vector<std::vector<double>> sg, sp;
   for (auto& [key, v] : sweeps) {
     std::sort(v.begin(), v.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    // A residual within z_critical resolution floors of zero has no sign (it is below what the
+    // data record and the arithmetic resolve): counted as neither + nor - in the runs.
     std::vector<double> g, p;
     for (const auto& e : v) {
-      g.push_back(e.second->z_G);
-      p.push_back(e.second->z_phase);
+      const PointResidual& r = *e.second;
+      g.push_back(std::abs(r.d_lnG) > opt.z_critical * nz.resolution_lnG ? r.z_G : 0.0);
+      p.push_back(std::abs(r.d_phase_deg * kDeg) > opt.z_critical * nz.resolution_phase_rad
+                      ? r.z_phase
+                      : 0.0);
     }
     sg.push_back(g);
     sp.push_back(p);

@@ -794,7 +794,10 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   j["noise"] = {{"source", d.noise.source},
                 {"sigma_Gstar_pct", 100 * std::expm1(d.noise.sigma_lnG)},
                 {"sigma_phase_deg", d.noise.sigma_phase_rad / kDeg},
-                {"dof", d.noise.dof}};
+                {"dof", d.noise.dof},
+                {"resolution_Gstar_pct", 100 * d.noise.resolution_lnG},
+                {"resolution_phase_deg", d.noise.resolution_phase_rad / kDeg},
+                {"resolution_source", d.noise.resolution_source}};
   j["replicates"] = {{"summary", d.replicates.summary()},
                      {"reference_rep", d.replicates.reference_rep},
                      {"findings", json::array()}};

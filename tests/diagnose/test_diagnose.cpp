@@ -275,3 +275,32 @@ TEST_CASE("diagnose: a stated noise model is used as given", "[diagnose]") {
     CHECK(d.causes.front().id == "tts_vertical_shift");
   }
 }
+
+TEST_CASE("diagnose: noise-free null cases (the baseline's own law, no noise) -> none",
+          "[diagnose]") {
+  // Exact data: replicates agree to the last bit, so there is no replicate scatter and the
+  // second differences of a smoother's residuals are roundoff. What is significant must then be
+  // judged against what the data and the fit can resolve (diagnose.hpp, the resolution floor).
+  SECTION("GK data, GK baseline") {
+    testing::CaseSpec c;
+    c.noise_G_pct = 0.0;
+    c.noise_phase_deg = 0.0;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "none");
+    CHECK(d.causes.size() == 1);
+  }
+  SECTION("Burgers data, Burgers baseline") {
+    testing::CaseSpec c;
+    c.truth = GKModel::burgers(1e7, 1e5, 1e4, 1e3);
+    c.temps = {28, 46, 64};
+    c.noise_G_pct = 0.0;
+    c.noise_phase_deg = 0.0;
+    testing::Generated g;
+    const Diagnosis d = run(c, "burgers", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "none");
+    CHECK(d.causes.size() == 1);
+  }
+}

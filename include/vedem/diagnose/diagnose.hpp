@@ -5,6 +5,9 @@
 //      differences along frequency of the residuals of a flexible smoother (GK, N by BIC, refitted
 //      with each new estimate as weights until it settles; smooth misfit cancels in them):
 //      sigma = 1.4826 MAD(r_{i-1} - 2 r_i + r_{i+1}) / sqrt(6)
+//      never below the resolution floor (NoiseModel::resolution_*: the recorded precision of the
+//      values, or double-precision arithmetic), below which a residual has no sign: exact data
+//      generated from the baseline's own law give `none`, not structure made of roundoff
 //   2. baseline: the named law (burgers | gk | gk:N) fitted by calibrate::fit_material with free
 //      shifts, then refined jointly with the shifts against the noise (extended_model.hpp)
 //   3. residuals (residuals.hpp) and model-free checks (physical_checks.hpp)

@@ -48,7 +48,21 @@ struct NoiseModel {
   double sigma_phase_rad = 0.0;  // [rad]
   int dof = 0;         // degrees of freedom behind the estimate (0: stated, taken as exact)
   std::string source;  // "replicates" | "stated" | "residual second differences"
+  // The resolution floor: residuals smaller than this are below what the data record and the
+  // arithmetic resolve, so they carry no sign (residuals.hpp, runs test). Per component, the
+  // larger of the recorded precision (the rounding of each value as written: the shortest decimal
+  // that reproduces it has d significant digits, a rounding unit u = 10^(e - d + 1), uniform
+  // rounding of standard deviation u / sqrt(12); the median over the points, relative for |G*|,
+  // absolute for the phase) and the double-precision evaluation of a law, 1e3 machine epsilons
+  // (the exact-data fits of tests/diagnose converge to residuals of ~3e-15).
+  double resolution_lnG = 0.0;        // [-]
+  double resolution_phase_rad = 0.0;  // [rad]
+  std::string resolution_source;
 };
+
+// The resolution floor of measured values (NoiseModel::resolution_*): {ln|X*| [-], phase [rad]}.
+std::pair<double, double> recorded_resolution(const std::vector<double>& modulus_Pa,
+                                              const std::vector<double>& phase_deg);
 
 struct ExtendedModel {
   GKModel shear = GKModel::maxwell(1.0, 1.0);  // the law of shear rows (and of axial rows times c)

@@ -8,7 +8,9 @@
 //   structure:  Wald-Wolfowitz runs of one sign along frequency within each sweep (one replicate at
 //               one temperature), summed over the sweeps: with independent noise the count of runs
 //               has mean sum (1 + 2 n+ n- / n) and variance sum 2 n+ n- (2 n+ n- - n) / (n^2
-//               (n-1)); too few runs (z < -z_crit) is misfit that follows frequency.
+//               (n-1)); too few runs (z < -z_crit) is misfit that follows frequency. A residual
+//               within z_crit resolution floors of zero (NoiseModel::resolution_*) has no sign
+//               and is left out of the runs (exact data: roundoff signs are not structure).
 //   where:      mean residual in bands of reduced frequency (whole decades of aT f, merged to at
 //               least min_band_points) and per temperature, significant when |mean z| sqrt(n_b) >
 //               z_crit.
