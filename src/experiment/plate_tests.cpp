@@ -1,5 +1,6 @@
 #include "vedem/experiment/plate_tests.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -30,9 +31,11 @@ void check_times(const std::vector<double>& t, const char* what) {
 // and no resume it is one integrator from rest, exactly the plain run.
 class SegmentedRun {
  public:
+  // end_s: the simulated time the test ends at (for progress reports).
   SegmentedRun(const DemSystem& sys, PlateInput input, const IntegratorFactory& make, const CheckpointPolicy& pol,
-               std::string test, std::function<void(TestCheckpoint&)> fill)
-      : sys_(sys), input_(std::move(input)), make_(make), pol_(pol), test_(std::move(test)), fill_(std::move(fill)) {
+               std::string test, double end_s, std::function<void(TestCheckpoint&)> fill)
+      : sys_(sys), input_(std::move(input)), make_(make), pol_(pol), test_(std::move(test)), fill_(std::move(fill)),
+        end_s_(end_s), wall0_(std::chrono::steady_clock::now()), last_report_(wall0_) {
     pol_.validate();
     double t0 = 0.0;
     y_.assign(static_cast<std::size_t>(sys.state_size()), 0.0);
@@ -43,9 +46,11 @@ class SegmentedRun {
         throw Error("checkpoint state has " + std::to_string(c.y.size()) + " entries, the system " +
                     std::to_string(y_.size()));
       t0 = c.t_s;
+      if (c.scheduled) last_scheduled_ = c.t_s;
       y_ = c.y;
       done_ = c.counters;
     }
+    t_start_ = t0;
     integ_ = make_(sys_, input_);
     integ_->reset(t0, y_);
     if (pol_.every_s > 0.0) {
@@ -60,10 +65,12 @@ class SegmentedRun {
     while (pol_.every_s > 0.0 && next_time() < t) {
       const double tc = next_time();
       integ_->advance(tc, y_);
+      report(tc);
       take(tc, true);
       poll(tc);
     }
     integ_->advance(t, y_);
+    report(t);
   }
   // After the caller recorded what it reads at t: the checkpoint due at t, then a stop request.
   void after(double t) {
@@ -78,6 +85,22 @@ class SegmentedRun {
 
  private:
   double next_time() const { return static_cast<double>(next_k_) * pol_.every_s; }
+  // A progress report at simulated time t, when one is due (CheckpointPolicy::progress).
+  void report(double t) {
+    if (!pol_.progress) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (pol_.progress_every_s > 0.0 && std::chrono::duration<double>(now - last_report_).count() < pol_.progress_every_s)
+      return;
+    last_report_ = now;
+    TestProgress p;
+    p.test = test_;
+    p.t_s = t;
+    p.end_s = end_s_;
+    p.steps = summary().steps;
+    p.wall_s = std::chrono::duration<double>(now - wall0_).count();
+    p.left_s = t > t_start_ ? p.wall_s * std::max(0.0, end_s_ - t) / (t - t_start_) : 0.0;
+    pol_.progress(p);
+  }
   TestCheckpoint snapshot(double t, bool scheduled) {
     TestCheckpoint c;
     c.test = test_;
@@ -97,9 +120,14 @@ class SegmentedRun {
     integ_->reset(t, y_);
     ++next_k_;
     just_saved_ = t;
+    last_scheduled_ = t;
   }
   void poll(double t) {
     if (!pol_.stop_requested || !pol_.stop_requested()) return;
+    if (pol_.every_s > 0.0)  // resumed from the last scheduled checkpoint: the same arithmetic as without the stop
+      throw TestStopped(test_ + " test stopped on request at t = " + format_value(t) +
+                        " s; it resumes from its last scheduled checkpoint (" +
+                        (last_scheduled_ > 0.0 ? "t = " + format_value(last_scheduled_) + " s" : std::string("none yet: from the start")) + ")");
     if (just_saved_ != t && pol_.save) pol_.save(snapshot(t, false));
     throw TestStopped(test_ + " test stopped on request at t = " + format_value(t) + " s after writing a checkpoint");
   }
@@ -115,6 +143,9 @@ class SegmentedRun {
   IntegratorSummary done_;
   long next_k_ = 0;
   double just_saved_ = -1.0;
+  double last_scheduled_ = 0.0;  // the last scheduled checkpoint taken (or resumed from) [s]
+  double end_s_ = 0.0, t_start_ = 0.0;
+  std::chrono::steady_clock::time_point wall0_, last_report_;
 };
 }  // namespace
 
@@ -187,7 +218,7 @@ FrequencyPoint frequency_point_time(const DemSystem& system, double f, const Dyn
       throw Error("checkpoint sample " + std::to_string(next) + " is outside the run's " +
                   std::to_string(static_cast<long>(total) * n) + " samples");
   }
-  SegmentedRun run(system, input, make, checkpoints, "dynamic", [&](TestCheckpoint& c) {
+  SegmentedRun run(system, input, make, checkpoints, "dynamic", total * period, [&](TestCheckpoint& c) {
     c.next = next;
     c.ts = ts;
     c.reaction = torque;
@@ -275,7 +306,7 @@ std::vector<HistoryPoint> history_run(const DemSystem& system, const std::vector
       throw Error("checkpoint output index " + std::to_string(next) + " does not fit the test's " +
                   std::to_string(times.size()) + " output times (" + std::to_string(out.size()) + " recorded)");
   }
-  SegmentedRun run(system, std::move(input), make, checkpoints, test, [&](TestCheckpoint& c) {
+  SegmentedRun run(system, std::move(input), make, checkpoints, test, times.back(), [&](TestCheckpoint& c) {
     c.next = next;
     c.history = out;
   });
@@ -340,7 +371,10 @@ std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const Relaxat
                      });
 }
 
-void CheckpointPolicy::validate() const { require_non_negative_finite("checkpoint every_s", every_s); }
+void CheckpointPolicy::validate() const {
+  require_non_negative_finite("checkpoint every_s", every_s);
+  require_non_negative_finite("progress_every_s", progress_every_s);
+}
 
 void add_integrator_counters(IntegratorSummary& total, const IntegratorSummary& s) {
   if (total.integrator.empty()) total.integrator = s.integrator;

@@ -105,8 +105,12 @@ std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const Relaxat
 // same arithmetic from the same state and agree to round-off. A run with checkpoints differs from
 // one without by the restarts (a fresh start from a state carrying the integrator's error), i.e.
 // within the integrator tolerance. A stop request (polled after every advance: each sample of a
-// dynamic point, each output or checkpoint time of creep/relaxation) saves an unscheduled
-// checkpoint at the current time and throws TestStopped; resuming from it is a restart there.
+// dynamic point, each output or checkpoint time of creep/relaxation) throws TestStopped. With
+// scheduled checkpoints (every_s > 0) it saves nothing new: the run resumes from its last
+// scheduled checkpoint (or from the start) and so equals the uninterrupted run to round-off (the
+// work since that checkpoint is done again). Without them (every_s = 0) it first saves an
+// unscheduled checkpoint at the current time; resuming from it is a restart there (within the
+// integrator tolerance of the uninterrupted run).
 struct TestCheckpoint {
   std::string test;          // "creep" | "relaxation" | "dynamic"
   double t_s = 0.0;          // simulated time of y
@@ -118,15 +122,33 @@ struct TestCheckpoint {
   IntegratorSummary counters;                 // summed over the integrators used before t_s
 };
 
+// Where a running time-domain plate test stands, for a progress line (CheckpointPolicy::progress).
+// left_s = wall_s (end_s - t_s) / (t_s - t_start), t_start the simulated time this call started at
+// (0, or the checkpoint it resumed from): the wall time per simulated second so far times the
+// simulated time still to run (a rough estimate: a step's size changes as the run goes on).
+struct TestProgress {
+  std::string test;     // "dynamic" | "creep" | "relaxation"
+  double t_s = 0.0;     // simulated time reached [s]
+  double end_s = 0.0;   // simulated time the test ends at [s]
+  long steps = 0;       // integrator steps so far (with those before a resume)
+  double wall_s = 0.0;  // wall time since this call started [s]
+  double left_s = 0.0;  // estimated wall time left [s]
+};
+
 struct CheckpointPolicy {
   double every_s = 0.0;  // simulated seconds between checkpoints; 0: none (then no restarts)
   const TestCheckpoint* resume = nullptr;                // continue from here (must match the test)
   std::function<void(const TestCheckpoint&)> save;       // called at each checkpoint (may be empty)
   std::function<bool()> stop_requested;                  // polled after every advance (may be empty)
+  // Called after an advance of the integrator (each sample of a dynamic point, each output or
+  // checkpoint time of creep/relaxation) once progress_every_s of wall time passed since the last
+  // call (0: after every advance); it only reads, so results are the same with and without it.
+  std::function<void(const TestProgress&)> progress;
+  double progress_every_s = 5.0;  // wall seconds
   void validate() const;
 };
 
-// Thrown after the checkpoint of a stop request was saved.
+// Thrown on a stop request (after the checkpoint it saves, if any).
 class TestStopped : public Error {
  public:
   using Error::Error;
