@@ -8,10 +8,6 @@
 
 namespace vedem {
 
-namespace {
-constexpr double kDefaultSlipTime_s = 1e-6;  // eta_slip = k_m,t x this when not given
-}  // namespace
-
 void ContactOptions::validate() const {
   if (friction_mu) require_non_negative_finite("friction_mu", *friction_mu);
   if (slip_viscosity_N_s_m) {
@@ -212,32 +208,50 @@ Vec3 ContactLaw::step(const Vec3& u0, const Vec3& u1, const StepCoefficients& c,
   if (static_cast<int>(s.z.size()) != internal_count())
     throw Error("ContactLaw::step: state size " + std::to_string(s.z.size()) + " must be internal_count() = " +
                 std::to_string(internal_count()));
-  double* z = s.z.data();
-  const Vec3 f0 = force(u0, z, s.broken);
+  return step(u0, u1, c.normal, c.tangential, s.z.data(), s.broken);
+}
+
+Vec3 ContactLaw::step(const Vec3& u0, const Vec3& u1, const GKChain::StepCoefficients& cn,
+                      const GKChain::StepCoefficients& ct, double* z, bool& broken) const {
+  const Vec3 f0 = force(u0, z, broken);
   Vec3 f1;
 
   // Normal direction, with the tension cut-off.
-  f1[0] = normal_.trial_force(f0[0], u1[0], c.normal, z);
-  if (!s.broken && has_tension_cutoff() && f1[0] > *options_.tensile_strength_N) s.broken = true;
-  if (s.broken && f1[0] > 0.0) f1[0] = 0.0;  // open: relax at zero force, the rest is a gap
-  normal_.advance(f0[0], f1[0], c.normal, z);
+  f1[0] = normal_.trial_force(f0[0], u1[0], cn, z);
+  if (!broken && has_tension_cutoff() && f1[0] > *options_.tensile_strength_N) broken = true;
+  if (broken && f1[0] > 0.0) f1[0] = 0.0;  // open: relax at zero force, the rest is a gap
+  normal_.advance(f0[0], f1[0], cn, z);
 
   // Tangential directions: trial with the slip held, then the Coulomb return mapping.
   double* slip = has_friction() ? z + slip_offset() : nullptr;
   for (int k = 1; k <= 2; ++k)
-    f1[k] = tangential_.trial_force(f0[k], u1[k] - (slip ? slip[k - 1] : 0.0), c.tangential, z + offset(k));
+    f1[k] = tangential_.trial_force(f0[k], u1[k] - (slip ? slip[k - 1] : 0.0), ct, z + offset(k));
   bool slipping = false;
   if (slip) {
-    const double cap = *options_.friction_mu * std::max(0.0, -f1[0]);
+    const double mu = *options_.friction_mu;
+    const double cap = mu * std::max(0.0, -f1[0]);
     const double ft = std::hypot(f1[1], f1[2]);
     if (ft > cap) {
-      slipping = true;
-      f1[1] *= cap / ft;
-      f1[2] *= cap / ft;
+      double target = cap;  // rate independent: back onto the cone
+      if (options_.slip_viscosity_N_s_m) {
+        // Viscoplastic: the excess e over the cap obeys de/dt = (e_trial - e0) / dt - e / tau,
+        // tau = eta_slip / k_step, whose exact solution over the step is
+        //   e(dt) = e0 exp(-h) + (e_trial - e0) (1 - exp(-h)) / h,  h = dt / tau.
+        const double e0 = std::max(0.0, std::hypot(f0[1], f0[2]) - mu * std::max(0.0, -f0[0]));
+        const double et = ft - cap;
+        const double h = ct.dt * ct.stiffness / eta_slip_;
+        const double decay = std::exp(-h), gain = h > 0.0 ? -std::expm1(-h) / h : 1.0;
+        target = cap + std::clamp(e0 * decay + (et - e0) * gain, 0.0, et);
+      }
+      if (target < ft) {
+        slipping = true;
+        f1[1] *= target / ft;
+        f1[2] *= target / ft;
+      }
     }
   }
   for (int k = 1; k <= 2; ++k) {
-    tangential_.advance(f0[k], f1[k], c.tangential, z + offset(k));
+    tangential_.advance(f0[k], f1[k], ct, z + offset(k));
     // The chain now sits at displacement(f1, z); what u_t has beyond that is slip (along f_t,
     // because the step is affine in the end force with the same stiffness in t1 and t2).
     if (slipping) slip[k - 1] = u1[k] - tangential_.displacement(f1[k], z + offset(k));

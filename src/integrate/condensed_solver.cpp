@@ -36,6 +36,7 @@ struct CondensedSolver::Cholmod {
 };
 
 CondensedSolver::CondensedSolver(const DemSystem& system) : sys_(system), chol_(std::make_unique<Cholmod>()) {
+  system.require_linear("the condensed linear solver");
   n_ = system.dof();
   if (n_ < 1) throw Error("condensed solver: the system has no degrees of freedom");
   const int nodes = system.free_particles() + (system.plate_node() >= 0 ? 1 : 0);

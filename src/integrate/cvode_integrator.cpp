@@ -42,6 +42,7 @@ struct CvodeIntegrator::Impl {
   sundials::LinearSolver ls;
   sundials::CvodeMemory mem;
   std::unique_ptr<CondensedSolver> condensed;  // linear_solver == condensed
+  CscMatrix jac_at_y;  // a nonlinear (frictional) system's Jacobian at the current state
   std::string callback_error;  // an exception caught inside a callback
   std::string cvode_message;   // the last message of CVODE's error handler
   double wall_s = 0.0;
@@ -128,6 +129,9 @@ struct CvodeIntegrator::Impl {
           const double elongation_m = std::abs(f[d]) / chain.k_m();
           for (int j = 0; j < chain.internal_count(); ++j, ++o) w[o] = 1.0 / (rtol * elongation_m + a[o]);
         }
+        // Slips (frictional contacts) like the tangential chains: relative to |f_t| / k_m,t.
+        for (int j = 0; j < law.slip_count(); ++j, ++o)
+          w[o] = 1.0 / (rtol * std::abs(f[1 + j]) / law.tangential.k_m() + a[o]);
       }
       return 0;
     } catch (const std::exception& e) {
@@ -135,9 +139,17 @@ struct CvodeIntegrator::Impl {
       return -1;
     }
   }
-  static int jac(realtype, N_Vector, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+  static int jac(realtype t, N_Vector yv, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(user);
-    const CscMatrix& src = self->sys.jacobian();
+    if (!self->sys.is_linear()) {  // friction: re-assembled at y, same pattern as jacobian()
+      try {
+        self->sys.assemble_jacobian(N_VGetArrayPointer(yv), self->input(t), self->jac_at_y);
+      } catch (const std::exception& e) {
+        self->callback_error = e.what();
+        return -1;
+      }
+    }
+    const CscMatrix& src = self->sys.is_linear() ? self->sys.jacobian() : self->jac_at_y;
     if (SM_NNZ_S(J) < src.nnz()) {
       self->callback_error = "Jacobian storage too small";
       return -1;
@@ -244,8 +256,9 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
     sundials::check_flag(CVodeSetLSetupFrequency(cv, options.lsetup_frequency), "CVodeSetLSetupFrequency");
   if (options.delta_gamma_max_lsetup > 0)
     sundials::check_flag(CVodeSetDeltaGammaMaxLSetup(cv, options.delta_gamma_max_lsetup), "CVodeSetDeltaGammaMaxLSetup");
-  // The Jacobian is constant: re-evaluating it never improves Newton convergence.
-  if (options.linear_solver == LinearSolver::klu)
+  // The Jacobian is constant: re-evaluating it never improves Newton convergence. (With friction
+  // it is not: CVODE's default re-evaluation frequency is kept.)
+  if (options.linear_solver == LinearSolver::klu && system.is_linear())
     sundials::check_flag(CVodeSetJacEvalFrequency(cv, 1000000), "CVodeSetJacEvalFrequency");
 }
 

@@ -69,6 +69,12 @@ void ExplicitIntegrator::step(double h) {
     const auto u1 = sys_.contact_displacement(static_cast<int>(c), y_.data(), p1);
     const int nn = law.normal.internal_count(), nt = law.tangential.internal_count();
     double* zc = z + ct.z_offset;
+    if (law.frictional) {  // the chains' steps with the Coulomb friction update (ContactLaw::step)
+      bool broken = false;
+      const Vec3 fc = law.frictional->step(u0[c], u1, k[0], k[1], zc, broken);
+      for (int d = 0; d < 3; ++d) f_[3 * c + d] = fc[d];
+      continue;
+    }
     f_[3 * c] = law.normal.step(u0[c][0], u1[0], k[0], zc);
     f_[3 * c + 1] = law.tangential.step(u0[c][1], u1[1], k[1], zc + nn);
     f_[3 * c + 2] = law.tangential.step(u0[c][2], u1[2], k[1], zc + nn + nt);

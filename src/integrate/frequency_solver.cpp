@@ -87,6 +87,7 @@ struct FrequencySolver::Impl {
 FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia, const FrequencySolverOptions& options)
     : sys_(system), inertia_(inertia), options_(options), impl_(std::make_unique<Impl>()) {
   options_.validate();
+  system.require_linear("the frequency-domain solver");
   if (system.plate_node() >= 0)
     throw Error("the frequency-domain solver needs a prescribed plate (the test drives its motion)");
   const int n = static_cast<int>(system.dof());

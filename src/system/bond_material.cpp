@@ -13,6 +13,13 @@ void BondMaterial::validate() const {
     throw Error("bond law kind '" + normal.kind() + "' has no free spring Em_Pa; a contact law needs one");
   if (tangential && !tangential->has_free_spring())
     throw Error("tangential bond law kind '" + tangential->kind() + "' has no free spring Em_Pa; a contact law needs one");
+  if (friction_mu) require_non_negative_finite("friction_mu", *friction_mu);
+  if (slip_time_s) {
+    require_positive_finite("slip_time_s", *slip_time_s);
+    if (!friction_mu)
+      throw Error("slip_time_s = " + format_value(*slip_time_s) +
+                  " is set but friction_mu is not: the slip time only acts with friction");
+  }
 }
 
 void WallLaw::validate() const {

@@ -176,16 +176,26 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   // Contacts: bonds, then wall contacts when the plates carry an elastic law.
   std::int64_t z = 0;
   std::vector<int> contacts_of_free(nf, 0);
-  auto finish = [&](Contact& c, const GKChain& n, const GKChain& t) {
+  auto finish = [&](Contact& c, const GKChain& n, const GKChain& t, const BondMaterial* mat) {
     const bool active = c.entries > 0 || c.b[0] != 0.0 || c.b[1] != 0.0 || c.b[2] != 0.0;
     if (!active) {
       ++layout_.inactive_contacts;
       return;
     }
     c.law = static_cast<int>(laws_.size());
-    laws_.push_back({n, t});
+    laws_.push_back({n, t, std::nullopt});
+    if (mat && mat->friction_mu) {
+      // eta_slip = k_m,t x slip time, so every contact's excess force relaxes in the same time.
+      // No slip time given: ContactLaw's default eta (k_m,t x 1e-6 s) in the ODE form and the
+      // rate-independent return mapping in the explicit (incremental) form.
+      ContactOptions co;
+      co.friction_mu = *mat->friction_mu;
+      if (mat->slip_time_s) co.slip_viscosity_N_s_m = t.k_m() * *mat->slip_time_s;
+      laws_.back().frictional = ContactLaw::model_I(n, t, co);
+      ++layout_.frictional_contacts;
+    }
     c.z_offset = z;
-    z += n.internal_count() + 2 * t.internal_count();
+    z += n.internal_count() + 2 * t.internal_count() + laws_.back().slip_count();
     for (int e = 0; e < c.entries; ++e)
       if (c.entry[e].node != plate_node_) ++contacts_of_free[c.entry[e].node];
     contacts_.push_back(c);
@@ -218,7 +228,7 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
     c.frame = make_frame(bd.normal);
     add_entry(c, s, bd.i, -1.0, bd.point_m);
     add_entry(c, s, bd.j, +1.0, bd.point_m);
-    finish(c, n, t);
+    finish(c, n, t, &mat);
   }
   if (!rigid) {
     const WallLaw& w = options_.wall;
@@ -249,7 +259,7 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
         }
       }
       ++layout_.wall_contacts;
-      finish(c, n, t);
+      finish(c, n, t, nullptr);  // wall contacts carry no friction
     }
   }
   for (int f = 0; f < nf; ++f)
@@ -304,9 +314,18 @@ std::array<double, 3> DemSystem::contact_force(int ci, const double* y, double s
   const auto u = contact_displacement(ci, y, s);
   const ChainPair& law = laws_[c.law];
   const double* z = y + 2 * layout_.dof + c.z_offset;
+  if (law.frictional) return law.frictional->force(u, z);
   const int nn = law.normal.internal_count(), nt = law.tangential.internal_count();
   return {law.normal.force(u[0], z), law.tangential.force(u[1], z + nn),
           law.tangential.force(u[2], z + nn + nt)};
+}
+
+void DemSystem::require_linear(const std::string& who) const {
+  if (is_linear()) return;
+  throw Error(who + ": the system has " + std::to_string(layout_.frictional_contacts) +
+              " frictional contacts (friction_mu set); friction makes it nonlinear (state-dependent "
+              "Jacobian), and " + who + " assumes a linear system with constant per-law chain blocks; "
+              "use CVODE with the KLU linear solver (linear_solver = \"klu\") or the explicit integrator");
 }
 
 void DemSystem::accelerations(const double* f, double plate_input, double* Q) const {
@@ -339,6 +358,12 @@ void DemSystem::rhs(const double* y, double plate_input, double* ydot) const {
     const ChainPair& law = laws_[c.law];
     const int nn = law.normal.internal_count(), nt = law.tangential.internal_count();
     const std::int64_t o = c.z_offset;
+    if (law.frictional) {
+      const Vec3 fc = law.frictional->force(u, z + o);
+      for (int d = 0; d < 3; ++d) f[3 * ci + d] = fc[d];
+      law.frictional->rates(u, z + o, false, zdot + o);
+      continue;
+    }
     f[3 * ci] = law.normal.force(u[0], z + o);
     f[3 * ci + 1] = law.tangential.force(u[1], z + o + nn);
     f[3 * ci + 2] = law.tangential.force(u[2], z + o + nn + nt);

@@ -1,9 +1,13 @@
-// Assembly of the constant Jacobian of DemSystem in CSC, column by column with a sparse
-// accumulator. Columns: q (particle and plate DOFs), v, z (contact internal states).
+// Assembly of the Jacobian of DemSystem in CSC, column by column with a sparse accumulator.
+// Columns: q (particle and plate DOFs), v, z (contact internal states).
 //   d(dq/dt)/dv = I
 //   d(dv/dt)/dq = -M^-1 sum_c B_c^T diag(k_m) B_c          d(dv/dt)/dz = M^-1 B_c^T k_m (per chain)
 //   d(dz/dt)/dq = (dz/du) B_c                              d(dz/dt)/dz = per-chain dense blocks
 // The diagonal is always present (explicit zeros where structurally empty), as CVODE adds I there.
+// A frictional contact uses its ContactLaw's blocks at the current state instead (df/du, df/dz,
+// dz/du, dz/dz over all its internal states, slips included): d(dv/dt)/dq = -M^-1 B^T (df/du) B,
+// d(dv/dt)/dz = -M^-1 B^T df/dz, d(dz/dt)/dq = (dz/du) B; every entry of its fixed pattern
+// (ContactLaw::jacobian_pattern) is stored, zero or not, so the pattern never changes.
 #include <algorithm>
 #include <array>
 #include <vector>
@@ -14,7 +18,9 @@ namespace vedem {
 
 void DemSystem::build_jacobian() { assemble_jacobian(jacobian_); }
 
-void DemSystem::assemble_jacobian(CscMatrix& J) const {
+void DemSystem::assemble_jacobian(CscMatrix& J) const { assemble_jacobian(nullptr, 0.0, J); }
+
+void DemSystem::assemble_jacobian(const double* y, double plate_input, CscMatrix& J) const {
   const std::int64_t nd = layout_.dof, n = layout_.state;
   const int nodes = layout_.free_particles + (plate_node_ >= 0 ? 1 : 0);
   // Contacts incident to each node, with the entry index.
@@ -74,6 +80,31 @@ void DemSystem::assemble_jacobian(CscMatrix& J) const {
       rates[l][t].dzdz.resize(static_cast<std::size_t>(m) * m);
       if (m) ch.rate_jacobian(rates[l][t].dzdu.data(), rates[l][t].dzdz.data());
     }
+  // Blocks of the frictional contacts at the state (y == nullptr: the reference state, all zero),
+  // and their fixed patterns.
+  std::vector<int> fric(contacts_.size(), -1);
+  std::vector<ContactJacobian> fj, fp;
+  if (!is_linear()) {
+    std::vector<double> zero;
+    for (std::size_t ci = 0; ci < contacts_.size(); ++ci) {
+      const ChainPair& law = laws_[contacts_[ci].law];
+      if (!law.frictional) continue;
+      fric[ci] = static_cast<int>(fj.size());
+      fj.emplace_back();
+      fp.emplace_back();
+      Vec3 u{0.0, 0.0, 0.0};
+      const double* z = nullptr;
+      if (y) {
+        u = contact_displacement(static_cast<int>(ci), y, plate_input);
+        z = y + 2 * nd + contacts_[ci].z_offset;
+      } else {
+        zero.assign(static_cast<std::size_t>(law.frictional->internal_count()), 0.0);
+        z = zero.data();
+      }
+      law.frictional->jacobian(u, z, false, fj.back());
+      law.frictional->jacobian_pattern(fp.back());
+    }
+  }
   // Reserve an upper bound of the nonzeros (growing the arrays by doubling costs more than the
   // assembly itself for the 3642-particle specimen). Per contact: its q columns touch the v rows
   // of both ends and its z rows; its z columns touch the v rows of both ends, the diagonal and
@@ -81,10 +112,15 @@ void DemSystem::assemble_jacobian(CscMatrix& J) const {
   std::int64_t bound = 2 * nd;
   for (const Contact& c : contacts_) {
     std::int64_t mz = 0;
-    for (int d = 0; d < 3; ++d) {
-      const int m = chain(c, d).internal_count();
-      mz += m;
-      bound += static_cast<std::int64_t>(m) * (m + 1 + 6 * c.entries);
+    if (laws_[c.law].frictional) {
+      mz = laws_[c.law].frictional->internal_count();
+      bound += mz * (mz + 1 + 6 * c.entries);
+    } else {
+      for (int d = 0; d < 3; ++d) {
+        const int m = chain(c, d).internal_count();
+        mz += m;
+        bound += static_cast<std::int64_t>(m) * (m + 1 + 6 * c.entries);
+      }
     }
     bound += static_cast<std::int64_t>(c.entries) * 6 * (6 * c.entries + mz);
   }
@@ -100,6 +136,32 @@ void DemSystem::assemble_jacobian(CscMatrix& J) const {
       for (const auto& [ci, e] : incident[node]) {
         const Contact& c = contacts_[ci];
         const double a[3] = {c.entry[e].blk[0][k], c.entry[e].blk[1][k], c.entry[e].blk[2][k]};
+        if (fric[ci] >= 0) {
+          const ContactJacobian& F = fj[fric[ci]];
+          const ContactJacobian& P = fp[fric[ci]];
+          double dfa[3] = {0, 0, 0};  // (df/du) a
+          for (int d = 0; d < 3; ++d)
+            for (int col = 0; col < 3; ++col) dfa[d] += F.df_du[3 * d + col] * a[col];
+          for (int e2 = 0; e2 < c.entries; ++e2) {
+            const NodeEntry& ne = c.entry[e2];
+            double g[6] = {0, 0, 0, 0, 0, 0};
+            for (int d = 0; d < 3; ++d)
+              for (int k2 = 0; k2 < node_dof(ne.node); ++k2) g[k2] -= ne.blk[d][k2] * dfa[d];
+            add_v(ne.node, g);
+          }
+          const std::int64_t base = 2 * nd + c.z_offset;
+          for (int i = 0; i < F.m; ++i) {
+            bool present = false;
+            double v = 0.0;
+            for (int col = 0; col < 3; ++col) {
+              if (P.dz_du[static_cast<std::size_t>(i) * 3 + col] == 0.0 || a[col] == 0.0) continue;
+              present = true;
+              v += F.dz_du[static_cast<std::size_t>(i) * 3 + col] * a[col];
+            }
+            if (present) add(base + i, v);
+          }
+          continue;
+        }
         for (int e2 = 0; e2 < c.entries; ++e2) {
           const NodeEntry& ne = c.entry[e2];
           double g[6] = {0, 0, 0, 0, 0, 0};
@@ -128,7 +190,34 @@ void DemSystem::assemble_jacobian(CscMatrix& J) const {
     emit_column();
   }
   // z columns, contact by contact, chain by chain.
-  for (const Contact& c : contacts_) {
+  for (std::size_t ci = 0; ci < contacts_.size(); ++ci) {
+    const Contact& c = contacts_[ci];
+    if (fric[ci] >= 0) {  // all internal columns of a frictional contact, slips included
+      const ContactJacobian& F = fj[fric[ci]];
+      const ContactJacobian& P = fp[fric[ci]];
+      const int m = F.m;
+      const std::int64_t base = 2 * nd + c.z_offset;
+      for (int j = 0; j < m; ++j) {
+        bool force_depends = false;
+        for (int d = 0; d < 3; ++d) force_depends |= P.df_dz[static_cast<std::size_t>(d) * m + j] != 0.0;
+        if (force_depends) {  // dQ/dz_j = -B^T df/dz_j
+          for (int e = 0; e < c.entries; ++e) {
+            const NodeEntry& ne = c.entry[e];
+            double g[6] = {0, 0, 0, 0, 0, 0};
+            for (int d = 0; d < 3; ++d)
+              for (int k2 = 0; k2 < node_dof(ne.node); ++k2)
+                g[k2] -= ne.blk[d][k2] * F.df_dz[static_cast<std::size_t>(d) * m + j];
+            add_v(ne.node, g);
+          }
+        }
+        add(base + j, 0.0);  // diagonal
+        for (int i = 0; i < m; ++i)
+          if (P.dz_dz[static_cast<std::size_t>(i) * m + j] != 0.0)
+            add(base + i, F.dz_dz[static_cast<std::size_t>(i) * m + j]);
+        emit_column();
+      }
+      continue;
+    }
     for (int d = 0; d < 3; ++d) {
       const GKChain& ch = chain(c, d);
       const int m = ch.internal_count();

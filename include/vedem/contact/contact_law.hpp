@@ -16,7 +16,10 @@
 //   mu max(0, -f_n) (no tangential force in tension). ODE form: a regularised viscoplastic slip
 //   with rate  ds/dt = (|f_t| - mu max(0, -f_n))_+ / eta_slip * f_t / |f_t|,  eta_slip [N s/m]
 //   (default k_m,t x 1e-6 s, i.e. excess tangential force relaxes in about a microsecond).
-//   Incremental form: a return mapping, |f_t| capped at mu max(0, -f_n) with the excess slipped.
+//   Incremental form: a return mapping, |f_t| capped at mu max(0, -f_n) with the excess slipped
+//   (the rate-independent limit eta_slip -> 0); when slip_viscosity_N_s_m is given, the same
+//   regularised law as the ODE form instead: over a step the excess over the cap relaxes with
+//   tau = eta_slip / k_step (exact for a linear trial history), so both forms solve one law.
 // - Tension cut-off, tensile strength [N] (off by default: the bond carries any tension). When
 //   the normal force exceeds it the bond breaks, irreversibly (a flag, not an ODE state); a broken
 //   contact carries only compression: f_n = min(0, k_m,n (u_n - sum z_n)), and while it is open
@@ -41,9 +44,13 @@ namespace vedem {
 
 using Vec3 = std::array<double, 3>;  // (n, t1, t2) components
 
+constexpr double kDefaultSlipTime_s = 1e-6;  // eta_slip = k_m,t x this when slip_viscosity_N_s_m is absent
+
 struct ContactOptions {
   std::optional<double> friction_mu;           // Coulomb coefficient [-], >= 0; absent: no friction
-  std::optional<double> slip_viscosity_N_s_m;  // eta_slip (ODE form only), > 0; absent: k_m,t x 1e-6 s
+  // eta_slip, > 0. Absent: k_m,t x 1e-6 s in the ODE form, the rate-independent return mapping in
+  // the incremental form; given: the regularised law in both.
+  std::optional<double> slip_viscosity_N_s_m;
   std::optional<double> tensile_strength_N;    // bond tensile strength [N], >= 0; absent: no cut-off
   // Throws vedem::Error naming the field, its value and the rule.
   void validate() const;
@@ -108,13 +115,18 @@ class ContactLaw {
   // force would be tensile ends the step at f_n = 0, the chain relaxing at zero force) and the
   // Coulomb return mapping (if |f_t| > mu max(0, -f_n) at the end of the step, f_t is scaled back
   // onto the cap along its own direction, the chains advance at that force and the difference
-  // goes into the slip). Afterwards force(u1, s.z, s.broken) equals the returned force.
+  // goes into the slip; with slip_viscosity_N_s_m given, f_t is scaled back only to the cap plus
+  // the relaxed excess, see the header). Afterwards force(u1, s.z, s.broken) equals the returned force.
   struct StepCoefficients {
     GKChain::StepCoefficients normal, tangential;
   };
   StepCoefficients step_coefficients(double dt) const;
   Vec3 step(const Vec3& u0, const Vec3& u1, const StepCoefficients& coeffs, ContactState& s) const;
   Vec3 step(const Vec3& u0, const Vec3& u1, double dt, ContactState& s) const;
+  // The same step on a state held elsewhere (z: internal_count() entries, e.g. inside an
+  // assembled state vector), with the normal and tangential chains' coefficients given apart.
+  Vec3 step(const Vec3& u0, const Vec3& u1, const GKChain::StepCoefficients& normal,
+            const GKChain::StepCoefficients& tangential, double* z, bool& broken) const;
 
   // Bonded linear stiffness per direction, k*(w) [N/m] (no friction, no cut-off).
   std::complex<double> normal_stiffness(double omega_rad_s) const { return normal_.stiffness(omega_rad_s); }

@@ -5,6 +5,14 @@
 // normal chain ("Model II") or the chain of a separate tangential law ("Model I", seed 000).
 // Particle-plate contacts either bond the particle rigidly to the plate or carry a linear elastic
 // wall law k_n = E_wall A / L * delta, k_s = alpha_wall k_n (seed 002's wall contacts).
+// Optional Coulomb friction of a bond (contact/contact_law.hpp): its tangential force is limited to
+// mu max(0, -f_n) (none in tension), with a regularised viscoplastic slip in the ODE form,
+//   ds/dt = (|f_t| - mu max(0, -f_n))_+ / eta_slip * f_t / |f_t|,  eta_slip = k_m,t * slip_time_s,
+// so the excess tangential force relaxes in about slip_time_s [s]. With slip_time_s given, the
+// explicit integrator's incremental form integrates the same regularised law; without it the ODE
+// form uses 1e-6 s and the incremental form the rate-independent Coulomb return mapping (the limit
+// slip_time_s -> 0). Friction makes the assembled system nonlinear (its Jacobian depends on the
+// state). Wall contacts have none.
 #pragma once
 
 #include <map>
@@ -17,11 +25,17 @@
 namespace vedem {
 
 struct BondMaterial {
+  BondMaterial(GKModel normal_law, std::optional<GKModel> tangential_law = std::nullopt, double delta_ = 1.0,
+               double alpha_ = 1.0)
+      : normal(std::move(normal_law)), tangential(std::move(tangential_law)), delta(delta_), alpha(alpha_) {}
   GKModel normal;                     // macroscopic law (E [Pa], C [Pa s]) of the normal direction
   std::optional<GKModel> tangential;  // Model I: its own tangential law; absent: alpha x normal
   double delta = 1.0;                 // calibrated adjustment factor [-]
   double alpha = 1.0;                 // tangential / normal stiffness ratio [-] (Model II)
-  void validate() const;              // delta, alpha positive and finite
+  std::optional<double> friction_mu;  // Coulomb coefficient [-], >= 0; absent: no friction
+  std::optional<double> slip_time_s;  // eta_slip / k_m,t [s], > 0 (needs friction_mu); see above
+  // delta, alpha positive and finite; friction_mu >= 0 and finite; slip_time_s > 0, only with friction.
+  void validate() const;
 };
 
 struct WallLaw {

@@ -2,7 +2,10 @@
 //
 // Small-strain assumption: the contact geometry (points, frames, areas) is that of the reference
 // configuration and never updated, so with viscoelastic bonds the system is linear and its
-// Jacobian constant. (A geometric update for large motion is not implemented.)
+// Jacobian constant. (A geometric update for large motion is not implemented.) Bonds with Coulomb
+// friction (BondMaterial::friction_mu) make it nonlinear: their tangential force is capped at
+// mu max(0, -f_n) through a regularised slip (contact/contact_law.hpp), so the Jacobian depends on
+// the state (stick or slip, the sign of f_n); its sparsity pattern does not.
 //
 // Degrees of freedom. Particles that touch the bottom plate are fixed and those that touch the top
 // plate move rigidly with it when the plates are rigidly bonded; all others are free, with 6 DOF
@@ -16,8 +19,10 @@
 //   q: 6 per free particle (ux, uy, uz, thx, thy, thz), in particle order, then s when loaded;
 //   v = dq/dt, same layout;
 //   z: per active contact, the internal states of its normal chain, then of tangent 1, then of
-//      tangent 2 (see GKChain for the order inside a chain).
-// Equations: dq/dt = v;  M dv/dt = -sum_c B_c^T f_c (+ applied plate load);  dz/dt = rates(u_c, z_c),
+//      tangent 2 (see GKChain for the order inside a chain), then, for a frictional contact only,
+//      its slips s_1, s_2 [m] (ContactLaw's layout). Without friction the layout has no slips.
+// Equations: dq/dt = v;  M dv/dt = -sum_c B_c^T f_c (+ applied plate load);  dz/dt = rates(u_c, z_c)
+// (for a frictional contact the chains' rates and the slip law, ContactLaw::rates),
 // with u_c = B_c q + b_c s(t) the contact's relative displacement (particle j relative to i) in its
 // frame (n, t1, t2) and f_c the force it resists with.
 #pragma once
@@ -28,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "vedem/contact/contact_law.hpp"
 #include "vedem/contact/gk_chain.hpp"
 #include "vedem/specimen/specimen.hpp"
 #include "vedem/system/bond_material.hpp"
@@ -61,8 +67,9 @@ struct CscMatrix {
 struct SystemLayout {
   int free_particles = 0, fixed_particles = 0, plate_particles = 0;
   int active_contacts = 0, inactive_contacts = 0, wall_contacts = 0;
+  int frictional_contacts = 0;  // active contacts with Coulomb friction (2 slip states each)
   std::int64_t dof = 0;        // length of q
-  std::int64_t internal = 0;   // length of z
+  std::int64_t internal = 0;   // length of z (slips included)
   std::int64_t state = 0;      // 2 dof + internal
 };
 
@@ -87,6 +94,10 @@ class DemSystem {
   };
   struct ChainPair {
     GKChain normal, tangential;
+    // Set for a bond with Coulomb friction: the whole contact law (these chains, mu, eta_slip),
+    // whose ODE form gives the forces, rates and Jacobian blocks of the contact.
+    std::optional<ContactLaw> frictional;
+    int slip_count() const { return frictional ? 2 : 0; }
   };
 
   DemSystem(const Specimen& specimen, const BondMaterials& materials, const SystemOptions& options);
@@ -122,6 +133,16 @@ class DemSystem {
   // Assembles the same Jacobian into J, reusing J's storage (what a re-assembly costs once the
   // memory exists; the constructor's first assembly also pays for first-touch page faults).
   void assemble_jacobian(CscMatrix& J) const;
+  // true without frictional contacts: then the Jacobian is constant. With friction, jacobian() and
+  // assemble_jacobian(J) give it at the reference state y = 0 (every contact sticking).
+  bool is_linear() const { return layout_.frictional_contacts == 0; }
+  // Throws vedem::Error naming `who`, the rule and the alternatives when the system is not linear
+  // (for solvers built on constant per-law chain blocks: condensed, frequency domain).
+  void require_linear(const std::string& who) const;
+  // The Jacobian dF/dy at the state y (plate input s as for rhs) into J, with the same sparsity
+  // pattern at every state (entries that vanish in this regime are stored as zeros). For a linear
+  // system it equals assemble_jacobian(J).
+  void assemble_jacobian(const double* y, double plate_input, CscMatrix& J) const;
   // Relative displacements of contact c in its frame.
   std::array<double, 3> contact_displacement(int c, const double* y, double plate_input) const;
   // Force the contact resists with, in its frame [N].
