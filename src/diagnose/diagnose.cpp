@@ -642,6 +642,19 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       st.hypotheses.push_back(h);
     }
 
+    // held-out temperatures: the current law and every evaluated extension
+    const bool any_evaluated =
+        std::any_of(st.hypotheses.begin(), st.hypotheses.end(),
+                    [](const Hypothesis& h) { return h.signature && h.evaluated; });
+    if (opt.held_out_temperatures && any_evaluated && temps.size() >= 2) {
+      st.cv = leave_one_isotherm_out(pts, cur, D.noise, opt.fit_options);
+      for (Hypothesis& h : st.hypotheses)
+        if (h.signature && h.evaluated) {
+          h.cv = leave_one_isotherm_out(pts, h.fit->model, D.noise, opt.fit_options, &cur);
+          if (st.cv.done && h.cv.done) h.cv_gain = st.cv.chi2 - h.cv.chi2;
+        }
+    }
+
     // choose
     int pick = -1;
     for (std::size_t i = 0; i < st.hypotheses.size(); ++i) {
@@ -653,11 +666,22 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       if (!h.evaluated) continue;
       const bool simplification = h.id == "no_terminal_flow" && within;
       // Within the noise there is no excess to explain: the BIC alone must be strong.
-      const bool ok = simplification ? h.delta_bic > 0
-                                     : h.delta_bic >= opt.delta_bic_min &&
-                                           (within || h.explained >= opt.explained_fraction_min);
-      h.verdict = "BIC gain " + format_significant(h.delta_bic, 3) + ", removes " + format_significant(100 * h.explained, 3) +
-                  " % of the excess chi2" + (ok ? "" : " (not enough)");
+      const bool ok_bic = simplification ? h.delta_bic > 0
+                                         : h.delta_bic >= opt.delta_bic_min &&
+                                               (within || h.explained >= opt.explained_fraction_min);
+      const bool cv_used = st.cv.done && h.cv.done;
+      h.cv_agrees = !cv_used || (simplification ? h.cv_gain >= -std::log(2.0 * st.quality.n)
+                                                : h.cv_gain > 0);
+      const bool ok = ok_bic && h.cv_agrees;
+      h.verdict = "BIC gain " + format_significant(h.delta_bic, 3) + ", removes " +
+                  format_significant(100 * h.explained, 3) + " % of the excess chi2" +
+                  (ok_bic ? "" : " (not enough)") +
+                  (cv_used ? "; held-out temperatures chi2 " + format_significant(st.cv.chi2, 4) +
+                                 " -> " + format_significant(h.cv.chi2, 4) +
+                                 (h.cv_agrees ? " (agrees)"
+                                              : " (disagrees: the extension does not predict unseen "
+                                                "temperatures better)")
+                           : std::string("; held-out temperatures not available"));
       if (ok && (pick < 0 || h.delta_bic > st.hypotheses[static_cast<std::size_t>(pick)].delta_bic))
         pick = static_cast<int>(i);
     }
@@ -731,6 +755,10 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
     c.score = h.delta_bic;
     c.errors_before = curq.errors;
     c.bic_before = curq.bic;
+    c.cv_done = st.cv.done && h.cv.done;
+    c.cv_before = st.cv.chi2;
+    c.cv_after = h.cv.chi2;
+    c.cv_n = h.cv.n;
     c.where = where_of(ra);
     if (h.id == "inertia") {
       c.where = Where{};
@@ -771,6 +799,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       same->score += c.score;
       same->errors_after = c.errors_after;
       same->bic_after = c.bic_after;
+      if (c.cv_done) same->cv_after = c.cv_after;
       same->extension += "; then " + c.extension;
     } else {
       D.causes.push_back(c);
@@ -818,13 +847,16 @@ std::string Diagnosis::summary() const {
   }
   for (std::size_t i = 0; i < steps.size(); ++i) {
     o << "  step " << i + 1 << " from " << steps[i].current.describe() << ":\n";
-    for (const auto& h : steps[i].hypotheses)
+    if (steps[i].cv.done) o << "    (current law) " << steps[i].cv.text() << "\n";
+    for (const auto& h : steps[i].hypotheses) {
       o << "    " << (h.accepted ? "* " : "  ") << h.id << ": "
         << (h.verdict.empty() ? h.evidence : h.verdict)
         << (h.fit ? " [" + h.fit->model.describe() + "; " + h.fit->how + ", " +
                         std::to_string(h.fit->iterations) + " it]"
                   : std::string())
         << "\n";
+      if (h.cv.done) o << "        " << h.cv.text() << "\n";
+    }
   }
   o << "  extended: " << extended.describe() << "\n    " << extended_quality.errors.text()
     << "\n    " << extended_residuals.text << "\n";

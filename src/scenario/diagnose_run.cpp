@@ -126,6 +126,27 @@ json residuals_json(const diagnose::ResidualAnalysis& a) {
   return j;
 }
 
+json cv_json(const diagnose::CrossValidation& cv) {
+  json j;
+  j["done"] = cv.done;
+  if (!cv.done) {
+    j["reason"] = cv.reason;
+    return j;
+  }
+  j["chi2"] = cv.chi2;
+  j["n"] = cv.n;
+  j["errors"] = errors_json(cv.errors);
+  j["not_held_out_T_C"] = cv.skipped_T_C;
+  j["folds"] = json::array();
+  for (const auto& f : cv.folds)
+    j["folds"].push_back({{"T_C", f.T_C},
+                          {"n", f.n},
+                          {"chi2", f.chi2},
+                          {"log10_aT", f.log10_aT},
+                          {"errors", errors_json(f.errors)}});
+  return j;
+}
+
 std::string points_csv(const Diagnosis& d) {
   std::ostringstream o;
   o << "T_C,rep,kind,line,freq_Hz,reduced_freq_Hz,bT,modulus_Pa,phase_deg,baseline_modulus_Pa,"
@@ -217,6 +238,10 @@ std::string report_md(const Diagnosis& d, const DiagnoseRun& run) {
     if (c.id != "none" && c.id != "unexplained")
       o << "   - error " << errors_line(c.errors_before) << " -> " << errors_line(c.errors_after)
         << "; BIC gain " << format_significant(c.score, 3) << "\n";
+    if (c.cv_done)
+      o << "   - held-out temperatures (each predicted by the law fitted to the others): chi2 "
+        << format_significant(c.cv_before, 4) << " -> " << format_significant(c.cv_after, 4) << " over "
+        << c.cv_n << " points\n";
     o << "   - evidence: " << c.evidence << "\n";
   }
   o << "\n## Checks that need no model\n\n";
@@ -243,7 +268,9 @@ std::string report_md(const Diagnosis& d, const DiagnoseRun& run) {
        "the "
        "Bayesian information criterion, which charges every added parameter; a cause is named only "
        "when its "
-       "model-free signature is in the data and its remedy removes most of the misfit.\n";
+       "model-free signature is in the data, its remedy removes most of the misfit, and the "
+       "remedied law also predicts better the temperatures it was not fitted to (leave-one-"
+       "isotherm-out cross-validation: both kinds of evidence must agree).\n";
   for (const auto& n : d.notes) o << "\nNote: " << n << "\n";
   o << "\nPlots: " << run.plot_note << ".\n";
   return o.str();
@@ -748,7 +775,15 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
       {"noise_phase_deg",
        opt.diagnose.noise_phase_deg ? json(*opt.diagnose.noise_phase_deg) : json(nullptr)},
       {"delta_bic_min", opt.diagnose.delta_bic_min},
-      {"explained_fraction_min", opt.diagnose.explained_fraction_min}};
+      {"explained_fraction_min", opt.diagnose.explained_fraction_min},
+      {"held_out_temperatures", opt.diagnose.held_out_temperatures}};
+  j["acceptance_rule"] =
+      "a cause is accepted when its model-free signature is present, its extension gains at least "
+      "delta_bic_min in BIC and removes at least explained_fraction_min of the excess chi2 (within "
+      "the noise: the BIC gain alone; dropping the free dashpot: any BIC gain), AND the extension "
+      "predicts the held-out temperatures better (leave-one-isotherm-out chi2 lower; for dropping "
+      "the dashpot, not higher by more than ln(2n)); with one temperature the BIC decides alone; "
+      "the accepted cause with the largest BIC gain is named";
   j["baseline"] = model_json(d.baseline.model, d.baseline.quality);
   j["baseline"]["residuals"] = residuals_json(d.baseline_residuals);
   j["causes"] = json::array();
@@ -761,7 +796,12 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
                            {"errors_before", errors_json(c.errors_before)},
                            {"errors_after", errors_json(c.errors_after)},
                            {"bic_before", c.bic_before},
-                           {"bic_after", c.bic_after}});
+                           {"bic_after", c.bic_after},
+                           {"held_out",
+                            c.cv_done ? json{{"chi2_before", c.cv_before},
+                                             {"chi2_after", c.cv_after},
+                                             {"n", c.cv_n}}
+                                      : json(nullptr)}});
   j["extended"] = model_json(d.extended, d.extended_quality);
   j["extended"]["residuals"] = residuals_json(d.extended_residuals);
   const auto& b = d.baseline.quality.errors;
@@ -847,6 +887,7 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
     json st;
     st["from"] = s.current.describe();
     st["residuals"] = s.residuals.text;
+    st["cross_validation"] = cv_json(s.cv);
     st["hypotheses"] = json::array();
     for (const auto& h : s.hypotheses)
       st["hypotheses"].push_back(
@@ -859,6 +900,9 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
            {"errors", h.fit ? errors_json(h.fit->quality.errors) : json(nullptr)},
            {"delta_bic", h.delta_bic},
            {"explained_fraction", h.explained},
+           {"cross_validation", cv_json(h.cv)},
+           {"cv_gain", h.cv_gain},
+           {"cv_agrees", h.cv_agrees},
            {"accepted", h.accepted},
            {"verdict", h.verdict}});
     j["steps"].push_back(st);
@@ -867,8 +911,8 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   j["notes"] = d.notes;
   if (!material_note.empty()) j["notes"].push_back(material_note);
   j["not_done"] =
-      "held-out-temperature validation is not implemented; --dem compares shear rows with a DSR "
-      "scenario only (no axial rows, no elastic aggregate phase for no_terminal_flow)";
+      "--dem compares shear rows with a DSR scenario only (no axial rows, no elastic aggregate "
+      "phase for no_terminal_flow)";
   j["seconds"] = d.seconds;
   j["plots"] = run.plot_note;
   run.files.push_back(path("summary.json"));

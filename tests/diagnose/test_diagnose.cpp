@@ -45,6 +45,16 @@ void check_gain(const Diagnosis& d, const testing::Generated& g) {
   CHECK(after.phase_deg <= 1.25 * truth.phase_deg);
   CHECK(before.Gstar_pct / after.Gstar_pct >= before.Gstar_pct / truth.Gstar_pct / 1.25);
   CHECK(d.extended_residuals.within_noise);
+  // and the named cause was also confirmed by the held-out temperatures (a model cause, with at
+  // least two temperatures that can be held out)
+  const Cause& c = d.causes.front();
+  if (c.id != "replicate_inconsistency") {
+    CHECK(c.cv_done);
+    if (c.id == "no_terminal_flow")  // a simplification: not worse by more than one parameter's
+      CHECK(c.cv_after <= c.cv_before + std::log(2.0 * d.baseline.quality.n));  // BIC price
+    else
+      CHECK(c.cv_after < c.cv_before);
+  }
 }
 
 }  // namespace

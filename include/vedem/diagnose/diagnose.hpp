@@ -31,7 +31,15 @@
 //      `unexplained`, with where. Vertical shifts are accepted only when they change monotonically
 //      with temperature and make the isotherms overlap (van Gurp-Palmen after bT). After a cause
 //      is accepted, a GK law (or one already widened) and a new axial chain re-earn N by BIC.
-//   Not done: held-out-temperature validation (the ranking is by BIC only).
+//   Held-out temperatures (cross_validation.hpp): for the current law and every evaluated
+//   extension, leave-one-isotherm-out cross-validation (each temperature predicted by the law
+//   fitted to the others, its own horizontal shift the only thing fitted to it). The rule: a cause
+//   is accepted only when both kinds of evidence agree: the BIC rule above AND the extension
+//   predicts the held-out temperatures better, chi2_cv(current) - chi2_cv(extension) > 0 (for the
+//   no_terminal_flow simplification within the noise, which removes a parameter: not worse by more
+//   than the BIC's price of that parameter, ln(2n)). With one temperature the BIC decides alone.
+//   Among the accepted, the largest BIC gain is named. replicate_inconsistency is reported first
+//   whatever the models do and is not cross-validated.
 // Units: Pa, Hz, rad/s, deg, C.
 #pragma once
 
@@ -42,6 +50,7 @@
 #include "vedem/calibrate/dataset.hpp"
 #include "vedem/calibrate/fit_material.hpp"
 #include "vedem/calibrate/replicates.hpp"
+#include "vedem/diagnose/cross_validation.hpp"
 #include "vedem/diagnose/extended_model.hpp"
 #include "vedem/diagnose/physical_checks.hpp"
 #include "vedem/diagnose/residuals.hpp"
@@ -59,6 +68,7 @@ struct DiagnoseOptions {
   double explained_fraction_min = 0.5;
   int max_steps = 6;
   int max_added_elements = 3;
+  bool held_out_temperatures = true;  // leave-one-isotherm-out cross-validation as evidence
   ResidualOptions residual_options;
   PhysicalCheckOptions check_options;
   ExtendedFitOptions fit_options;
@@ -74,6 +84,9 @@ struct Hypothesis {
   std::optional<ExtendedFit> fit;
   double delta_bic = 0.0;  // BIC(current) - BIC(extended): > 0 favours the extension
   double explained = 0.0;  // fraction of the excess chi2 removed
+  CrossValidation cv;    // of the extension (held-out temperatures)
+  double cv_gain = 0.0;  // chi2_cv(current) - chi2_cv(extension): > 0 favours the extension
+  bool cv_agrees = true;  // the held-out temperatures agree with the BIC (or were not available)
   bool accepted = false;
   std::string verdict;  // one line
 };
@@ -82,6 +95,7 @@ struct Step {
   ExtendedModel current;
   FitQuality quality;
   ResidualAnalysis residuals;
+  CrossValidation cv;  // of the current law (done when some hypothesis was evaluated)
   std::vector<Hypothesis> hypotheses;
   int accepted = -1;  // index into hypotheses
 };
@@ -99,6 +113,9 @@ struct Cause {
   double score = 0.0;  // the BIC gain (0 for none / unexplained)
   calibrate::ErrorSummary errors_before, errors_after;
   double bic_before = 0.0, bic_after = 0.0;
+  bool cv_done = false;
+  double cv_before = 0.0, cv_after = 0.0;  // held-out chi2 of the law before and of the extension
+  int cv_n = 0;
 };
 
 struct TemperatureErrorPair {
