@@ -393,7 +393,8 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
                    {"wall_contacts", L.wall_contacts},
                    {"state_size", L.state},
                    {"state_split", {{"positions", L.dof}, {"velocities", L.dof}, {"internal_variables", L.internal}}},
-                   {"jacobian_nnz", sys.jacobian().nnz()},
+                   {"jacobian_nnz", sys.jacobian_assembled() ? nlohmann::json(sys.jacobian().nnz())
+                                                             : nlohmann::json("not assembled (not needed by the solver)")},
                    {"assembly_wall_s", first->system_s},
                    {"modulus_factor", modulus_factor(sys)}};
     j["macro_model"] = {{"what", "the [material] law at the test temperature (time-temperature shifted)"},

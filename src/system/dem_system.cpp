@@ -66,7 +66,6 @@ DemSystem::DemSystem(const Specimen& specimen, const BondMaterials& materials,
     : options_(options) {
   options_.validate();
   build(specimen, materials);
-  build_jacobian();
 }
 
 void DemSystem::add_entry(Contact& c, const Specimen& s, int particle, double sign, const Vec3& point) {

@@ -16,7 +16,19 @@
 
 namespace vedem {
 
-void DemSystem::build_jacobian() { assemble_jacobian(jacobian_); }
+const CscMatrix& DemSystem::jacobian() const {
+  std::lock_guard<std::mutex> lock(jacobian_lock_.mutex);
+  if (!jacobian_built_) {
+    assemble_jacobian(jacobian_);
+    jacobian_built_ = true;
+  }
+  return jacobian_;
+}
+
+bool DemSystem::jacobian_assembled() const {
+  std::lock_guard<std::mutex> lock(jacobian_lock_.mutex);
+  return jacobian_built_;
+}
 
 void DemSystem::assemble_jacobian(CscMatrix& J) const { assemble_jacobian(nullptr, 0.0, J); }
 

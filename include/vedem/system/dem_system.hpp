@@ -30,6 +30,7 @@
 #include <array>
 #include <complex>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -129,7 +130,10 @@ class DemSystem {
   // M^-1 (-sum_c B_c^T f_c + applied plate load when loaded). vdot has dof() entries.
   void accelerations(const double* f, double plate_input, double* vdot) const;
   // The constant Jacobian dF/dy (diagonal always present) with a sparsity pattern built once.
-  const CscMatrix& jacobian() const { return jacobian_; }
+  // Assembled on the first call (thread-safe), so solvers that never need it (the condensed
+  // solver, the frequency domain, the explicit integrator) never pay for its memory.
+  const CscMatrix& jacobian() const;
+  bool jacobian_assembled() const;
   // Assembles the same Jacobian into J, reusing J's storage (what a re-assembly costs once the
   // memory exists; the constructor's first assembly also pays for first-touch page faults).
   void assemble_jacobian(CscMatrix& J) const;
@@ -162,7 +166,6 @@ class DemSystem {
 
  private:
   void build(const Specimen& specimen, const BondMaterials& materials);
-  void build_jacobian();
   void add_entry(Contact& c, const Specimen& s, int particle, double sign, const Vec3& point);
   void apply_inverse_mass(int node, double* q) const;
 
@@ -180,7 +183,16 @@ class DemSystem {
   int plate_node_ = -1;
   double plate_inertia_ = 0.0;
   double radius_m_ = 0.0, height_m_ = 0.0;
-  CscMatrix jacobian_;
+  // The lazily assembled Jacobian; the lock is not copied (a copy gets its own).
+  struct JacobianLock {
+    std::mutex mutex;
+    JacobianLock() = default;
+    JacobianLock(const JacobianLock&) {}
+    JacobianLock& operator=(const JacobianLock&) { return *this; }
+  };
+  mutable JacobianLock jacobian_lock_;
+  mutable bool jacobian_built_ = false;
+  mutable CscMatrix jacobian_;
 };
 
 }  // namespace vedem
