@@ -2,6 +2,7 @@
 #include "vedem/diagnose/diagnose.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -439,6 +440,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
     const ResidualAnalysis& ra = st.residuals;
     const bool within = ra.within_noise;
     const auto [wlo, whi] = reduced_range(pts, cur);
+    std::optional<std::array<double, 3>> inertia_where;  // T, f_lo, f_hi of the weaker signature
 
     // missing_retardation_modes
     if (!within && !used.count("missing_retardation_modes")) {
@@ -592,6 +594,52 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       h.id = "inertia";
       h.signature = !D.checks.storage_ok || flagged > 0;
       h.evidence = D.checks.lines.front();
+      // The weaker signature, before G' visibly falls: on the softest sweep (the lowest |G*| at its
+      // highest frequency, where K w^2 / |G*| is largest) the measured phase at the top
+      // storage_window frequencies lies above the current law's (the law's trend from the other
+      // isotherms), beyond the noise: G*_meas = G* - K w^2 lowers G' and leaves G'', so the phase
+      // rises there first.
+      if (!h.signature) {
+        std::map<double, std::pair<double, double>> top;  // T -> (highest w, |G*| there)
+        for (const auto& p : pts)
+          if (p.kind == calibrate::ModulusKind::shear) {
+            auto it = top.find(p.T_C);
+            if (it == top.end() || p.omega_rad_s > it->second.first)
+              top[p.T_C] = {p.omega_rad_s, p.modulus_Pa};
+          }
+        double Tsoft = 0, Gsoft = 1e300;
+        for (const auto& [T, v] : top)
+          if (v.second < Gsoft) {
+            Gsoft = v.second;
+            Tsoft = T;
+          }
+        std::set<double> ws;
+        for (const auto& r : ra.points)
+          if (r.kind == calibrate::ModulusKind::shear && r.T_C == Tsoft) ws.insert(r.freq_Hz);
+        if (!ws.empty()) {
+          auto it = ws.rbegin();
+          for (int i = 1; i < opt.check_options.storage_window && std::next(it) != ws.rend(); ++i) ++it;
+          const double flo = *it;
+          double zs = 0, dp = 0;
+          int n = 0;
+          for (const auto& r : ra.points)
+            if (r.kind == calibrate::ModulusKind::shear && r.T_C == Tsoft && r.freq_Hz >= flo) {
+              zs += r.z_phase;
+              dp += r.d_phase_deg;
+              ++n;
+            }
+          const double z = n ? zs / std::sqrt(static_cast<double>(n)) : 0.0;
+          if (n && z < -opt.residual_options.z_critical) {
+            h.signature = true;
+            h.evidence += "; but on the softest sweep (" + format_significant(Tsoft, 3) + " C) the phase at the top " +
+                          std::to_string(n) + " point(s) (" + format_significant(flo, 3) + "-" +
+                          format_significant(*ws.rbegin(), 3) + " Hz) lies " + format_significant(-dp / n, 3) +
+                          " deg above the law's trend (z " + format_significant(-z, 3) +
+                          "): G' bends before it falls";
+            inertia_where = {Tsoft, flo, *ws.rbegin()};
+          }
+        }
+      }
       if (h.signature) {
         double kmin = 1e300;
         for (const auto& p : pts)
@@ -768,8 +816,17 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         c.where.text += (c.where.text.empty() ? "" : "; ") + format_significant(f.T_C, 3) + " C, " + format_significant(f.f_lo_Hz, 3) +
                         "-" + format_significant(f.f_hi_Hz, 3) + " Hz";
       }
-      c.where.text =
-          "G' falls at " + c.where.text + " (the softest sweeps at the highest frequencies)";
+      if (c.where.T_C.empty() && inertia_where) {
+        const auto& w = *inertia_where;
+        c.where.T_C.push_back(w[0]);
+        c.where.freq_Hz.push_back({w[1], w[2]});
+        c.where.text = "the phase rises above the trend at " + format_significant(w[0], 3) + " C, " +
+                       format_significant(w[1], 3) + "-" + format_significant(w[2], 3) +
+                       " Hz (the softest sweep at its highest frequencies; G' bends but does not fall)";
+      } else {
+        c.where.text =
+            "G' falls at " + c.where.text + " (the softest sweeps at the highest frequencies)";
+      }
     } else if (h.id == "no_terminal_flow") {
       c.where = Where{};
       c.where.T_C = {D.checks.plateau_T_C};

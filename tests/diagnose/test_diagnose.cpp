@@ -314,3 +314,32 @@ TEST_CASE("diagnose: noise-free null cases (the baseline's own law, no noise) ->
     CHECK(d.causes.size() == 1);
   }
 }
+
+TEST_CASE("diagnose: inertia too small to make G' fall -> inertia", "[diagnose]") {
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    // K w^2 = 1e5 Pa at 100 rad/s, an eighth of G' = 8e5 Pa at 64 C: G' still rises with
+    // frequency (its slope ~1.5 drops by ~0.3), but the phase at the top of the 64 C sweep rises
+    // by up to 2 deg, 5 to 20 times the phase noise.
+    c.inertia_Pa_s2 = 10.0;
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    CHECK(d.checks.storage_ok);  // the strong signature is absent by construction
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "inertia");
+    const auto& w = d.causes.front().where;
+    REQUIRE(!w.T_C.empty());
+    CHECK(w.T_C.front() == 64.0);  // the softest sweep ...
+    REQUIRE(!w.freq_Hz.empty());
+    CHECK(w.freq_Hz.front().second == Approx(100.0 / (2 * kPi)).epsilon(1e-6));  // ... at its top
+    REQUIRE(d.extended.inertia);
+    INFO("K " << d.extended.inertia_Pa_s2 << " Pa s^2 +- "
+              << 100 * d.extended_fit.inertia_relative_se << " %");
+    CHECK(std::abs(std::log(d.extended.inertia_Pa_s2 / 10.0)) <
+          4.0 * d.extended_fit.inertia_relative_se);
+    check_gain(d, g);
+  }
+}

@@ -21,7 +21,10 @@
 //                                   the free dashpot dropped (solid GK)
 //        tts_vertical_shift         isotherms disagree in phase at equal |G*| (van Gurp-Palmen);
 //                                   vertical shift factors bT
-//        inertia                    G' falls with frequency (or phase > 90 deg); G* - K w^2
+//        inertia                    G' falls with frequency (or phase > 90 deg), or, before it
+//                                   falls, the phase at the top storage_window frequencies of
+//                                   the softest sweep lies above the current law's beyond the
+//                                   noise (G' bends: K w^2 lowers G', leaves G''); G* - K w^2
 //        normal_shear_mismatch      shear and axial rows whose ratio or phase difference moves
 //                                   with frequency; a separate axial chain
 //      Hypotheses with their signature present are tested even when the residuals are within the
