@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -17,7 +18,7 @@ namespace vedem::cli {
 namespace {
 
 struct SimulateArgs {
-  std::string scenario;
+  std::vector<std::string> scenarios;
   std::string out;
   bool resume = false;
   int threads = 1;
@@ -46,9 +47,14 @@ void register_simulate(CLI::App& app) {
       "R ranks (rank 0 hands them out and writes the files). Each finished item goes to\n"
       "DIR/items/<id>.json; [run] checkpoint_every_s (simulated s) checkpoints time-domain runs in\n"
       "DIR/checkpoints; SIGINT/SIGTERM write a checkpoint and stop; --resume continues (the scenario\n"
-      "must be unchanged). [specimen] seeds = [...] adds ensemble statistics (DIR/ensemble.csv).\n"
+      "must be unchanged). [specimen] seeds = [...] adds ensemble statistics (DIR/ensemble.csv);\n"
+      "[test] temperatures_C = [...] runs the test at each temperature (items per temperature).\n"
+      "Inside a time-domain point a progress line every 5 s (simulated time, steps, time left).\n"
+      "Several scenarios (a batch): all their items in one queue; scenario S.toml writes its usual\n"
+      "files into DIR/S/ and DIR/summary.json lists the scenarios, their items and failures.\n"
       "Example: vedem simulate examples/cubic_small_dsr.toml --out out/cubic_sim\n");
-  sub->add_option("scenario", args->scenario, "Scenario file (TOML)")->required();
+  sub->add_option("scenario", args->scenarios, "Scenario file(s) (TOML); several: a batch, one directory each in --out")
+      ->required();
   sub->add_option("--out", args->out, "Output directory (created if missing)")->required();
   sub->add_flag("--resume", args->resume,
                 "Continue the run in --out: skip finished items, restart the others from their checkpoints "
@@ -67,7 +73,15 @@ void register_simulate(CLI::App& app) {
     if (!global_options().quiet) o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
     SimulationRun run;
     try {
-      run = run_simulation(read_scenario(args->scenario), o);
+      if (args->scenarios.size() == 1) {
+        run = run_simulation(read_scenario(args->scenarios.front()), o);
+      } else {
+        std::vector<Scenario> scenarios;
+        for (const auto& f : args->scenarios) scenarios.push_back(read_scenario(f));
+        run = run_simulation_batch(scenarios, o);
+      }
+    } catch (const SimulationStopped&) {
+      throw;  // stopped on request: every rank ends normally (rank 0 wrote everything)
     } catch (const std::exception& e) {
       // With MPI, the other ranks may wait for this one: say why, then end them all.
       if (process_world().mpi) {

@@ -444,8 +444,8 @@ TestSpec read_test(const Reader& r, const Table& t) {
   const std::string kind = r.choice(t, "kind", {"dsr", "uniaxial", "creep", "relaxation"}, true, "the test");
   const std::vector<std::string> known{"kind",     "temp_C",    "freq_Hz",    "strain",         "cycles",
                                        "ramp_cycles", "samples_per_cycle", "stress_Pa", "duration_s",
-                                       "output_times_s", "mode"};
-  std::vector<std::string> used{"kind", "temp_C"};
+                                       "output_times_s", "mode", "temperatures_C"};
+  std::vector<std::string> used{"kind", "temp_C", "temperatures_C"};
   if (kind == "dsr" || kind == "uniaxial") {
     s.kind = kind == "dsr" ? TestKind::dsr : TestKind::uniaxial;
     s.mode = kind == "dsr" ? PlateMode::torsion : PlateMode::axial;
@@ -463,6 +463,21 @@ TestSpec read_test(const Reader& r, const Table& t) {
     if (!std::isfinite(*T) || !(*T > -kZeroCelsius_K))
       r.fail(t, "temp_C", "temp_C = " + format_value(*T) + " must be finite and above -273.15 (absolute zero)");
     s.temp_C = *T;
+  }
+  // Several test temperatures: work items per temperature (instead of one temp_C).
+  const auto above_zero = [](double x) { return std::isfinite(x) && x > -kZeroCelsius_K; };
+  if (auto Ts = r.numbers(t, "temperatures_C", above_zero, "finite and above -273.15 (absolute zero)")) {
+    if (s.temp_C)
+      r.fail(t, "temperatures_C", "gives both temp_C and temperatures_C: give one test temperature (temp_C) or a list "
+                                  "of them (temperatures_C), not both");
+    const toml::array& a = *t.node->get("temperatures_C")->as_array();
+    for (std::size_t i = 0; i < Ts->size(); ++i)
+      for (std::size_t k = 0; k < i; ++k)
+        if ((*Ts)[i] == (*Ts)[k])
+          throw Error(r.at(a.get(i)) + t.name + " temperatures_C[" + std::to_string(i) + "] = " +
+                      format_value((*Ts)[i]) + " repeats temperatures_C[" + std::to_string(k) + "]");
+    s.temperatures_C = *Ts;
+    s.temp_C = Ts->front();
   }
   s.strain = r.number(t, "strain", s.strain, [](double x) { return x > 0.0 && x <= 0.1; },
                       "in (0, 0.1] (a small-strain model)");
@@ -603,11 +618,11 @@ void fill_from_material(ContactLawSpec& law) {
 }
 
 void check_temperature(const Reader& r, const toml::table& root, const MaterialRef& ref,
-                       std::optional<double> T_C) {
+                       std::optional<double> T_C, const std::string& key = "temp_C") {
   try {
-    (void)material_at_temperature(*ref.data, T_C, "[test] temp_C");
+    (void)material_at_temperature(*ref.data, T_C, "[test] " + key);
   } catch (const Error& e) {
-    const toml::node* n = root.at_path("test.temp_C").node();
+    const toml::node* n = root.at_path("test." + key).node();
     throw Error(r.at(n) + "material file \"" + ref.file + "\": " + e.what());
   }
 }
@@ -636,7 +651,11 @@ void load_materials(const Reader& r, const toml::table& root, Scenario& s) {
     refs.push_back(&p.law.normal);
     if (p.law.tangential) refs.push_back(&*p.law.tangential);
   }
-  for (const MaterialRef* ref : refs) check_temperature(r, root, *ref, s.test.temp_C);
+  for (const MaterialRef* ref : refs) {
+    if (s.test.temperatures_C.empty()) check_temperature(r, root, *ref, s.test.temp_C);
+    for (std::size_t i = 0; i < s.test.temperatures_C.size(); ++i)
+      check_temperature(r, root, *ref, s.test.temperatures_C[i], "temperatures_C[" + std::to_string(i) + "]");
+  }
 }
 
 }  // namespace

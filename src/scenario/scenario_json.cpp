@@ -92,6 +92,7 @@ json specimen_to_json(const SpecimenSpec& s) {
 
 json test_to_json(const TestSpec& t) {
   json j{{"kind", test_kind_name(t.kind)}, {"temp_C", t.temp_C ? json(*t.temp_C) : json(nullptr)}};
+  if (!t.temperatures_C.empty()) j["temperatures_C"] = t.temperatures_C;
   if (t.kind == TestKind::dsr || t.kind == TestKind::uniaxial) {
     j["freq_Hz"] = t.freq_Hz;
     j["strain"] = t.strain;

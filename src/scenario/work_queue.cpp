@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #ifdef VEDEM_HAVE_MPI
 #define OMPI_SKIP_MPICXX 1  // the C API only (the C++ bindings need libmpi_cxx)
@@ -30,9 +31,11 @@ int env_int(const char* name) {
 }
 
 // Message tags: a worker rank asks for an item (kReady, empty) or returns one (kResult: the item
-// index as 8 bytes, then the text); rank 0 answers with kItem (index) or kStop.
+// index as 8 bytes, then the text); rank 0 answers with kItem (index) or kStop. When the run is
+// asked to stop, rank 0 sends kHalt (empty) once to every worker rank still working.
 #ifdef VEDEM_HAVE_MPI
-constexpr int kReady = 1, kResult = 2, kItem = 3, kStop = 4;
+constexpr int kReady = 1, kResult = 2, kItem = 3, kStop = 4, kHalt = 5;
+bool g_halted = false;  // a worker rank: kHalt received (only its calling thread touches it)
 
 void finalize_mpi() {
   int finalized = 0;
@@ -96,6 +99,24 @@ const ProcessWorld& process_world() {
   return w;
 }
 
+bool stop_requested_by_root() {
+#ifdef VEDEM_HAVE_MPI
+  const ProcessWorld& world = process_world();
+  if (!world.mpi || world.rank == 0) return false;
+  if (!g_halted) {
+    int flag = 0;
+    MPI_Iprobe(0, kHalt, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
+    if (flag) {
+      MPI_Recv(nullptr, 0, MPI_CHAR, 0, kHalt, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      g_halted = true;
+    }
+  }
+  return g_halted;
+#else
+  return false;
+#endif
+}
+
 void WorkQueueOptions::validate() const {
   if (threads < 1 || threads > 4096) throw Error("threads = " + std::to_string(threads) + " must be in [1, 4096]");
 }
@@ -114,6 +135,10 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
       MPI_Status st;
       MPI_Recv(&index, 1, MPI_LONG_LONG, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
       if (st.MPI_TAG == kStop) return;
+      if (st.MPI_TAG == kHalt) {  // arrived between items: the answer to the next request is kStop
+        g_halted = true;
+        continue;
+      }
       const std::string text = work(static_cast<std::size_t>(index));
       std::string msg(8, '\0');
       std::memcpy(&msg[0], &index, 8);
@@ -168,6 +193,10 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
     });
 
   int remote_running = world.size - 1;  // ranks not yet told to stop
+#ifdef VEDEM_HAVE_MPI
+  std::vector<char> told_stop(static_cast<std::size_t>(world.size), 0);
+  bool halt_sent = false;
+#endif
   for (;;) {
     bool busy = false;
     {  // results of the local threads
@@ -183,6 +212,13 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
       if (running_threads == 0 && remote_running == 0) break;
     }
 #ifdef VEDEM_HAVE_MPI
+    if (world.mpi && remote_running > 0 && !halt_sent && stopping()) {
+      // Stop requested here: ask the items running on the other ranks to stop too (they may not
+      // have seen the signal: it was sent to this process only).
+      for (int r = 1; r < world.size; ++r)
+        if (!told_stop[static_cast<std::size_t>(r)]) MPI_Send(nullptr, 0, MPI_CHAR, r, kHalt, MPI_COMM_WORLD);
+      halt_sent = true;
+    }
     if (world.mpi && remote_running > 0) {
       int flag = 0;
       MPI_Status st;
@@ -206,6 +242,7 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
         } else {
           long long none = -1;
           MPI_Send(&none, 1, MPI_LONG_LONG, st.MPI_SOURCE, kStop, MPI_COMM_WORLD);
+          told_stop[static_cast<std::size_t>(st.MPI_SOURCE)] = 1;
           --remote_running;
         }
       }

@@ -1,13 +1,21 @@
 // Work distribution of `vedem simulate`: the same sweep serial, on 2 threads and on 2 MPI ranks
 // (mpirun -n 2 --oversubscribe, allowed to run as root) gives the same results; an ensemble
-// ([specimen] seeds) reports mean, standard deviation and range per frequency. The MPI case is
-// skipped (with a warning) when vedem was built without MPI or mpirun is missing.
+// ([specimen] seeds) reports mean, standard deviation and range per frequency; a batch of
+// scenarios on 2 ranks equals the serial batch; SIGTERM to mpirun stops a 2-rank run cleanly and
+// --resume finishes it with the results of an uninterrupted run. The MPI cases are skipped (with a
+// warning) when vedem was built without MPI or mpirun is missing.
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
+#include <thread>
+#include <vector>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -49,6 +57,31 @@ void same_results(const json& a, const json& b, const std::string& mod) {
 }
 
 std::string mat() { return std::string(VEDEM_SOURCE_DIR) + "/examples/materials/seed002_M-0_30C_gk.toml"; }
+
+bool mpi_usable() { return vedem::mpi_built() && sh("command -v mpirun >/dev/null 2>&1") == 0; }
+
+// mpirun as root with 2 ranks on 2 cores or fewer.
+const char* kMpiEnv =
+    // Open MPI keeps some memory to the end: under the sanitizers leak reports would fail the run.
+    "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
+    "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ";
+const char* kMpirun = "mpirun --oversubscribe --allow-run-as-root -n 2 ";
+
+// The item files of a run directory: id -> text.
+std::map<std::string, std::string> item_files(const fs::path& out) {
+  std::map<std::string, std::string> m;
+  if (!fs::exists(out / "items")) return m;
+  for (const auto& e : fs::directory_iterator(out / "items"))
+    if (e.path().extension() == ".json") m[e.path().stem().string()] = vedem::io::read_text_file(e.path().string());
+  return m;
+}
+
+std::size_t count_ext(const fs::path& d, const std::string& ext) {
+  std::size_t n = 0;
+  if (fs::exists(d))
+    for (const auto& e : fs::directory_iterator(d)) n += e.path().extension() == ext ? 1 : 0;
+  return n;
+}
 
 }  // namespace
 
@@ -133,5 +166,140 @@ TEST_CASE("vedem simulate: serial, 2 threads and 2 MPI ranks give the same sweep
         CHECK(std::abs(b[st].get<double>() / a[st].get<double>() - 1.0) <= 1e-12);
       CHECK(std::abs(b["std"].get<double>() - a["std"].get<double>()) <= 1e-12 * std::abs(mean));
     }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("vedem simulate: a batch of scenarios on 2 MPI ranks equals the serial batch", "[cli][mpi][batch]") {
+  const std::string vedem = vedem_program();
+  if (vedem.empty() || !mpi_usable()) {
+    WARN("vedem is not built here, or without MPI, or mpirun is missing: test skipped");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("vedem_test_mpi_batch_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string spec = "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
+                           "density_kg_m3 = 2000.0\n[material]\nfile = \"" + mat() + "\"\n";
+  vedem::io::write_file_atomic((dir / "dsr.toml").string(),
+                               spec + "[test]\nkind = \"dsr\"\nfreq_Hz = [0.1, 1.0, 10.0, 100.0]\n[integrator]\nkind = \"frequency\"\n");
+  vedem::io::write_file_atomic((dir / "axial.toml").string(),
+                               spec + "[test]\nkind = \"uniaxial\"\nfreq_Hz = [0.3, 3.0, 30.0]\n[integrator]\nkind = \"frequency\"\n");
+  const std::string both = (dir / "dsr.toml").string() + " " + (dir / "axial.toml").string();
+  const std::string q = " --quiet >" + (dir / "log.txt").string() + " 2>&1";
+  REQUIRE(sh(vedem + " simulate " + both + " --out " + (dir / "serial").string() + q) == 0);
+  REQUIRE(sh(std::string(kMpiEnv) + kMpirun + vedem + " simulate " + both + " --out " + (dir / "mpi").string() + q) == 0);
+  const json a = summary(dir / "serial"), b = summary(dir / "mpi");
+  CHECK(b["work"]["ranks"] == 2);
+  CHECK(b["work"]["items"] == 7);
+  CHECK(b["status"] == "complete");
+  same_results(summary(dir / "serial" / "dsr"), summary(dir / "mpi" / "dsr"), "Gstar_Pa");
+  same_results(summary(dir / "serial" / "axial"), summary(dir / "mpi" / "axial"), "Estar_Pa");
+  int on_rank1 = 0;
+  for (const char* name : {"dsr", "axial"})
+    for (const auto& e : fs::directory_iterator(dir / "mpi" / name / "items"))
+      on_rank1 += json::parse(vedem::io::read_text_file(e.path().string()))["rank"] == 1;
+  CHECK(on_rank1 > 0);  // one queue: rank 1 took items
+  CHECK(on_rank1 < 7);
+  // Duplicate names: refused before anything is written, naming both files.
+  fs::create_directories(dir / "other");
+  fs::copy_file(dir / "dsr.toml", dir / "other" / "dsr.toml");
+  CHECK(sh(vedem + " simulate " + (dir / "dsr.toml").string() + " " + (dir / "other" / "dsr.toml").string() +
+           " --out " + (dir / "dup").string() + " >" + (dir / "dup_log.txt").string() + " 2>&1") == 1);
+  const std::string err = vedem::io::read_text_file((dir / "dup_log.txt").string());
+  CHECK(err.find((dir / "other" / "dsr.toml").string()) != std::string::npos);
+  CHECK(err.find("same name \"dsr\"") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "dup"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("vedem simulate: SIGTERM to mpirun stops 2 ranks cleanly; --resume equals the uninterrupted run",
+          "[cli][mpi][endurance]") {
+  const std::string vedem = vedem_program();
+  if (vedem.empty() || !mpi_usable()) {
+    WARN("vedem is not built here, or without MPI, or mpirun is missing: test skipped");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("vedem_test_mpi_term_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // CVODE DSR points on the 148-particle cubic specimen, checkpointed every 2 ms of simulated time
+  // (several checkpoints in the low-frequency points, which run first).
+  const std::string sc = (dir / "term.toml").string();
+  vedem::io::write_file_atomic(
+      sc, "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
+          "density_kg_m3 = 2000.0\n[material]\nfile = \"" + mat() + "\"\n[test]\nkind = \"dsr\"\n"
+          "freq_Hz = [300.0, 350.0, 400.0]\ntemp_C = 30.0\ncycles = 2\nramp_cycles = 1\nsamples_per_cycle = 16\n"
+          "[integrator]\nkind = \"cvode\"\nrtol = 1e-6\n[run]\ncheckpoint_every_s = 0.002\n");
+  const std::string q = " --quiet >" + (dir / "log.txt").string() + " 2>&1";
+  REQUIRE(sh(vedem + " simulate " + sc + " --out " + (dir / "ref").string() + q) == 0);  // uninterrupted, serial
+
+  const fs::path out = dir / "stopped";
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {  // mpirun itself (exec'd directly, so that the signal goes to it)
+    const std::string log = (dir / "stopped_log.txt").string();
+    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) std::_Exit(120);
+    ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+    ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+    ::setenv("OMPI_MCA_rmaps_base_oversubscribe", "1", 1);
+    // On SIGTERM mpirun sends SIGTERM to the ranks and SIGKILL after odls_base_sigkill_timeout
+    // (default 1 s): on a loaded machine one sample can take longer, so give the ranks time to stop.
+    ::setenv("OMPI_MCA_odls_base_sigkill_timeout", "30", 1);
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    const std::string a = std::string(asan ? asan : "") + (asan ? ":" : "") + "detect_leaks=0";
+    ::setenv("ASAN_OPTIONS", a.c_str(), 1);
+    ::execlp("mpirun", "mpirun", "--oversubscribe", "--allow-run-as-root", "-n", "2", vedem.c_str(), "simulate",
+             sc.c_str(), "--out", out.string().c_str(), "--quiet", static_cast<char*>(nullptr));
+    std::_Exit(121);
+  }
+  REQUIRE(pid > 0);
+  // Robust against timing: the signal goes once an item has finished (and, for up to 20 s more,
+  // once a running item has a checkpoint), so the stop finds finished and unfinished work.
+  bool ended = false;
+  int st = 0;
+  auto poll_end = [&] {
+    if (!ended && ::waitpid(pid, &st, WNOHANG) == pid) ended = true;
+    return ended;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  auto waited = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  while (!poll_end() && count_ext(out / "items", ".json") == 0 && waited() < 60.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  const auto t1 = std::chrono::steady_clock::now();
+  while (!poll_end() && count_ext(out / "checkpoints", ".ckpt") == 0 &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() < 20.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  const bool signalled = !ended;
+  if (signalled) ::kill(pid, SIGTERM);
+  if (!ended) ::waitpid(pid, &st, 0);
+  const std::string log = vedem::io::read_text_file((dir / "stopped_log.txt").string());
+  INFO(log);
+  REQUIRE(fs::exists(out / "summary.json"));
+  const json s = summary(out);  // whole: written atomically
+  const auto kept = item_files(out);
+  const std::size_t checkpoints = count_ext(out / "checkpoints", ".ckpt");
+  if (!signalled || s["status"] == "complete") {
+    WARN("the run finished before SIGTERM arrived: stop not exercised");
+  } else {
+    CHECK_THAT(s["status"].get<std::string>(), Catch::Matchers::Contains("stopped on request"));
+    CHECK(log.find("continue with --resume") != std::string::npos);
+    CHECK(!kept.empty());                                  // finished items kept
+    CHECK(kept.size() < s["work"]["items"].get<std::size_t>());  // and some left to do
+  }
+  REQUIRE(sh(std::string(kMpiEnv) + kMpirun + vedem + " simulate " + sc + " --out " + out.string() + " --resume" + q) == 0);
+  const json r = summary(out), ref = summary(dir / "ref");
+  CHECK(r["status"] == "complete");
+  CHECK(r["work"]["resumed"] == true);
+  // Items finished before the stop were not run again.
+  const auto after = item_files(out);
+  for (const auto& [id, text] : kept) CHECK(after.at(id) == text);
+  // Items that had a checkpoint continued from it.
+  int from_checkpoint = 0;
+  for (const auto& [id, text] : after) from_checkpoint += json::parse(text).value("resumed_from_t_s", 0.0) > 0.0;
+  if (checkpoints > 0) CHECK(from_checkpoint > 0);
+  // Equal to the uninterrupted run to 1e-12: a stopped item restarts from its last scheduled
+  // checkpoint, where the uninterrupted run restarted its integrator too (plate_tests.hpp).
+  same_results(ref, r, "Gstar_Pa");
   fs::remove_all(dir);
 }

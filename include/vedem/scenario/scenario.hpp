@@ -16,7 +16,8 @@
 //               file's [dem] values, else 1), tangential_file (Model I; then no alpha),
 //               [[material.pairs]] phase_a, phase_b, file, delta, alpha, tangential_file: the law
 //               of one phase pair (every pair not listed carries the [material] law).
-//   [test]      kind = "dsr" | "uniaxial" | "creep" | "relaxation"; temp_C;
+//   [test]      kind = "dsr" | "uniaxial" | "creep" | "relaxation"; temp_C, or temperatures_C =
+//               [T1, T2, ...] (distinct; one set of work items per temperature; not both);
 //               dsr/uniaxial: freq_Hz (array), strain, cycles, ramp_cycles, samples_per_cycle;
 //               creep: stress_Pa, duration_s, output_times_s, mode; relaxation: strain,
 //               duration_s, output_times_s, mode (mode = "torsion" | "axial").
@@ -107,6 +108,9 @@ struct TestSpec {
   std::vector<double> freq_Hz;    // dsr, uniaxial: required, each positive
   double strain = 5e-5;           // dsr: shear strain amplitude, uniaxial: axial, relaxation: step
   std::optional<double> temp_C;   // default: the material's reference temperature
+  // [test] temperatures_C = [T1, T2, ...] (instead of temp_C): the test at each temperature, as
+  // separate work items (temp_C = the first); empty: one temperature, temp_C.
+  std::vector<double> temperatures_C;
   int cycles = 3;                 // steady cycles read per frequency
   int ramp_cycles = 2;            // cycles of smoothly ramped amplitude before them
   int samples_per_cycle = 64;

@@ -25,7 +25,13 @@
 // Nothing is written before the specimen and system are built: bad input leaves nothing.
 //
 // Work items: one per frequency (dsr/uniaxial) or one creep/relaxation run, for every specimen
-// seed ([specimen] seeds: an ensemble; item ids "f003" or "seed7_f003", "creep", "seed7_creep").
+// seed ([specimen] seeds: an ensemble) and every test temperature ([test] temperatures_C); item
+// ids "f003", "seed7_f003", "T30C_f003", "seed7_T50C_f003", "creep", "seed7_T30C_creep". Each
+// item runs on the system of its seed and temperature (the bond laws at that temperature) and
+// its entries carry "temp_C" and the macroscopic law's value at that temperature; with several
+// temperatures results.csv has a temp_C column (after the seed column of an ensemble), the
+// ensemble statistics are per temperature and frequency, summary.json "test" lists
+// "temperatures_C" and "macro_model" holds one law per temperature.
 // Items are independent and deterministic; they run in order of increasing frequency (the costly
 // low frequencies first) over threads and MPI ranks (work_queue.hpp); results are listed in the
 // scenario's order whatever the order they finished in. Each finished item is written to
@@ -49,6 +55,15 @@
 // Stop (SimulateOptions::stop_requested true, e.g. on SIGINT/SIGTERM): running time-domain items
 // write a checkpoint and stop, no item is started, status becomes "stopped", and Error is thrown
 // saying to continue with --resume.
+// Progress: a line per finished item, and inside a time-domain item one every
+// point_progress_every_s of wall time (simulated time of end time, steps, time left in the point;
+// experiment/plate_tests.hpp TestProgress), from whichever rank runs it.
+//
+// Batch (run_simulation_batch): the items of all scenarios in one queue (threads and ranks,
+// lowest frequency first); scenario S.toml writes what run_simulation writes into DIR/S/ (its
+// own items/, checkpoints/, --resume check); DIR/summary.json lists the scenarios ("scenarios":
+// scenario, name, out_dir, summary, status, test, items, finished, item_inputs, failed_items),
+// "work" totals and "status". Two scenarios with the same file stem are an error naming both.
 #pragma once
 
 #include <functional>
@@ -57,6 +72,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vedem/core/error.hpp"
 #include "vedem/scenario/scenario.hpp"
 
 namespace vedem {
@@ -68,6 +84,14 @@ struct SimulateOptions {
   bool resume = false;
   int threads = 1;                       // compute threads of this process (rank 0)
   std::function<bool()> stop_requested;  // polled often; true: checkpoint and stop (may be empty)
+  double point_progress_every_s = 5.0;   // wall s between progress lines inside a point (0: every advance)
+};
+
+// Thrown by rank 0 when the run was stopped on request (everything written, resumable): not a
+// failure of one rank, so the CLI lets every rank end normally instead of aborting the MPI job.
+class SimulationStopped : public Error {
+ public:
+  using Error::Error;
 };
 
 struct SimulationRun {
@@ -77,5 +101,7 @@ struct SimulationRun {
 };
 
 SimulationRun run_simulation(const Scenario& scenario, const SimulateOptions& options);
+// Several scenarios in one queue; options.out_dir holds one directory per scenario (its stem).
+SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios, const SimulateOptions& options);
 
 }  // namespace vedem

@@ -32,9 +32,16 @@ bool mpi_built();
 // for it). Otherwise returns.
 void abort_world(int code);
 
+// A worker rank (MPI, rank > 0) inside work(i): true once rank 0 asked the running items to stop
+// (its stop_requested became true, e.g. SIGTERM to rank 0 only). Probes MPI, so call it only from
+// the thread that called run_work_items; false at once on rank 0 and without MPI.
+bool stop_requested_by_root();
+
 struct WorkQueueOptions {
   int threads = 1;                       // compute threads of rank 0 (>= 1)
-  std::function<bool()> stop_requested;  // polled before each hand-out; true: hand out no more items
+  // polled before each hand-out; true: hand out no more items, and (MPI) tell the other ranks
+  // (stop_requested_by_root)
+  std::function<bool()> stop_requested;
   void validate() const;
 };
 
