@@ -556,6 +556,65 @@ json dem_json(const DemDiagnosis& dm, int per_T) {
   return j;
 }
 
+// The error budget of the DEM baseline as a table for its plot: one row per part, |G*| % and
+// phase deg (seed 002 mean errors; signal reading: the change between the last two cycles, in %
+// of the amplitude and deg), and the value as a label ("0" exact, "n/a" not measured).
+std::string budget_csv(const DemDiagnosis& dm) {
+  std::ostringstream o;
+  o << "index,part,Gstar_pct,phase_deg,Gstar_label,phase_label\n";
+  int i = 0;
+  auto row = [&](const std::string& part, double g, double p, const std::string& lg, const std::string& lp) {
+    o << i++ << ',' << part << ',' << io::csv_number(g) << ',' << io::csv_number(p) << ',' << lg << ',' << lp
+      << '\n';
+  };
+  auto lab = [](double v) { return v == 0.0 ? std::string("0") : format_significant(v, 3); };
+  const auto& b = dm.baseline;
+  row("model form", b.model_form.Gstar_pct, b.model_form.phase_deg, lab(b.model_form.Gstar_pct),
+      lab(b.model_form.phase_deg));
+  row("DEM homogenisation", b.dem_vs_law.Gstar_pct, b.dem_vs_law.phase_deg, lab(b.dem_vs_law.Gstar_pct),
+      lab(b.dem_vs_law.phase_deg));
+  const auto& ic = dm.integration;
+  if (ic.measured) {
+    row("integration (" + ic.integrator + ")", ic.error.Gstar_pct, ic.error.phase_deg, lab(ic.error.Gstar_pct),
+        lab(ic.error.phase_deg));
+    row("signal reading", 100.0 * ic.max_cycle_amplitude_change, ic.max_cycle_phase_change_deg,
+        lab(100.0 * ic.max_cycle_amplitude_change), lab(ic.max_cycle_phase_change_deg));
+  } else {
+    row("integration (exact)", 0.0, 0.0, "0", "0");
+    row("signal reading", 0.0, 0.0, "n/a", "n/a");
+  }
+  row("total (DEM vs data)", b.dem_vs_data.Gstar_pct, b.dem_vs_data.phase_deg, lab(b.dem_vs_data.Gstar_pct),
+      lab(b.dem_vs_data.phase_deg));
+  return o.str();
+}
+
+// The budget as two bar charts on a log scale (|G*| %, phase deg); zero and unmeasured parts sit
+// at the floor of the axis with their label.
+PlotRequest budget_plot(const DemDiagnosis& dm, const std::string& title) {
+  double lo = 1e300;
+  const auto& b = dm.baseline;
+  for (double v : {b.model_form.Gstar_pct, b.model_form.phase_deg, b.dem_vs_law.Gstar_pct, b.dem_vs_law.phase_deg,
+                   dm.integration.error.Gstar_pct, dm.integration.error.phase_deg,
+                   100.0 * dm.integration.max_cycle_amplitude_change, dm.integration.max_cycle_phase_change_deg})
+    if (v > 0.0) lo = std::min(lo, v);
+  const double floor = lo < 1e300 ? std::pow(10.0, std::floor(std::log10(lo)) - 1.0) : 1e-6;
+  const std::string f = format_value(floor);
+  auto panel = [&](const std::string& col, const std::string& label_col, const std::string& ylabel) {
+    const std::string y = "($" + col + ">" + f + "?$" + col + ":" + f + ")";
+    return "set ylabel '" + ylabel + "'\nplot 'error_budget.csv' every ::1 using 1:" + y +
+           ":xtic(2) with boxes lc rgb 'steelblue' notitle, '' every ::1 using 1:" + y + ":" + label_col +
+           " with labels offset 0,0.8 notitle\n";
+  };
+  PlotRequest r;
+  r.file = "diagnose_error_budget.png";
+  r.script = "set multiplot layout 1,2 title " + gnuplot_quote("error budget of the DEM baseline: " + title) +
+             " noenhanced\nunset key\nset style fill solid 0.6 border -1\nset boxwidth 0.6\n"
+             "set logscale y\nset yrange [" + f + ":*]\nset format y '10^{%T}'\nset xrange [-0.6:4.6]\n"
+             "set xtics rotate by -30 noenhanced font ',9'\n" +
+             panel("3", "5", "mean |G*| error (%)") + panel("4", "6", "mean phase error (deg)") + "unset multiplot";
+  return r;
+}
+
 std::string dem_report(const DemDiagnosis& dm) {
   std::ostringstream o;
   o << "\n## DEM (" << dm.scenario << ", " << dm.particles << " particles)\n\n";
@@ -650,6 +709,10 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   io::write_file_atomic(path("points.csv"), points_csv(d));
   io::write_file_atomic(path("curves.csv"), curves_csv(d));
   run.files = {path("diagnosis.json"), path("report.md"), path("points.csv"), path("curves.csv")};
+  if (run.dem) {
+    io::write_file_atomic(path("error_budget.csv"), budget_csv(*run.dem));
+    run.files.push_back(path("error_budget.csv"));
+  }
   // The extended law as a material file (shear law, shift table, vertical shifts).
   std::string material_note;
   if (!d.extended.axial && d.extended.T_C.size() >= 2) {
@@ -753,6 +816,7 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
              "($1+0.6):17 "
              "with points pt 7 ps 0.5 lc rgb 'black' title 'extended', 0 with lines lc rgb 'gray' "
              "notitle\nunset multiplot"});
+    if (run.dem) plots.push_back(budget_plot(*run.dem, title));
     const PlotOutcome po = draw_plots(opt.out_dir, "diagnose_plots.gp", plots);
     run.plot_note = po.note;
     for (const auto& f : po.files) run.files.push_back(f);

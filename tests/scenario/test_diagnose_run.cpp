@@ -16,6 +16,7 @@
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/rheology/gk_model.hpp"
 #include "vedem/scenario/diagnose_run.hpp"
+#include "vedem/scenario/plot.hpp"
 
 using namespace vedem;
 using Catch::Matchers::Contains;
@@ -201,8 +202,22 @@ TEST_CASE(
   TempDir d("dem_cvode");
   DiagnoseRunOptions o = options(d);
   o.dem_scenario = tiny_dem_scenario(d, "kind = \"cvode\"\nrtol = 1e-6");
+  o.plots = true;
   const DiagnoseRun run = run_diagnose(o);
   REQUIRE(run.dem);
+  // The error budget as a table and (with gnuplot) a plot: model form, DEM homogenisation,
+  // integration, signal reading and the total, |G*| % and phase deg.
+  {
+    const std::string csv = io::read_text_file(o.out_dir + "/error_budget.csv");
+    CHECK_THAT(csv, Contains("model form,") && Contains("DEM homogenisation,") &&
+                        Contains("integration (cvode),") && Contains("signal reading,") &&
+                        Contains("total (DEM vs data),"));
+    if (gnuplot_png_terminal()) {
+      INFO(run.plot_note);
+      CHECK(fs::exists(fs::path(o.out_dir) / "diagnose_error_budget.png"));
+      CHECK(fs::file_size(fs::path(o.out_dir) / "diagnose_error_budget.png") > 1000);
+    }
+  }
   const auto& ic = run.dem->integration;
   REQUIRE(ic.measured);
   CHECK(ic.integrator == "cvode");

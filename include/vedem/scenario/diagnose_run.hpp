@@ -13,7 +13,9 @@
 //   extended_material.toml  the extended law as a material file, when it has one (a shear GK law
 //                           with its shift table; vertical shifts included)
 //   *.png                   data vs baseline vs extended in |G*|, phase and Black space; residuals
-//                           by reduced frequency and by temperature (gnuplot)
+//                           by reduced frequency and by temperature (gnuplot); with --dem also
+//                           diagnose_error_budget.png (the budget below as bars, log scale)
+//   error_budget.csv        with --dem: the budget, one row per part (|G*| %, phase deg)
 // With --dem SCENARIO.toml (diagnosis.json "dem", report.md "DEM" section): the scenario's
 // specimen, plates and DSR test (its [material] is not read: the law is the diagnosis'), with
 // the fitted law in every bond (Model II, the scenario's alpha or 1). For the baseline law and
