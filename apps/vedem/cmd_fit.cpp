@@ -98,7 +98,8 @@ void register_fit(CLI::App& app) {
       ->delimiter(',')
       ->check(CLI::PositiveNumber);
   sub->add_flag("--refine-shifts", args->run.fit.refine_shifts,
-                "Refine the free (and vertical) shifts jointly with the model (default: model-free shifts)");
+                "Refine the free (and vertical) shifts jointly with the model, and with N by BIC choose N again "
+                "on the joint fits (default: model-free shifts)");
   sub->add_option("--replicate-policy", args->run.fit.replicate_policy,
                   "Disagreeing replicates: scale (onto the reference, default) | exclude")
       ->check(CLI::IsMember({"scale", "exclude"}));

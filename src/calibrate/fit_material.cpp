@@ -248,10 +248,11 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   ModelFitOptions fo = opt.model_options;
   fo.objective = parse_objective(opt.objective);
   const int N = parse_model(opt.model);
+  // The noise floor of the model-size selection: the replicate scatter (0 without replicates).
+  const double sigma_lnG = r.replicates.has_replicates ? r.replicates.sigma_log10G * std::log(10.0) : 0.0;
+  const double sigma_phi_rad = r.replicates.has_replicates ? r.replicates.sigma_phase_deg * kDeg : 0.0;
   if (N == 0) {
-    const double sl = r.replicates.has_replicates ? r.replicates.sigma_log10G * std::log(10.0) : 0.0;
-    const double sp = r.replicates.has_replicates ? r.replicates.sigma_phase_deg * kDeg : 0.0;
-    ModelSelection sel = select_gk(mp, opt.N_max, sl, sp, fo);
+    ModelSelection sel = select_gk(mp, opt.N_max, sigma_lnG, sigma_phi_rad, fo);
     r.fit = std::move(sel.best);
     r.selection = std::move(sel.report);
     r.model_choice = std::string(r.fit.model.kind()) + " N = " + std::to_string(r.fit.model.kelvin_count()) +
@@ -287,9 +288,82 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
     int ref = 0;
     for (std::size_t i = 0; i < Ts.size(); ++i)
       if (std::abs(Ts[i] - r.master->Tref_C) < std::abs(Ts[static_cast<std::size_t>(ref)] - r.master->Tref_C)) ref = static_cast<int>(i);
+    auto falls = [&](const JointFit& f) {
+      bool monotone = true;
+      for (std::size_t i = 1; i < Ts.size(); ++i) monotone = monotone && f.log10_aT[i] < f.log10_aT[i - 1];
+      return monotone;
+    };
     JointFit jf = refine_with_shifts(sp, r.model, la, lb, ref, opt.vertical, fo);
-    bool monotone = true;
-    for (std::size_t i = 1; i < Ts.size(); ++i) monotone = monotone && jf.log10_aT[i] < jf.log10_aT[i - 1];
+    const bool monotone = falls(jf);
+    if (monotone && N == 0) {
+      // N was chosen by BIC on the model-free master curve, but the model reported is the joint
+      // one: choose N again with the same criterion on the joint fits. Each grid size is fitted to
+      // the data reduced with the best joint shifts so far, then refined with the shifts.
+      auto candidate = [&](int grid, const JointFit& f) {
+        double rssG = 0.0, rssP = 0.0;
+        for (const auto& q : sp) {
+          const auto g = static_cast<std::size_t>(q.group);
+          const auto J = f.fit.model.compliance(std::pow(10.0, f.log10_aT[g]) * q.omega_rad_s);
+          const double dl = std::log(std::pow(10.0, f.log10_bT[g]) / std::abs(J) / q.modulus_Pa);
+          const double dp = std::atan2(-J.imag(), J.real()) - q.phase_deg * kDeg;
+          rssG += dl * dl;
+          rssP += dp * dp;
+        }
+        SelectionCandidate c;
+        c.grid_size = grid;
+        c.N = static_cast<int>(f.fit.model.kelvin_count());
+        c.k = f.fit.model.parameter_count();
+        c.objective = f.fit.objective;
+        c.rss_log = f.fit.rss_log;
+        c.errors = f.fit.errors;
+        c.seconds = f.fit.seconds;
+        const BicValue bv = selection_bic(rssG, rssP, sp.size(), c.k, sigma_lnG, sigma_phi_rad);
+        c.chi2 = bv.chi2;
+        c.bic = bv.bic;
+        return c;
+      };
+      SelectionReport& js = r.joint_selection;
+      js.sigma_lnG = sigma_lnG;
+      js.sigma_phi_rad = sigma_phi_rad;
+      const int g0 = r.selection.candidates[static_cast<std::size_t>(r.selection.chosen)].grid_size;
+      const int g_max = selection_grid_limit(mp, opt.N_max);
+      const int patience = 3;
+      js.criterion = "the BIC of the selection above, on the joint fits (model and shifts refined together; "
+                     "the shift parameters are the same for every N), scanned from grid size " +
+                     std::to_string(g0) + " up and down within 1.." + std::to_string(g_max) + ", stopping after " +
+                     std::to_string(patience) + " sizes without improvement";
+      js.candidates.push_back(candidate(g0, jf));
+      js.chosen = 0;
+      JointFit best = jf;
+      for (int dir : {+1, -1}) {
+        int since = 0;
+        for (int g = g0 + dir; g >= 1 && g <= g_max && since < patience; g += dir) {
+          std::vector<MasterPoint> red;
+          for (const auto& q : sp) {
+            const auto k = static_cast<std::size_t>(q.group);
+            red.push_back(MasterPoint{std::pow(10.0, best.log10_aT[k]) * q.omega_rad_s,
+                                      q.modulus_Pa / std::pow(10.0, best.log10_bT[k]), q.phase_deg});
+          }
+          const ModelFit start = g == 1 ? fit_burgers(red, fo) : fit_gk(red, g, fo);
+          JointFit f = refine_with_shifts(sp, start.model, best.log10_aT, best.log10_bT, ref, opt.vertical, fo);
+          if (!falls(f)) {
+            ++since;
+            continue;
+          }
+          js.candidates.push_back(candidate(g, f));
+          if (js.candidates.back().bic < js.candidates[static_cast<std::size_t>(js.chosen)].bic) {
+            js.chosen = static_cast<int>(js.candidates.size()) - 1;
+            best = std::move(f);
+            since = 0;
+          } else {
+            ++since;
+          }
+        }
+      }
+      jf = std::move(best);
+      r.model_choice += "; N chosen again by BIC on the joint fits: " + std::string(jf.fit.model.kind()) +
+                        " N = " + std::to_string(jf.fit.model.kelvin_count());
+    }
     if (monotone) {
       r.fit = jf.fit;
       r.model = jf.fit.model;
@@ -356,14 +430,17 @@ std::string FitResult::summary() const {
   for (const auto& t : per_temperature)
     o << "    " << fmt("%6.1f", t.T_C) << " C  log10 aT " << fmt("%+7.3f", t.log10_aT)
       << (vertical ? "  log10 bT " + fmt("%+6.3f", t.log10_bT) : std::string()) << "  " << t.errors.text() << "\n";
-  if (selection.candidates.size() > 1) {
-    o << "  selection: " << selection.criterion << "\n   ";
-    for (std::size_t i = 0; i < selection.candidates.size(); ++i) {
-      const auto& c = selection.candidates[i];
-      o << " N" << c.N << ":" << fmt("%.1f", c.bic) << (static_cast<int>(i) == selection.chosen ? "*" : "");
+  auto list = [&](const char* what, const SelectionReport& sr) {
+    if (sr.candidates.size() <= 1) return;
+    o << "  " << what << ": " << sr.criterion << "\n   ";
+    for (std::size_t i = 0; i < sr.candidates.size(); ++i) {
+      const auto& c = sr.candidates[i];
+      o << " N" << c.N << ":" << fmt("%.1f", c.bic) << (static_cast<int>(i) == sr.chosen ? "*" : "");
     }
     o << "\n";
-  }
+  };
+  list("selection", selection);
+  list("selection on the joint fits", joint_selection);
   for (const auto& n : notes) o << "  note: " << n << "\n";
   o << "  time: " << fmt("%.2f", timings.total_s) << " s (replicates " << fmt("%.3f", timings.replicates_s)
     << ", master curve " << fmt("%.3f", timings.master_curve_s) << ", model " << fmt("%.2f", timings.model_fit_s) << ")\n";
@@ -534,18 +611,23 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
                                {"reason", h.reason}});
   j["replicates"] = rep;
 
-  json sel;
-  sel["criterion"] = r.selection.criterion;
-  sel["chosen_N"] = r.model.kelvin_count();
-  sel["candidates"] = json::array();
-  for (std::size_t i = 0; i < r.selection.candidates.size(); ++i) {
-    const auto& c = r.selection.candidates[i];
-    sel["candidates"].push_back({{"grid_size", c.grid_size}, {"N", c.N}, {"k", c.k}, {"objective", c.objective},
-                                 {"rss_log", c.rss_log}, {"chi2", c.chi2}, {"bic", c.bic},
-                                 {"chosen", static_cast<int>(i) == r.selection.chosen},
-                                 {"errors", errors_json(c.errors)}, {"seconds", c.seconds}});
-  }
-  j["selection"] = sel;
+  auto selection_json = [&](const SelectionReport& sr) {
+    json sel;
+    sel["criterion"] = sr.criterion;
+    sel["chosen_N"] = sr.chosen >= 0 ? sr.candidates[static_cast<std::size_t>(sr.chosen)].N
+                                     : static_cast<int>(r.model.kelvin_count());
+    sel["candidates"] = json::array();
+    for (std::size_t i = 0; i < sr.candidates.size(); ++i) {
+      const auto& c = sr.candidates[i];
+      sel["candidates"].push_back({{"grid_size", c.grid_size}, {"N", c.N}, {"k", c.k}, {"objective", c.objective},
+                                   {"rss_log", c.rss_log}, {"chi2", c.chi2}, {"bic", c.bic},
+                                   {"chosen", static_cast<int>(i) == sr.chosen},
+                                   {"errors", errors_json(c.errors)}, {"seconds", c.seconds}});
+    }
+    return sel;
+  };
+  j["selection"] = selection_json(r.selection);
+  if (!r.joint_selection.candidates.empty()) j["selection_joint"] = selection_json(r.joint_selection);
 
   json err;
   err["definition"] = "seed 002: mean relative error of |G*| and of phase (%), and mean absolute phase error (deg), "

@@ -358,17 +358,30 @@ ModelFit fit_burgers(const std::vector<MasterPoint>& points, const ModelFitOptio
   return fit;
 }
 
+int selection_grid_limit(const std::vector<MasterPoint>& points, int N_max) {
+  const Prepared P = prepare(points);
+  if (N_max <= 0) N_max = static_cast<int>(std::ceil(2.0 * std::log10(P.wmax / P.wmin))) + 2;
+  return std::max(1, std::min(N_max, static_cast<int>(points.size()) - 1));
+}
+
+BicValue selection_bic(double rss_lnG, double rss_phase_rad2, std::size_t n_points, int k, double sigma_lnG,
+                       double sigma_phi_rad) {
+  const double n = static_cast<double>(n_points);
+  const double sG2 = std::max({sigma_lnG * sigma_lnG, rss_lnG / n, 1e-300});
+  const double sP2 = std::max({sigma_phi_rad * sigma_phi_rad, rss_phase_rad2 / n, 1e-300});
+  BicValue b;
+  b.chi2 = rss_lnG / sG2 + rss_phase_rad2 / sP2;
+  b.bic = n * std::log(sG2) + rss_lnG / sG2 + n * std::log(sP2) + rss_phase_rad2 / sP2 + k * std::log(2.0 * n);
+  return b;
+}
+
 ModelSelection select_gk(const std::vector<MasterPoint>& points, int N_max, double sigma_lnG,
                          double sigma_phi_rad, const ModelFitOptions& opt) {
   opt.validate();
-  const Prepared P = prepare(points);
   require_non_negative_finite("sigma_lnG", sigma_lnG);
   require_non_negative_finite("sigma_phi_rad", sigma_phi_rad);
-  const double decades = std::log10(P.wmax / P.wmin);
-  if (N_max <= 0) N_max = static_cast<int>(std::ceil(2.0 * decades)) + 2;
-  N_max = std::max(1, std::min(N_max, static_cast<int>(points.size()) - 1));
+  N_max = selection_grid_limit(points, N_max);  // also checks the points
   const int patience = 3;
-  const double n = static_cast<double>(points.size());
 
   ModelSelection sel;
   SelectionReport& rep = sel.report;
@@ -403,10 +416,9 @@ ModelSelection select_gk(const std::vector<MasterPoint>& points, int N_max, doub
       rssG += dl * dl;
       rssP += dp * dp;
     }
-    const double sG2 = std::max({sigma_lnG * sigma_lnG, rssG / n, 1e-300});
-    const double sP2 = std::max({sigma_phi_rad * sigma_phi_rad, rssP / n, 1e-300});
-    cand.chi2 = rssG / sG2 + rssP / sP2;
-    cand.bic = n * std::log(sG2) + rssG / sG2 + n * std::log(sP2) + rssP / sP2 + cand.k * std::log(2.0 * n);
+    const BicValue b = selection_bic(rssG, rssP, points.size(), cand.k, sigma_lnG, sigma_phi_rad);
+    cand.chi2 = b.chi2;
+    cand.bic = b.bic;
     rep.candidates.push_back(cand);
     fits.push_back(std::move(f));
     const int i = static_cast<int>(rep.candidates.size()) - 1;

@@ -28,12 +28,13 @@ const Dataset& tfhrc() {
   return d;
 }
 
-FitResult fit_lane(const std::string& lane, const std::string& model, bool vertical) {
+FitResult fit_lane(const std::string& lane, const std::string& model, bool vertical, bool refine = false) {
   FitOptions o;
   o.material = lane;
   o.replicates = {1};
   o.model = model;
   o.vertical = vertical;
+  o.refine_shifts = refine;
   return fit_material(tfhrc(), o);
 }
 
@@ -285,18 +286,33 @@ TEST_CASE("TFHRC lanes 1, 2, 3, 5: GK with vertical shifts", "[tfhrc][targets]")
   }
 }
 
-// Lane 4 misses the vertical-shift phase target: its isotherms at 34-58 C have phase curves of
-// different shapes (a plateau near 62-64 deg) that no shift superposes; the phase alone does not
-// locate those shifts, so they fall back to horizontal ones (see master_curve.hpp) and the phase
-// error stays at 0.52 deg. Reported as a known miss; the bound below guards against regression.
-TEST_CASE("TFHRC lane 4: GK with vertical shifts (phase target)", "[tfhrc][targets][!mayfail]") {
-  const FitResult g = fit_lane("ptf-lane-4", "auto", true);
-  const FitResult b = fit_lane("ptf-lane-4", "burgers", true);
-  std::cout << "ptf-lane-4 GK vertical: N = " << g.model.kelvin_count() << ", " << g.overall.text() << ", "
-            << g.timings.total_s << " s; Burgers: " << b.overall.text() << "\n";
-  INFO(g.summary());
-  CHECK(g.overall.Gstar_pct <= 1.0);
-  CHECK(g.overall.phase_deg <= 0.4);
+// Lane 4 with model-free vertical shifts misses the phase target (0.52 deg): its isotherms at
+// 34-58 C have phase curves of different shapes (a plateau near 62-64 deg) that no shift
+// superposes, the phase alone does not locate those shifts and they fall back to |G*| offsets (see
+// master_curve.hpp). Refining the shifts jointly with the model, and choosing N again by the same
+// BIC on the joint fits, meets the targets on every lane; this is the test of that method.
+TEST_CASE("TFHRC lanes 1-5: GK with vertical shifts refined jointly, N by BIC on the joint fits",
+          "[tfhrc][targets]") {
+  for (int lane = 1; lane <= 5; ++lane) {
+    const std::string name = "ptf-lane-" + std::to_string(lane);
+    const FitResult g = fit_lane(name, "auto", true, true);
+    std::cout << name << " GK vertical, joint: N = " << g.model.kelvin_count() << " (model-free curve: N = "
+              << g.selection.candidates[static_cast<std::size_t>(g.selection.chosen)].N << "), "
+              << g.overall.text() << ", " << g.timings.total_s << " s\n";
+    INFO(g.summary());
+    CHECK(g.overall.Gstar_pct <= 1.0);
+    CHECK(g.overall.phase_deg <= 0.4);
+    // The joint scan: its first candidate is the size chosen on the model-free curve, the chosen
+    // one has the lowest BIC of all tried, and the reported model is the chosen one.
+    const SelectionReport& js = g.joint_selection;
+    REQUIRE(js.candidates.size() >= 2);
+    REQUIRE(js.chosen >= 0);
+    CHECK(js.candidates.front().grid_size ==
+          g.selection.candidates[static_cast<std::size_t>(g.selection.chosen)].grid_size);
+    for (const auto& c : js.candidates) CHECK(c.bic >= js.candidates[static_cast<std::size_t>(js.chosen)].bic);
+    CHECK(js.candidates[static_cast<std::size_t>(js.chosen)].N == static_cast<int>(g.model.kelvin_count()));
+    CHECK(js.candidates[static_cast<std::size_t>(js.chosen)].errors.phase_deg == Approx(g.overall.phase_deg));
+  }
 }
 
 TEST_CASE("TFHRC lane 4: GK with vertical shifts (regression bounds)", "[tfhrc]") {

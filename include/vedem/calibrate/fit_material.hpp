@@ -95,6 +95,10 @@ struct FitResult {
   std::vector<ReplicateHandling> replicate_handling;
   std::string model_choice;  // e.g. "gk N = 9 (auto, BIC)"
   SelectionReport selection;
+  // With refine_shifts and N chosen by BIC: the same criterion evaluated on the joint fits (each
+  // grid size fitted and then refined together with the shifts), scanned from the size chosen on
+  // the model-free master curve up and down until 3 sizes fail to improve it. Empty otherwise.
+  SelectionReport joint_selection;
   ModelFit fit;
   ErrorSummary overall;
   std::vector<TemperatureErrors> per_temperature;

@@ -91,6 +91,18 @@ struct ModelSelection {
 ModelSelection select_gk(const std::vector<MasterPoint>& points, int N_max, double sigma_lnG,
                          double sigma_phi_rad, const ModelFitOptions& options = {});
 
+// The grid sizes select_gk scans: N_max as given, or (N_max <= 0) two per decade of the points'
+// reduced frequency plus 2; never more than the points allow.
+int selection_grid_limit(const std::vector<MasterPoint>& points, int N_max);
+
+// select_gk's criterion from the residual sums of n points, RSS of ln|G*| and of phase [rad^2],
+// with k parameters; chi2 = RSS_G / s_G^2 + RSS_phi / s_phi^2.
+struct BicValue {
+  double bic = 0, chi2 = 0;
+};
+BicValue selection_bic(double rss_lnG, double rss_phase_rad2, std::size_t n, int k, double sigma_lnG,
+                       double sigma_phi_rad);
+
 // Joint refinement: a fitted model refined together with the shift factors of each temperature
 // group (the data at their own frequencies and moduli; group ref_group keeps its shifts, which
 // fixes Tref), minimising the same objective over
