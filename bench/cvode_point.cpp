@@ -1,11 +1,12 @@
 // Benchmark: one time-domain DSR point with CVODE on seed 002's Laguerre specimen (M-0 at 30 C,
 // GK9, delta 1.91, alpha 1, rigid plates; 2 ramp + 3 steady cycles), for profiling (perf record).
-// Prints wall time, counters and the error against the frequency-domain answer.
+// Prints wall and CPU time (the process), counters and the error against the frequency-domain answer.
 //   bench_cvode_point [--particles N] [--freq f] [--klu] [--rtol r]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/experiment/reference_cases.hpp"
@@ -40,11 +41,20 @@ int main(int argc, char** argv) {
   base.rtol = rtol;
   base.linear_solver = ls;
   const DynamicTestOptions dyn;
+  // CPU time of the process (all threads, BLAS too) over the point: the load-independent cost
+  // when other jobs share the cores.
+  timespec c0{}, c1{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
   const FrequencyPoint p = frequency_point_time(sys, f, dyn, [&](const DemSystem& s, PlateInput in) {
     return std::make_unique<CvodeIntegrator>(s, std::move(in), scales_for_plate_test(s, dyn.strain, base));
   });
-  std::printf("%zu particles, %lld states, %g Hz, %s: %.2f s, %s; phase error %.3e deg, |G*| error %.3e\n",
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+  const double cpu_s = static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
+  double load[1] = {-1.0};
+  getloadavg(load, 1);
+  std::printf("%zu particles, %lld states, %g Hz, %s: %.2f s wall, %.2f s CPU (load %.2f), %s; phase error %.3e deg, "
+              "|G*| error %.3e\n",
               sp.particles.size(), (long long)sys.state_size(), f, ls == LinearSolver::klu ? "klu" : "condensed",
-              p.wall_s, p.summary.one_line().c_str(), p.phase_deg - ex.phase_deg, p.modulus_Pa / ex.modulus_Pa - 1.0);
+              p.wall_s, cpu_s, load[0], p.summary.one_line().c_str(), p.phase_deg - ex.phase_deg, p.modulus_Pa / ex.modulus_Pa - 1.0);
   return 0;
 }

@@ -27,6 +27,9 @@ struct CondensedSolver::Cholmod {
   cholmod_common common;
   cholmod_sparse* S = nullptr;  // lower triangle, pattern fixed after the first assembly
   cholmod_factor* L = nullptr;
+  // Position in S->x of every term the assembly emits, in emission order (found at the first
+  // assembly): a refactorization adds the terms in place instead of rebuilding S from triplets.
+  std::vector<std::int64_t> position;
   Cholmod() { cholmod_l_start(&common); }
   ~Cholmod() {
     if (L) cholmod_l_free_factor(&L, &common);
@@ -88,47 +91,64 @@ void CondensedSolver::factor(double gamma) {
                   " has step stiffness " + format_value(c.kappa) + " N/m at gamma " + format_value(gamma) +
                   " s; it must be positive");
   }
-  // S = M / gamma + gamma sum_c B_c^T kappa B_c, lower triangle.
-  std::vector<Eigen::Triplet<double, std::int64_t>> t;
-  t.reserve(21 * mass_.size() + 78 * sys_.contacts().size());  // lower triangles of the blocks
-  for (int node = 0; node < static_cast<int>(mass_.size()); ++node) {
-    const std::vector<double>& M = mass_[node];
-    const int d = sys_.node_dof(node);
-    const std::int64_t o = sys_.node_offset(node);
-    for (int r = 0; r < d; ++r)
-      for (int cc = 0; cc <= r; ++cc) t.emplace_back(o + r, o + cc, M[static_cast<std::size_t>(r) * d + cc] / gamma);
-  }
-  for (const auto& ct : sys_.contacts()) {
-    const double kap[3] = {chains_[2 * ct.law].kappa, chains_[2 * ct.law + 1].kappa, chains_[2 * ct.law + 1].kappa};
-    for (int ea = 0; ea < ct.entries; ++ea) {
-      const auto& A = ct.entry[ea];
-      const int da = sys_.node_dof(A.node);
-      const std::int64_t oa = sys_.node_offset(A.node);
-      for (int eb = 0; eb < ct.entries; ++eb) {
-        const auto& B = ct.entry[eb];
-        const int db = sys_.node_dof(B.node);
-        const std::int64_t ob = sys_.node_offset(B.node);
-        for (int r = 0; r < da; ++r)
-          for (int cc = 0; cc < db; ++cc) {
-            if (oa + r < ob + cc) continue;  // lower triangle only
-            double v = 0.0;
-            for (int k = 0; k < 3; ++k) v += A.blk[k][r] * kap[k] * B.blk[k][cc];
-            t.emplace_back(oa + r, ob + cc, gamma * v);
-          }
+  // S = M / gamma + gamma sum_c B_c^T kappa B_c, lower triangle; emit(row, col, value) gets every
+  // term, always in the same order.
+  auto assemble = [&](auto&& emit) {
+    for (int node = 0; node < static_cast<int>(mass_.size()); ++node) {
+      const std::vector<double>& M = mass_[node];
+      const int d = sys_.node_dof(node);
+      const std::int64_t o = sys_.node_offset(node);
+      for (int r = 0; r < d; ++r)
+        for (int cc = 0; cc <= r; ++cc) emit(o + r, o + cc, M[static_cast<std::size_t>(r) * d + cc] / gamma);
+    }
+    for (const auto& ct : sys_.contacts()) {
+      const double kap[3] = {chains_[2 * ct.law].kappa, chains_[2 * ct.law + 1].kappa, chains_[2 * ct.law + 1].kappa};
+      for (int ea = 0; ea < ct.entries; ++ea) {
+        const auto& A = ct.entry[ea];
+        const int da = sys_.node_dof(A.node);
+        const std::int64_t oa = sys_.node_offset(A.node);
+        for (int eb = 0; eb < ct.entries; ++eb) {
+          const auto& B = ct.entry[eb];
+          const int db = sys_.node_dof(B.node);
+          const std::int64_t ob = sys_.node_offset(B.node);
+          for (int r = 0; r < da; ++r)
+            for (int cc = 0; cc < db; ++cc) {
+              if (oa + r < ob + cc) continue;  // lower triangle only
+              double v = 0.0;
+              for (int k = 0; k < 3; ++k) v += A.blk[k][r] * kap[k] * B.blk[k][cc];
+              emit(oa + r, ob + cc, gamma * v);
+            }
+        }
       }
     }
-  }
-  Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t> S(n_, n_);
-  S.setFromTriplets(t.begin(), t.end());
-  S.makeCompressed();
+  };
   cholmod_common* cm = &chol_->common;
   if (!chol_->S) {
+    std::vector<Eigen::Triplet<double, std::int64_t>> t;
+    t.reserve(21 * mass_.size() + 78 * sys_.contacts().size());  // lower triangles of the blocks
+    assemble([&](std::int64_t r, std::int64_t c, double v) { t.emplace_back(r, c, v); });
+    Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t> S(n_, n_);
+    S.setFromTriplets(t.begin(), t.end());  // sorted row indices in every column
+    S.makeCompressed();
     chol_->S = cholmod_l_allocate_sparse(n_, n_, S.nonZeros(), 1, 1, -1, CHOLMOD_REAL, cm);
     if (!chol_->S) throw Error("condensed solver: CHOLMOD could not allocate S");
     std::copy(S.outerIndexPtr(), S.outerIndexPtr() + n_ + 1, static_cast<std::int64_t*>(chol_->S->p));
     std::copy(S.innerIndexPtr(), S.innerIndexPtr() + S.nonZeros(), static_cast<std::int64_t*>(chol_->S->i));
+    std::copy(S.valuePtr(), S.valuePtr() + S.nonZeros(), static_cast<double*>(chol_->S->x));
+    const std::int64_t* cp = S.outerIndexPtr();
+    const std::int64_t* ri = S.innerIndexPtr();
+    chol_->position.resize(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      const std::int64_t c = t[k].col();
+      chol_->position[k] = std::lower_bound(ri + cp[c], ri + cp[c + 1], t[k].row()) - ri;
+    }
+  } else {
+    double* x = static_cast<double*>(chol_->S->x);
+    std::fill(x, x + static_cast<const std::int64_t*>(chol_->S->p)[n_], 0.0);
+    const std::int64_t* pos = chol_->position.data();
+    std::size_t k = 0;
+    assemble([&](std::int64_t, std::int64_t, double v) { x[pos[k++]] += v; });
   }
-  std::copy(S.valuePtr(), S.valuePtr() + S.nonZeros(), static_cast<double*>(chol_->S->x));
   if (!chol_->L) {
     chol_->L = cholmod_l_analyze(chol_->S, cm);
     if (!chol_->L) throw Error("condensed solver: CHOLMOD analysis failed (status " + std::to_string(cm->status) + ")");
@@ -165,7 +185,10 @@ void CondensedSolver::solve(const double* b, double* x) const {
     std::int64_t o = ct.z_offset;
     double gc[3];
     for (int k = 0; k < 3; ++k) {
-      gc[k] = ch[k]->n ? ch[k]->w.dot(Eigen::Map<const Eigen::VectorXd>(bz + o, ch[k]->n)) : 0.0;
+      double gk = 0.0;
+      const double* w = ch[k]->w.data();
+      for (int j = 0; j < ch[k]->n; ++j) gk += w[j] * bz[o + j];
+      gc[k] = gk;
       o += ch[k]->n;
     }
     for (int e = 0; e < ct.entries; ++e) {
@@ -180,6 +203,9 @@ void CondensedSolver::solve(const double* b, double* x) const {
   if (!xq) throw Error("condensed solver: CHOLMOD solve failed (status " + std::to_string(cm->status) + ")");
   const double* q = static_cast<const double*>(xq->x);
   // Internal states first (they read b_z, which x may alias), then velocities, then q.
+  std::size_t longest = 0;
+  for (const Chain& c : chains_) longest = std::max(longest, static_cast<std::size_t>(c.n));
+  std::vector<double> scratch(longest);
   for (const auto& ct : contacts) {
     const Chain* ch[3] = {&chains_[2 * ct.law], &chains_[2 * ct.law + 1], &chains_[2 * ct.law + 1]};
     double u[3] = {0.0, 0.0, 0.0};
@@ -193,8 +219,12 @@ void CondensedSolver::solve(const double* b, double* x) const {
     for (int k = 0; k < 3; ++k) {
       const int n = ch[k]->n;
       if (n) {
-        const Eigen::VectorXd xz = ch[k]->Dinv * Eigen::Map<const Eigen::VectorXd>(b + o, n) + ch[k]->h * u[k];
-        std::copy(xz.data(), xz.data() + n, x + o);
+        // x_z = D^-1 b_z + h u, written straight into x (no temporary); b_z is copied first
+        // because x may alias b.
+        std::copy(b + o, b + o + n, scratch.data());
+        Eigen::Map<Eigen::VectorXd> xz(x + o, n);
+        xz.noalias() = ch[k]->Dinv * Eigen::Map<const Eigen::VectorXd>(scratch.data(), n);
+        xz += ch[k]->h * u[k];
       }
       o += n;
     }

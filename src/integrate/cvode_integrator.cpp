@@ -11,6 +11,7 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/integrate/condensed_solver.hpp"
+#include "vedem/integrate/serial_vector_ops.hpp"
 #include "vedem/integrate/sundials_handles.hpp"
 
 namespace vedem {
@@ -82,6 +83,11 @@ struct CvodeIntegrator::Impl {
       return SUNLS_PACKAGE_FAIL_UNREC;
     }
   }
+  // CVODE treats a matrix-embedded solver as iterative: when the solver cannot take scaling vectors
+  // it computes the RMS of the error weights (a norm and a fill of the whole state) before every
+  // solve to rescale a Krylov tolerance. A direct solve has no tolerance; accepting (and ignoring)
+  // the weights skips that work.
+  static int ls_set_scaling(SUNLinearSolver, N_Vector, N_Vector) { return SUNLS_SUCCESS; }
   static int ls_free(SUNLinearSolver S) {
     if (!S) return SUNLS_SUCCESS;
     S->content = nullptr;  // owned by Impl
@@ -95,6 +101,7 @@ struct CvodeIntegrator::Impl {
     S->content = this;
     S->ops->gettype = &Impl::ls_type;
     S->ops->solve = &Impl::ls_solve;
+    S->ops->setscalingvectors = &Impl::ls_set_scaling;
     S->ops->free = &Impl::ls_free;
     return S;
   }
@@ -205,6 +212,9 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
   const std::int64_t n = system.state_size();
   m.y = sundials::Vector(n, m.ctx);
   m.atol = sundials::Vector(n, m.ctx);
+  // CVODE clones its work vectors from y: they all get the compiled vector operations.
+  sundials::use_compiled_serial_ops(m.y.get());
+  sundials::use_compiled_serial_ops(m.atol.get());
   const std::int64_t nd = system.dof();
   double* a = m.atol.data();
   for (std::int64_t i = 0; i < n; ++i) {
