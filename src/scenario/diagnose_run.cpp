@@ -228,7 +228,10 @@ std::string report_md(const Diagnosis& d, const DiagnoseRun& run) {
     << " against a " << d.model_name << " law\n\n";
   o << "Data: " << run.data_description << ".\n\n";
   o << "Measurement noise (" << d.noise.source << "): " << format_significant(100 * std::expm1(d.noise.sigma_lnG), 3)
-    << " % in |G*|, " << format_significant(d.noise.sigma_phase_rad / kDeg, 3) << " deg in phase.\n\n";
+    << " % in |G*|, " << format_significant(d.noise.sigma_phase_rad / kDeg, 3) << " deg in phase; "
+    << "resolution floor " << format_significant(100 * d.noise.resolution_lnG, 3) << " % and "
+    << format_significant(d.noise.resolution_phase_rad / kDeg, 3) << " deg (" << d.noise.resolution_source
+    << "; smaller residuals have no sign).\n\n";
   o << "## Finding\n\n";
   for (std::size_t i = 0; i < d.causes.size(); ++i) {
     const auto& c = d.causes[i];
