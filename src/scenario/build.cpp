@@ -17,6 +17,8 @@ BondMaterial bond_material(const ContactLawSpec& law, std::optional<double> T_C,
     throw Error(what + ": material file \"" + law.normal.file + "\" was not loaded");
   BondMaterial b{material_at_temperature(*law.normal.data, T_C, "[test] temp_C").model, std::nullopt,
                  law.delta, law.alpha};
+  b.friction_mu = law.friction_mu;
+  b.slip_time_s = law.slip_time_s;
   if (law.tangential) {
     if (!law.tangential->data)
       throw Error(what + ": material file \"" + law.tangential->file + "\" was not loaded");

@@ -405,18 +405,28 @@ ContactLawSpec read_law(const Reader& r, const Table& t, const std::string& base
     law.alpha = inherit->alpha;
     law.alpha_source = "inherited";
   }
+  // Coulomb friction of these bonds: each table its own (not inherited, so a pair can be frictionless).
+  if (t.node->get("friction_mu"))
+    law.friction_mu = r.number(t, "friction_mu", 0.0, [](double x) { return x >= 0.0 && std::isfinite(x); },
+                               "non-negative and finite (a Coulomb coefficient)");
+  if (t.node->get("slip_time_s")) {
+    if (!law.friction_mu)
+      r.fail(t, "slip_time_s", "slip_time_s = " + Reader::show(*t.node->get("slip_time_s")) +
+                                   " is set but friction_mu is not: the slip time only acts with friction");
+    law.slip_time_s = r.positive(t, "slip_time_s", 0.0);
+  }
   return law;
 }
 
 MaterialSpec read_material(const Reader& r, const Table& t, const std::string& base_dir,
                            const std::vector<std::string>& phase_names) {
   if (!t.node) throw Error(r.source() + ": [material] table is required (file = \"<material>.toml\")");
-  r.check_keys(t, {"file", "delta", "alpha", "tangential_file", "pairs"});
+  r.check_keys(t, {"file", "delta", "alpha", "tangential_file", "friction_mu", "slip_time_s", "pairs"});
   MaterialSpec m;
   m.law = read_law(r, t, base_dir, nullptr);
   const auto pairs = r.tables(t, "pairs", "material.pairs");
   for (const Table& pt : pairs) {
-    r.check_keys(pt, {"phase_a", "phase_b", "file", "delta", "alpha", "tangential_file"});
+    r.check_keys(pt, {"phase_a", "phase_b", "file", "delta", "alpha", "tangential_file", "friction_mu", "slip_time_s"});
     PairSpec p;
     for (const char* key : {"phase_a", "phase_b"}) {
       const std::string name = r.nonempty_string(pt, key);
@@ -593,6 +603,28 @@ RunSpec read_run(const Reader& r, const Table& t) {
   return run;
 }
 
+// What friction rules out: a frictional (nonlinear) system has no frequency-domain steady state
+// and no constant per-law chain blocks (DemSystem::require_linear).
+void check_friction(const Reader& r, const toml::table& root, const Scenario& s) {
+  std::string where;  // the first table with friction_mu
+  if (s.material.law.friction_mu) where = "material.friction_mu";
+  for (std::size_t i = 0; i < s.material.pairs.size() && where.empty(); ++i)
+    if (s.material.pairs[i].law.friction_mu) where = "material.pairs[" + std::to_string(i) + "].friction_mu";
+  if (where.empty()) return;
+  const std::string head = r.at(root.at_path(where).node()) + "[material] " + where.substr(9) + " = " +
+                           Reader::show(*root.at_path(where).node()) + ": friction makes the system nonlinear, so ";
+  const bool dynamic = s.test.kind == TestKind::dsr || s.test.kind == TestKind::uniaxial;
+  if (s.integrator.kind == IntegratorKind::frequency)
+    throw Error(head + "[integrator] kind = \"frequency\" (a linear steady state) cannot run it; use kind = "
+                       "\"cvode\" (linear_solver = \"klu\") or \"explicit\"");
+  if (s.integrator.kind == IntegratorKind::cvode && s.integrator.linear_solver == LinearSolverKind::condensed)
+    throw Error(head + "[integrator] linear_solver = \"condensed\" (built on constant chain blocks) cannot solve "
+                       "it; use linear_solver = \"klu\" or kind = \"explicit\"");
+  if (dynamic && s.output.vtk)
+    throw Error(head + "[output] vtk = true cannot be written (the VTK snapshot is the frequency-domain "
+                       "steady state, which a frictional system does not have); set vtk = false");
+}
+
 // ---------------------------------------------------------------- materials
 
 void load(const Reader& r, const toml::table& root, MaterialRef& ref, const std::string& where) {
@@ -732,6 +764,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source, const 
   s.integrator = read_integrator(r, r.table(top, "integrator", "[integrator]"), s.test);
   s.output = read_output(r, r.table(top, "output", "[output]"));
   s.run = read_run(r, r.table(top, "run", "[run]"));
+  check_friction(r, root, s);
   if (options.load_materials) load_materials(r, root, s);
   return s;
 }

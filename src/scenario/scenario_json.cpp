@@ -52,6 +52,10 @@ json law_to_json(const ContactLawSpec& l) {
     j["alpha_source"] = l.alpha_source;
     j["model"] = "II";
   }
+  if (l.friction_mu) {
+    j["friction_mu"] = *l.friction_mu;
+    j["slip_time_s"] = l.slip_time_s ? json(*l.slip_time_s) : json("default (cvode 1e-6 s, explicit rate independent)");
+  }
   return j;
 }
 

@@ -15,7 +15,13 @@
 //   [material]  file (relative to the scenario's directory), delta, alpha (default: the material
 //               file's [dem] values, else 1), tangential_file (Model I; then no alpha),
 //               [[material.pairs]] phase_a, phase_b, file, delta, alpha, tangential_file: the law
-//               of one phase pair (every pair not listed carries the [material] law).
+//               of one phase pair (every pair not listed carries the [material] law);
+//               friction_mu (Coulomb coefficient >= 0 of the bonds' tangential force; absent: no
+//               friction) and slip_time_s (> 0; eta_slip = k_m,t x slip_time_s, the regularised slip
+//               in cvode and explicit alike; absent: 1e-6 s in cvode, the rate-independent return
+//               mapping in explicit) in either table, each its own (a pair does not inherit them). Friction makes the
+//               system nonlinear: it needs a time-domain integrator (cvode with linear_solver =
+//               "klu", or explicit) and, for dsr/uniaxial, [output] vtk = false.
 //   [test]      kind = "dsr" | "uniaxial" | "creep" | "relaxation"; temp_C, or temperatures_C =
 //               [T1, T2, ...] (distinct; one set of work items per temperature; not both);
 //               dsr/uniaxial: freq_Hz (array), strain, cycles, ramp_cycles, samples_per_cycle;
@@ -87,6 +93,8 @@ struct ContactLawSpec {
   std::optional<MaterialRef> tangential;  // `tangential_file` (Model I)
   double delta = 1.0;                     // contact = macro * A / L * delta
   double alpha = 1.0;                     // tangential / normal (Model II)
+  std::optional<double> friction_mu;      // Coulomb coefficient of the bonds' tangential force
+  std::optional<double> slip_time_s;      // eta_slip / k_m,t [s] (with friction_mu only)
   // Where delta and alpha came from: "scenario" | "material" (its [dem] table) | "default".
   std::string delta_source = "default", alpha_source = "default";
 };
