@@ -1103,7 +1103,9 @@ SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios, const
   for (auto& s : studies) {
     s->finish();
     for (const auto& f : s->files()) run.files.push_back(f);
-    for (const auto& l : s->lines()) run.lines.push_back("  " + std::filesystem::path(s->out_dir()).filename().string() + ":" + l);
+    for (const auto& l : s->lines())
+      run.lines.push_back("  " + std::filesystem::path(s->out_dir()).filename().string() + ": " +
+                          l.substr(std::min(l.size(), l.find_first_not_of(' '))));
     const json& failed = s->summary()["failed_items"];
     if (!failed.empty() && first_failure.empty())
       first_failure = s->source() + " " + failed[0]["id"].get<std::string>() + " " + failed[0]["inputs"].dump() + ": " +
