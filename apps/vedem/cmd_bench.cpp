@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/scenario/bench_run.hpp"
+#include "vedem/scenario/work_queue.hpp"
 
 namespace vedem::cli {
 
@@ -24,7 +25,8 @@ void register_bench(CLI::App& app) {
       "Verlet cost (projected from its measured cost per step), speedup at equal accuracy, 1e4 s creep,\n"
       "linear solvers on one Newton matrix, scaling over 500..60000 particles, a 31-point sweep.\n"
       "A full run takes about 30 min on an idle 2-core machine; --quick (500 particles, a subset) under\n"
-      "2 min. Timings are only reference timings on an otherwise idle machine: the load is recorded.\n");
+      "2 min. Timings are only reference timings on an otherwise idle machine: the load is recorded.\n"
+      "mpirun -n N vedem bench ...: the CVODE points are spread over the ranks; rank 0 writes bench.json.\n");
   sub->add_flag("--quick", opt->quick, "A small subset on a 500-particle specimen (under 2 minutes)");
   sub->add_option("--out", opt->out_dir, "Output directory (created if missing)")->default_str("out/bench");
   sub->add_option("--sections", opt->sections,
@@ -34,9 +36,13 @@ void register_bench(CLI::App& app) {
       ->delimiter(',');
   sub->add_option("--scaling-cvode-max", opt->scaling_cvode_max_particles,
                   "Largest particle count of the scaling section that gets a CVODE point (default 15000, quick 500)");
+  sub->add_option("--particles", opt->specimen_particles,
+                  "Particles of the bench specimen (default 3642, quick 500; same cell size)");
   sub->callback([opt] {
-    if (!global_options().quiet) opt->progress = [](const std::string& line) { std::cout << line << std::endl; };
+    const bool root = process_world().rank == 0;
+    if (!global_options().quiet && root) opt->progress = [](const std::string& line) { std::cout << line << std::endl; };
     const BenchRun run = run_bench(*opt);
+    if (!root) return;
     std::ostringstream s;
     s << "vedem bench: done in " << static_cast<long>(run.wall_s) << " s; " << opt->out_dir << "/bench.json";
     say(s.str());

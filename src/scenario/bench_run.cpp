@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <ctime>
 
 #include "vedem/core/error.hpp"
 #include "vedem/experiment/plate_tests.hpp"
@@ -27,6 +28,7 @@
 #include "vedem/integrate/frequency_solver.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/scenario/version.hpp"
+#include "vedem/scenario/work_queue.hpp"
 #include "vedem/specimen/laguerre_packing.hpp"
 
 namespace vedem {
@@ -277,9 +279,11 @@ struct Context {
   double explicit_step_s = -1.0, explicit_dt = -1.0;
   std::vector<double> cvode_wall;  // per freqs entry, -1 if not run
   void say(const std::string& s) const {
-    if (opt.progress) opt.progress(s);
+    if (opt.progress && root) opt.progress(s);
   }
+  bool root = true;  // rank 0 (or no MPI): the one that reports and writes
   void save() const {
+    if (!root) return;
     io::write_file_atomic((std::filesystem::path(opt.out_dir) / "bench.json").string(), report.dump(2) + "\n");
   }
 };
@@ -390,43 +394,73 @@ json section_solvers(Context& c) {
   return s;
 }
 
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+void add_errors(json& j, const json& exact) {
+  j["phase_error_deg"] = j["phase_deg"].get<double>() - exact["phase_deg"].get<double>();
+  j["modulus_error_rel"] = j["Gstar_Pa"].get<double>() / exact["Gstar_Pa"].get<double>() - 1.0;
+}
+
 json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* exact) {
   reset_peak_rss();
+  const double cpu0 = thread_cpu_s();
   const FrequencyPoint p = frequency_point_time(sys, f, DynamicTestOptions{}, cvode_factory(ls, 5, kStrain));
   json j{{"freq_Hz", f},
          {"linear_solver", ls == LinearSolver::klu ? "klu (full Jacobian, AMD)" : "condensed (CHOLMOD)"},
          {"rtol", 1e-6},
          {"wall_s", p.wall_s},
+         {"thread_cpu_s", thread_cpu_s() - cpu0},
+         {"rank", process_world().rank},
          {"Gstar_Pa", p.modulus_Pa},
          {"phase_deg", p.phase_deg},
          {"steady", p.steady},
          {"peak_rss_bytes", peak_rss_bytes()},
          {"counters", summary_json(p.summary)},
          {"load_1min", load1()}};
-  if (exact) {
-    j["phase_error_deg"] = p.phase_deg - (*exact)["phase_deg"].get<double>();
-    j["modulus_error_rel"] = p.modulus_Pa / (*exact)["Gstar_Pa"].get<double>() - 1.0;
-  }
+  if (exact) add_errors(j, *exact);
   return j;
 }
 
 json section_cvode(Context& c) {
-  exact_answers(c);
+  if (c.root) exact_answers(c);
   json s;
   s["what"] = "time-domain DSR point (2 ramp + 3 steady cycles, 64 samples per cycle, last 2 read), CVODE BDF rtol 1e-6";
   json rows = json::array();
+  for (std::size_t k = 0; k < c.freqs.size(); ++k) rows.push_back(nullptr);
   c.cvode_wall.assign(c.freqs.size(), -1.0);
-  for (std::size_t k = 0; k < c.freqs.size(); ++k) {
-    json j = cvode_point(*c.sys, c.freqs[k], LinearSolver::condensed, &c.exact[k]);
+  // The points are work items (lowest frequency, the costliest, first): over the MPI ranks when
+  // started by mpirun, one after another otherwise. Errors are added on rank 0, which has the
+  // frequency-domain answers.
+  std::vector<std::size_t> order(c.freqs.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  auto work = [&c](std::size_t k) {
+    try {
+      return cvode_point(*c.sys, c.freqs[k], LinearSolver::condensed, nullptr).dump();
+    } catch (const std::exception& e) {
+      return json{{"freq_Hz", c.freqs[k]}, {"error", e.what()}}.dump();
+    }
+  };
+  auto done = [&](std::size_t k, const std::string& text) {
+    json j = json::parse(text);
+    if (j.contains("error")) throw Error("bench: CVODE point at " + fmt("%g", c.freqs[k]) + " Hz failed: " + j["error"].get<std::string>());
+    add_errors(j, c.exact[k]);
     c.cvode_wall[k] = j["wall_s"];
-    c.say("  cvode " + fmt("%g", c.freqs[k]) + " Hz (condensed): " + fmt("%.1f", j["wall_s"].get<double>()) + " s, " +
+    c.say("  cvode " + fmt("%g", c.freqs[k]) + " Hz (condensed): " + fmt("%.1f", j["wall_s"].get<double>()) + " s (CPU " +
+          fmt("%.1f", j["thread_cpu_s"].get<double>()) + " s, rank " + std::to_string(j["rank"].get<int>()) + "), " +
           std::to_string(j["counters"]["steps"].get<long>()) + " steps, " +
           std::to_string(j["counters"]["factorizations"].get<long>()) + " factorizations, phase error " +
           fmt("%.2e", j["phase_error_deg"].get<double>()) + " deg, peak " +
           fmt("%.2f", j["peak_rss_bytes"].get<double>() / 1e9) + " GB" + load_tag());
-    rows.push_back(j);
+    rows[k] = j;
+    c.report["sections"]["cvode"]["condensed"] = rows;
     c.save();
-  }
+  };
+  run_work_items(order, work, done, WorkQueueOptions{});
+  if (!c.root) return s;
   s["condensed"] = rows;
   double lo = 1e300, hi = 0.0;
   for (double w : c.cvode_wall) lo = std::min(lo, w), hi = std::max(hi, w);
@@ -437,7 +471,7 @@ json section_cvode(Context& c) {
     std::unique_ptr<Specimen> small;
     std::unique_ptr<DemSystem> sys500;
     const DemSystem* sp = c.sys.get();
-    if (c.particles != 500) {
+    if (c.particles > 500) {  // a smaller bench specimen (tests) is used itself
       small = std::make_unique<Specimen>(seed002_specimen(500));
       sys500 = std::make_unique<DemSystem>(*small, seed002_bonds(), SystemOptions{});
       sp = sys500.get();
@@ -574,7 +608,8 @@ json section_scaling(Context& c) {
     r["particles"] = sp.particles.size();
     r["free_particles"] = sys.free_particles();
     r["states"] = sys.state_size();
-    r["jacobian_nonzeros"] = sys.jacobian().nnz();
+    // Not assembled: the frequency domain and the condensed solver never need the full Jacobian.
+    r["jacobian_nonzeros"] = sys.jacobian_assembled() ? json(sys.jacobian().nnz()) : json("not assembled");
     r["system_peak_rss_bytes"] = peak_rss_bytes();
     {
       FrequencySolver fs(sys, true);
@@ -683,6 +718,8 @@ void BenchOptions::validate() const {
   for (const auto& name : sections)
     if (std::find(kSections.begin(), kSections.end(), name) == kSections.end())
       throw Error("bench: section \"" + name + "\" is not one of frequency, solvers, cvode, explicit, creep, scaling, sweep");
+  if (specimen_particles != 0 && specimen_particles < 50)
+    throw Error("bench: specimen particle count " + std::to_string(specimen_particles) + " must be at least 50 (or 0: the default)");
   for (int n : scaling_particles)
     if (n < 50) throw Error("bench: scaling particle count " + std::to_string(n) + " must be at least 50");
 }
@@ -699,7 +736,8 @@ void reset_peak_rss() {
 
 BenchRun run_bench(const BenchOptions& options) {
   options.validate();
-  std::filesystem::create_directories(options.out_dir);
+  const bool root = process_world().rank == 0;
+  if (root) std::filesystem::create_directories(options.out_dir);
   const auto t0 = Clock::now();
   BenchRun run;
   json& rep = run.report;
@@ -709,7 +747,8 @@ BenchRun run_bench(const BenchOptions& options) {
   rep["quick"] = options.quick;
   rep["status"] = "running";
   Context c(options, rep);
-  c.particles = options.quick ? 500 : 3642;
+  c.root = root;
+  c.particles = options.specimen_particles > 0 ? options.specimen_particles : (options.quick ? 500 : 3642);
   c.freqs = options.quick ? std::vector<double>{1.0, 100.0} : std::vector<double>{0.01, 0.1, 1.0, 10.0, 100.0};
   auto ts = Clock::now();
   c.specimen = std::make_unique<Specimen>(seed002_specimen(c.particles));
@@ -721,7 +760,7 @@ BenchRun run_bench(const BenchOptions& options) {
                      {"free_particles", c.sys->free_particles()},
                      {"contacts", c.sys->contacts().size()},
                      {"states", c.sys->state_size()},
-                     {"jacobian_nonzeros", c.sys->jacobian().nnz()},
+                     {"jacobian_nonzeros", "not assembled (yet): set at the end if a section assembled it"},
                      {"law", "seed 002 M-0 at 30 C, 9-element GK, delta 1.91, alpha 1, rigid plates"},
                      {"strain", kStrain},
                      {"build_s", since(ts)}};
@@ -734,6 +773,8 @@ BenchRun run_bench(const BenchOptions& options) {
                             ? (!options.quick || kQuickSections.count(name))
                             : std::find(options.sections.begin(), options.sections.end(), name) != options.sections.end();
     if (!wanted) continue;
+    // Under MPI the other ranks take part in the sections with work items (cvode) only.
+    if (!root && name != "cvode") continue;
     c.say(name + ":");
     const auto t1 = Clock::now();
     const double l0 = load1();
@@ -751,9 +792,12 @@ BenchRun run_bench(const BenchOptions& options) {
     rep["sections"][name] = s;
     c.save();
   }
+  if (c.sys->jacobian_assembled()) rep["specimen"]["jacobian_nonzeros"] = c.sys->jacobian().nnz();
+  else rep["specimen"]["jacobian_nonzeros"] = "not assembled (no section ran on the full Jacobian)";
   run.wall_s = since(t0);
   rep["wall_s"] = run.wall_s;
   rep["load_1min_end"] = load1();
+  rep["ranks"] = process_world().size;
   rep["status"] = "complete";
   c.save();
   return run;

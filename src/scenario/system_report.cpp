@@ -41,7 +41,7 @@ nlohmann::json SystemReport::to_json() const {
   j["jacobian_nnz"] = jacobian_nnz;
   j["jacobian_density"] = jacobian_density;
   j["assembly_s"] = {{"each", assembly_s}, {"best", assembly_best_s}, {"mean", assembly_mean_s},
-                     {"what", "one DemSystem construction: contacts, laws, masses, layout and the CSC Jacobian"}};
+                     {"what", "one DemSystem construction: contacts, laws, masses and layout (the Jacobian is assembled on demand: jacobian_assembly_s)"}};
   j["jacobian_assembly_s"] = {{"each", jacobian_assembly_s},
                               {"best", jacobian_assembly_best_s},
                               {"mean", jacobian_assembly_mean_s},
@@ -78,9 +78,12 @@ SystemReport measure_system(const Specimen& specimen, const BondMaterials& mater
 
   // Re-assembly of the Jacobian alone into storage that already exists (the first pass
   // allocates it and is not counted).
+  // Its nonzeros are counted on this copy: DemSystem::jacobian() would assemble a second one.
+  std::int64_t jacobian_nnz = 0;
   {
     CscMatrix J;
     sys->assemble_jacobian(J);
+    jacobian_nnz = J.nnz();
     for (int k = 0; k < repeats; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
       sys->assemble_jacobian(J);
@@ -95,7 +98,7 @@ SystemReport measure_system(const Specimen& specimen, const BondMaterials& mater
   r.velocities = sys->dof();
   r.internal = r.layout.internal;
   r.state = sys->state_size();
-  r.jacobian_nnz = sys->jacobian().nnz();
+  r.jacobian_nnz = jacobian_nnz;
   r.jacobian_density = r.state > 0 ? static_cast<double>(r.jacobian_nnz) / (static_cast<double>(r.state) * r.state) : 0;
   if (!sys->laws().empty()) r.kelvin_per_chain = static_cast<int>(sys->laws().front().normal.kelvin_count());
 

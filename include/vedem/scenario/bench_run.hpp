@@ -34,6 +34,11 @@
 //   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency domain
 //              (P factored at every frequency, and with FrequencySolverOptions::reuse_factor), and the
 //              CVODE sweep time projected from the cvode section's per-point times.
+// MPI (`mpirun -n N vedem bench ...`): the cvode section's per-frequency points are work items
+// (scenario/work_queue.hpp, lowest frequency first) spread over the ranks; every other section runs
+// on rank 0 alone while the other ranks wait; rank 0 writes the same bench.json as a serial run
+// (the results are the same; the timings are of whichever rank ran the point, named in "rank").
+// Without MPI or with one rank everything runs in this process, one point after another.
 // Every measurement records the 1-minute load average (getloadavg) beside it: timings taken while
 // other jobs run are not reference timings. Output: DIR/bench.json (machine: CPU, cores, memory,
 // BLAS, OS; version; options; each section; status "running" / "complete"), rewritten atomically
@@ -57,6 +62,8 @@ struct BenchOptions {
   std::vector<int> scaling_particles;
   // Largest particle count of the scaling section that gets a CVODE point (-1: 15000; quick: 500).
   int scaling_cvode_max_particles = -1;
+  // Particles of the bench specimen (0: 3642; quick: 500), same cell size; small values for tests.
+  int specimen_particles = 0;
   std::function<void(const std::string&)> progress;  // one line per measurement (may be empty)
   void validate() const;
 };
