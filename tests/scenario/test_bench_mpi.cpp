@@ -1,0 +1,92 @@
+// `mpirun -n 2 vedem bench` spreads the CVODE points over the ranks and rank 0 writes the same
+// bench.json as the serial run: every non-timing figure of the cvode section (modulus, phase,
+// errors, CVODE's counters) equal. Settings: the quick cvode section (1 and 100 Hz) on the
+// 500-particle quick specimen (smaller random packings of this cell size do not relax; about a
+// minute under load). Skipped (with a warning) when vedem is built without MPI or mpirun is
+// missing.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "vedem/io/atomic_file.hpp"
+#include "vedem/scenario/work_queue.hpp"
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+std::string vedem_program() {
+  const fs::path p = fs::read_symlink("/proc/self/exe").parent_path() / "vedem";
+  return fs::exists(p) ? p.string() : std::string();
+}
+
+int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+json bench_json(const fs::path& out) { return json::parse(vedem::io::read_text_file((out / "bench.json").string())); }
+
+// Each point is deterministic and travels as JSON text with round-trip doubles, so the rank that
+// computed it cannot change it: equal to 1e-12 relative (room only for library reductions whose
+// order could depend on threads).
+bool close(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)); }
+
+}  // namespace
+
+TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results") {
+  const std::string vedem = vedem_program();
+  REQUIRE(!vedem.empty());
+  if (!vedem::mpi_built() || sh("command -v mpirun >/dev/null 2>&1") != 0) {
+    WARN("vedem is built without MPI (or mpirun is missing): the 2-rank bench is skipped");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("vedem_bench_mpi_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string args = " --quiet bench --quick --sections cvode --out ";
+  REQUIRE(sh(vedem + args + (dir / "serial").string() + " > /dev/null") == 0);
+  const std::string mpi_env =
+      "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ";
+  REQUIRE(sh(mpi_env + "mpirun --oversubscribe --allow-run-as-root -n 2 " + vedem + args + (dir / "mpi").string() +
+             " > /dev/null") == 0);
+  const json a = bench_json(dir / "serial"), b = bench_json(dir / "mpi");
+  CHECK(a["status"] == "complete");
+  CHECK(b["status"] == "complete");
+  CHECK(a["ranks"] == 1);
+  CHECK(b["ranks"] == 2);
+  CHECK(a["specimen"]["particles"] == b["specimen"]["particles"]);
+  const json &pa = a["sections"]["cvode"]["condensed"], &pb = b["sections"]["cvode"]["condensed"];
+  REQUIRE(pa.size() == 2);
+  REQUIRE(pb.size() == pa.size());
+  std::set<int> ranks;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    INFO("point " << k);
+    CHECK(pa[k]["freq_Hz"] == pb[k]["freq_Hz"]);
+    CHECK(pa[k]["counters"] == pb[k]["counters"]);  // steps, RHS evaluations, factorizations, ...
+    CHECK(pa[k]["steady"] == pb[k]["steady"]);
+    for (const char* key : {"Gstar_Pa", "phase_deg"}) CHECK(close(pa[k][key].get<double>(), pb[k][key].get<double>()));
+    // The errors are differences of nearly equal numbers: compared on the scale of what they
+    // differ from (the phase in degrees, the relative modulus 1).
+    CHECK(std::abs(pa[k]["phase_error_deg"].get<double>() - pb[k]["phase_error_deg"].get<double>()) <=
+          1e-12 * std::abs(pa[k]["phase_deg"].get<double>()));
+    CHECK(std::abs(pa[k]["modulus_error_rel"].get<double>() - pb[k]["modulus_error_rel"].get<double>()) <= 1e-12);
+    ranks.insert(pb[k]["rank"].get<int>());
+  }
+  // Two points, two workers (rank 0's compute thread and rank 1): the points went to both.
+  CHECK(ranks.size() == 2);
+  // rank 0 alone ran the rest of the section: the KLU comparison is there and the same.
+  const json &ka = a["sections"]["cvode"]["klu_full_500_particles_1Hz"], &kb = b["sections"]["cvode"]["klu_full_500_particles_1Hz"];
+  CHECK(ka["klu"]["counters"] == kb["klu"]["counters"]);
+  CHECK(close(ka["klu"]["Gstar_Pa"].get<double>(), kb["klu"]["Gstar_Pa"].get<double>()));
+  fs::remove_all(dir);
+}
