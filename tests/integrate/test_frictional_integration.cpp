@@ -3,7 +3,6 @@
 // and the explicit integrator (return mapping) agreeing on a tiny cyclic case, and the solvers that
 // need a linear system refusing a frictional one.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "../system/small_specimen.hpp"
@@ -69,7 +68,8 @@ RampResult compress(double beta, double mu) {
   CvodeOptions o;
   o.rtol = 1e-8;
   o.displacement_scale_m = 1e-6;
-  CvodeIntegrator cv(sys, [V](double t) { return -V * t; }, o);
+  CvodeIntegrator cv(
+      sys, [V](double t) { return -V * t; }, o);
   std::vector<double> y(2, 0.0);
   cv.reset(0.0, y);
   RampResult r;
@@ -186,13 +186,14 @@ TEST_CASE("CVODE (KLU) and the explicit integrator agree on a tiny frictional cy
     const auto& c = sys.contacts()[ci];
     if (!sys.laws()[c.law].frictional) continue;
     const auto fc = sys.contact_force(static_cast<int>(ci), ycv.data(), drive(2.0 / f));
-    const double* sl = ycv.data() + 2 * sys.dof() + c.z_offset + sys.laws()[c.law].frictional->slip_offset();
+    const double* sl =
+        ycv.data() + 2 * sys.dof() + c.z_offset + sys.laws()[c.law].frictional->slip_offset();
     if (std::hypot(fc[1], fc[2]) < 0.999 * 0.3 * std::max(0.0, -fc[0])) ++sticking;
     if (sl[0] != 0.0 || sl[1] != 0.0) ++slipping;
   }
-  INFO("max |R_cvode - R_explicit| / max |R| = " << diff / amp << ", friction effect " << fric_effect / amp
-                                                  << ", sticking " << sticking << ", slipped " << slipping
-                                                  << ", cvode " << cv.summary().one_line());
+  INFO("max |R_cvode - R_explicit| / max |R| = "
+       << diff / amp << ", friction effect " << fric_effect / amp << ", sticking " << sticking
+       << ", slipped " << slipping << ", cvode " << cv.summary().one_line());
   CHECK(sticking > 0);
   CHECK(slipping > 0);
   // Tolerances: CVODE rtol 1e-4 (on the contact forces; measured 3.3e-5 from a rtol 1e-6 run,
@@ -207,10 +208,14 @@ TEST_CASE("the condensed and frequency-domain solvers refuse a frictional system
   BondMaterial m{test_gk9(), std::nullopt, 1.9, 0.6};
   m.friction_mu = 0.3;
   const DemSystem sys(small_specimen(2, 2, 3, true), BondMaterials(m), SystemOptions{});
-  CHECK_THROWS_WITH(CondensedSolver(sys), Contains("condensed linear solver") && Contains("nonlinear") &&
-                                              Contains("klu") && Contains("explicit"));
-  CHECK_THROWS_WITH(FrequencySolver(sys, true), Contains("frequency-domain solver") && Contains("nonlinear"));
+  CHECK_THROWS_WITH(CondensedSolver(sys), Contains("condensed linear solver") &&
+                                              Contains("nonlinear") && Contains("klu") &&
+                                              Contains("explicit"));
+  CHECK_THROWS_WITH(FrequencySolver(sys, true),
+                    Contains("frequency-domain solver") && Contains("nonlinear"));
   CvodeOptions o;
   o.linear_solver = LinearSolver::condensed;
-  CHECK_THROWS_WITH(CvodeIntegrator(sys, [](double) { return 0.0; }, o), Contains("condensed linear solver"));
+  CHECK_THROWS_WITH(CvodeIntegrator(
+                        sys, [](double) { return 0.0; }, o),
+                    Contains("condensed linear solver"));
 }

@@ -2,7 +2,6 @@
 // differences in every regime (stick, slip under compression, slip in tension), its fixed pattern,
 // the layout with slips, and that a system without friction is the linear one it always was.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 
@@ -21,7 +20,8 @@ namespace {
 BondMaterials frictional_materials(double mu_scale = 1.0) {
   BondMaterial mastic{test_gk9(), std::nullopt, 1.9, 0.6};
   mastic.friction_mu = 0.4 * mu_scale;
-  BondMaterial agg{GKModel::burgers(1e9, 1e8, 5e8, 1e6), GKModel::solid(4e8, {{2e8, 2e3}}), 1.5, 1.0};
+  BondMaterial agg{GKModel::burgers(1e9, 1e8, 5e8, 1e6), GKModel::solid(4e8, {{2e8, 2e3}}), 1.5,
+                   1.0};
   BondMaterial mixed{GKModel::maxwell(5e8, 1e7), std::nullopt, 1.2, 0.3};
   mixed.friction_mu = 0.8 * mu_scale;
   mixed.slip_time_s = 1e-5;
@@ -44,8 +44,8 @@ struct StateCounts {
 //   tension: f_n = +F, |f_t| = 0.5 F           (no tangential capacity: slipping)
 // with F = k_m,n x 1e-7 m x (0.5..1.5). Far from the cone's surface and from f_n = 0, so a
 // difference step of 1e-11 (1e-4 of the state's size) never crosses a kink.
-std::vector<double> regime_state(const DemSystem& sys, double plate_input, unsigned seed, bool only_stick,
-                                 StateCounts* counts) {
+std::vector<double> regime_state(const DemSystem& sys, double plate_input, unsigned seed,
+                                 bool only_stick, StateCounts* counts) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   std::vector<double> y(sys.state_size());
@@ -60,14 +60,17 @@ std::vector<double> regime_state(const DemSystem& sys, double plate_input, unsig
     const double mu = *cl.options().friction_mu;
     const double F = cl.normal().k_m() * 1e-7 * (1.0 + 0.5 * U(rng));
     const double fn = r == Regime::tension ? F : -F;
-    const double ft = r == Regime::stick ? 0.5 * mu * F : (r == Regime::slip ? (2.0 * mu + 0.2) * F : 0.5 * F);
+    const double ft =
+        r == Regime::stick ? 0.5 * mu * F : (r == Regime::slip ? (2.0 * mu + 0.2) * F : 0.5 * F);
     const double phi = 3.14159 * U(rng);
     const Vec3 target{fn, ft * std::cos(phi), ft * std::sin(phi)};
     double* z = y.data() + 2 * sys.dof() + c.z_offset;
     const Vec3 f = sys.contact_force(static_cast<int>(ci), y.data(), plate_input);
     z[cl.offset(0)] += (f[0] - target[0]) / cl.normal().k_m();
-    for (int d = 1; d <= 2; ++d) z[cl.slip_offset() + d - 1] += (f[d] - target[d]) / cl.tangential().k_m();
-    if (counts) (r == Regime::stick ? counts->stick : (r == Regime::slip ? counts->slip : counts->tension))++;
+    for (int d = 1; d <= 2; ++d)
+      z[cl.slip_offset() + d - 1] += (f[d] - target[d]) / cl.tangential().k_m();
+    if (counts)
+      (r == Regime::stick ? counts->stick : (r == Regime::slip ? counts->slip : counts->tension))++;
   }
   return y;
 }
@@ -77,8 +80,8 @@ std::vector<double> regime_state(const DemSystem& sys, double plate_input, unsig
 // beside the slip rates (~1e6), so a column scale would hide an error in the slip rows. The rhs is
 // smooth around the state (no regime change within h), so the error is the truncation
 // O((h/|y|)^2) ~ 1e-8 plus round-off eps |y| / h ~ 2e-12, far below the bound.
-double jacobian_fd_error(const DemSystem& sys, std::vector<double> y, double plate_input, const CscMatrix& J,
-                         double h) {
+double jacobian_fd_error(const DemSystem& sys, std::vector<double> y, double plate_input,
+                         const CscMatrix& J, double h) {
   const std::int64_t n = sys.state_size();
   std::vector<double> fp(n), fm(n), col(n), row_scale(n, 0.0);
   for (std::int64_t c = 0; c < n; ++c)
@@ -108,7 +111,8 @@ bool same_pattern(const CscMatrix& a, const CscMatrix& b) {
 
 }  // namespace
 
-TEST_CASE("frictional Jacobian at sliding and sticking states equals finite differences, same pattern") {
+TEST_CASE(
+    "frictional Jacobian at sliding and sticking states equals finite differences, same pattern") {
   const Specimen s = small_specimen(3, 2, 4, true);
   const auto mats = frictional_materials();
   for (const SystemOptions& o : all_plate_options()) {
@@ -191,7 +195,8 @@ TEST_CASE("friction off: the linear system, its layout and its constant Jacobian
     z += la.normal.internal_count() + 2 * la.tangential.internal_count();
     const auto& b = fri.contacts()[ci];
     CHECK(b.z_offset == zf);
-    zf += la.normal.internal_count() + 2 * la.tangential.internal_count() + fri.laws()[b.law].slip_count();
+    zf += la.normal.internal_count() + 2 * la.tangential.internal_count() +
+          fri.laws()[b.law].slip_count();
   }
   CHECK(lin.layout().internal == z);
   CHECK(lin.state_size() == 2 * lin.dof() + z);
@@ -223,7 +228,8 @@ TEST_CASE("inside the cone a frictional system moves like the bonded one") {
   for (std::size_t ci = 0; ci < lin.contacts().size(); ++ci) {
     const auto& la = lin.laws()[lin.contacts()[ci].law];
     const int m = la.normal.internal_count() + 2 * la.tangential.internal_count();
-    std::copy_n(y.begin() + 2 * nd + lin.contacts()[ci].z_offset, m, yf.begin() + 2 * nd + fri.contacts()[ci].z_offset);
+    std::copy_n(y.begin() + 2 * nd + lin.contacts()[ci].z_offset, m,
+                yf.begin() + 2 * nd + fri.contacts()[ci].z_offset);
   }
   std::vector<double> a(lin.state_size()), b(fri.state_size());
   lin.rhs(y.data(), 2e-7, a.data());
@@ -237,17 +243,21 @@ TEST_CASE("inside the cone a frictional system moves like the bonded one") {
     const auto& la = lin.laws()[lc.law];
     const int m = la.normal.internal_count() + 2 * la.tangential.internal_count();
     for (int i = 0; i < m; ++i)
-      CHECK(std::abs(a[2 * nd + lc.z_offset + i] - b[2 * nd + fri.contacts()[ci].z_offset + i]) <= 1e-12 * zmax);
+      CHECK(std::abs(a[2 * nd + lc.z_offset + i] - b[2 * nd + fri.contacts()[ci].z_offset + i]) <=
+            1e-12 * zmax);
     // Slip rates: zero inside the cone (a random state puts about half the contacts in tension,
     // where even this mu gives no tangential capacity: those slip).
     const auto& lf = fri.laws()[fri.contacts()[ci].law];
     if (!lf.frictional) continue;
     const Vec3 f = fri.contact_force(static_cast<int>(ci), yf.data(), 2e-7);
-    const bool inside = std::hypot(f[1], f[2]) < *lf.frictional->options().friction_mu * std::max(0.0, -f[0]);
+    const bool inside =
+        std::hypot(f[1], f[2]) < *lf.frictional->options().friction_mu * std::max(0.0, -f[0]);
     for (int i = 0; i < lf.slip_count(); ++i) {
       const double ds = b[2 * nd + fri.contacts()[ci].z_offset + m + i];
-      if (inside) CHECK(ds == 0.0);
-      else CHECK(f[0] >= 0.0);  // outside a cone this wide only in tension
+      if (inside)
+        CHECK(ds == 0.0);
+      else
+        CHECK(f[0] >= 0.0);  // outside a cone this wide only in tension
     }
   }
 }
