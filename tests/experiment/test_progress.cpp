@@ -98,7 +98,7 @@ TEST_CASE("dynamic point: progress after every sample, results identical with an
   CHECK_THROWS_WITH(frequency_point_time(sys, f, d, cvode(d.strain), bad), Catch::Matchers::Contains("progress_every_s"));
 }
 
-TEST_CASE("creep with checkpoints: progress at outputs and checkpoints, results identical; a stop resumes exactly",
+TEST_CASE("creep with checkpoints: progress at outputs and checkpoints, results identical, a stop resumes exactly",
           "[experiment][progress]") {
   const DemSystem sys = make_system(PlateDrive::loaded);
   CreepOptions c;

@@ -212,7 +212,7 @@ TEST_CASE("vedem simulate: a batch of scenarios on 2 MPI ranks equals the serial
   fs::remove_all(dir);
 }
 
-TEST_CASE("vedem simulate: SIGTERM to mpirun stops 2 ranks cleanly; --resume equals the uninterrupted run",
+TEST_CASE("vedem simulate: SIGTERM to mpirun stops 2 ranks cleanly and --resume equals the uninterrupted run",
           "[cli][mpi][endurance]") {
   const std::string vedem = vedem_program();
   if (vedem.empty() || !mpi_usable()) {
