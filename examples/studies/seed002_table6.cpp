@@ -12,10 +12,20 @@
 // what the DEM adds (inertia; delta is exact by the identity of DESIGN.md section 1) and the
 // Burgers columns measure the model form. Errors: seed 002's definitions (mean relative error of
 // |G*| and of phase, %), over f > 2 Hz (Table 6's range) and over the whole master curve.
-//   example_seed002_table6 [--data DIR] [--out DIR] [--per-decade N] [--quick]
-// --quick: M-0 at 30 C only. Writes OUT/seed002_table6.json (every frequency) and
+//   example_seed002_table6 [--data DIR] [--out DIR] [--per-decade N] [--quick] [--tref C]
+//                          [--laws GK,Burgers,vedem] [--physical-max-hz F]
+// --quick: M-0 at 30 C only. --tref: only the cases at that reference temperature. --laws: only
+// those contact laws (vedem = Burgers (vedem)).
+// --physical-max-hz F: the DEM runs at physical frequencies. The master curve's points above F
+// (seed 002 measured 0.01-20 Hz, so F = 20) were measured at colder temperatures: such a point,
+// at reduced frequency f_r, is run at F with the law at the temperature where aT = f_r / F
+// (GKModel::time_scaled: every dashpot times aT; delta is unchanged, being static). Without
+// inertia this equals the run at f_r exactly (time-temperature superposition); with inertia it
+// puts the particle masses at the frequency the rheometer applied. Without the option every point
+// runs at its reduced frequency, as a DEM at the reference temperature would. Writes OUT/seed002_table6.json (every frequency) and
 // OUT/seed002_table6.md (the Table 6 layout with the paper's values beside), both rewritten
 // atomically after every finished case; a progress line per sweep on stderr.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +34,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -89,6 +100,8 @@ int main(int argc, char** argv) {
   std::string data_dir = "data", out = "out/seed002_table6";
   int per_decade = 2;
   bool quick = false;
+  double only_T = -1e300, physical_max_hz = 0.0;
+  std::vector<std::string> only_laws;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* name) -> std::string {
@@ -102,11 +115,27 @@ int main(int argc, char** argv) {
     else if (a == "--out") out = value("--out");
     else if (a == "--per-decade") per_decade = std::atoi(value("--per-decade").c_str());
     else if (a == "--quick") quick = true;
-    else {
+    else if (a == "--tref") only_T = std::atof(value("--tref").c_str());
+    else if (a == "--physical-max-hz") physical_max_hz = std::atof(value("--physical-max-hz").c_str());
+    else if (a == "--laws") {
+      std::stringstream ls(value("--laws"));
+      for (std::string w; std::getline(ls, w, ',');) {
+        if (w != "GK" && w != "Burgers" && w != "vedem") {
+          std::cerr << "example_seed002_table6: --laws entry '" << w << "' must be GK, Burgers or vedem\n";
+          return 1;
+        }
+        only_laws.push_back(w == "vedem" ? "Burgers (vedem)" : w);
+      }
+    } else {
       std::cerr << "example_seed002_table6: unknown argument '" << a
-                << "' (usage: [--data DIR] [--out DIR] [--per-decade N] [--quick])\n";
+                << "' (usage: [--data DIR] [--out DIR] [--per-decade N] [--quick] [--tref C] [--laws LIST] "
+                   "[--physical-max-hz F])\n";
       return 1;
     }
+  }
+  if (!(physical_max_hz >= 0.0) || !std::isfinite(physical_max_hz)) {
+    std::cerr << "example_seed002_table6: --physical-max-hz = " << physical_max_hz << " must be >= 0 (0: off)\n";
+    return 1;
   }
   if (per_decade < 1 || per_decade > 20) {
     std::cerr << "example_seed002_table6: --per-decade = " << per_decade << " must be 1..20\n";
@@ -125,12 +154,17 @@ int main(int argc, char** argv) {
     j["specimen"] = {{"particles", specimen.particles.size()}, {"bonds", specimen.bonds.size()}, {"plates", "rigid"}};
     j["data"] = "seed 002 GK master curves (Tables 2-3) as the measured data";
     j["per_decade"] = per_decade;
+    j["frequencies"] = physical_max_hz > 0.0
+                           ? "physical: points above " + io::csv_number(physical_max_hz) +
+                                 " Hz run at that frequency with the law time-scaled by aT = f_r / f"
+                           : std::string("reduced: every point runs at its reduced frequency with the law at Tref");
     j["cases"] = nlohmann::ordered_json::array();
     std::ostringstream md;
     md << "| mastic | T (C) | law | delta | |G*| % f>2 Hz | paper | phase % f>2 Hz | paper | |G*| % all | phase % all "
           "| phase deg all | n all |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& c : cases) {
       if (quick && !(c.mastic == "M-0" && c.Tref_C == 30.0)) continue;
+      if (only_T > -1e299 && c.Tref_C != only_T) continue;
       const std::string T = io::csv_number(c.Tref_C);
       std::vector<std::pair<std::string, GKModel>> laws{{"GK", c.gk}};
       if (c.burgers) laws.push_back({"Burgers", *c.burgers});
@@ -150,6 +184,7 @@ int main(int argc, char** argv) {
       jc["f_hi_Hz"] = c.f_hi_Hz;
       const std::vector<double> freqs = grid(c.f_lo_Hz, c.f_hi_Hz, per_decade);
       for (const auto& [name, law] : laws) {
+        if (!only_laws.empty() && std::find(only_laws.begin(), only_laws.end(), name) == only_laws.end()) continue;
         Sweep s;
         s.law = name;
         const auto t0 = std::chrono::steady_clock::now();
@@ -158,12 +193,18 @@ int main(int argc, char** argv) {
         const DemSystem sys(specimen, BondMaterials(BondMaterial{law, std::nullopt, dc.delta, 1.0}), so);
         ErrorAccumulator above, all;
         for (double f : freqs) {
-          const FrequencyPoint p = frequency_point_exact(sys, f, /*inertia=*/true);
+          const bool shifted = physical_max_hz > 0.0 && f > physical_max_hz;
+          const double aT = shifted ? f / physical_max_hz : 1.0, f_run = f / aT;
+          std::optional<DemSystem> colder;
+          if (shifted) colder.emplace(specimen, BondMaterials(BondMaterial{law.time_scaled(aT), std::nullopt, dc.delta, 1.0}), so);
+          const FrequencyPoint p = frequency_point_exact(shifted ? *colder : sys, f_run, /*inertia=*/true);
           const double w = omega_from_hz(f);
           const double G_data = c.gk.modulus_abs_Pa(w), ph_data = c.gk.phase_deg(w);
           all.add(G_data, p.modulus_Pa, ph_data, p.phase_deg);
           if (f > 2.0) above.add(G_data, p.modulus_Pa, ph_data, p.phase_deg);
           s.points.push_back({{"freq_Hz", f},
+                              {"run_freq_Hz", f_run},
+                              {"aT", aT},
                               {"Gstar_Pa", p.modulus_Pa},
                               {"phase_deg", p.phase_deg},
                               {"data_Gstar_Pa", G_data},
