@@ -1,8 +1,8 @@
 // Work distribution of `vedem simulate`: the same sweep serial, on 2 threads and on 2 MPI ranks
 // (mpirun -n 2 --oversubscribe, allowed to run as root) gives the same results; an ensemble
 // ([specimen] seeds) reports mean, standard deviation and range per frequency; a batch of
-// scenarios on 2 ranks equals the serial batch; SIGTERM to mpirun stops a 2-rank run cleanly and
-// --resume finishes it with the results of an uninterrupted run. The MPI cases are skipped (with a
+// scenarios on 2 ranks equals the serial batch; SIGTERM to rank 0 stops a 2-rank run cleanly (rank 0
+// halts the others) and --resume finishes it with the results of an uninterrupted run. The MPI cases are skipped (with a
 // warning) when vedem was built without MPI or mpirun is missing.
 #include <catch2/catch.hpp>
 
@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <map>
 #include <string>
 #include <thread>
@@ -57,6 +59,34 @@ void same_results(const json& a, const json& b, const std::string& mod) {
 }
 
 std::string mat() { return std::string(VEDEM_SOURCE_DIR) + "/examples/materials/seed002_M-0_30C_gk.toml"; }
+
+// A /proc file whole ("" when it cannot be read: the process ended); /proc sizes read as 0.
+std::string read_proc(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream o;
+  o << in.rdbuf();
+  return in ? o.str() : std::string();
+}
+
+// The child process of `parent` that MPI started as rank 0, or -1.
+pid_t rank0_child(pid_t parent) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = read_proc(e.path() / "stat");
+    // /proc/PID/stat: "pid (comm) state ppid ...", comm may hold spaces: read after the last ')'.
+    const auto close_paren = stat.rfind(')');
+    if (close_paren == std::string::npos) continue;
+    char state = 0;
+    long ppid = -1;
+    if (std::sscanf(stat.c_str() + close_paren + 1, " %c %ld", &state, &ppid) != 2 || ppid != parent) continue;
+    const std::string env = read_proc(e.path() / "environ");
+    const std::string key = std::string("OMPI_COMM_WORLD_RANK=0") + '\0';
+    if (env.find(std::string(1, '\0') + key) != std::string::npos || env.rfind(key, 0) == 0)
+      return static_cast<pid_t>(std::stol(name));
+  }
+  return -1;
+}
 
 bool mpi_usable() { return vedem::mpi_built() && sh("command -v mpirun >/dev/null 2>&1") == 0; }
 
@@ -212,7 +242,7 @@ TEST_CASE("vedem simulate: a batch of scenarios on 2 MPI ranks equals the serial
   fs::remove_all(dir);
 }
 
-TEST_CASE("vedem simulate: SIGTERM to mpirun stops 2 ranks cleanly and --resume equals the uninterrupted run",
+TEST_CASE("vedem simulate: SIGTERM to rank 0 stops 2 ranks cleanly and --resume equals the uninterrupted run",
           "[cli][mpi][endurance]") {
   const std::string vedem = vedem_program();
   if (vedem.empty() || !mpi_usable()) {
@@ -239,13 +269,21 @@ TEST_CASE("vedem simulate: SIGTERM to mpirun stops 2 ranks cleanly and --resume 
   const pid_t pid = ::fork();
   if (pid == 0) {  // mpirun itself (exec'd directly, so that the signal goes to it)
     const std::string log = (dir / "stopped_log.txt").string();
-    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) std::_Exit(120);
+    // stdin from /dev/null: mpirun forwards its stdin to rank 0 and otherwise keeps reading the
+    // test's (a terminal or ctest's pipe), which held it for about a minute after the ranks ended.
+    if (!std::freopen("/dev/null", "r", stdin) || !std::freopen(log.c_str(), "w", stdout) ||
+        !std::freopen(log.c_str(), "a", stderr))
+      std::_Exit(120);
+    // exec keeps the signal mask and ignored signals: give mpirun a clean one.
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    for (int sig : {SIGCHLD, SIGTERM, SIGINT, SIGPIPE}) ::signal(sig, SIG_DFL);
     ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
     ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
     ::setenv("OMPI_MCA_rmaps_base_oversubscribe", "1", 1);
-    // On SIGTERM mpirun sends SIGTERM to the ranks and SIGKILL after odls_base_sigkill_timeout
-    // (default 1 s): on a loaded machine one sample can take longer, so give the ranks time to stop.
-    ::setenv("OMPI_MCA_odls_base_sigkill_timeout", "30", 1);
+    // (No odls_base_sigkill_timeout: the signal goes to rank 0, not to mpirun, and a longer
+    // timeout only kept mpirun waiting that long after the stopped ranks had exited.)
     const char* asan = std::getenv("ASAN_OPTIONS");
     const std::string a = std::string(asan ? asan : "") + (asan ? ":" : "") + "detect_leaks=0";
     ::setenv("ASAN_OPTIONS", a.c_str(), 1);
@@ -271,7 +309,11 @@ TEST_CASE("vedem simulate: SIGTERM to mpirun stops 2 ranks cleanly and --resume 
          std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() < 20.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   const bool signalled = !ended;
-  if (signalled) ::kill(pid, SIGTERM);
+  // The signal goes to rank 0 (the child of mpirun whose OMPI_COMM_WORLD_RANK is 0), as a batch
+  // scheduler signals the job's processes: Open MPI 4.1's mpirun, signalled itself, did not pass
+  // SIGTERM on to the ranks here (they ran to the end and mpirun exited about a minute later).
+  const pid_t rank0 = signalled ? rank0_child(pid) : -1;
+  if (rank0 > 0) ::kill(rank0, SIGTERM);
   if (!ended) ::waitpid(pid, &st, 0);
   const std::string log = vedem::io::read_text_file((dir / "stopped_log.txt").string());
   INFO(log);
@@ -279,7 +321,7 @@ TEST_CASE("vedem simulate: SIGTERM to mpirun stops 2 ranks cleanly and --resume 
   const json s = summary(out);  // whole: written atomically
   const auto kept = item_files(out);
   const std::size_t checkpoints = count_ext(out / "checkpoints", ".ckpt");
-  if (!signalled || s["status"] == "complete") {
+  if (rank0 <= 0 || s["status"] == "complete") {
     WARN("the run finished before SIGTERM arrived: stop not exercised");
   } else {
     CHECK_THAT(s["status"].get<std::string>(), Catch::Matchers::Contains("stopped on request"));
