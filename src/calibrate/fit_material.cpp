@@ -266,15 +266,7 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
                      (static_cast<int>(r.fit.model.kelvin_count()) < N ? "; NNLS dropped " +
                       std::to_string(N - static_cast<int>(r.fit.model.kelvin_count())) + " element(s)" : std::string()) + ")";
     r.selection.criterion = "none (model given)";
-    SelectionCandidate c;
-    c.grid_size = N;
-    c.N = static_cast<int>(r.fit.model.kelvin_count());
-    c.k = r.fit.model.parameter_count();
-    c.objective = r.fit.objective;
-    c.rss_log = r.fit.rss_log;
-    c.errors = r.fit.errors;
-    c.seconds = r.fit.seconds;
-    r.selection.candidates.push_back(c);
+    r.selection.candidates.push_back(selection_candidate(r.fit, N));
     r.selection.chosen = 0;
   }
   r.model = r.fit.model;
@@ -309,14 +301,7 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
           rssG += dl * dl;
           rssP += dp * dp;
         }
-        SelectionCandidate c;
-        c.grid_size = grid;
-        c.N = static_cast<int>(f.fit.model.kelvin_count());
-        c.k = f.fit.model.parameter_count();
-        c.objective = f.fit.objective;
-        c.rss_log = f.fit.rss_log;
-        c.errors = f.fit.errors;
-        c.seconds = f.fit.seconds;
+        SelectionCandidate c = selection_candidate(f.fit, grid);
         const BicValue bv = selection_bic(rssG, rssP, sp.size(), c.k, sigma_lnG, sigma_phi_rad);
         c.chi2 = bv.chi2;
         c.bic = bv.bic;

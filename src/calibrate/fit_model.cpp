@@ -358,6 +358,18 @@ ModelFit fit_burgers(const std::vector<MasterPoint>& points, const ModelFitOptio
   return fit;
 }
 
+SelectionCandidate selection_candidate(const ModelFit& f, int grid_size) {
+  SelectionCandidate c;
+  c.grid_size = grid_size;
+  c.N = static_cast<int>(f.model.kelvin_count());
+  c.k = f.model.parameter_count();
+  c.objective = f.objective;
+  c.rss_log = f.rss_log;
+  c.errors = f.errors;
+  c.seconds = f.seconds;
+  return c;
+}
+
 int selection_grid_limit(const std::vector<MasterPoint>& points, int N_max) {
   const Prepared P = prepare(points);
   if (N_max <= 0) N_max = static_cast<int>(std::ceil(2.0 * std::log10(P.wmax / P.wmin))) + 2;
@@ -400,14 +412,7 @@ ModelSelection select_gk(const std::vector<MasterPoint>& points, int N_max, doub
   int best = -1, since_best = 0;
   for (int N = 1; N <= N_max; ++N) {
     ModelFit f = N == 1 ? fit_burgers(points, opt) : fit_gk(points, N, opt);
-    SelectionCandidate cand;
-    cand.grid_size = N;
-    cand.N = static_cast<int>(f.model.kelvin_count());
-    cand.k = f.model.parameter_count();
-    cand.objective = f.objective;
-    cand.rss_log = f.rss_log;
-    cand.errors = f.errors;
-    cand.seconds = f.seconds;
+    SelectionCandidate cand = selection_candidate(f, N);
     double rssG = 0.0, rssP = 0.0;
     for (const auto& pt : points) {
       const cplx J = f.model.compliance(pt.omega_r_rad_s);

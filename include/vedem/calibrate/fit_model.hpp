@@ -76,6 +76,9 @@ struct SelectionCandidate {
   ErrorSummary errors;
 };
 
+// A candidate's record of fit f at grid size grid_size (chi2 and bic left for the caller).
+SelectionCandidate selection_candidate(const ModelFit& f, int grid_size);
+
 struct SelectionReport {
   std::string criterion;  // one line: which BIC form and noise
   double sigma_lnG = 0, sigma_phi_rad = 0;
