@@ -18,7 +18,7 @@ namespace {
 
 struct DiagnoseArgs {
   DiagnoseRunOptions run;
-  double tref = 0.0, noise_G = 0.0, noise_phase = 0.0;
+  double tref = 0.0, noise_G = 0.0, noise_phase = 0.0, aggregate_fraction = 0.0;
   bool no_plots = false;
 };
 
@@ -56,6 +56,16 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
         (m.integration.measured ? m.integration.error.text() : "0 (" + m.integration.reason + ")"));
     say("    DEM baseline " + m.baseline.dem_vs_data.text());
     say("    DEM extended " + m.extended.dem_vs_data.text());
+    if (m.aggregate) {
+      const auto& ag = *m.aggregate;
+      if (ag.done)
+        say("    DEM aggregate phase (fraction " +
+            format_significant(ag.volume_fraction_achieved, 3) + ", c " +
+            format_significant(ag.c, 3) + ", E_a " + format_significant(ag.E_a_Pa, 3) + " Pa) " +
+            ag.run.dem_vs_data.text());
+      else
+        say("    DEM aggregate phase not run: " + ag.reason);
+    }
   }
   say("  " + run.plot_note);
   say("  wrote " + a.run.out_dir + "/{diagnosis.json, report.md, points.csv, curves.csv" +
@@ -87,7 +97,8 @@ void register_diagnose(CLI::App& app) {
       "leave-one-isotherm-out cross-validation (held-out temperatures) agree, and ranked by BIC;\n"
       "causes: replicate_inconsistency, missing_retardation_modes, no_terminal_flow, "
       "tts_vertical_shift,\n"
-      "inertia, normal_shear_mismatch, none, unexplained. Writes DIR/diagnosis.json, report.md, points.csv, curves.csv,\n"
+      "inertia, normal_shear_mismatch, none, unexplained. Writes DIR/diagnosis.json, report.md, "
+      "points.csv, curves.csv,\n"
       "extended_material.toml and PNG plots (gnuplot).\n"
       "--dem S.toml: the DEM of both laws on the DSR scenario's specimen and plates (its "
       "[material] is\n"
@@ -102,7 +113,11 @@ void register_diagnose(CLI::App& app) {
       "explicit integrator vs exact at two frequencies; 0 for kind = frequency) and signal reading "
       "(cycle\n"
       "changes; not measured in the frequency domain), also as error_budget.csv and\n"
-      "diagnose_error_budget.png. Shear rows and DSR scenarios only.\n"
+      "diagnose_error_budget.png. With a solid extended law (no_terminal_flow) also the DEM of a\n"
+      "two-phase specimen whose plateau an elastic aggregate skeleton carries (volume fraction\n"
+      "--dem-aggregate-fraction, else the scenario's phase \"aggregate\", else 0.85). Shear rows "
+      "and\n"
+      "DSR scenarios only.\n"
       "Example: vedem diagnose --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 "
       "--model gk\n"
       "         --tref 46 --out out/diagnose_lane1\n"
@@ -128,9 +143,13 @@ void register_diagnose(CLI::App& app) {
   sub->add_option("--dem-frequencies", args->run.dem_frequencies_per_temperature,
                   "DEM solves per isotherm (log-spaced physical frequencies, >= 2)")
       ->default_str("10");
+  CLI::Option* agg = sub->add_option(
+      "--dem-aggregate-fraction", args->aggregate_fraction,
+      "Aggregate volume fraction of the aggregate-phase DEM (no_terminal_flow), in (0, 1)");
   sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
   sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
-  sub->callback([args, tref, ng, np] {
+  sub->callback([args, tref, ng, np, agg] {
+    if (agg->count() > 0) args->run.dem_aggregate_fraction = args->aggregate_fraction;
     run_diagnose_command(*args, tref->count() > 0, ng->count() > 0, np->count() > 0);
   });
 }

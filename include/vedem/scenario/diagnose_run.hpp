@@ -36,6 +36,36 @@
 //           kind = "frequency", which is exact); signal_reading = the change between the last two
 //           single cycles of those time-domain runs (the harmonic-fit floor), not measured for
 //           kind = "frequency"; total = DEM vs data.
+// With a solid extended law (no_terminal_flow: no free dashpot, G_e = equilibrium_modulus_Pa)
+// also the aggregate-phase DEM (diagnosis.json "dem" "extended_aggregate", DemAggregateRun): the
+// plateau carried by an elastic aggregate skeleton instead of by every bond's law.
+//   decomposition  G*_ext(w) = G_e + G*_L(w) exactly: the Prony series of the solid law
+//                  (rheology/prony.hpp) without G_e is a liquid L (to_gk, gk_from_prony.hpp); its
+//                  own error (G_e + L vs the extended law over the data's reduced range, 8 points
+//                  per decade) is reported, round-off in practice.
+//   specimen       the scenario's, its particles re-drawn into "mastic" and "aggregate"
+//                  (assign_phases_random) at the aggregate volume fraction: the option, else the
+//                  scenario's [[specimen.phases]] "aggregate" (fraction and seed), else 0.85
+//                  (a dense-graded mixture's aggregate volume; see aggregate_choice).
+//   bonds          mastic-mastic and mastic-aggregate: L; aggregate-aggregate: L in parallel with
+//                  a spring E_a (the mastic film between two stones and their elastic contact;
+//                  with_parallel_spring), all with delta = calibrate_delta of L on the specimen.
+//                  With E_a -> 0 this is the one-law DEM of L, so the skeleton is the only change.
+//   E_a            by linearity: the quasi-static DEM at f_0, low enough that |G*_L| <= 1e-6 G_e,
+//                  with E = G_e gives c G_e, so E_a = G_e / c. c must be positive and the same to
+//                  1e-3 at f_0 / 100 (a rigid skeleton's plateau); otherwise the skeleton does not
+//                  percolate rigidly and the run is not made (done = false, with the reason).
+//   interaction    with L0 = extended - G_e in the bonds, the quasi-static two-phase DEM equals
+//                  G_e + G*_L0 only at the ends of the spectrum: where the mastic is stiff it holds
+//                  the skeleton's non-affine modes, so the skeleton adds more than c E_a. Its size
+//                  (two-phase DEM vs the extended law, 4 reduced frequencies per decade over the
+//                  data's range) is reported as `interaction`.
+//   mastic         then calibrated in the composite, as delta is for one phase: L_k+1 = the liquid
+//                  GK fit (calibrate fit_gk) of L_k + G*_ext - G*_DEM,k on that grid, kept while
+//                  it lowers the largest |G*_DEM / G*_ext - 1| (at most 6 times); it stops when
+//                  the corrected modulus is no longer passive (phase outside (0, 90] deg: no
+//                  mastic can undo a skeleton that stiff), and the run then uses the last law.
+//   DEM            as for the laws above, read against the extended law (r = G*_DEM / G*_ext).
 // Only DSR (torsion) scenarios and shear rows: axial rows are left out of the DEM comparison.
 // Units: Pa, Hz, rad/s, deg, C.
 #pragma once
@@ -46,6 +76,7 @@
 #include <vector>
 
 #include "vedem/diagnose/diagnose.hpp"
+#include "vedem/rheology/gk_model.hpp"
 
 namespace vedem {
 
@@ -54,6 +85,9 @@ struct DiagnoseRunOptions {
   diagnose::DiagnoseOptions diagnose;
   std::string dem_scenario;  // --dem: a DSR scenario (specimen, plates, test); empty: macro only
   int dem_frequencies_per_temperature = 10;  // DEM solves per isotherm (>= 2)
+  // Aggregate volume fraction of the aggregate-phase DEM, in (0, 1); empty: the scenario's
+  // [[specimen.phases]] "aggregate", else 0.85 (see above).
+  std::optional<double> dem_aggregate_fraction;
   std::string out_dir;
   bool plots = true;
   std::function<void(const std::string&)> progress;  // may be empty
@@ -86,6 +120,31 @@ struct DemIntegrationCheck {
   double wall_s = 0.0;
 };
 
+// The aggregate-phase DEM of a solid extended law (see above).
+struct DemAggregateRun {
+  bool done = false;        // the skeleton percolated and the DEM was run
+  bool percolates = false;  // c > 0 and the same at f_0 and f_0 / 100
+  std::string reason;       // why not, when !done
+  double volume_fraction = 0.0, volume_fraction_achieved = 0.0;
+  std::string fraction_source;  // "--dem-aggregate-fraction" | "scenario" | "default"
+  unsigned seed = 1;
+  int aggregate_particles = 0, skeleton_bonds = 0;
+  double skeleton_coordination = 0.0;  // 2 x skeleton bonds / aggregate particles
+  double G_e_Pa = 0.0;                 // the extended law's equilibrium modulus (at bT = 1)
+  GKModel mastic_law = GKModel::maxwell(1.0, 1.0);    // L (calibrated in the composite when done)
+  GKModel skeleton_law = GKModel::maxwell(1.0, 1.0);  // L in parallel with E_a (when done)
+  calibrate::ErrorSummary decomposition;              // G_e + L0 vs the extended law
+  // Quasi-static two-phase DEM vs the extended law on the calibration grid: with L0 (the
+  // skeleton-mastic interaction) and with the calibrated mastic law.
+  calibrate::ErrorSummary interaction, mastic_calibration;
+  int mastic_iterations = 0;
+  std::string mastic_note;
+  double calibration_freq_Hz = 0.0;  // f_0 (reduced)
+  double c = 0.0, c_check = 0.0;     // at f_0 and f_0 / 100
+  double E_a_Pa = 0.0;               // G_e / c
+  DemLawRun run;                     // errors against the data and the extended law; delta of L
+};
+
 struct DemDiagnosis {
   std::string scenario;
   std::size_t particles = 0;
@@ -93,6 +152,7 @@ struct DemDiagnosis {
   bool inertia = true;
   DemLawRun baseline, extended;
   DemIntegrationCheck integration;
+  std::optional<DemAggregateRun> aggregate;  // with a solid extended law
 };
 
 struct DiagnoseRun {
