@@ -46,10 +46,13 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
     if (!c.extension.empty()) say("    extension: " + c.extension);
   }
   say("  extended " + d.extended.describe() + ": " + d.extended_quality.errors.text());
-  if (run.dem) {
-    const auto& m = *run.dem;
-    say("  DEM " + m.scenario + " (" + std::to_string(m.particles) + " particles): delta " +
-        format_significant(m.baseline.delta, 3) + " (baseline), " + format_significant(m.extended.delta, 3) + " (extended)");
+  for (const auto* dem : {&run.dem, &run.dem_uniaxial}) {
+    if (!*dem) continue;
+    const auto& m = **dem;
+    say(std::string("  DEM ") + (m.axial ? "uniaxial " : "") + m.scenario + " (" +
+        std::to_string(m.particles) + " particles): delta " +
+        format_significant(m.baseline.delta, 3) + " (baseline), " +
+        format_significant(m.extended.delta, 3) + " (extended)");
     say("    budget: model form " + m.baseline.model_form.text());
     say("            DEM homogenisation " + m.baseline.dem_vs_law.text());
     say("            integration " +
@@ -100,7 +103,7 @@ void register_diagnose(CLI::App& app) {
       "inertia, normal_shear_mismatch, none, unexplained. Writes DIR/diagnosis.json, report.md, "
       "points.csv, curves.csv,\n"
       "extended_material.toml and PNG plots (gnuplot).\n"
-      "--dem S.toml: the DEM of both laws on the DSR scenario's specimen and plates (its "
+      "--dem S.toml: the DEM of both laws on the scenario's specimen and plates (its "
       "[material] is\n"
       "not read: the fitted law goes in every bond, alpha from the scenario or 1): delta "
       "calibrated at\n"
@@ -115,9 +118,11 @@ void register_diagnose(CLI::App& app) {
       "changes; not measured in the frequency domain), also as error_budget.csv and\n"
       "diagnose_error_budget.png. With a solid extended law (no_terminal_flow) also the DEM of a\n"
       "two-phase specimen whose plateau an elastic aggregate skeleton carries (volume fraction\n"
-      "--dem-aggregate-fraction, else the scenario's phase \"aggregate\", else 0.85). Shear rows "
-      "and\n"
-      "DSR scenarios only.\n"
+      "--dem-aggregate-fraction, else the scenario's phase \"aggregate\", else 0.85; dsr only).\n"
+      "A uniaxial scenario (--dem given twice: one dsr, one uniaxial) is compared in the same way\n"
+      "with the axial rows (|E*|; error_budget_uniaxial.csv); a law with a separate axial chain\n"
+      "takes seed 000's Model I bonds (normal chains from the axial law, tangential chains\n"
+      "from the shear law).\n"
       "Example: vedem diagnose --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 "
       "--model gk\n"
       "         --tref 46 --out out/diagnose_lane1\n"
@@ -138,8 +143,9 @@ void register_diagnose(CLI::App& app) {
                       "Stated noise: standard deviation of |G*| in % (with --noise-phase-deg)");
   CLI::Option* np = sub->add_option("--noise-phase-deg", args->noise_phase,
                                     "Stated noise: standard deviation of the phase in deg");
-  sub->add_option("--dem", args->run.dem_scenario,
-                  "DSR scenario for a DEM baseline and its error budget (specimen, plates, test)");
+  sub->add_option("--dem", args->run.dem_scenarios,
+                  "Scenario for a DEM baseline and its error budget (specimen, plates, test): dsr "
+                  "(shear rows) or uniaxial (axial rows); give it twice for one of each");
   sub->add_option("--dem-frequencies", args->run.dem_frequencies_per_temperature,
                   "DEM solves per isotherm (log-spaced physical frequencies, >= 2)")
       ->default_str("10");

@@ -299,11 +299,55 @@ Scenario read_dem_scenario(const std::string& path) {
   } catch (const Error& e) {
     throw Error("--dem " + path + ": " + e.what());
   }
-  if (s.test.kind != TestKind::dsr)
-    throw Error("--dem " + path +
-                ": [test] kind must be \"dsr\" (the DEM is compared with the shear rows of the "
-                "data; uniaxial, creep and relaxation are not supported by diagnose)");
+  if (s.test.kind != TestKind::dsr && s.test.kind != TestKind::uniaxial)
+    throw Error("--dem " + path + ": [test] kind = \"" + test_kind_name(s.test.kind) +
+                "\" must be \"dsr\" (compared with the data's shear rows) or \"uniaxial\" "
+                "(compared with their axial rows); creep and relaxation are not supported by "
+                "diagnose");
   return s;
+}
+
+using calibrate::ModulusKind;
+
+// The law part of the model's prediction for rows of `kind` at temperature group g, bT X*(aT w)
+// (ExtendedModel::predict without replicate factors and the instrument's inertia): for shear rows
+// the shear law; for axial rows beside shear rows the separate axial chain, or c times the shear
+// law; for data with axial rows only, the law itself.
+GKModel law_at(const ExtendedModel& m, std::size_t g, ModulusKind kind) {
+  const double bT = m.vertical ? std::pow(10.0, m.log10_bT[g]) : 1.0;
+  const double aT = std::pow(10.0, m.log10_aT[g]);
+  if (kind == ModulusKind::axial && m.has_axial_rows)
+    return (m.axial ? *m.axial : m.shear.scaled(m.axial_ratio)).scaled(bT).time_scaled(aT);
+  return m.shear.scaled(bT).time_scaled(aT);
+}
+
+// The bond law of the DEM of model m in a test of `kind` at group g. A model with a separate axial
+// chain (normal_shear_mismatch) takes seed 000's Model I: the normal chain from the macroscopic
+// axial law E*, the tangential chains from the shear law G*, each k = X A / L delta with one delta
+// (so k_t / k_n = G* / E*, about 1/3, where Model II takes alpha). Which chain a test loads is the
+// packing's: on a cubic array torsion strains only the tangential chains of the vertical bonds
+// and uniaxial loading only the normal ones, so the DEM is the law there; on a random packing both
+// chains act in both tests, and the departure is the DEM's homogenisation error. Otherwise Model
+// II: the law of the test's own rows in every bond (the scenario's alpha tangentially), which
+// with one delta reproduces that law exactly (the identity); for axial rows it is c G*, so the
+// uniaxial DEM's E*/G* is the fitted c, not a DEM prediction.
+BondMaterial bond_at(const ExtendedModel& m, std::size_t g, ModulusKind kind, double delta,
+                     double alpha) {
+  if (m.axial)
+    return BondMaterial{law_at(m, g, ModulusKind::axial), law_at(m, g, ModulusKind::shear), delta,
+                        1.0};
+  return BondMaterial{law_at(m, g, kind), std::nullopt, delta, alpha};
+}
+
+// "Model I (...)" or "Model II (...)": the bond_at rule in words.
+std::string bonds_text(const ExtendedModel& m, ModulusKind kind, double alpha) {
+  if (m.axial)
+    return "Model I: normal chains from the axial law, tangential chains from the shear law";
+  return std::string("Model II: the ") +
+         (kind == ModulusKind::shear ? "shear law"
+          : m.has_axial_rows ? "axial law c G* (c = " + format_significant(m.axial_ratio, 4) + ")"
+                             : "law") +
+         " in every bond, tangential = alpha " + format_significant(alpha, 3) + " x normal";
 }
 
 // Chosen physical frequencies of one isotherm: all distinct ones when there are at most n,
@@ -346,8 +390,8 @@ std::pair<double, double> reduced_range(const ExtendedModel& m, const std::vecto
 // r = G*_DEM / G*_law at up to per_T chosen physical frequencies (ratio_at), its DEM prediction the
 // model's prediction with the law part times r. Fills the errors, per_temperature and solves of
 // out.
-void dem_points(const ExtendedModel& m, const std::vector<DataPoint>& shear, int per_T,
-                bool inertia,
+void dem_points(const ExtendedModel& m, const std::vector<DataPoint>& shear, ModulusKind kind,
+                int per_T, bool inertia,
                 const std::function<DemSystem(std::size_t, const GKModel&)>& system_at,
                 DemLawRun& out) {
   calibrate::ErrorAccumulator form, hom, tot;
@@ -360,8 +404,7 @@ void dem_points(const ExtendedModel& m, const std::vector<DataPoint>& shear, int
         fs.push_back(p.omega_rad_s / (2 * kPi));
       }
     if (pts.empty()) continue;
-    const double bT = m.vertical ? std::pow(10.0, m.log10_bT[g]) : 1.0;
-    const GKModel law = m.shear.scaled(bT).time_scaled(std::pow(10.0, m.log10_aT[g]));
+    const GKModel law = law_at(m, g, kind);
     const DemSystem sys = system_at(g, law);
     const std::vector<double> f = chosen_frequencies(fs, per_T);
     std::vector<std::complex<double>> r;
@@ -392,24 +435,30 @@ void dem_points(const ExtendedModel& m, const std::vector<DataPoint>& shear, int
 }
 
 DemLawRun dem_law_run(const Specimen& specimen, const SystemOptions& so, double alpha, bool inertia,
-                      const ExtendedModel& m, const std::vector<DataPoint>& shear, int per_T) {
+                      const ExtendedModel& m, const std::vector<DataPoint>& points,
+                      ModulusKind kind, int per_T) {
   const auto t0 = std::chrono::steady_clock::now();
   DemLawRun out;
   out.law = m.describe();
   const std::size_t ref = static_cast<std::size_t>(m.ref_group);
-  const double bref = m.vertical ? std::pow(10.0, m.log10_bT[ref]) : 1.0;
-  const GKModel law_ref = m.shear.scaled(bref).time_scaled(std::pow(10.0, m.log10_aT[ref]));
+  const GKModel law_ref = law_at(m, ref, kind);
   // delta: one quasi-static solve at the geometric mean of the reduced frequency range.
-  const auto [lo, hi] = reduced_range(m, shear);
-  const DeltaCalibration dc = calibrate_delta(specimen, law_ref, alpha, so, {std::sqrt(lo * hi)});
-  out.delta = dc.delta;
-  out.delta_spread = dc.spread;
+  const auto [lo, hi] = reduced_range(m, points);
+  const double f_mid = std::sqrt(lo * hi);
+  if (!m.axial) {
+    const DeltaCalibration dc = calibrate_delta(specimen, law_ref, alpha, so, {f_mid});
+    out.delta = dc.delta;
+    out.delta_spread = dc.spread;
+  } else {  // Model I: the same rule, delta = |X*_law| / |X*_DEM(delta = 1)|
+    const DemSystem sys(specimen, BondMaterials(bond_at(m, ref, kind, 1.0, alpha)), so);
+    const FrequencyPoint fp = frequency_point_exact(sys, f_mid, false);
+    out.delta = law_ref.modulus_abs_Pa(omega_from_hz(f_mid)) / fp.modulus_Pa;
+  }
   out.solves = 1;
   dem_points(
-      m, shear, per_T, inertia,
-      [&](std::size_t, const GKModel& law) {
-        return DemSystem(specimen, BondMaterials(BondMaterial{law, std::nullopt, dc.delta, alpha}),
-                         so);
+      m, points, kind, per_T, inertia,
+      [&](std::size_t g, const GKModel&) {
+        return DemSystem(specimen, BondMaterials(bond_at(m, g, kind, out.delta, alpha)), so);
       },
       out);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -611,7 +660,7 @@ DemAggregateRun dem_aggregate_run(const Specimen& specimen, const SystemOptions&
   // 5. The two-phase DEM at every isotherm: both laws shifted by the extended law's aT (and bT:
   // the extended law's plateau is bT G_e).
   dem_points(
-      m, shear, per_T, inertia,
+      m, shear, ModulusKind::shear, per_T, inertia,
       [&](std::size_t g, const GKModel&) {
         const double bT = m.vertical ? std::pow(10.0, m.log10_bT[g]) : 1.0;
         const double aT = std::pow(10.0, m.log10_aT[g]);
@@ -647,7 +696,8 @@ IntegratorFactory time_domain_factory(const IntegratorSpec& spec, double strain)
 // The scenario's time-domain integrator against the exact answer on the baseline's Tref isotherm.
 DemIntegrationCheck integration_check(const Scenario& sc, const Specimen& specimen,
                                       const SystemOptions& so, double alpha, const ExtendedModel& m,
-                                      double delta, const std::vector<DataPoint>& shear) {
+                                      double delta, const std::vector<DataPoint>& points,
+                                      ModulusKind kind) {
   DemIntegrationCheck c;
   if (sc.integrator.kind == IntegratorKind::frequency) {
     c.integrator = "frequency";
@@ -661,18 +711,17 @@ DemIntegrationCheck integration_check(const Scenario& sc, const Specimen& specim
   c.integrator = sc.integrator.kind == IntegratorKind::cvode ? "cvode" : "explicit";
   const std::size_t ref = static_cast<std::size_t>(m.ref_group);
   std::vector<double> fs;
-  for (const auto& p : shear)
+  for (const auto& p : points)
     if (static_cast<std::size_t>(p.group) == ref) fs.push_back(p.omega_rad_s / (2 * kPi));
   if (fs.empty()) {
-    c.reason = "no shear points on the reference isotherm";
+    c.reason = std::string("no ") + calibrate::modulus_kind_name(kind) +
+               " points on the reference isotherm";
     return c;
   }
   std::sort(fs.begin(), fs.end());
   c.freq_Hz = {fs.front()};
   if (fs.back() > fs.front() * (1 + 1e-9)) c.freq_Hz.push_back(fs.back());
-  const double bT = m.vertical ? std::pow(10.0, m.log10_bT[ref]) : 1.0;
-  const GKModel law = m.shear.scaled(bT).time_scaled(std::pow(10.0, m.log10_aT[ref]));
-  const DemSystem sys(specimen, BondMaterials(BondMaterial{law, std::nullopt, delta, alpha}), so);
+  const DemSystem sys(specimen, BondMaterials(bond_at(m, ref, kind, delta, alpha)), so);
   DynamicTestOptions dyn;
   dyn.strain = sc.test.strain;
   dyn.ramp_cycles = sc.test.ramp_cycles;
@@ -705,12 +754,18 @@ DemDiagnosis run_dem(const Scenario& sc, const std::string& path, const Diagnosi
                      const std::function<void(const std::string&)>& progress) {
   DemDiagnosis out;
   out.scenario = path;
-  std::vector<DataPoint> shear;
+  out.axial = sc.test.kind == TestKind::uniaxial;
+  const ModulusKind kind = out.axial ? ModulusKind::axial : ModulusKind::shear;
+  std::vector<DataPoint> shear;  // the rows of this test's kind
   for (const auto& p : d.points)
-    if (p.kind == calibrate::ModulusKind::shear) shear.push_back(p);
+    if (p.kind == kind) shear.push_back(p);
   if (shear.empty())
     throw Error("--dem " + path +
-                ": the data have no shear rows; the DEM DSR test is compared with shear rows only");
+                (out.axial
+                     ? ": a uniaxial scenario is compared with the data's axial rows (Estar_Pa), "
+                       "and the data have none; give a dsr scenario for shear rows"
+                     : ": a dsr scenario is compared with the data's shear rows (Gstar_Pa), and "
+                       "the data have none; give a uniaxial scenario for axial rows"));
   out.alpha = sc.material.law.alpha_source == "scenario" ? sc.material.law.alpha : 1.0;
   out.inertia = sc.integrator.inertia;
   if (progress) progress("vedem diagnose: building the specimen of " + path + " ...");
@@ -722,10 +777,13 @@ DemDiagnosis run_dem(const Scenario& sc, const std::string& path, const Diagnosi
     progress("vedem diagnose: DEM of the baseline law on " + std::to_string(out.particles) +
              " particles ...");
   out.baseline =
-      dem_law_run(built.specimen, so, out.alpha, out.inertia, d.baseline.model, shear, per_T);
+      dem_law_run(built.specimen, so, out.alpha, out.inertia, d.baseline.model, shear, kind, per_T);
+  out.bonds_baseline = bonds_text(d.baseline.model, kind, out.alpha);
   if (progress) progress("vedem diagnose: DEM of the extended law ...");
-  out.extended = dem_law_run(built.specimen, so, out.alpha, out.inertia, d.extended, shear, per_T);
-  if (d.extended.shear.is_solid()) {
+  out.extended =
+      dem_law_run(built.specimen, so, out.alpha, out.inertia, d.extended, shear, kind, per_T);
+  out.bonds_extended = bonds_text(d.extended, kind, out.alpha);
+  if (d.extended.shear.is_solid() && !out.axial) {
     const AggregateChoice ac = aggregate_choice(sc, aggregate_fraction);
     if (progress)
       progress(
@@ -738,7 +796,7 @@ DemDiagnosis run_dem(const Scenario& sc, const std::string& path, const Diagnosi
   if (sc.integrator.kind != IntegratorKind::frequency && progress)
     progress("vedem diagnose: time-domain integration check ...");
   out.integration = integration_check(sc, built.specimen, so, out.alpha, d.baseline.model,
-                                      out.baseline.delta, shear);
+                                      out.baseline.delta, shear, kind);
   return out;
 }
 
@@ -764,14 +822,18 @@ json dem_law_json(const DemLawRun& r) {
 json dem_json(const DemDiagnosis& dm, int per_T) {
   json j;
   j["scenario"] = dm.scenario;
+  j["test"] = dm.axial ? "uniaxial" : "dsr";
+  j["rows"] = dm.axial ? "axial" : "shear";
   j["particles"] = dm.particles;
   j["alpha"] = dm.alpha;
   j["inertia"] = dm.inertia;
   j["delta"] = dm.baseline.delta;
-  j["frequencies"] =
-      "per isotherm up to " + std::to_string(per_T) +
-      " log-spaced physical frequencies of its shear points (all when fewer), each point read "
-      "through G*_DEM / G*_law interpolated in log f";
+  j["bonds"] = {{"baseline", dm.bonds_baseline}, {"extended", dm.bonds_extended}};
+  const std::string X = dm.axial ? "E*" : "G*";
+  j["frequencies"] = "per isotherm up to " + std::to_string(per_T) +
+                     " log-spaced physical frequencies of its " + (dm.axial ? "axial" : "shear") +
+                     " points (all when fewer), each point read through " + X + "_DEM / " + X +
+                     "_law interpolated in log f";
   j["baseline"] = dem_law_json(dm.baseline);
   j["extended"] = dem_law_json(dm.extended);
   const auto& ic = dm.integration;
@@ -886,6 +948,7 @@ std::string budget_csv(const DemDiagnosis& dm) {
 // The budget as two bar charts on a log scale (|G*| %, phase deg); zero and unmeasured parts sit
 // at the floor of the axis with their label.
 PlotRequest budget_plot(const DemDiagnosis& dm, const std::string& title) {
+  const std::string csv = dm.axial ? "error_budget_uniaxial.csv" : "error_budget.csv";
   double lo = 1e300;
   const auto& b = dm.baseline;
   for (double v : {b.model_form.Gstar_pct, b.model_form.phase_deg, b.dem_vs_law.Gstar_pct, b.dem_vs_law.phase_deg,
@@ -896,30 +959,39 @@ PlotRequest budget_plot(const DemDiagnosis& dm, const std::string& title) {
   const std::string f = format_value(floor);
   auto panel = [&](const std::string& col, const std::string& label_col, const std::string& ylabel) {
     const std::string y = "($" + col + ">" + f + "?$" + col + ":" + f + ")";
-    return "set ylabel '" + ylabel + "'\nplot 'error_budget.csv' every ::1 using 1:" + y +
-           ":xtic(2) with boxes lc rgb 'steelblue' notitle, '' every ::1 using 1:" + y + ":" + label_col +
-           " with labels offset 0,0.8 notitle\n";
+    return "set ylabel '" + ylabel + "'\nplot '" + csv + "' every ::1 using 1:" + y +
+           ":xtic(2) with boxes lc rgb 'steelblue' notitle, '' every ::1 using 1:" + y + ":" +
+           label_col + " with labels offset 0,0.8 notitle\n";
   };
   PlotRequest r;
-  r.file = "diagnose_error_budget.png";
-  r.script = "set multiplot layout 1,2 title " + gnuplot_quote("error budget of the DEM baseline: " + title) +
+  r.file = dm.axial ? "diagnose_error_budget_uniaxial.png" : "diagnose_error_budget.png";
+  r.script = "set multiplot layout 1,2 title " +
+             gnuplot_quote(std::string("error budget of the ") + (dm.axial ? "uniaxial " : "") +
+                           "DEM baseline: " + title) +
              " noenhanced\nunset key\nset style fill solid 0.6 border -1\nset boxwidth 0.6\n"
-             "set logscale y\nset yrange [" + f + ":*]\nset format y '10^{%T}'\nset xrange [-0.6:4.6]\n"
+             "set logscale y\nset yrange [" +
+             f +
+             ":*]\nset format y '10^{%T}'\nset xrange [-0.6:4.6]\n"
              "set xtics rotate by -30 noenhanced font ',9'\n" +
-             panel("3", "5", "mean |G*| error (%)") + panel("4", "6", "mean phase error (deg)") + "unset multiplot";
+             panel("3", "5", dm.axial ? "mean |E*| error (%)" : "mean |G*| error (%)") +
+             panel("4", "6", "mean phase error (deg)") + "unset multiplot";
   return r;
 }
 
 std::string dem_report(const DemDiagnosis& dm) {
   std::ostringstream o;
-  o << "\n## DEM (" << dm.scenario << ", " << dm.particles << " particles)\n\n";
-  o << "The fitted law in every bond (alpha " << format_significant(dm.alpha, 3)
-    << "), delta calibrated at Tref in one quasi-static "
-    << "solve: " << format_significant(dm.baseline.delta, 3) << " (baseline), " << format_significant(dm.extended.delta, 3)
-    << " (extended); frequency-domain DEM " << (dm.inertia ? "with" : "without")
-    << " inertia at each isotherm's physical frequencies.\n\n";
-  o << "Error budget of the DEM baseline (seed 002 errors over the same shear points):\n\n"
-    << "| part | abs(G*) (%) | phase (%) | phase (deg) |\n|---|---|---|---|\n";
+  const std::string M = dm.axial ? "abs(E*)" : "abs(G*)";
+  o << "\n## DEM" << (dm.axial ? ", uniaxial" : "") << " (" << dm.scenario << ", " << dm.particles
+    << " particles)\n\n";
+  if (dm.axial) o << "Uniaxial (tension-compression) test compared with the data's axial rows. ";
+  o << "Bonds: " << dm.bonds_baseline << " (baseline); " << dm.bonds_extended
+    << " (extended); delta calibrated at Tref in one quasi-static "
+    << "solve: " << format_significant(dm.baseline.delta, 3) << " (baseline), "
+    << format_significant(dm.extended.delta, 3) << " (extended); frequency-domain DEM "
+    << (dm.inertia ? "with" : "without") << " inertia at each isotherm's physical frequencies.\n\n";
+  o << "Error budget of the DEM baseline (seed 002 errors over the same "
+    << (dm.axial ? "axial" : "shear") << " points):\n\n"
+    << "| part | " << M << " (%) | phase (%) | phase (deg) |\n|---|---|---|---|\n";
   auto row = [&](const std::string& name, const calibrate::ErrorSummary& e) {
     o << "| " << name << " | " << format_significant(e.Gstar_pct, 3) << " | " << format_significant(e.phase_pct, 3) << " | "
       << format_significant(e.phase_deg, 3) << " |\n";
@@ -938,7 +1010,7 @@ std::string dem_report(const DemDiagnosis& dm) {
                   " deg in phase"
             : std::string("not measured (no signal is read in the frequency domain)"))
     << ".\n\n";
-  o << "Errors per temperature (Table 6 style; abs(G*) % / phase deg):\n\n"
+  o << "Errors per temperature (Table 6 style; " << M << " % / phase deg):\n\n"
     << "| T (C) | macro baseline | DEM baseline | macro extended | DEM extended "
        "|\n|---|---|---|---|---|\n";
   auto cell = [](const calibrate::ErrorSummary& e) {
@@ -1022,12 +1094,25 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
       throw Error("--dem-aggregate-fraction = " + format_value(f) +
                   " must lie in (0, 1): the aggregate's share of the particle volume (the mastic "
                   "keeps the rest)");
-    if (opt.dem_scenario.empty())
+    if (opt.dem_scenario.empty() && opt.dem_scenarios.empty())
       throw Error("--dem-aggregate-fraction = " + format_value(f) +
                   " needs --dem (the aggregate phase is a DEM specimen's)");
   }
-  std::optional<Scenario> dem_scenario;
-  if (!opt.dem_scenario.empty()) dem_scenario = read_dem_scenario(opt.dem_scenario);
+  // The --dem scenarios, read and checked before anything else: at most one per test kind.
+  std::vector<std::string> dem_paths = opt.dem_scenarios;
+  if (!opt.dem_scenario.empty()) dem_paths.push_back(opt.dem_scenario);
+  std::optional<Scenario> dem_dsr, dem_uni;
+  std::string dsr_path, uni_path;
+  for (const auto& p : dem_paths) {
+    Scenario sc = read_dem_scenario(p);
+    const bool uni = sc.test.kind == TestKind::uniaxial;
+    std::string& have = uni ? uni_path : dsr_path;
+    if (!have.empty())
+      throw Error("--dem " + p + ": a second " + (uni ? "uniaxial" : "dsr") + " scenario (after " +
+                  have + "); give at most one dsr and one uniaxial scenario");
+    have = p;
+    (uni ? dem_uni : dem_dsr) = std::move(sc);
+  }
   DiagnoseRun run;
   const calibrate::Dataset data = calibrate::read_dataset(opt.data);
   {
@@ -1052,9 +1137,18 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
                  " ...");
   run.diagnosis = diagnose::diagnose(data, opt.diagnose);
   const Diagnosis& d = run.diagnosis;
-  if (dem_scenario)
-    run.dem = run_dem(*dem_scenario, opt.dem_scenario, d, opt.dem_frequencies_per_temperature,
+  if (dem_uni && !d.extended.has_axial_rows &&
+      std::none_of(d.points.begin(), d.points.end(),
+                   [](const DataPoint& p) { return p.kind == ModulusKind::axial; }))
+    throw Error("--dem " + uni_path +
+                ": a uniaxial scenario is compared with the data's axial rows (Estar_Pa), and " +
+                opt.data + " has none; give a dsr scenario for shear rows");
+  if (dem_dsr)
+    run.dem = run_dem(*dem_dsr, dsr_path, d, opt.dem_frequencies_per_temperature,
                       opt.dem_aggregate_fraction, opt.progress);
+  if (dem_uni)
+    run.dem_uniaxial = run_dem(*dem_uni, uni_path, d, opt.dem_frequencies_per_temperature,
+                               std::nullopt, opt.progress);
 
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
@@ -1068,6 +1162,10 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   if (run.dem) {
     io::write_file_atomic(path("error_budget.csv"), budget_csv(*run.dem));
     run.files.push_back(path("error_budget.csv"));
+  }
+  if (run.dem_uniaxial) {
+    io::write_file_atomic(path("error_budget_uniaxial.csv"), budget_csv(*run.dem_uniaxial));
+    run.files.push_back(path("error_budget_uniaxial.csv"));
   }
   // The extended law as a material file (shear law, shift table, vertical shifts).
   std::string material_note;
@@ -1173,6 +1271,7 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
              "with points pt 7 ps 0.5 lc rgb 'black' title 'extended', 0 with lines lc rgb 'gray' "
              "notitle\nunset multiplot"});
     if (run.dem) plots.push_back(budget_plot(*run.dem, title));
+    if (run.dem_uniaxial) plots.push_back(budget_plot(*run.dem_uniaxial, title));
     const PlotOutcome po = draw_plots(opt.out_dir, "diagnose_plots.gp", plots);
     run.plot_note = po.note;
     for (const auto& f : po.files) run.files.push_back(f);
@@ -1328,15 +1427,20 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
     j["steps"].push_back(st);
   }
   if (run.dem) j["dem"] = dem_json(*run.dem, opt.dem_frequencies_per_temperature);
+  if (run.dem_uniaxial)
+    j["dem_uniaxial"] = dem_json(*run.dem_uniaxial, opt.dem_frequencies_per_temperature);
   j["notes"] = d.notes;
   if (!material_note.empty()) j["notes"].push_back(material_note);
-  j["not_done"] = "--dem compares shear rows with a DSR scenario only (no axial rows)";
+  j["not_done"] =
+      "--dem: no aggregate-phase DEM for a uniaxial scenario (dsr only); creep and relaxation "
+      "scenarios are not compared";
   j["seconds"] = d.seconds;
   j["plots"] = run.plot_note;
   run.files.push_back(path("summary.json"));
   j["files"] = run.files;
   io::write_file_atomic(path("report.md"),
-                        report_md(d, run) + (run.dem ? dem_report(*run.dem) : std::string()));
+                        report_md(d, run) + (run.dem ? dem_report(*run.dem) : std::string()) +
+                            (run.dem_uniaxial ? dem_report(*run.dem_uniaxial) : std::string()));
   io::write_file_atomic(path("diagnosis.json"), j.dump(2) + "\n");
   // ---- summary.json: inputs, the headline results, wall time and files (details in diagnosis.json)
   json results;
@@ -1344,6 +1448,7 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   for (const char* k : {"baseline", "extended", "gain"})
     if (j.contains(k)) results[k] = j[k].contains("errors") ? j[k]["errors"] : j[k];
   if (j.contains("dem") && j["dem"].contains("budget")) results["dem_budget"] = j["dem"]["budget"];
+  if (j.contains("dem_uniaxial")) results["dem_uniaxial_budget"] = j["dem_uniaxial"]["budget"];
   results["details"] = path("diagnosis.json");
   write_run_summary(opt.out_dir, "diagnose", j["inputs"], results,
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count(), run.files);

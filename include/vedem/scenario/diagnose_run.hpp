@@ -18,8 +18,16 @@
 //   error_budget.csv        with --dem: the budget, one row per part (|G*| %, phase deg)
 // With --dem SCENARIO.toml (diagnosis.json "dem", report.md "DEM" section): the scenario's
 // specimen, plates and DSR test (its [material] is not read: the law is the diagnosis'), with
-// the fitted law in every bond (Model II, the scenario's alpha or 1). For the baseline law and
-// again for the extended one:
+// the fitted law in every bond (Model II, the scenario's alpha or 1). A second --dem may give a
+// uniaxial (tension-compression) scenario (diagnosis.json "dem_uniaxial", report.md "DEM,
+// uniaxial", error_budget_uniaxial.csv): the same steps over the data's axial rows, with the
+// model's axial law (c G*, or its separate chain) in place of the shear law. At most one scenario
+// per kind; a uniaxial scenario needs axial rows and a dsr one shear rows (vedem::Error naming
+// the scenario otherwise). A law with a separate axial chain (normal_shear_mismatch) takes seed
+// 000's Model I bonds in both tests: normal chains from the axial law E*, tangential chains from
+// the shear law G*, each k = X A / L delta with one delta (calibrated as below against the law of
+// the test's rows), so the DEM mixes them as the packing does (bond_at in diagnose_run.cpp).
+// For the baseline law and again for the extended one:
 //   delta   calibrate_delta at Tref, one quasi-static frequency-domain solve at the geometric mean
 //           of the data's reduced frequency range;
 //   DEM     per measured temperature T the bond law at T, bT G*_ref(aT w) (the law's own fitted
@@ -66,7 +74,7 @@
 //                  the corrected modulus is no longer passive (phase outside (0, 90] deg: no
 //                  mastic can undo a skeleton that stiff), and the run then uses the last law.
 //   DEM            as for the laws above, read against the extended law (r = G*_DEM / G*_ext).
-// Only DSR (torsion) scenarios and shear rows: axial rows are left out of the DEM comparison.
+// The aggregate-phase DEM is run for a dsr scenario only.
 // Units: Pa, Hz, rad/s, deg, C.
 #pragma once
 
@@ -83,7 +91,10 @@ namespace vedem {
 struct DiagnoseRunOptions {
   std::string data;  // CSV path
   diagnose::DiagnoseOptions diagnose;
-  std::string dem_scenario;  // --dem: a DSR scenario (specimen, plates, test); empty: macro only
+  // --dem: scenarios (specimen, plates, test), at most one dsr and one uniaxial; dem_scenario
+  // (when not empty) is one more, for callers that give one. None: macro only.
+  std::vector<std::string> dem_scenarios;
+  std::string dem_scenario;
   int dem_frequencies_per_temperature = 10;  // DEM solves per isotherm (>= 2)
   // Aggregate volume fraction of the aggregate-phase DEM, in (0, 1); empty: the scenario's
   // [[specimen.phases]] "aggregate", else 0.85 (see above).
@@ -147,6 +158,8 @@ struct DemAggregateRun {
 
 struct DemDiagnosis {
   std::string scenario;
+  bool axial = false;  // a uniaxial scenario, compared with axial rows (else dsr, shear rows)
+  std::string bonds_baseline, bonds_extended;  // Model I or II, in words
   std::size_t particles = 0;
   double alpha = 1.0;
   bool inertia = true;
@@ -160,7 +173,8 @@ struct DiagnoseRun {
   std::string data_description;
   std::vector<std::string> files;
   std::string plot_note;
-  std::optional<DemDiagnosis> dem;  // with --dem
+  std::optional<DemDiagnosis> dem;           // with a dsr --dem scenario
+  std::optional<DemDiagnosis> dem_uniaxial;  // with a uniaxial --dem scenario
 };
 
 DiagnoseRun run_diagnose(const DiagnoseRunOptions& options);
