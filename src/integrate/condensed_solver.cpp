@@ -11,16 +11,19 @@
 
 namespace vedem {
 
-struct CondensedSolver::Chain {
+struct CondensedSolver::Shape {
   int n = 0;
-  double k_m = 0.0;
-  Eigen::VectorXd a;   // dz/du
-  Eigen::MatrixXd A;   // dz/dz
+  Eigen::VectorXd a;  // dz/du [1/s]
+  Eigen::MatrixXd A;  // dz/dz [1/s]
+  std::string law;    // the first law with this shape, for messages ("3 tangential")
   // For the current gamma:
-  Eigen::MatrixXd Dinv;  // (I - gamma A)^-1
-  Eigen::VectorXd h;     // gamma D^-1 a
-  Eigen::RowVectorXd w;  // k_m 1^T D^-1
-  double kappa = 0.0;    // k_m (1 - 1^T h)
+  Eigen::MatrixXd Dinv;     // (I - gamma A)^-1
+  Eigen::VectorXd h;        // gamma D^-1 a
+  Eigen::RowVectorXd ones;  // 1^T D^-1 (w = k_m ones)
+  double kappa_per_k_m = 0.0;  // 1 - 1^T h (kappa = k_m kappa_per_k_m)
+  std::vector<int> members;    // indices into blocks_
+  // Scratch of solve(): the members' b_z side by side (n x members), then D^-1 times it.
+  mutable Eigen::MatrixXd Z, X;
 };
 
 struct CondensedSolver::Cholmod {
@@ -44,21 +47,63 @@ CondensedSolver::CondensedSolver(const DemSystem& system) : sys_(system), chol_(
   if (n_ < 1) throw Error("condensed solver: the system has no degrees of freedom");
   const int nodes = system.free_particles() + (system.plate_node() >= 0 ? 1 : 0);
   for (int node = 0; node < nodes; ++node) mass_.push_back(system.mass_block(node));
-  for (const auto& law : system.laws()) {
-    for (const GKChain* g : {&law.normal, &law.tangential}) {
-      Chain c;
-      c.n = g->internal_count();
-      c.k_m = g->k_m();
-      c.a.resize(c.n);
-      c.A.resize(c.n, c.n);
-      std::vector<double> du(c.n), dz(static_cast<std::size_t>(c.n) * c.n);
-      g->rate_jacobian(du.data(), dz.data());
-      for (int i = 0; i < c.n; ++i) {
-        c.a[i] = du[i];
-        for (int j = 0; j < c.n; ++j) c.A(i, j) = dz[static_cast<std::size_t>(i) * c.n + j];
-      }
-      chains_.push_back(std::move(c));
+  // Shapes: chains equal up to k_m (the entries are ratios k/c of one material, equal across
+  // contacts to round-off; 1e-12 relative is far above that and far below any two materials).
+  auto shape_of = [&](const GKChain& g, const std::string& name) {
+    const int n = g.internal_count();
+    if (n == 0) return -1;
+    std::vector<double> du(n), dz(static_cast<std::size_t>(n) * n);
+    g.rate_jacobian(du.data(), dz.data());
+    Eigen::VectorXd a = Eigen::Map<const Eigen::VectorXd>(du.data(), n);
+    Eigen::MatrixXd A = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(dz.data(), n, n);
+    for (std::size_t s = 0; s < shapes_.size(); ++s) {
+      const Shape& sh = shapes_[s];
+      if (sh.n != n) continue;
+      const double scale = std::max(sh.A.cwiseAbs().maxCoeff(), sh.a.cwiseAbs().maxCoeff());
+      if ((sh.A - A).cwiseAbs().maxCoeff() <= 1e-12 * scale && (sh.a - a).cwiseAbs().maxCoeff() <= 1e-12 * scale)
+        return static_cast<int>(s);
     }
+    Shape sh;
+    sh.n = n;
+    sh.a = std::move(a);
+    sh.A = std::move(A);
+    sh.law = name;
+    shapes_.push_back(std::move(sh));
+    return static_cast<int>(shapes_.size() - 1);
+  };
+  const auto& laws = system.laws();
+  for (int d = 0; d < 2; ++d) {
+    law_shape_[d].reserve(laws.size());
+    law_k_m_[d].reserve(laws.size());
+  }
+  for (std::size_t l = 0; l < laws.size(); ++l) {
+    law_shape_[0].push_back(shape_of(laws[l].normal, std::to_string(l) + " normal"));
+    law_shape_[1].push_back(shape_of(laws[l].tangential, std::to_string(l) + " tangential"));
+    law_k_m_[0].push_back(laws[l].normal.k_m());
+    law_k_m_[1].push_back(laws[l].tangential.k_m());
+  }
+  const auto& contacts = system.contacts();
+  blocks_.reserve(3 * contacts.size());
+  for (const auto& ct : contacts) {
+    std::int64_t z = ct.z_offset;
+    for (int k = 0; k < 3; ++k) {
+      const int d = k == 0 ? 0 : 1;
+      Block b;
+      b.z = z;
+      b.k_m = law_k_m_[d][static_cast<std::size_t>(ct.law)];
+      b.shape = law_shape_[d][static_cast<std::size_t>(ct.law)];
+      if (b.shape >= 0) {
+        shapes_[static_cast<std::size_t>(b.shape)].members.push_back(static_cast<int>(blocks_.size()));
+        z += shapes_[static_cast<std::size_t>(b.shape)].n;
+      }
+      blocks_.push_back(b);
+    }
+  }
+  g_block_.assign(blocks_.size(), 0.0);
+  u_block_.assign(blocks_.size(), 0.0);
+  for (Shape& sh : shapes_) {
+    sh.Z.resize(sh.n, static_cast<Eigen::Index>(sh.members.size()));
+    sh.X.resize(sh.n, static_cast<Eigen::Index>(sh.members.size()));
   }
 }
 
@@ -68,6 +113,8 @@ std::int64_t CondensedSolver::condensed_nonzeros() const {
   return chol_->S ? static_cast<std::int64_t>(static_cast<const std::int64_t*>(chol_->S->p)[n_]) : 0;
 }
 
+int CondensedSolver::chain_shapes() const { return static_cast<int>(shapes_.size()); }
+
 double CondensedSolver::factor_nonzeros() const {
   return chol_->common.lnz;
 }
@@ -75,22 +122,21 @@ double CondensedSolver::factor_nonzeros() const {
 void CondensedSolver::factor(double gamma) {
   require_positive_finite("gamma", gamma);
   gamma_ = gamma;
-  for (std::size_t k = 0; k < chains_.size(); ++k) {
-    Chain& c = chains_[k];
-    if (c.n == 0) {
-      c.kappa = c.k_m;
-      continue;
-    }
-    const Eigen::MatrixXd D = Eigen::MatrixXd::Identity(c.n, c.n) - gamma * c.A;
-    c.Dinv = D.partialPivLu().inverse();
-    c.h = gamma * (c.Dinv * c.a);
-    c.w = c.k_m * c.Dinv.colwise().sum();
-    c.kappa = c.k_m * (1.0 - c.h.sum());
-    if (!(c.kappa > 0.0))
-      throw Error("condensed solver: law " + std::to_string(k / 2) + (k % 2 ? " tangential" : " normal") +
-                  " has step stiffness " + format_value(c.kappa) + " N/m at gamma " + format_value(gamma) +
-                  " s; it must be positive");
+  for (Shape& sh : shapes_) {
+    const Eigen::MatrixXd D = Eigen::MatrixXd::Identity(sh.n, sh.n) - gamma * sh.A;
+    sh.Dinv = D.partialPivLu().inverse();
+    sh.h = gamma * (sh.Dinv * sh.a);
+    sh.ones = sh.Dinv.colwise().sum();
+    sh.kappa_per_k_m = 1.0 - sh.h.sum();
+    if (!(sh.kappa_per_k_m > 0.0))
+      throw Error("condensed solver: law " + sh.law + " has step stiffness " + format_value(sh.kappa_per_k_m) +
+                  " k_m at gamma " + format_value(gamma) + " s; it must be positive");
   }
+  auto kappa = [&](int law, int d) {
+    const int s = law_shape_[d][static_cast<std::size_t>(law)];
+    const double k_m = law_k_m_[d][static_cast<std::size_t>(law)];
+    return s < 0 ? k_m : k_m * shapes_[static_cast<std::size_t>(s)].kappa_per_k_m;
+  };
   // S = M / gamma + gamma sum_c B_c^T kappa B_c, lower triangle; emit(row, col, value) gets every
   // term, always in the same order.
   auto assemble = [&](auto&& emit) {
@@ -102,7 +148,7 @@ void CondensedSolver::factor(double gamma) {
         for (int cc = 0; cc <= r; ++cc) emit(o + r, o + cc, M[static_cast<std::size_t>(r) * d + cc] / gamma);
     }
     for (const auto& ct : sys_.contacts()) {
-      const double kap[3] = {chains_[2 * ct.law].kappa, chains_[2 * ct.law + 1].kappa, chains_[2 * ct.law + 1].kappa};
+      const double kap[3] = {kappa(ct.law, 0), kappa(ct.law, 1), kappa(ct.law, 1)};
       for (int ea = 0; ea < ct.entries; ++ea) {
         const auto& A = ct.entry[ea];
         const int da = sys_.node_dof(A.node);
@@ -179,18 +225,23 @@ void CondensedSolver::solve(const double* b, double* x) const {
     for (int i = 0; i < d; ++i)
       for (int j = 0; j < d; ++j) r[o + i] += M[static_cast<std::size_t>(i) * d + j] * (bv[o + j] + bq[o + j] / g);
   }
-  const auto& contacts = sys_.contacts();
-  for (const auto& ct : contacts) {
-    const Chain* ch[3] = {&chains_[2 * ct.law], &chains_[2 * ct.law + 1], &chains_[2 * ct.law + 1]};
-    std::int64_t o = ct.z_offset;
-    double gc[3];
-    for (int k = 0; k < 3; ++k) {
-      double gk = 0.0;
-      const double* w = ch[k]->w.data();
-      for (int j = 0; j < ch[k]->n; ++j) gk += w[j] * bz[o + j];
-      gc[k] = gk;
-      o += ch[k]->n;
+  // g of every chain: k_m 1^T D^-1 b_z, from the members' b_z gathered per shape (kept for the
+  // back-substitution below; they are also the copy of b_z that lets x alias b).
+  std::vector<double>& g_block = g_block_;  // blocks without internal states keep g = 0
+  for (const Shape& sh : shapes_) {
+    for (std::size_t m = 0; m < sh.members.size(); ++m)
+      sh.Z.col(static_cast<Eigen::Index>(m)) =
+          Eigen::Map<const Eigen::VectorXd>(bz + blocks_[static_cast<std::size_t>(sh.members[m])].z, sh.n);
+    const Eigen::RowVectorXd g1 = sh.ones * sh.Z;
+    for (std::size_t m = 0; m < sh.members.size(); ++m) {
+      const std::size_t b = static_cast<std::size_t>(sh.members[m]);
+      g_block[b] = blocks_[b].k_m * g1[static_cast<Eigen::Index>(m)];
     }
+  }
+  const auto& contacts = sys_.contacts();
+  for (std::size_t ci = 0; ci < contacts.size(); ++ci) {
+    const auto& ct = contacts[ci];
+    const double* gc = &g_block[3 * ci];
     for (int e = 0; e < ct.entries; ++e) {
       const auto& E = ct.entry[e];
       const std::int64_t on = sys_.node_offset(E.node);
@@ -202,31 +253,26 @@ void CondensedSolver::solve(const double* b, double* x) const {
   cholmod_l_free_dense(&rhs, cm);
   if (!xq) throw Error("condensed solver: CHOLMOD solve failed (status " + std::to_string(cm->status) + ")");
   const double* q = static_cast<const double*>(xq->x);
-  // Internal states first (they read b_z, which x may alias), then velocities, then q.
-  std::size_t longest = 0;
-  for (const Chain& c : chains_) longest = std::max(longest, static_cast<std::size_t>(c.n));
-  std::vector<double> scratch(longest);
-  for (const auto& ct : contacts) {
-    const Chain* ch[3] = {&chains_[2 * ct.law], &chains_[2 * ct.law + 1], &chains_[2 * ct.law + 1]};
-    double u[3] = {0.0, 0.0, 0.0};
+  // Internal states first (b_z is gathered in the shapes' Z, so x may alias b), then velocities,
+  // then q: x_z = D^-1 b_z + h u, u = B x_q, one product per shape.
+  std::vector<double>& u_block = u_block_;
+  std::fill(u_block.begin(), u_block.end(), 0.0);
+  for (std::size_t ci = 0; ci < contacts.size(); ++ci) {
+    const auto& ct = contacts[ci];
+    double* u = &u_block[3 * ci];
     for (int e = 0; e < ct.entries; ++e) {
       const auto& E = ct.entry[e];
       const std::int64_t on = sys_.node_offset(E.node);
       for (int i = 0; i < sys_.node_dof(E.node); ++i)
         for (int k = 0; k < 3; ++k) u[k] += E.blk[k][i] * q[on + i];
     }
-    std::int64_t o = 2 * nd + ct.z_offset;
-    for (int k = 0; k < 3; ++k) {
-      const int n = ch[k]->n;
-      if (n) {
-        // x_z = D^-1 b_z + h u, written straight into x (no temporary); b_z is copied first
-        // because x may alias b.
-        std::copy(b + o, b + o + n, scratch.data());
-        Eigen::Map<Eigen::VectorXd> xz(x + o, n);
-        xz.noalias() = ch[k]->Dinv * Eigen::Map<const Eigen::VectorXd>(scratch.data(), n);
-        xz += ch[k]->h * u[k];
-      }
-      o += n;
+  }
+  double* xz_all = x + 2 * nd;
+  for (const Shape& sh : shapes_) {
+    sh.X.noalias() = sh.Dinv * sh.Z;
+    for (std::size_t m = 0; m < sh.members.size(); ++m) {
+      const std::size_t b = static_cast<std::size_t>(sh.members[m]);
+      Eigen::Map<Eigen::VectorXd>(xz_all + blocks_[b].z, sh.n) = sh.X.col(static_cast<Eigen::Index>(m)) + sh.h * u_block[b];
     }
   }
   for (std::int64_t i = 0; i < nd; ++i) {

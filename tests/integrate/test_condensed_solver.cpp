@@ -62,6 +62,12 @@ TEST_CASE("condensed solve equals the full sparse LU solve for every plate optio
     }
     CHECK(cs.factorizations() == 4);
     CHECK(cs.condensed_size() == sys.dof());
+    // Chains are grouped by shape: the mastic's GK9 (normal and alpha-scaled tangential alike),
+    // the aggregate's Burgers normal and solid tangential, the pair's Maxwell; at most 4 shapes
+    // however many contacts (the specimen has dozens), at least the mastic's.
+    INFO(sys.contacts().size() << " contacts");
+    CHECK(cs.chain_shapes() >= 1);
+    CHECK(cs.chain_shapes() <= 4);
   }
 }
 

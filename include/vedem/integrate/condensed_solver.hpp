@@ -11,6 +11,10 @@
 // is factored by CHOLMOD (supernodal Cholesky, its default fill-reducing ordering), analysed once
 // per contact graph and refactored when gamma changes. kappa is the stiffness of each chain over
 // one implicit step; a non-positive one is an error naming the law.
+// Chains of one material differ only in scale: a = k_m / c_i and A = -(k_m + k_i delta_ij) / c_i do
+// not depend on the contact's size, only k_m does. The chains are grouped by shape (a, A), equal
+// to 1e-12 relative; D^-1 and h are formed once per shape and gamma, and the internal-state
+// back-substitution is one matrix product per shape over all its chains.
 #pragma once
 
 #include <cstdint>
@@ -39,15 +43,25 @@ class CondensedSolver {
   std::int64_t condensed_nonzeros() const;  // of the lower triangle of S
   double factor_nonzeros() const;           // of the Cholesky factor L
   long factorizations() const { return factorizations_; }
+  int chain_shapes() const;  // distinct chain shapes (about one per material and direction)
 
  private:
-  struct Chain;  // per law and direction: D^-1, D^-1 a gamma, w, kappa
+  struct Shape;  // chains equal up to k_m: D^-1, gamma D^-1 a, 1^T D^-1 for the current gamma
+  struct Block {  // one chain (contact and direction): its states and its shape
+    std::int64_t z = 0;  // offset of its first internal state in z
+    double k_m = 0.0;    // its free spring [N/m]
+    int shape = -1;      // -1: no internal states
+  };
   struct Cholmod;
   const DemSystem& sys_;
   std::int64_t n_ = 0;
   double gamma_ = 0.0;
   long factorizations_ = 0;
-  std::vector<Chain> chains_;  // 2 per law: normal, tangential
+  std::vector<Shape> shapes_;
+  std::vector<int> law_shape_[2];    // shape of every law's normal [0] and tangential [1] chain
+  std::vector<double> law_k_m_[2];   // k_m of every law's normal and tangential chain [N/m]
+  std::vector<Block> blocks_;        // 3 per contact: normal, t1, t2
+  mutable std::vector<double> g_block_, u_block_;  // scratch of solve(): g and u of every block
   std::vector<std::vector<double>> mass_;  // mass block of every node (DemSystem::mass_block)
   std::unique_ptr<Cholmod> chol_;
 };
