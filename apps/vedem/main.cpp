@@ -1,6 +1,9 @@
 // vedem: the command-line program (DESIGN.md section 4). One subcommand per file (commands.hpp).
 // Exit status: 0 on success (and for --help, --version), 1 on any failure, with one line
 // "vedem <cmd>: error: <reason>" on stderr.
+#include <unistd.h>
+
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -46,9 +49,23 @@ std::string one_line(std::string s) {
   return s;
 }
 
+// CHOLMOD's supernodal factorization (Debian's SuiteSparse 5.12) runs its assembly loops with a
+// compiled-in OpenMP num_threads(4) clause, which OMP_NUM_THREADS cannot lower: on 2 cores, with a
+// factorization every 20-40 CVODE steps, the 4 threads cost 180,000 context switches and about 13 %
+// of the CPU time of a seed 002 DSR point, more with two points (ranks or --threads) at once. Only
+// OMP_THREAD_LIMIT caps such a clause, and libgomp reads it when it is loaded, before main(): so
+// the program sets it and runs itself again (same pid, same arguments), unless the user set it.
+void limit_openmp_threads(char** argv) {
+  if (std::getenv("OMP_THREAD_LIMIT")) return;
+  if (setenv("OMP_THREAD_LIMIT", "1", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // exec failed: carry on with CHOLMOD's threads (correct, only slower).
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  limit_openmp_threads(argv);
   CLI::App app{"vedem: implicit viscoelastic DEM of asphalt mastics and mixtures", "vedem"};
   app.set_version_flag("--version", std::string("vedem ") + vedem::kVersion);
   app.add_flag("-q,--quiet", vedem::cli::global_options().quiet, "Print nothing on success (errors still go to stderr)");

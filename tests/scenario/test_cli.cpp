@@ -120,3 +120,28 @@ TEST_CASE("the vedem program: commands run, bad input is one line on stderr and 
   CHECK_THAT(r.err, Contains("vedem simulate: error:"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("the vedem program caps OpenMP at one thread unless OMP_THREAD_LIMIT is set", "[cli]") {
+  const std::string vedem = vedem_program();
+  if (vedem.empty()) {
+    WARN("vedem is not built in this build directory: CLI test skipped");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("vedem_test_omp_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // bench.json records the environment the benchmark ran in; the quick frequency section is the
+  // cheapest command that writes it (a 500-particle specimen, well under a second here).
+  auto limit_seen = [&](const std::string& env) {
+    const fs::path out = dir / "bench";
+    fs::remove_all(out);
+    const Result r = run(env + " " + vedem, "--quiet bench --quick --sections frequency --out " + out.string(), dir);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    return nlohmann::json::parse(vedem::io::read_text_file((out / "bench.json").string()))["machine"]["OMP_THREAD_LIMIT"]
+        .get<std::string>();
+  };
+  CHECK(limit_seen("env -u OMP_THREAD_LIMIT") == "1");  // set by the program before libgomp starts
+  CHECK(limit_seen("env OMP_THREAD_LIMIT=2") == "2");   // the user's value is kept
+  fs::remove_all(dir);
+}
