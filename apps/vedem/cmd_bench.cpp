@@ -30,7 +30,7 @@ void register_bench(CLI::App& app) {
   sub->add_flag("--quick", opt->quick, "A small subset on a 500-particle specimen (under 2 minutes)");
   sub->add_option("--out", opt->out_dir, "Output directory (created if missing)")->default_str("out/bench");
   sub->add_option("--sections", opt->sections,
-                  "Only these sections: frequency, solvers, cvode, explicit, creep, scaling, sweep")
+                  "Only these sections: frequency, solvers, cvode, explicit, creep, sweep, cvode_sweep, scaling")
       ->delimiter(',');
   sub->add_option("--scaling-particles", opt->scaling_particles, "Particle counts of the scaling section")
       ->delimiter(',');

@@ -51,7 +51,7 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-const std::vector<std::string> kSections{"frequency", "solvers", "cvode", "explicit", "creep", "sweep", "scaling"};
+const std::vector<std::string> kSections{"frequency", "solvers", "cvode", "explicit", "creep", "sweep", "cvode_sweep", "scaling"};
 const std::set<std::string> kQuickSections{"frequency", "solvers", "cvode", "explicit", "creep", "scaling"};
 
 std::string first_line_with(const std::string& path, const std::string& key) {
@@ -90,6 +90,8 @@ json machine_json() {
   m["blas_libraries"] = linked_blas();
   const char* nt = std::getenv("OPENBLAS_NUM_THREADS");
   m["OPENBLAS_NUM_THREADS"] = nt ? nt : "unset";
+  const char* omp = std::getenv("OMP_THREAD_LIMIT");  // the vedem program sets 1 (apps/vedem/main.cpp)
+  m["OMP_THREAD_LIMIT"] = omp ? omp : "unset";
   m["compiler"] = std::string("GCC ") + __VERSION__;
   return m;
 }
@@ -425,6 +427,30 @@ json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* ex
   return j;
 }
 
+// One CVODE point (condensed solver) as a work item: its JSON text, or {"error": ...} (a work
+// item must not throw on another rank); cvode_item_result reads it back and rethrows there.
+std::string cvode_work_item(const DemSystem& sys, double f) {
+  try {
+    return cvode_point(sys, f, LinearSolver::condensed, nullptr).dump();
+  } catch (const std::exception& e) {
+    return json{{"freq_Hz", f}, {"error", e.what()}}.dump();
+  }
+}
+
+json cvode_item_result(const std::string& text, double f) {
+  json j = json::parse(text);
+  if (j.contains("error"))
+    throw Error("bench: CVODE point at " + fmt("%g", f) + " Hz failed: " + j["error"].get<std::string>());
+  return j;
+}
+
+// The 31 frequencies of a master-curve sweep: 0.01 .. 100 Hz, log-spaced (7.5 per decade).
+std::vector<double> sweep_frequencies() {
+  std::vector<double> f;
+  for (int i = 0; i < 31; ++i) f.push_back(std::pow(10.0, -2.0 + 4.0 * i / 30.0));
+  return f;
+}
+
 json section_cvode(Context& c) {
   if (c.root) exact_answers(c);
   json s;
@@ -437,16 +463,9 @@ json section_cvode(Context& c) {
   // frequency-domain answers.
   std::vector<std::size_t> order(c.freqs.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  auto work = [&c](std::size_t k) {
-    try {
-      return cvode_point(*c.sys, c.freqs[k], LinearSolver::condensed, nullptr).dump();
-    } catch (const std::exception& e) {
-      return json{{"freq_Hz", c.freqs[k]}, {"error", e.what()}}.dump();
-    }
-  };
+  auto work = [&c](std::size_t k) { return cvode_work_item(*c.sys, c.freqs[k]); };
   auto done = [&](std::size_t k, const std::string& text) {
-    json j = json::parse(text);
-    if (j.contains("error")) throw Error("bench: CVODE point at " + fmt("%g", c.freqs[k]) + " Hz failed: " + j["error"].get<std::string>());
+    json j = cvode_item_result(text, c.freqs[k]);
     add_errors(j, c.exact[k]);
     c.cvode_wall[k] = j["wall_s"];
     c.say("  cvode " + fmt("%g", c.freqs[k]) + " Hz (condensed): " + fmt("%.1f", j["wall_s"].get<double>()) + " s (CPU " +
@@ -679,8 +698,7 @@ json section_scaling(Context& c) {
 
 json section_sweep(Context& c) {
   json s;
-  std::vector<double> f;
-  for (int i = 0; i < 31; ++i) f.push_back(std::pow(10.0, -2.0 + 4.0 * i / 30.0));
+  const std::vector<double> f = sweep_frequencies();
   for (bool reuse : {false, true}) {
     FrequencySolverOptions fo;
     fo.reuse_factor = reuse;
@@ -706,8 +724,69 @@ json section_sweep(Context& c) {
     double mean = 0.0;
     for (double w : c.cvode_wall) mean += w / c.cvode_wall.size();
     s["cvode_projected_wall_s"] = 31 * mean;
-    s["cvode_how"] = "projected: 31 x the mean CVODE point time of the cvode section (points run one after another)";
+    s["cvode_how"] = "projected: 31 x the mean CVODE point time of the cvode section (points run one after another); "
+                     "the cvode_sweep section measures it";
   }
+  return s;
+}
+
+// The 31-point master-curve sweep in the time domain, measured: every point a CVODE run as in the
+// cvode section, the points work items over the MPI ranks (one after another without MPI). The
+// sweep's wall time runs from the first item handed out to the last result back on rank 0 (the
+// specimen and system, built once per process before the sections, are outside it and reported).
+// The errors against the frequency-domain answers are computed afterwards, outside the timing.
+json section_cvode_sweep(Context& c) {
+  json s;
+  const std::vector<double> f = sweep_frequencies();
+  s["what"] = "31 CVODE DSR points 0.01 .. 100 Hz (as the cvode section: condensed solver, rtol 1e-6, 2 ramp + 3 "
+              "steady cycles), spread over the MPI ranks, lowest frequency first";
+  json rows = json::array();
+  for (std::size_t k = 0; k < f.size(); ++k) rows.push_back(nullptr);
+  std::vector<std::size_t> order(f.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  const auto t0 = Clock::now();
+  auto work = [&](std::size_t k) { return cvode_work_item(*c.sys, f[k]); };
+  auto done = [&](std::size_t k, const std::string& text) {
+    rows[k] = cvode_item_result(text, f[k]);
+    c.say("  cvode_sweep " + fmt("%.4g", f[k]) + " Hz: " + fmt("%.1f", rows[k]["wall_s"].get<double>()) + " s (rank " +
+          std::to_string(rows[k]["rank"].get<int>()) + "), " + std::to_string(rows[k]["counters"]["steps"].get<long>()) +
+          " steps, sweep at " + fmt("%.0f", since(t0)) + " s" + load_tag());
+    c.report["sections"]["cvode_sweep"]["points"] = rows;
+    c.save();
+  };
+  run_work_items(order, work, done, WorkQueueOptions{});
+  if (!c.root) return s;
+  const double wall = since(t0);
+  FrequencySolverOptions fo;
+  fo.reuse_factor = true;
+  FrequencySolver fs(*c.sys, true, fo);
+  const double mf = modulus_factor(*c.sys);
+  double worst_phase = 0.0, worst_modulus = 0.0, cpu = 0.0, slowest = 0.0;
+  long steps = 0;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    const auto r = fs.solve(omega_from_hz(f[k]));
+    add_errors(rows[k], json{{"Gstar_Pa", std::abs(r.plate_stiffness) * mf},
+                             {"phase_deg", std::arg(r.plate_stiffness) * 180.0 / kPi}});
+    worst_phase = std::max(worst_phase, std::abs(rows[k]["phase_error_deg"].get<double>()));
+    worst_modulus = std::max(worst_modulus, std::abs(rows[k]["modulus_error_rel"].get<double>()));
+    cpu += rows[k]["thread_cpu_s"].get<double>();
+    slowest = std::max(slowest, rows[k]["wall_s"].get<double>());
+    steps += rows[k]["counters"]["steps"].get<long>();
+  }
+  s["points"] = rows;
+  s["ranks"] = process_world().size;
+  s["sweep_wall_s"] = wall;
+  s["target_wall_s"] = 300.0;
+  s["target_met"] = wall < 300.0;
+  s["sum_point_cpu_s"] = cpu;
+  s["slowest_point_wall_s"] = slowest;
+  s["total_steps"] = steps;
+  s["max_abs_phase_error_deg"] = worst_phase;
+  s["max_abs_modulus_error_rel"] = worst_modulus;
+  s["specimen_build_s_per_process"] = c.report["specimen"]["build_s"];
+  c.say("  cvode_sweep: 31 points on " + std::to_string(process_world().size) + " rank(s) in " + fmt("%.1f", wall) +
+        " s (target 300 s), point CPU " + fmt("%.1f", cpu) + " s in all, worst phase error " +
+        fmt("%.2e", worst_phase) + " deg" + load_tag());
   return s;
 }
 
@@ -717,7 +796,8 @@ void BenchOptions::validate() const {
   if (out_dir.empty()) throw Error("bench: --out must name a directory");
   for (const auto& name : sections)
     if (std::find(kSections.begin(), kSections.end(), name) == kSections.end())
-      throw Error("bench: section \"" + name + "\" is not one of frequency, solvers, cvode, explicit, creep, scaling, sweep");
+      throw Error("bench: section \"" + name +
+                  "\" is not one of frequency, solvers, cvode, explicit, creep, sweep, cvode_sweep, scaling");
   if (specimen_particles != 0 && specimen_particles < 50)
     throw Error("bench: specimen particle count " + std::to_string(specimen_particles) + " must be at least 50 (or 0: the default)");
   for (int n : scaling_particles)
@@ -773,8 +853,8 @@ BenchRun run_bench(const BenchOptions& options) {
                             ? (!options.quick || kQuickSections.count(name))
                             : std::find(options.sections.begin(), options.sections.end(), name) != options.sections.end();
     if (!wanted) continue;
-    // Under MPI the other ranks take part in the sections with work items (cvode) only.
-    if (!root && name != "cvode") continue;
+    // Under MPI the other ranks take part in the sections with work items (cvode, cvode_sweep) only.
+    if (!root && name != "cvode" && name != "cvode_sweep") continue;
     c.say(name + ":");
     const auto t1 = Clock::now();
     const double l0 = load1();
@@ -786,6 +866,7 @@ BenchRun run_bench(const BenchOptions& options) {
     else if (name == "creep") s = section_creep(c);
     else if (name == "scaling") s = section_scaling(c);
     else if (name == "sweep") s = section_sweep(c);
+    else if (name == "cvode_sweep") s = section_cvode_sweep(c);
     s["section_wall_s"] = since(t1);
     s["load_1min_start"] = l0;
     s["load_1min_end"] = load1();

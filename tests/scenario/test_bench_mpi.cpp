@@ -3,7 +3,8 @@
 // errors, CVODE's counters) equal. Settings: the quick cvode section (1 and 100 Hz) on the
 // 500-particle quick specimen (smaller random packings of this cell size do not relax; about a
 // minute under load). Skipped (with a warning) when vedem is built without MPI or mpirun is
-// missing.
+// missing. The cvode_sweep section (31 points, 300 particles) runs under mpirun -n 2 when it can,
+// serially otherwise: every point there, steady, within the accuracy criterion, the ranks recorded.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -88,5 +89,44 @@ TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results")
   const json &ka = a["sections"]["cvode"]["klu_full_500_particles_1Hz"], &kb = b["sections"]["cvode"]["klu_full_500_particles_1Hz"];
   CHECK(ka["klu"]["counters"] == kb["klu"]["counters"]);
   CHECK(close(ka["klu"]["Gstar_Pa"].get<double>(), kb["klu"]["Gstar_Pa"].get<double>()));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("vedem bench cvode_sweep measures 31 CVODE points over the ranks") {
+  const std::string vedem = vedem_program();
+  REQUIRE(!vedem.empty());
+  const fs::path dir = fs::temp_directory_path() / ("vedem_bench_sweep_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  // 300 particles: 31 points in about 11 s (Release) on one process.
+  const std::string args = " --quiet bench --sections cvode_sweep --particles 300 --out " + dir.string() + " > /dev/null";
+  const bool mpi = vedem::mpi_built() && sh("command -v mpirun >/dev/null 2>&1") == 0;
+  const std::string mpi_env =
+      "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ";
+  REQUIRE(sh(mpi ? mpi_env + "mpirun --oversubscribe --allow-run-as-root -n 2 " + vedem + args : vedem + args) == 0);
+  const json b = bench_json(dir);
+  CHECK(b["status"] == "complete");
+  const json& s = b["sections"]["cvode_sweep"];
+  const json& p = s["points"];
+  REQUIRE(p.size() == 31);
+  CHECK(p.front()["freq_Hz"].get<double>() == Approx(0.01).epsilon(1e-12));
+  CHECK(p.back()["freq_Hz"].get<double>() == Approx(100.0).epsilon(1e-12));
+  long steps = 0;
+  double worst = 0.0;
+  std::set<int> ranks;
+  for (const json& q : p) {
+    INFO(q["freq_Hz"].get<double>() << " Hz");
+    CHECK(q["steady"] == true);
+    steps += q["counters"]["steps"].get<long>();
+    worst = std::max(worst, std::abs(q["phase_error_deg"].get<double>()));
+    ranks.insert(q["rank"].get<int>());
+  }
+  CHECK(s["total_steps"].get<long>() == steps);
+  CHECK(s["max_abs_phase_error_deg"].get<double>() == worst);
+  // rtol 1e-6 gives about 2e-3 deg on this specimen; the benchmark's accuracy criterion is 0.05 deg.
+  CHECK(worst <= 0.05);
+  CHECK(s["target_met"].get<bool>() == (s["sweep_wall_s"].get<double>() < 300.0));
+  CHECK(s["ranks"].get<int>() == (mpi ? 2 : 1));
+  CHECK(static_cast<int>(ranks.size()) == (mpi ? 2 : 1));
   fs::remove_all(dir);
 }

@@ -34,7 +34,10 @@
 //   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency domain
 //              (P factored at every frequency, and with FrequencySolverOptions::reuse_factor), and the
 //              CVODE sweep time projected from the cvode section's per-point times.
-// MPI (`mpirun -n N vedem bench ...`): the cvode section's per-frequency points are work items
+//   cvode_sweep (full only) the same 31 points in the time domain, each a cvode-section point,
+//              measured: the sweep's wall time against the 5-minute target (issue 8), per point
+//              wall, CPU, steps, rank, and the |G*| and phase errors vs the frequency domain.
+// MPI (`mpirun -n N vedem bench ...`): the cvode and cvode_sweep sections' points are work items
 // (scenario/work_queue.hpp, lowest frequency first) spread over the ranks; every other section runs
 // on rank 0 alone while the other ranks wait; rank 0 writes the same bench.json as a serial run
 // (the results are the same; the timings are of whichever rank ran the point, named in "rank").
