@@ -1131,18 +1131,25 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
                                               : mine.points.front().material) +
         ", " + std::to_string(mine.points.size()) + " points at " + std::to_string(Ts.size()) +
         " temperatures (" + t + " C)";
+    // Each --dem scenario needs rows of its kind (checked before the analysis).
+    auto has = [&](ModulusKind k) {
+      return std::any_of(mine.points.begin(), mine.points.end(),
+                         [k](const calibrate::Measurement& p) { return p.kind == k; });
+    };
+    if (dem_uni && !has(ModulusKind::axial))
+      throw Error("--dem " + uni_path +
+                  ": a uniaxial scenario is compared with the data's axial rows (Estar_Pa), and " +
+                  opt.data + " has none; give a dsr scenario for shear rows");
+    if (dem_dsr && !has(ModulusKind::shear))
+      throw Error("--dem " + dsr_path +
+                  ": a dsr scenario is compared with the data's shear rows (Gstar_Pa), and " +
+                  opt.data + " has none; give a uniaxial scenario for axial rows");
   }
   if (opt.progress)
     opt.progress("vedem diagnose: " + run.data_description + ", baseline " + opt.diagnose.model +
                  " ...");
   run.diagnosis = diagnose::diagnose(data, opt.diagnose);
   const Diagnosis& d = run.diagnosis;
-  if (dem_uni && !d.extended.has_axial_rows &&
-      std::none_of(d.points.begin(), d.points.end(),
-                   [](const DataPoint& p) { return p.kind == ModulusKind::axial; }))
-    throw Error("--dem " + uni_path +
-                ": a uniaxial scenario is compared with the data's axial rows (Estar_Pa), and " +
-                opt.data + " has none; give a dsr scenario for shear rows");
   if (dem_dsr)
     run.dem = run_dem(*dem_dsr, dsr_path, d, opt.dem_frequencies_per_temperature,
                       opt.dem_aggregate_fraction, opt.progress);

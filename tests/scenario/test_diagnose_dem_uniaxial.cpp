@@ -226,6 +226,22 @@ TEST_CASE("run_diagnose --dem: the scenario rules are named and nothing is writt
                                            Contains("axial rows (Estar_Pa)") &&
                                            Contains("data.csv has none"));
   }
+  SECTION("a dsr scenario needs shear rows") {
+    testing::CaseSpec a;  // shear and axial rows, the axial ones kept alone
+    const GKModel ax = axial_law();
+    a.axial = [ax](double w) { return ax.modulus(w); };
+    calibrate::Dataset data = testing::generate(a).data;
+    std::vector<calibrate::Measurement> axial;
+    for (const auto& m : data.points)
+      if (m.kind == calibrate::ModulusKind::axial) axial.push_back(m);
+    data.points = axial;
+    write(d.file("axial.csv"), to_csv(data));
+    o.data = d.file("axial.csv");
+    o.dem_scenarios = {cubic_scenario(d, "dsr.toml", "dsr")};
+    CHECK_THROWS_WITH(run_diagnose(o), Contains("--dem " + d.file("dsr.toml")) &&
+                                           Contains("shear rows (Gstar_Pa)") &&
+                                           Contains("axial.csv has none"));
+  }
   SECTION("one scenario per kind") {
     o.dem_scenarios = {cubic_scenario(d, "a.toml", "dsr"), cubic_scenario(d, "b.toml", "dsr")};
     CHECK_THROWS_WITH(run_diagnose(o), Contains("b.toml") && Contains("a second dsr scenario") &&
