@@ -322,7 +322,8 @@ GKModel law_at(const ExtendedModel& m, std::size_t g, ModulusKind kind) {
 }
 
 // The bond law of the DEM of model m in a test of `kind` at group g. A model with a separate axial
-// chain (normal_shear_mismatch) takes seed 000's Model I: the normal chain from the macroscopic
+// chain (normal_shear_mismatch) takes seed 000's Model I in its direct form (the calibrated form,
+// calibrate_model_I, replaces it when it succeeds): the normal chain from the macroscopic
 // axial law E*, the tangential chains from the shear law G*, each k = X A / L delta with one delta
 // (so k_t / k_n = G* / E*, about 1/3, where Model II takes alpha). Which chain a test loads is the
 // packing's: on a cubic array torsion strains only the tangential chains of the vertical bonds
@@ -749,6 +750,130 @@ DemIntegrationCheck integration_check(const Scenario& sc, const Specimen& specim
   return c;
 }
 
+// A Maxwell law whose complex modulus at w is z (phase in (0, 90) deg): 1/z = 1/E + 1/(i w C),
+// E = |z| / cos(phi), C = |z| / (w sin(phi)). Empty outside that range (no passive Maxwell law).
+std::optional<GKModel> maxwell_with(std::complex<double> z, double w) {
+  const double phi = std::atan2(z.imag(), z.real());
+  if (!(phi > 0.0 && phi < kPi / 2) || !(std::abs(z) > 0.0)) return std::nullopt;
+  return GKModel::maxwell(std::abs(z) / std::cos(phi), std::abs(z) / (w * std::sin(phi)));
+}
+
+// Model I bonds calibrated on one specimen (diagnose_run.hpp, ModelICalibration): contact laws
+// N (normal) and T (tangential) such that the quasi-static DEM gives the model's shear law in
+// torsion and its axial law in axial loading, on a grid of 4 reduced frequencies per decade over
+// the range of all rows. The DEM's moduli are homogeneous of degree 1 in the bond moduli (n, t) and
+// depend on rho = t / n alone otherwise, so at each frequency a secant iteration on the complex
+// rho solves G*_DEM / E*_DEM = G*_law / E*_law (each evaluation one torsion and one axial solve
+// with Maxwell bonds that have the moduli n, t at that frequency), then n and t are scaled by
+// E*_law / E*_DEM. N and T are the GK fits (calibrate fit_gk, liquid) to the n and t so found.
+ModelICalibration calibrate_model_I(const Specimen& specimen, const SystemOptions& so_in,
+                                    const ExtendedModel& m, const std::vector<DataPoint>& points) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ModelICalibration c;
+  SystemOptions so_t = so_in, so_a = so_in;
+  so_t.mode = PlateMode::torsion;
+  so_a.mode = PlateMode::axial;
+  const auto [lo, hi] = reduced_range(m, points);
+  const std::vector<double> grid =
+      log_spaced(lo, hi, std::max(2, static_cast<int>(std::ceil(4.0 * std::log10(hi / lo))) + 1));
+  auto moduli = [&](const GKModel& N, const GKModel& T, double f) {
+    const BondMaterials bm(BondMaterial{N, T, 1.0, 1.0});
+    const FrequencyPoint a = frequency_point_exact(DemSystem(specimen, bm, so_t), f, false);
+    const FrequencyPoint b = frequency_point_exact(DemSystem(specimen, bm, so_a), f, false);
+    c.solves += 2;
+    return std::make_pair(std::polar(a.modulus_Pa, a.phase_deg * kDeg),
+                          std::polar(b.modulus_Pa, b.phase_deg * kDeg));
+  };
+  std::vector<calibrate::MasterPoint> pn, pt;
+  std::complex<double> rho_prev = 0.0;
+  c.alpha_min = 1e300;
+  for (double f : grid) {
+    const double w = omega_from_hz(f);
+    const std::complex<double> Gt = m.shear.modulus(w), Et = m.axial->modulus(w), target = Gt / Et;
+    // h(rho) = G*_DEM / E*_DEM - target with n = E*_law, t = rho E*_law; nullopt: not passive.
+    std::pair<std::complex<double>, std::complex<double>> last;
+    auto h = [&](std::complex<double> rho) -> std::optional<std::complex<double>> {
+      const auto N = maxwell_with(Et, w), T = maxwell_with(rho * Et, w);
+      if (!N || !T) return std::nullopt;
+      last = moduli(*N, *T, f);
+      return last.first / last.second - target;
+    };
+    std::complex<double> r0 = rho_prev == 0.0 ? target : rho_prev;
+    std::optional<std::complex<double>> h0 = h(r0);
+    if (!h0) {
+      c.note = "the starting bond moduli at " + format_significant(f, 3) + " Hz are not passive";
+      break;
+    }
+    std::complex<double> r1 = r0 * target / (*h0 + target);  // a fixed-point step to start
+    bool ok = false;
+    for (int it = 0; it < 40; ++it) {
+      const std::optional<std::complex<double>> h1 = h(r1);
+      if (!h1) break;
+      if (std::abs(*h1) <= 1e-10 * std::abs(target)) {
+        ok = true;
+        break;
+      }
+      // The secant step, halved while it would make the tangential bond non-passive.
+      std::complex<double> step = *h1 * (r1 - r0) / (*h1 - *h0);
+      for (int k = 0; k < 30 && !maxwell_with((r1 - step) * Et, w); ++k) step *= 0.5;
+      r0 = r1;
+      h0 = h1;
+      r1 = r1 - step;
+    }
+    if (!ok) {
+      // What the packing can carry: |G*/E*| of the DEM with tangential bonds 1e-3 of the normal
+      // ones and with equal ones (real ratios keep both bonds passive).
+      const double lo_ratio = h(1e-3) ? std::abs(last.first / last.second) : 0.0;
+      const double hi_ratio = h(1.0) ? std::abs(last.first / last.second) : 0.0;
+      c.note =
+          "no passive bond moduli reproduce |G*/E*| = " + format_significant(std::abs(target), 3) +
+          " at " + format_significant(f, 3) +
+          " Hz (reduced): with passive Maxwell bonds this packing gives |G*/E*| = " +
+          format_significant(lo_ratio, 3) + " (tangential 1e-3 x normal) to " +
+          format_significant(hi_ratio, 3) +
+          " (equal) (an unconfined isotropic material with a positive bulk modulus has "
+          "|G/E| >= 1/3)";
+      break;
+    }
+    const std::complex<double> k = Et / last.second, n = k * Et, t = k * r1 * Et;
+    const double pn_deg = arg_deg(n), pt_deg = arg_deg(t);
+    if (!(pn_deg > 0.0 && pn_deg <= 90.0 && pt_deg > 0.0 && pt_deg <= 90.0)) {
+      c.note = "the calibrated bond moduli at " + format_significant(f, 3) +
+               " Hz (reduced) are not passive (normal " + format_significant(pn_deg, 3) +
+               " deg, tangential " + format_significant(pt_deg, 3) + " deg)";
+      break;
+    }
+    pn.push_back({w, std::abs(n), pn_deg});
+    pt.push_back({w, std::abs(t), pt_deg});
+    c.alpha_min = std::min(c.alpha_min, std::abs(t / n));
+    c.alpha_max = std::max(c.alpha_max, std::abs(t / n));
+    rho_prev = r1;
+  }
+  c.grid_points = static_cast<int>(grid.size());
+  if (pn.size() == grid.size()) {
+    const calibrate::ModelFit fn = calibrate::fit_gk(pn, calibrate::selection_grid_limit(pn, 0));
+    const calibrate::ModelFit ft = calibrate::fit_gk(pt, calibrate::selection_grid_limit(pt, 0));
+    c.normal = fn.model;
+    c.tangential = ft.model;
+    c.normal_fit = fn.errors;
+    c.tangential_fit = ft.errors;
+    calibrate::ErrorAccumulator es, ea;
+    for (double f : grid) {
+      const double w = omega_from_hz(f);
+      const auto [G, E] = moduli(c.normal, c.tangential, f);
+      const std::complex<double> Gt = m.shear.modulus(w), Et = m.axial->modulus(w);
+      es.add(std::abs(Gt), std::abs(G), arg_deg(Gt), arg_deg(G));
+      ea.add(std::abs(Et), std::abs(E), arg_deg(Et), arg_deg(E));
+    }
+    c.shear = es.summary();
+    c.axial = ea.summary();
+    c.done = true;
+    c.note = "calibrated at " + std::to_string(c.grid_points) + " reduced frequencies";
+  }
+  c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return c;
+}
+
 DemDiagnosis run_dem(const Scenario& sc, const std::string& path, const Diagnosis& d, int per_T,
                      const std::optional<double>& aggregate_fraction,
                      const std::function<void(const std::string&)>& progress) {
@@ -783,6 +908,40 @@ DemDiagnosis run_dem(const Scenario& sc, const std::string& path, const Diagnosi
   out.extended =
       dem_law_run(built.specimen, so, out.alpha, out.inertia, d.extended, shear, kind, per_T);
   out.bonds_extended = bonds_text(d.extended, kind, out.alpha);
+  if (d.extended.axial) {
+    // Model I calibrated on this specimen; the direct mapping's run is kept beside it.
+    if (progress)
+      progress("vedem diagnose: Model I bonds calibrated on the specimen (torsion and axial) ...");
+    out.model_I = calibrate_model_I(built.specimen, so, d.extended, d.points);
+    if (out.model_I->done) {
+      const auto t0 = std::chrono::steady_clock::now();
+      DemLawRun r;
+      r.law = d.extended.describe();
+      r.delta = 1.0;
+      r.solves = out.model_I->solves;
+      const ExtendedModel& m = d.extended;
+      const ModelICalibration& mc = *out.model_I;
+      dem_points(
+          m, shear, kind, per_T, out.inertia,
+          [&](std::size_t g, const GKModel&) {
+            const double bT = m.vertical ? std::pow(10.0, m.log10_bT[g]) : 1.0;
+            const double aT = std::pow(10.0, m.log10_aT[g]);
+            return DemSystem(
+                built.specimen,
+                BondMaterials(BondMaterial{mc.normal.scaled(bT).time_scaled(aT),
+                                           mc.tangential.scaled(bT).time_scaled(aT), 1.0, 1.0}),
+                so);
+          },
+          r);
+      r.wall_s =
+          mc.wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      out.extended_direct = std::move(out.extended);
+      out.extended = std::move(r);
+      out.bonds_extended =
+          "Model I calibrated on this specimen: normal and tangential bond laws (delta 1) that "
+          "make its quasi-static DEM the shear law in torsion and the axial law in axial loading";
+    }
+  }
   if (d.extended.shear.is_solid() && !out.axial) {
     const AggregateChoice ac = aggregate_choice(sc, aggregate_fraction);
     if (progress)
@@ -836,6 +995,26 @@ json dem_json(const DemDiagnosis& dm, int per_T) {
                      "_law interpolated in log f";
   j["baseline"] = dem_law_json(dm.baseline);
   j["extended"] = dem_law_json(dm.extended);
+  if (dm.model_I) {
+    const ModelICalibration& c = *dm.model_I;
+    json x = {{"done", c.done},
+              {"note", c.note},
+              {"grid_points", c.grid_points},
+              {"solves", c.solves},
+              {"seconds", c.wall_s}};
+    if (c.done) {
+      x["normal_law"] = law_json(c.normal);
+      x["tangential_law"] = law_json(c.tangential);
+      x["normal_fit"] = errors_json(c.normal_fit);
+      x["tangential_fit"] = errors_json(c.tangential_fit);
+      x["alpha_min"] = c.alpha_min;
+      x["alpha_max"] = c.alpha_max;
+      x["torsion_vs_shear_law"] = errors_json(c.shear);
+      x["axial_vs_axial_law"] = errors_json(c.axial);
+    }
+    j["model_I_calibration"] = x;
+  }
+  if (dm.extended_direct) j["extended_model_I_direct"] = dem_law_json(*dm.extended_direct);
   const auto& ic = dm.integration;
   json integ = {{"integrator", ic.integrator}, {"measured", ic.measured}, {"reason", ic.reason}};
   json signal;
@@ -989,6 +1168,25 @@ std::string dem_report(const DemDiagnosis& dm) {
     << "solve: " << format_significant(dm.baseline.delta, 3) << " (baseline), "
     << format_significant(dm.extended.delta, 3) << " (extended); frequency-domain DEM "
     << (dm.inertia ? "with" : "without") << " inertia at each isotherm's physical frequencies.\n\n";
+  if (dm.model_I) {
+    const ModelICalibration& c = *dm.model_I;
+    if (c.done)
+      o << "Model I bonds of the extended law calibrated on this specimen (" << c.note
+        << "): its quasi-static DEM departs from the shear law in torsion by "
+        << format_significant(c.shear.Gstar_pct, 3) << " % / "
+        << format_significant(c.shear.phase_deg, 3) << " deg and from the axial law in axial "
+        << "loading by " << format_significant(c.axial.Gstar_pct, 3) << " % / "
+        << format_significant(c.axial.phase_deg, 3) << " deg (mean); tangential / normal bond "
+        << "modulus " << format_significant(c.alpha_min, 3) << " to "
+        << format_significant(c.alpha_max, 3) << ". The direct mapping (normal chains k = E* A / L "
+        << "delta, tangential k = G* A / L delta) gives "
+        << (dm.extended_direct ? dm.extended_direct->dem_vs_data.text() : std::string("-"))
+        << " against the data.\n\n";
+    else
+      o << "Model I bonds could not be calibrated on this specimen (" << c.note
+        << "); the extended DEM uses the direct mapping (normal chains k = E* A / L delta, "
+           "tangential k = G* A / L delta).\n\n";
+  }
   o << "Error budget of the DEM baseline (seed 002 errors over the same "
     << (dm.axial ? "axial" : "shear") << " points):\n\n"
     << "| part | " << M << " (%) | phase (%) | phase (deg) |\n|---|---|---|---|\n";

@@ -120,8 +120,16 @@ TEST_CASE(
   CHECK(u.axial);
   CHECK(!run.dem->axial);
   CHECK_THAT(u.bonds_baseline, Contains("Model II"));
-  CHECK_THAT(u.bonds_extended, Contains("Model I:"));
-  CHECK_THAT(run.dem->bonds_extended, Contains("Model I:"));
+  // The extended law's Model I bonds, calibrated on each specimen (both are the same cubic array
+  // here), with the direct mapping's runs kept beside them.
+  for (const DemDiagnosis* dm : {&*run.dem, &u}) {
+    CHECK_THAT(dm->bonds_extended, Contains("Model I calibrated"));
+    REQUIRE(dm->model_I);
+    INFO(dm->model_I->note);
+    REQUIRE(dm->model_I->done);
+    REQUIRE(dm->extended_direct);
+    CHECK(dm->extended.delta == 1.0);
+  }
   // Every axial row (2 replicates x 4 temperatures x 16 frequencies) and only those.
   CHECK(u.baseline.dem_vs_data.n == 128);
   CHECK(u.extended.dem_vs_data.n == 128);
@@ -150,13 +158,33 @@ TEST_CASE(
   };
   const double eps_axial = inertia_bound(calibrate::ModulusKind::axial);
   within_inertia(u.baseline, eps_axial);
-  within_inertia(u.extended, eps_axial);
+  within_inertia(*u.extended_direct, eps_axial);
   within_inertia(run.dem->baseline, inertia_bound(calibrate::ModulusKind::shear));
-  // In torsion Model I is not the shear law alone: some normal chains of the cubic array are
-  // strained too (measured 0.19 % mean, 0.65 % max in |G*|, 0.04 deg mean), the DEM's own
-  // homogenisation error, reported in the budget of the extended law.
-  CHECK(run.dem->extended.dem_vs_law.n == 128);
-  CHECK(run.dem->extended.dem_vs_law.max_Gstar_pct > 0.0);
+  // In torsion the direct Model I mapping is not the shear law alone: some normal chains of the
+  // cubic array are strained too (measured 0.19 % mean, 0.65 % max in |G*|, 0.04 deg mean).
+  CHECK(run.dem->extended_direct->dem_vs_law.max_Gstar_pct > 100.0 * eps_axial);
+  // The calibrated bonds: the DEM modulus is monotone in every bond modulus and homogeneous of
+  // degree one, so bond laws each within a relative error e of the bond moduli found give a DEM
+  // within e (exact for real moduli, to first order for complex ones): the quasi-static DEM on the
+  // calibration grid stays within the larger GK-fit error of the two bond laws (measured: torsion
+  // 0.0167 % / 0.0097 deg against fits of 0.0171 % / 0.0100 deg; axial = the normal fit,
+  // 1.3e-4 %), and at the data's points within that plus the inertia bound.
+  for (const DemDiagnosis* dm : {&*run.dem, &u}) {
+    const ModelICalibration& mc = *dm->model_I;
+    const double fG = std::max(mc.normal_fit.max_Gstar_pct, mc.tangential_fit.max_Gstar_pct);
+    const double fP = std::max(mc.normal_fit.max_phase_deg, mc.tangential_fit.max_phase_deg);
+    CHECK(mc.shear.max_Gstar_pct <= fG);
+    CHECK(mc.shear.max_phase_deg <= fP);
+    CHECK(mc.axial.max_Gstar_pct <= fG);
+    CHECK(mc.axial.max_phase_deg <= fP);
+    const double eps =
+        inertia_bound(dm->axial ? calibrate::ModulusKind::axial : calibrate::ModulusKind::shear);
+    CHECK(dm->extended.dem_vs_law.max_Gstar_pct <= fG + 100.0 * eps);
+    CHECK(dm->extended.dem_vs_law.max_phase_deg <= fP + eps * 180.0 / kPi);
+    // The calibration beats the direct mapping in torsion, where the direct one mixes chains.
+    if (!dm->axial)
+      CHECK(dm->extended.dem_vs_law.max_Gstar_pct < dm->extended_direct->dem_vs_law.max_Gstar_pct);
+  }
   // So each DEM error against the data is its law's to within the homogenisation error
   // (triangle inequality per point).
   for (const DemDiagnosis* dm : {&*run.dem, &u})
@@ -208,6 +236,47 @@ TEST_CASE(
   CHECK(sj["results"].contains("dem_uniaxial_budget"));
   const std::string report = io::read_text_file(o.out_dir + "/report.md");
   CHECK_THAT(report, Contains("## DEM, uniaxial (") && Contains("| part | abs(E*) (%) |"));
+}
+
+TEST_CASE(
+    "run_diagnose --dem: Model I bonds that no packing of passive bonds can give are "
+    "reported, and the direct mapping is run",
+    "[commands][diagnose][dem][uniaxial]") {
+  // The axial law above has E*/G* = 6 where both flow (its dashpots are 6x the shear law's): a
+  // ratio an unconfined isotropic material cannot have (E <= 3 G for a positive bulk modulus). On
+  // a cubic array torsion and axial loading strain different bonds, so any ratio is carried; a
+  // random packing's shear stiffness comes from its normal bonds too, which bounds |G*/E*| from
+  // below (measured 0.21 here against the 1/6 wanted).
+  TempDir d("random");
+  testing::CaseSpec c;
+  const GKModel ax = axial_law();
+  c.axial = [ax](double w) { return ax.modulus(w); };
+  write(d.file("data.csv"), to_csv(testing::generate(c).data));
+  DiagnoseRunOptions o;
+  o.data = d.file("data.csv");
+  o.diagnose.model = "gk";
+  o.out_dir = d.file("out");
+  o.plots = false;
+  const std::string path = d.file("random.toml");
+  write(path,
+        "[specimen]\nkind = \"random\"\ndiameter_m = 2.4e-3\nheight_m = 1.0e-3\nparticles = "
+        "300\ndiameter_min_m = 0.3e-3\ndiameter_max_m = 0.34e-3\nseed = 1\ndensity_kg_m3 = "
+        "2000.0\n[material]\nfile = \"unused.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = "
+        "[1.0]\n[integrator]\nkind = \"frequency\"\n");
+  o.dem_scenarios = {path};
+  const DiagnoseRun run = run_diagnose(o);
+  REQUIRE(run.dem);
+  REQUIRE(run.dem->model_I);
+  const ModelICalibration& mc = *run.dem->model_I;
+  CHECK(!mc.done);
+  CHECK_THAT(mc.note, Contains("no passive bond moduli reproduce |G*/E*|"));
+  CHECK(!run.dem->extended_direct);
+  CHECK_THAT(run.dem->bonds_extended, Contains("Model I: normal chains from the axial law"));
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/diagnosis.json"));
+  CHECK(!j["dem"]["model_I_calibration"]["done"].get<bool>());
+  CHECK(j["dem"]["model_I_calibration"]["note"].get<std::string>() == mc.note);
+  CHECK_THAT(io::read_text_file(o.out_dir + "/report.md"),
+             Contains("Model I bonds could not be calibrated on this specimen"));
 }
 
 TEST_CASE("run_diagnose --dem: the scenario rules are named and nothing is written",

@@ -24,9 +24,20 @@
 // model's axial law (c G*, or its separate chain) in place of the shear law. At most one scenario
 // per kind; a uniaxial scenario needs axial rows and a dsr one shear rows (vedem::Error naming
 // the scenario otherwise). A law with a separate axial chain (normal_shear_mismatch) takes seed
-// 000's Model I bonds in both tests: normal chains from the axial law E*, tangential chains from
-// the shear law G*, each k = X A / L delta with one delta (calibrated as below against the law of
-// the test's rows), so the DEM mixes them as the packing does (bond_at in diagnose_run.cpp).
+// 000's Model I bonds in both tests (a normal and a tangential law per bond):
+//   direct      normal chains from the axial law E*, tangential chains from the shear law G*,
+//               each k = X A / L delta with one delta (calibrated as below against the law of the
+//               test's rows); the DEM mixes them as the packing does (bond_at in diagnose_run.cpp;
+//               exact on a cubic array in uniaxial loading, not in torsion);
+//   calibrated  (ModelICalibration, run when it succeeds, the direct run kept as
+//               "extended_model_I_direct") bond laws N, T found on the scenario's own specimen so
+//               that its quasi-static DEM is the shear law in torsion and the axial law in axial
+//               loading: at 4 reduced frequencies per decade over all rows, the complex ratio
+//               t / n that gives G*_DEM / E*_DEM = G* / E* (secant iteration, each step one torsion
+//               and one axial solve), then n, t scaled to E*, then liquid GK fits (fit_gk) to the n
+//               and t found; delta = 1. It fails, with the reason, when no passive bonds (phase
+//               0-90 deg) give the ratio: a packing whose shear stiffness owes much to its normal
+//               bonds cannot carry a |G*/E*| far below 1/3 (an isotropic material's bound).
 // For the baseline law and again for the extended one:
 //   delta   calibrate_delta at Tref, one quasi-static frequency-domain solve at the geometric mean
 //           of the data's reduced frequency range;
@@ -156,6 +167,20 @@ struct DemAggregateRun {
   DemLawRun run;                     // errors against the data and the extended law; delta of L
 };
 
+// Model I bonds calibrated on one specimen for a law with a separate axial chain (see above).
+struct ModelICalibration {
+  bool done = false;
+  std::string note;  // how it ended
+  int grid_points = 0, solves = 0;
+  double wall_s = 0.0;
+  GKModel normal = GKModel::maxwell(1.0, 1.0), tangential = GKModel::maxwell(1.0, 1.0);
+  calibrate::ErrorSummary normal_fit, tangential_fit;  // GK fits to the bond moduli found
+  double alpha_min = 0.0, alpha_max = 0.0;             // |t / n| over the grid
+  // The calibrated bonds' quasi-static DEM on the grid: torsion vs the shear law, axial loading vs
+  // the axial law.
+  calibrate::ErrorSummary shear, axial;
+};
+
 struct DemDiagnosis {
   std::string scenario;
   bool axial = false;  // a uniaxial scenario, compared with axial rows (else dsr, shear rows)
@@ -166,6 +191,10 @@ struct DemDiagnosis {
   DemLawRun baseline, extended;
   DemIntegrationCheck integration;
   std::optional<DemAggregateRun> aggregate;  // with a solid extended law
+  // With a separate axial chain: Model I calibrated on the specimen (when done, `extended` is its
+  // run and `extended_direct` the direct mapping's).
+  std::optional<ModelICalibration> model_I;
+  std::optional<DemLawRun> extended_direct;
 };
 
 struct DiagnoseRun {
