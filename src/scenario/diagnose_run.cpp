@@ -798,8 +798,10 @@ ModelICalibration calibrate_model_I(const Specimen& specimen, const SystemOption
       last = moduli(*N, *T, f);
       return last.first / last.second - target;
     };
+    // Start from the last frequency's ratio, else from t = G*_law (both bonds then passive).
     std::complex<double> r0 = rho_prev == 0.0 ? target : rho_prev;
     std::optional<std::complex<double>> h0 = h(r0);
+    if (!h0 && r0 != target) h0 = h(r0 = target);
     if (!h0) {
       c.note = "the starting bond moduli at " + format_significant(f, 3) + " Hz are not passive";
       break;
@@ -809,7 +811,8 @@ ModelICalibration calibrate_model_I(const Specimen& specimen, const SystemOption
     for (int it = 0; it < 40; ++it) {
       const std::optional<std::complex<double>> h1 = h(r1);
       if (!h1) break;
-      if (std::abs(*h1) <= 1e-10 * std::abs(target)) {
+      // 1e-8: far below the GK fits to the bond moduli that follow (~1e-4 relative).
+      if (std::abs(*h1) <= 1e-8 * std::abs(target)) {
         ok = true;
         break;
       }
@@ -825,14 +828,15 @@ ModelICalibration calibrate_model_I(const Specimen& specimen, const SystemOption
       // ones and with equal ones (real ratios keep both bonds passive).
       const double lo_ratio = h(1e-3) ? std::abs(last.first / last.second) : 0.0;
       const double hi_ratio = h(1.0) ? std::abs(last.first / last.second) : 0.0;
-      c.note =
-          "no passive bond moduli reproduce |G*/E*| = " + format_significant(std::abs(target), 3) +
-          " at " + format_significant(f, 3) +
-          " Hz (reduced): with passive Maxwell bonds this packing gives |G*/E*| = " +
-          format_significant(lo_ratio, 3) + " (tangential 1e-3 x normal) to " +
-          format_significant(hi_ratio, 3) +
-          " (equal) (an unconfined isotropic material with a positive bulk modulus has "
-          "|G/E| >= 1/3)";
+      c.note = "no passive bond moduli (phase 0-90 deg) reproduce G*/E* = " +
+               format_significant(std::abs(target), 3) + " at " +
+               format_significant(arg_deg(target), 3) + " deg (phase of G* minus phase of E*) at " +
+               format_significant(f, 3) +
+               " Hz (reduced): with passive Maxwell bonds this packing gives |G*/E*| = " +
+               format_significant(lo_ratio, 3) + " (tangential 1e-3 x normal) to " +
+               format_significant(hi_ratio, 3) +
+               " (equal) (an unconfined isotropic material with a positive bulk modulus has "
+               "|G/E| >= 1/3)";
       break;
     }
     const std::complex<double> k = Et / last.second, n = k * Et, t = k * r1 * Et;

@@ -269,7 +269,7 @@ TEST_CASE(
   REQUIRE(run.dem->model_I);
   const ModelICalibration& mc = *run.dem->model_I;
   CHECK(!mc.done);
-  CHECK_THAT(mc.note, Contains("no passive bond moduli reproduce |G*/E*|"));
+  CHECK_THAT(mc.note, Contains("no passive bond moduli (phase 0-90 deg) reproduce G*/E* = "));
   CHECK(!run.dem->extended_direct);
   CHECK_THAT(run.dem->bonds_extended, Contains("Model I: normal chains from the axial law"));
   const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/diagnosis.json"));
