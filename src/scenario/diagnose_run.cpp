@@ -1504,7 +1504,11 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
        opt.diagnose.noise_phase_deg ? json(*opt.diagnose.noise_phase_deg) : json(nullptr)},
       {"delta_bic_min", opt.diagnose.delta_bic_min},
       {"explained_fraction_min", opt.diagnose.explained_fraction_min},
-      {"held_out_temperatures", opt.diagnose.held_out_temperatures}};
+      {"held_out_temperatures", opt.diagnose.held_out_temperatures},
+      {"dem", dem_paths},
+      {"dem_frequencies_per_temperature", opt.dem_frequencies_per_temperature},
+      {"dem_aggregate_fraction",
+       opt.dem_aggregate_fraction ? json(*opt.dem_aggregate_fraction) : json(nullptr)}};
   j["acceptance_rule"] =
       "a cause is accepted when its model-free signature is present, its extension gains at least "
       "delta_bic_min in BIC and removes at least explained_fraction_min of the excess chi2 (within "
