@@ -60,7 +60,7 @@
 // plateau carried by an elastic aggregate skeleton instead of by every bond's law.
 //   decomposition  G*_ext(w) = G_e + G*_L(w) exactly: the Prony series of the solid law
 //                  (rheology/prony.hpp) without G_e is a liquid L (to_gk, gk_from_prony.hpp); its
-//                  own error (G_e + L vs the extended law over the data's reduced range, 8 points
+//                  own error (G_e + L vs the extended law over the data's reduced range, 4 points
 //                  per decade) is reported, round-off in practice.
 //   specimen       the scenario's, its particles re-drawn into "mastic" and "aggregate"
 //                  (assign_phases_random) at the aggregate volume fraction: the option, else the
