@@ -1,15 +1,18 @@
 // `vedem diagnose --dem` with a solid truth (an elastic network behind a liquid GK baseline): the
 // named cause is no_terminal_flow and, beside the DEM of the baseline and extended laws, the DEM of
 // a two-phase specimen whose plateau is carried by an elastic aggregate skeleton
-// (diagnose_run.hpp, DemAggregateRun).
+// (diagnose_run.hpp, DemAggregateRun). The same truth behind a Burgers baseline, which cannot
+// follow it: the aggregate-phase DEM must reach the factor over the baseline DEM the truth implies.
 #include <unistd.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "../diagnose/cases.hpp"
 #include "vedem/core/error.hpp"
@@ -84,9 +87,9 @@ const Noise kNoise[] = {{"low noise (0.5 %, 0.1 deg)", 0.5, 0.1},
 
 // Solid-truth data (tests/diagnose/cases.hpp: the binder spectrum without its free dashpot, 4
 // temperatures x 2 replicates x 16 frequencies) written to dir/data.csv, and the options of a
-// diagnosis of them against a GK baseline with the DEM scenario.
+// diagnosis of them against the named baseline (a GK law unless said) with the DEM scenario.
 DiagnoseRunOptions solid_case(const TempDir& d, const Noise& n, const std::string& scenario,
-                              testing::Generated* g) {
+                              testing::Generated* g, const std::string& model = "gk") {
   testing::CaseSpec c;
   c.truth = testing::solid_law();
   c.noise_G_pct = n.G_pct;
@@ -95,7 +98,7 @@ DiagnoseRunOptions solid_case(const TempDir& d, const Noise& n, const std::strin
   write(d.file("data.csv"), to_csv(g->data));
   DiagnoseRunOptions o;
   o.data = d.file("data.csv");
-  o.diagnose.model = "gk";
+  o.diagnose.model = model;
   o.out_dir = d.file("out");
   o.plots = false;
   o.dem_scenario = scenario;
@@ -172,6 +175,68 @@ TEST_CASE("run_diagnose --dem, solid truth: no_terminal_flow and the elastic agg
     const std::string report = io::read_text_file(o.out_dir + "/report.md");
     CHECK_THAT(report, Contains("| T (C) | DEM baseline | DEM extended (solid law in every bond) | "
                                 "DEM aggregate phase |"));
+  }
+}
+
+TEST_CASE("run_diagnose --dem, solid truth behind a Burgers baseline: the gain the truth implies",
+          "[commands][diagnose][dem][aggregate]") {
+  // The same solid truth, now against a law that cannot follow it: one Kelvin element and a free
+  // dashpot for a 14-element spectrum whose plateau shows inside the data (the phase of the 64 C
+  // sweep falls toward low frequency by ~28 deg per decade). A liquid law with enough elements
+  // would mimic the plateau with an ever stiffer dashpot (the first case); Burgers misses the
+  // spectrum's breadth, so its error is tens of times the noise and the truth implies a large
+  // factor, which the DEM of the extension, solid with the aggregate skeleton, must reach.
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    TempDir d("burgers");
+    testing::Generated g;
+    const DiagnoseRunOptions o =
+        solid_case(d, n, dsr_scenario(d, "dem.toml", kRandomSpecimen), &g, "burgers");
+    const DiagnoseRun run = run_diagnose(o);
+    const diagnose::Diagnosis& D = run.diagnosis;
+    // The model-free plateau check sees the elastic network on the warmest sweep.
+    CHECK(D.checks.plateau);
+    CHECK(D.checks.plateau_T_C == 64.0);
+    // Causes, as in tests/diagnose: the missing breadth first (it carries nearly all the misfit,
+    // in reduced-frequency bands, and the extension has the spectrum's many elements), then
+    // no_terminal_flow at the warmest sweep; the extended law is solid.
+    REQUIRE(D.causes.size() >= 2);
+    CHECK(D.causes.front().id == "missing_retardation_modes");
+    CHECK(!D.causes.front().where.reduced_freq_Hz.empty());
+    const auto ntf = std::find_if(D.causes.begin(), D.causes.end(), [](const diagnose::Cause& c) {
+      return c.id == "no_terminal_flow";
+    });
+    REQUIRE(ntf != D.causes.end());
+    CHECK(ntf->where.T_C == std::vector<double>{64.0});
+    for (const auto& c : D.causes)  // nothing that is not in the truth
+      CHECK((c.id == "missing_retardation_modes" || c.id == "no_terminal_flow"));
+    REQUIRE(D.extended.shear.is_solid());
+    CHECK(D.extended.shear.kelvin_count() >= 4);
+    // The aggregate-phase DEM ran on a rigid skeleton.
+    REQUIRE(run.dem);
+    REQUIRE(run.dem->aggregate);
+    const DemAggregateRun& a = *run.dem->aggregate;
+    INFO(a.reason);
+    REQUIRE(a.done);
+    CHECK(a.percolates);
+    CHECK(a.c > 0.0);
+    // The gain. The truth implies e_baseline_DEM / e_truth (the truth's own error against the same
+    // noisy data is the best any law can do); this case is built so that the factor is large (~150
+    // in |G*| and ~260 in phase measured), and it must be at least 3 in both so that the check
+    // below cannot pass without a gain. The aggregate-phase DEM must reach it within the 25 % of
+    // the first case (the spread of a mean absolute error over 128 points is ~7 %; the aggregate
+    // DEM departs from the extended law by the mastic calibration's remainder, ~0.06 % mean).
+    const auto& eb = run.dem->baseline.dem_vs_data;
+    const auto& ea = a.run.dem_vs_data;
+    const auto& et = g.truth_errors;
+    const double implied_G = eb.Gstar_pct / et.Gstar_pct,
+                 implied_phase = eb.phase_deg / et.phase_deg;
+    INFO("baseline DEM " << eb.text() << "; aggregate DEM " << ea.text() << "; truth "
+                         << et.text());
+    CHECK(implied_G >= 3.0);
+    CHECK(implied_phase >= 3.0);
+    CHECK(eb.Gstar_pct / ea.Gstar_pct >= implied_G / 1.25);
+    CHECK(eb.phase_deg / ea.phase_deg >= implied_phase / 1.25);
   }
 }
 
