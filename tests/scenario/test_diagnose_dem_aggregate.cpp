@@ -3,18 +3,16 @@
 // a two-phase specimen whose plateau is carried by an elastic aggregate skeleton
 // (diagnose_run.hpp, DemAggregateRun). The same truth behind a Burgers baseline, which cannot
 // follow it: the aggregate-phase DEM must reach the factor over the baseline DEM the truth implies.
-#include <unistd.h>
-
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "../diagnose/cases.hpp"
+#include "diagnose_test_files.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/scenario/diagnose_run.hpp"
@@ -25,43 +23,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) {
-    path = fs::temp_directory_path() /
-           ("vedem_test_diag_agg_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
-
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
-
-// The generated data as a DESIGN.md section 4 CSV (values written so they read back exactly).
-std::string to_csv(const calibrate::Dataset& d) {
-  std::string csv = "material,rep,T_C,omega_rad_s,Gstar_Pa,Estar_Pa,phase_deg\n";
-  for (const auto& m : d.points) {
-    const bool shear = m.kind == calibrate::ModulusKind::shear;
-    csv += m.material + "," + std::to_string(m.rep) + "," + format_value(m.T_C) + "," +
-           format_value(m.omega_rad_s) + "," + (shear ? format_value(m.modulus_Pa) : "") + "," +
-           (shear ? "" : format_value(m.modulus_Pa)) + "," + format_value(m.phase_deg) + "\n";
-  }
-  return csv;
-}
+using testing::TempDir;
+using testing::to_csv;
+using testing::write;
 
 // A DSR scenario in the frequency domain with inertia around the given [specimen] table.
 std::string dsr_scenario(const TempDir& d, const std::string& name, const std::string& specimen) {
-  const std::string path = d.file(name);
-  write(path, specimen +
-                  "[material]\nfile = \"unused.toml\"\nalpha = 1.0\n"
-                  "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\nstrain = 5e-5\n[plates]\ncontact = "
-                  "\"rigid\"\n[integrator]\nkind = \"frequency\"\ninertia = true\n");
-  return path;
+  return testing::dem_scenario(d, name, specimen, "dsr", "kind = \"frequency\"\ninertia = true");
 }
 
 // A random (Laguerre) packing of 300 cells, 0.30-0.34 mm, in a 2.4 mm x 1.0 mm disc: a bonded
@@ -111,7 +79,7 @@ TEST_CASE("run_diagnose --dem, solid truth: no_terminal_flow and the elastic agg
           "[commands][diagnose][dem][aggregate]") {
   for (const auto& n : kNoise) {
     INFO(n.name);
-    TempDir d("solid");
+    TempDir d("diag_agg_solid");
     testing::Generated g;
     const DiagnoseRunOptions o = solid_case(d, n, dsr_scenario(d, "dem.toml", kRandomSpecimen), &g);
     const DiagnoseRun run = run_diagnose(o);
@@ -188,7 +156,7 @@ TEST_CASE("run_diagnose --dem, solid truth behind a Burgers baseline: the gain t
   // factor, which the DEM of the extension, solid with the aggregate skeleton, must reach.
   for (const auto& n : kNoise) {
     INFO(n.name);
-    TempDir d("burgers");
+    TempDir d("diag_agg_burgers");
     testing::Generated g;
     const DiagnoseRunOptions o =
         solid_case(d, n, dsr_scenario(d, "dem.toml", kRandomSpecimen), &g, "burgers");
@@ -242,7 +210,7 @@ TEST_CASE("run_diagnose --dem, solid truth behind a Burgers baseline: the gain t
 
 TEST_CASE("run_diagnose --dem: an aggregate phase that does not percolate is reported, not run",
           "[commands][diagnose][dem][aggregate]") {
-  TempDir d("sparse");
+  TempDir d("diag_agg_sparse");
   testing::Generated g;
   const DiagnoseRunOptions o =
       solid_case(d, kNoise[0], dsr_scenario(d, "sparse.toml", kSparseCubicSpecimen), &g);
@@ -268,7 +236,7 @@ TEST_CASE("run_diagnose --dem: an aggregate phase that does not percolate is rep
 
 TEST_CASE("run_diagnose: a bad --dem-aggregate-fraction is named and nothing is written",
           "[commands][diagnose][dem][aggregate]") {
-  TempDir d("badfrac");
+  TempDir d("diag_agg_badfrac");
   testing::Generated g;
   DiagnoseRunOptions o = solid_case(d, kNoise[0], dsr_scenario(d, "dem.toml", kRandomSpecimen), &g);
   o.dem_aggregate_fraction = 1.2;

@@ -3,16 +3,14 @@
 // compared with the axial rows, Model II bonds for the baseline (c G* in every bond) and seed
 // 000's Model I bonds for the extended law (normal chains from its axial law, tangential from its
 // shear law); the rules on the scenarios (one per kind, a uniaxial scenario needs axial rows).
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "../diagnose/cases.hpp"
+#include "diagnose_test_files.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/scenario/diagnose_run.hpp"
@@ -23,47 +21,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) {
-    path = fs::temp_directory_path() /
-           ("vedem_test_diag_uni_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
-
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
-
-// The generated data as a DESIGN.md section 4 CSV (values written so they read back exactly).
-std::string to_csv(const calibrate::Dataset& d) {
-  std::string csv = "material,rep,T_C,omega_rad_s,Gstar_Pa,Estar_Pa,phase_deg\n";
-  for (const auto& m : d.points) {
-    const bool shear = m.kind == calibrate::ModulusKind::shear;
-    csv += m.material + "," + std::to_string(m.rep) + "," + format_value(m.T_C) + "," +
-           format_value(m.omega_rad_s) + "," + (shear ? format_value(m.modulus_Pa) : "") + "," +
-           (shear ? "" : format_value(m.modulus_Pa)) + "," + format_value(m.phase_deg) + "\n";
-  }
-  return csv;
-}
+using testing::TempDir;
+using testing::to_csv;
+using testing::write;
 
 // A 148-particle cubic array (1.6 mm x 0.8 mm, radius 0.1 mm) between rigidly bonded plates, in
 // the frequency domain with inertia, for a test of the given kind.
 std::string cubic_scenario(const TempDir& d, const std::string& name, const std::string& kind) {
-  const std::string path = d.file(name);
-  write(path,
-        "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
-        "density_kg_m3 = 2000.0\n[material]\nfile = \"unused.toml\"\nalpha = 1.0\n[test]\nkind = "
-        "\"" +
-            kind +
-            "\"\nfreq_Hz = [1.0]\nstrain = 5e-5\n[plates]\ncontact = \"rigid\"\n[integrator]\n"
-            "kind = \"frequency\"\ninertia = true\n");
-  return path;
+  return testing::dem_scenario(
+      d, name,
+      "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
+      "density_kg_m3 = 2000.0\n",
+      kind, "kind = \"frequency\"\ninertia = true");
 }
 
 // The axial law of tests/diagnose's normal_shear_mismatch case: the binder's springs x3 (an
@@ -97,7 +66,7 @@ TEST_CASE(
     "run_diagnose --dem dsr + uniaxial: axial rows through the uniaxial DEM, Model I bonds "
     "for a separate axial chain",
     "[commands][diagnose][dem][uniaxial]") {
-  TempDir d("mismatch");
+  TempDir d("diag_uni_mismatch");
   testing::CaseSpec c;
   const GKModel ax = axial_law();
   c.axial = [ax](double w) { return ax.modulus(w); };
@@ -247,7 +216,7 @@ TEST_CASE(
   // a cubic array torsion and axial loading strain different bonds, so any ratio is carried; a
   // random packing's shear stiffness comes from its normal bonds too, which bounds |G*/E*| from
   // below (measured 0.21 here against the 1/6 wanted).
-  TempDir d("random");
+  TempDir d("diag_uni_random");
   testing::CaseSpec c;
   const GKModel ax = axial_law();
   c.axial = [ax](double w) { return ax.modulus(w); };
@@ -281,7 +250,7 @@ TEST_CASE(
 
 TEST_CASE("run_diagnose --dem: the scenario rules are named and nothing is written",
           "[commands][diagnose][dem][uniaxial]") {
-  TempDir d("rules");
+  TempDir d("diag_uni_rules");
   testing::CaseSpec c;  // shear rows only
   write(d.file("data.csv"), to_csv(testing::generate(c).data));
   DiagnoseRunOptions o;

@@ -3,15 +3,13 @@
 // and the diagnosis.json contract (baseline, ranked causes with id/evidence/where/score, extended,
 // gain); with --dem on a tiny cubic scenario, the dem section and its error budget; a bad --dem
 // scenario is refused before anything is written.
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "diagnose_test_files.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/rheology/gk_model.hpp"
@@ -24,22 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) {
-    path =
-        fs::temp_directory_path() / ("vedem_test_diag_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
-
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using testing::TempDir;
+using testing::write;
 
 // Burgers data at 20, 30, 40 C (WLF-like shift, Tref 30 C), 13 frequencies 0.1-100 Hz each, with a
 // deterministic scatter of about 0.5 % in |G*| and 0.1 deg in phase.
@@ -63,14 +47,11 @@ std::string synthetic_csv() {
 // A tiny cubic DSR scenario: 0.8 mm x 0.6 mm, radius 0.1 mm, rigid plates. Its material file is
 // named but not read by diagnose (and need not exist).
 std::string tiny_dem_scenario(const TempDir& d, const std::string& integrator) {
-  const std::string path = d.file("dem.toml");
-  write(path,
-        "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.6e-3\nradius_m = 1e-4\n"
-        "density_kg_m3 = 2000.0\n[material]\nfile = \"unused.toml\"\nalpha = 1.0\n"
-        "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\nstrain = 5e-5\n[plates]\ncontact = \"rigid\"\n"
-        "[integrator]\n" +
-            integrator + "\n");
-  return path;
+  return testing::dem_scenario(
+      d, "dem.toml",
+      "[specimen]\nkind = \"cubic\"\ndiameter_m = 0.8e-3\nheight_m = 0.6e-3\nradius_m = 1e-4\n"
+      "density_kg_m3 = 2000.0\n",
+      "dsr", integrator);
 }
 
 DiagnoseRunOptions options(const TempDir& d) {
@@ -89,7 +70,7 @@ DiagnoseRunOptions options(const TempDir& d) {
 
 TEST_CASE("run_diagnose: files and the diagnosis.json contract on synthetic Burgers data",
           "[commands][diagnose]") {
-  TempDir d("macro");
+  TempDir d("diag_macro");
   const DiagnoseRunOptions o = options(d);
   const DiagnoseRun run = run_diagnose(o);
   for (const char* f : {"diagnosis.json", "report.md", "points.csv", "curves.csv", "summary.json"})
@@ -132,7 +113,7 @@ TEST_CASE("run_diagnose: files and the diagnosis.json contract on synthetic Burg
 TEST_CASE(
     "run_diagnose --dem: DEM baseline, error budget and the extended law through the same DEM",
     "[commands][diagnose][dem]") {
-  TempDir d("dem");
+  TempDir d("diag_dem");
   DiagnoseRunOptions o = options(d);
   o.dem_scenario = tiny_dem_scenario(d, "kind = \"frequency\"\ninertia = true");
   const DiagnoseRun run = run_diagnose(o);
@@ -199,7 +180,7 @@ TEST_CASE(
     "run_diagnose --dem with cvode: integration and signal reading measured against the exact "
     "answer",
     "[commands][diagnose][dem]") {
-  TempDir d("dem_cvode");
+  TempDir d("diag_dem_cvode");
   DiagnoseRunOptions o = options(d);
   o.dem_scenario = tiny_dem_scenario(d, "kind = \"cvode\"\nrtol = 1e-6");
   o.plots = true;
@@ -240,7 +221,7 @@ TEST_CASE(
 
 TEST_CASE("run_diagnose --dem: a bad scenario is named and nothing is written",
           "[commands][diagnose][dem]") {
-  TempDir d("dem_bad");
+  TempDir d("diag_dem_bad");
   DiagnoseRunOptions o = options(d);
   SECTION("missing file") {
     o.dem_scenario = d.file("nowhere.toml");
