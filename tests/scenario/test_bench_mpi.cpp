@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "program.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/scenario/work_queue.hpp"
 
@@ -25,15 +26,8 @@ using json = nlohmann::json;
 
 namespace {
 
-std::string vedem_program() {
-  const fs::path p = fs::read_symlink("/proc/self/exe").parent_path() / "vedem";
-  return fs::exists(p) ? p.string() : std::string();
-}
-
-int sh(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+using vedem::testing::sh;
+using vedem::testing::vedem_program;
 
 json bench_json(const fs::path& out) { return json::parse(vedem::io::read_text_file((out / "bench.json").string())); }
 

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "program.hpp"
 #include "vedem/io/atomic_file.hpp"
 
 namespace fs = std::filesystem;
@@ -20,10 +21,7 @@ using Catch::Matchers::StartsWith;
 
 namespace {
 
-std::string vedem_program() {
-  const fs::path p = fs::read_symlink("/proc/self/exe").parent_path() / "vedem";
-  return fs::exists(p) ? p.string() : std::string();
-}
+using vedem::testing::vedem_program;
 
 struct Result {
   int status = -1;
@@ -34,9 +32,8 @@ struct Result {
 Result run(const std::string& program, const std::string& args, const fs::path& dir) {
   const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
   const std::string cmd = program + " " + args + " >" + out + " 2>" + err;
-  const int rc = std::system(cmd.c_str());
   Result r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.status = vedem::testing::sh(cmd);
   r.out = vedem::io::read_text_file(out);
   r.err = vedem::io::read_text_file(err);
   return r;

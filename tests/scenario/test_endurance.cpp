@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "program.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/scenario/checkpoint.hpp"
@@ -30,10 +31,7 @@ using json = nlohmann::json;
 
 namespace {
 
-std::string vedem_program() {
-  const fs::path p = fs::read_symlink("/proc/self/exe").parent_path() / "vedem";
-  return fs::exists(p) ? p.string() : std::string();
-}
+using vedem::testing::vedem_program;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("vedem_test_" + name + "_" + std::to_string(::getpid()));
