@@ -22,6 +22,14 @@ struct DiagnoseArgs {
   bool no_plots = false;
 };
 
+// An error summary in words for the DEM of one test: ErrorSummary::text() names the modulus |G*|;
+// a uniaxial scenario's errors are of |E*| (the axial rows).
+std::string dem_errors_text(const calibrate::ErrorSummary& e, bool axial) {
+  std::string t = e.text();
+  if (axial && t.rfind("|G*|", 0) == 0) t.replace(0, 4, "|E*|");
+  return t;
+}
+
 void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
                           bool noise_phase_given) {
   a.run.diagnose.Tref_C = tref_given ? std::optional<double>(a.tref) : std::nullopt;
@@ -53,19 +61,20 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
         std::to_string(m.particles) + " particles): delta " +
         format_significant(m.baseline.delta, 3) + " (baseline), " +
         format_significant(m.extended.delta, 3) + " (extended)");
-    say("    budget: model form " + m.baseline.model_form.text());
-    say("            DEM homogenisation " + m.baseline.dem_vs_law.text());
+    const auto text = [&m](const calibrate::ErrorSummary& e) { return dem_errors_text(e, m.axial); };
+    say("    budget: model form " + text(m.baseline.model_form));
+    say("            DEM homogenisation " + text(m.baseline.dem_vs_law));
     say("            integration " +
-        (m.integration.measured ? m.integration.error.text() : "0 (" + m.integration.reason + ")"));
-    say("    DEM baseline " + m.baseline.dem_vs_data.text());
-    say("    DEM extended " + m.extended.dem_vs_data.text());
+        (m.integration.measured ? text(m.integration.error) : "0 (" + m.integration.reason + ")"));
+    say("    DEM baseline " + text(m.baseline.dem_vs_data));
+    say("    DEM extended " + text(m.extended.dem_vs_data));
     if (m.aggregate) {
       const auto& ag = *m.aggregate;
       if (ag.done)
         say("    DEM aggregate phase (fraction " +
             format_significant(ag.volume_fraction_achieved, 3) + ", c " +
             format_significant(ag.c, 3) + ", E_a " + format_significant(ag.E_a_Pa, 3) + " Pa) " +
-            ag.run.dem_vs_data.text());
+            text(ag.run.dem_vs_data));
       else
         say("    DEM aggregate phase not run: " + ag.reason);
     }

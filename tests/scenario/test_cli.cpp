@@ -3,6 +3,7 @@
 // Skipped (with a warning) when the program is not built.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,7 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "program.hpp"
+#include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
+#include "vedem/rheology/gk_model.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -140,5 +143,55 @@ TEST_CASE("the vedem program caps OpenMP at one thread unless OMP_THREAD_LIMIT i
   };
   CHECK(limit_seen("env -u OMP_THREAD_LIMIT") == "1");  // set by the program before libgomp starts
   CHECK(limit_seen("env OMP_THREAD_LIMIT=2") == "2");   // the user's value is kept
+  fs::remove_all(dir);
+}
+
+TEST_CASE("vedem diagnose: the uniaxial DEM's budget and errors are of |E*|, the dsr DEM's of |G*|", "[cli][diagnose]") {
+  const std::string vedem = vedem_program();
+  if (vedem.empty()) {
+    WARN("vedem is not built in this build directory: CLI test skipped");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("vedem_test_cli_diag_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // Shear and axial sweeps (|E*| = 3 |G*|) of a Burgers law at 20, 30, 40 C, 13 frequencies 0.1-100 Hz each, with a
+  // deterministic scatter of about 0.5 % and 0.1 deg; a 148-particle cubic array for each test (1.4 s in all here).
+  const vedem::GKModel m = vedem::GKModel::burgers(7.47e7, 2.53e6, 1.87e6, 1.87e6);
+  std::string csv = "material,rep,T_C,freq_Hz,Gstar_Pa,Estar_Pa,phase_deg\n";
+  int k = 0;
+  for (const bool axial : {false, true})
+    for (double T : {20.0, 30.0, 40.0})
+      for (int i = 0; i <= 12; ++i, ++k) {
+        const double f = std::pow(10.0, -1.0 + 3.0 * i / 12.0);
+        const double wr = vedem::omega_from_hz(f) * std::pow(10.0, -8.0 * (T - 30.0) / (100.0 + T - 30.0));
+        const std::string mod = vedem::format_value((axial ? 3.0 : 1.0) * m.modulus_abs_Pa(wr) *
+                                                    (1.0 + 0.005 * std::sin(7.3 * k)));
+        csv += "mix,1," + vedem::format_value(T) + "," + vedem::format_value(f) + "," + (axial ? "" : mod) + "," +
+               (axial ? mod : "") + "," + vedem::format_value(m.phase_deg(wr) + 0.1 * std::cos(5.1 * k)) + "\n";
+      }
+  std::ofstream(dir / "data.csv") << csv;
+  for (const char* kind : {"dsr", "uniaxial"})
+    std::ofstream(dir / (std::string(kind) + ".toml"))
+        << "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
+           "density_kg_m3 = 2000.0\n[material]\nfile = \"unused.toml\"\n[test]\nkind = \""
+        << kind << "\"\nfreq_Hz = [1.0]\n[integrator]\nkind = \"frequency\"\n";
+  const Result r = run(vedem, "diagnose --data " + (dir / "data.csv").string() + " --model burgers --dem " +
+                                  (dir / "dsr.toml").string() + " --dem " + (dir / "uniaxial.toml").string() +
+                                  " --no-plots --out " + (dir / "out").string(), dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const std::size_t dsr = r.out.find("  DEM " + (dir / "dsr.toml").string()),
+                    uni = r.out.find("  DEM uniaxial " + (dir / "uniaxial.toml").string());
+  REQUIRE(dsr != std::string::npos);
+  REQUIRE(uni != std::string::npos);
+  REQUIRE(dsr < uni);
+  const std::string dsr_lines = r.out.substr(dsr, uni - dsr), uni_lines = r.out.substr(uni);
+  for (const char* line : {"budget: model form ", "DEM homogenisation ", "DEM baseline ", "DEM extended "}) {
+    INFO(line);
+    CHECK_THAT(dsr_lines, Contains(std::string(line) + "|G*| "));
+    CHECK_THAT(uni_lines, Contains(std::string(line) + "|E*| "));
+  }
+  CHECK_THAT(uni_lines, !Contains("|G*|"));
   fs::remove_all(dir);
 }
