@@ -1,8 +1,9 @@
 // Files for the `vedem diagnose` tests (test_diagnose_run.cpp, test_diagnose_dem_*.cpp): a
 // temporary directory removed at the end of the test, text files, generated data as the CSV of
-// DESIGN.md section 4, and DEM scenarios around a [specimen] table (frequency-domain or other
+// DESIGN.md section 4, DEM scenarios around a [specimen] table (frequency-domain or other
 // integrator, rigidly bonded plates, a 5e-5 strain at 1 Hz; their [material] file is named but
-// not read by diagnose, which puts the diagnosed law in the bonds).
+// not read by diagnose, which puts the diagnosed law in the bonds), and the options of a run on
+// the directory's data.csv.
 #pragma once
 
 #include <unistd.h>
@@ -14,6 +15,7 @@
 
 #include "vedem/calibrate/dataset.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/scenario/diagnose_run.hpp"
 
 namespace vedem::testing {
 
@@ -62,6 +64,16 @@ inline std::string dem_scenario(const TempDir& d, const std::string& name,
                   "[integrator]\n" +
                   integrator + "\n");
   return path;
+}
+
+// run_diagnose options: dir/data.csv against the named baseline law, output in dir/out, no plots.
+inline DiagnoseRunOptions diagnose_options(const TempDir& d, const std::string& model) {
+  DiagnoseRunOptions o;
+  o.data = d.file("data.csv");
+  o.diagnose.model = model;
+  o.out_dir = d.file("out");
+  o.plots = false;
+  return o;
 }
 
 }  // namespace vedem::testing

@@ -64,11 +64,7 @@ DiagnoseRunOptions solid_case(const TempDir& d, const Noise& n, const std::strin
   c.noise_phase_deg = n.phase_deg;
   *g = testing::generate(c);
   write(d.file("data.csv"), to_csv(g->data));
-  DiagnoseRunOptions o;
-  o.data = d.file("data.csv");
-  o.diagnose.model = model;
-  o.out_dir = d.file("out");
-  o.plots = false;
+  DiagnoseRunOptions o = testing::diagnose_options(d, model);
   o.dem_scenario = scenario;
   return o;
 }

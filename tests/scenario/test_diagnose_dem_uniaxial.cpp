@@ -72,11 +72,7 @@ TEST_CASE(
   c.axial = [ax](double w) { return ax.modulus(w); };
   const testing::Generated g = testing::generate(c);
   write(d.file("data.csv"), to_csv(g.data));
-  DiagnoseRunOptions o;
-  o.data = d.file("data.csv");
-  o.diagnose.model = "gk";
-  o.out_dir = d.file("out");
-  o.plots = false;
+  DiagnoseRunOptions o = testing::diagnose_options(d, "gk");
   o.dem_scenarios = {cubic_scenario(d, "dsr.toml", "dsr"),
                      cubic_scenario(d, "uni.toml", "uniaxial")};
   const DiagnoseRun run = run_diagnose(o);
@@ -221,11 +217,7 @@ TEST_CASE(
   const GKModel ax = axial_law();
   c.axial = [ax](double w) { return ax.modulus(w); };
   write(d.file("data.csv"), to_csv(testing::generate(c).data));
-  DiagnoseRunOptions o;
-  o.data = d.file("data.csv");
-  o.diagnose.model = "gk";
-  o.out_dir = d.file("out");
-  o.plots = false;
+  DiagnoseRunOptions o = testing::diagnose_options(d, "gk");
   const std::string path = d.file("random.toml");
   write(path,
         "[specimen]\nkind = \"random\"\ndiameter_m = 2.4e-3\nheight_m = 1.0e-3\nparticles = "
@@ -253,11 +245,7 @@ TEST_CASE("run_diagnose --dem: the scenario rules are named and nothing is writt
   TempDir d("diag_uni_rules");
   testing::CaseSpec c;  // shear rows only
   write(d.file("data.csv"), to_csv(testing::generate(c).data));
-  DiagnoseRunOptions o;
-  o.data = d.file("data.csv");
-  o.diagnose.model = "gk";
-  o.out_dir = d.file("out");
-  o.plots = false;
+  DiagnoseRunOptions o = testing::diagnose_options(d, "gk");
   SECTION("a uniaxial scenario needs axial rows") {
     o.dem_scenarios = {cubic_scenario(d, "uni.toml", "uniaxial")};
     CHECK_THROWS_WITH(run_diagnose(o), Contains("--dem " + d.file("uni.toml")) &&

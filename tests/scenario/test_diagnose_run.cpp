@@ -56,13 +56,9 @@ std::string tiny_dem_scenario(const TempDir& d, const std::string& integrator) {
 
 DiagnoseRunOptions options(const TempDir& d) {
   write(d.file("data.csv"), synthetic_csv());
-  DiagnoseRunOptions o;
-  o.data = d.file("data.csv");
+  DiagnoseRunOptions o = testing::diagnose_options(d, "burgers");
   o.diagnose.material = "mix";
-  o.diagnose.model = "burgers";
   o.diagnose.Tref_C = 30.0;
-  o.out_dir = d.file("out");
-  o.plots = false;
   return o;
 }
 
