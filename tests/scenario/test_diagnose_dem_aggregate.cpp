@@ -185,11 +185,12 @@ TEST_CASE("run_diagnose --dem, solid truth behind a Burgers baseline: the gain t
     CHECK(a.percolates);
     CHECK(a.c > 0.0);
     // The gain. The truth implies e_baseline_DEM / e_truth (the truth's own error against the same
-    // noisy data is the best any law can do); this case is built so that the factor is large (~150
-    // in |G*| and ~260 in phase measured), and it must be at least 3 in both so that the check
-    // below cannot pass without a gain. The aggregate-phase DEM must reach it within the 25 % of
-    // the first case (the spread of a mean absolute error over 128 points is ~7 %; the aggregate
-    // DEM departs from the extended law by the mastic calibration's remainder, ~0.06 % mean).
+    // noisy data is the best any law can do); this case is built so that the factor is large
+    // (measured 148 in |G*| and 258 in phase at the low noise, 37 and 65 at the high), and it must
+    // be at least 3 in both so that the check below cannot pass without a gain. The aggregate-phase
+    // DEM must reach it within the 25 % of the first case (the spread of a mean absolute error over
+    // 128 points is ~7 %; the aggregate DEM departs from the extended law by the mastic
+    // calibration's remainder, ~0.06 % mean).
     const auto& eb = run.dem->baseline.dem_vs_data;
     const auto& ea = a.run.dem_vs_data;
     const auto& et = g.truth_errors;
