@@ -23,10 +23,13 @@ void register_bench(CLI::App& app) {
       "Seed 002's 3642-particle Laguerre specimen, GK9 M-0 at 30 C, DSR at 0.01..100 Hz: frequency-domain\n"
       "solve, CVODE points (condensed; KLU full measured on 500 particles, projected on 3642), explicit\n"
       "Verlet cost (projected from its measured cost per step), speedup at equal accuracy, 1e4 s creep,\n"
-      "linear solvers on one Newton matrix, scaling over 500..60000 particles, a 31-point sweep.\n"
-      "A full run takes about 30 min on an idle 2-core machine; --quick (500 particles, a subset) under\n"
-      "2 min. Timings are only reference timings on an otherwise idle machine: the load is recorded.\n"
-      "mpirun -n N vedem bench ...: the CVODE points are spread over the ranks; rank 0 writes bench.json.\n");
+      "linear solvers on one Newton matrix, scaling over 500..60000 particles, a 31-point sweep in the\n"
+      "frequency domain and (cvode_sweep) measured with CVODE. A full run takes about 20 min on an idle\n"
+      "2-core machine (the cvode_sweep section 4 min under mpirun -n 2, 8 min in one process); --quick\n"
+      "(500 particles, a subset) under a minute. Timings are only reference timings on an otherwise\n"
+      "idle machine: the load is recorded.\n"
+      "mpirun -n N vedem bench ...: the CVODE points of the cvode and cvode_sweep sections are spread over\n"
+      "the ranks (OPENBLAS_NUM_THREADS=1 per rank on a shared node); rank 0 writes bench.json.\n");
   sub->add_flag("--quick", opt->quick, "A small subset on a 500-particle specimen (under 2 minutes)");
   sub->add_option("--out", opt->out_dir, "Output directory (created if missing)")->default_str("out/bench");
   sub->add_option("--sections", opt->sections,
