@@ -7,23 +7,14 @@
 #include <complex>
 
 #include "vedem/core/error.hpp"
+#include "wide_gk.hpp"
 #include "vedem/rheology/gk_from_prony.hpp"
 
 using namespace vedem;
+using vedem::testing::wide_gk;
 using Catch::Matchers::Contains;
 
 namespace {
-
-// A 9-element GK with retardation times 1e-5 .. 1e3 s, binder-like strengths.
-GKModel wide_gk(bool solid) {
-  std::vector<KelvinElement> k;
-  for (int i = 0; i < 9; ++i) {
-    const double tau = std::pow(10.0, -5.0 + i);
-    const double E = 2e8 / std::pow(2.0, i);
-    k.push_back({E, E * tau});
-  }
-  return solid ? GKModel::solid(3e8, k) : GKModel::generalized_kelvin(3e8, 5e9, k);
-}
 
 // max over w = 1e-8 .. 1e8 rad/s (4 per decade) of |G*_a / G*_b - 1|.
 double max_relative_difference(const std::function<std::complex<double>(double)>& a,

@@ -4,9 +4,11 @@
 #include <cmath>
 
 #include "vedem/core/error.hpp"
+#include "wide_gk.hpp"
 #include "vedem/rheology/prony.hpp"
 
 using namespace vedem;
+using vedem::testing::wide_gk;
 
 namespace {
 
@@ -18,17 +20,6 @@ GKModel seed002_m0_30C() {
       {{2.3e5 * k, 230 * k}, {1.2e5 * k, 1.2e3 * k}, {2.7e4 * k, 2.7e3 * k}, {5.9e3 * k, 5.9e3 * k},
        {1.3e3 * k, 1.3e4 * k}, {350 * k, 3.5e4 * k}, {190 * k, 1.9e5 * k}, {5.2 * k, 5.2e4 * k},
        {4.5e3 * k, 4.5e8 * k}});
-}
-
-// A 9-element GK with retardation times 1e-5 .. 1e3 s (the test spectrum).
-GKModel wide_gk(bool solid) {
-  std::vector<KelvinElement> k;
-  for (int i = 0; i < 9; ++i) {
-    const double tau = std::pow(10.0, -5.0 + i);
-    const double E = 2e8 / std::pow(2.0, i);
-    k.push_back({E, E * tau});
-  }
-  return solid ? GKModel::solid(3e8, k) : GKModel::generalized_kelvin(3e8, 5e9, k);
 }
 
 // int_0^t G(t - s) J(s) ds in closed form (long double): every term is a product of exponentials.
