@@ -53,10 +53,18 @@ if(VEDEM_BUILD_TESTS)
   include(Catch)
 endif()
 
-# vedem_module(NAME [DEPS ...]): a static library from src/NAME/*.cpp.
+# vedem_module(NAME [DIR path] [RECURSE] [DEPS ...]): a static library from src/DIR/*.cpp (DIR
+# defaults to NAME; RECURSE takes the .cpp files of its subfolders too, one folder per command).
 function(vedem_module name)
-  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
-  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp")
+  cmake_parse_arguments(M "RECURSE" "DIR" "DEPS" ${ARGN})
+  if(NOT M_DIR)
+    set(M_DIR ${name})
+  endif()
+  if(M_RECURSE)
+    file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/${M_DIR}/*.cpp")
+  else()
+    file(GLOB srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/${M_DIR}/*.cpp")
+  endif()
   if(srcs)
     add_library(vedem_${name} STATIC ${srcs})
     target_include_directories(vedem_${name}
@@ -83,21 +91,27 @@ vedem_module(experiment DEPS vedem_integrate)
 vedem_module(io         DEPS vedem_rheology tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 vedem_module(calibrate  DEPS vedem_io Eigen3::Eigen NLopt::nlopt)
 vedem_module(diagnose   DEPS vedem_calibrate vedem_experiment)
-# scenario: scenario files and the runs the program drives (everything to its left).
-vedem_module(scenario   DEPS vedem_diagnose)
+# scenario: reading, validating and building scenario files (specimen, plates, bond laws).
+vedem_module(scenario   DEPS vedem_io vedem_system)
+# run: the machinery every command shares (work queue over threads and MPI ranks, checkpoints,
+# summaries, plots, the assembled-system report).
+vedem_module(run        DEPS vedem_scenario vedem_experiment)
+# commands: one folder per command (src/commands/<command>/), each running it and writing its
+# outputs; the program in apps/vedem only parses command lines into their options.
+vedem_module(commands   RECURSE DEPS vedem_run vedem_diagnose)
 # Optional MPI (Debian libopenmpi-dev): `mpirun -n N vedem simulate ...` spreads the work items over
-# the ranks (scenario/work_queue.hpp). Without it the program runs on one process.
+# the ranks (run/work_queue.hpp). Without it the program runs on one process.
 option(VEDEM_MPI "Use MPI when it is found" ON)
 if(VEDEM_MPI)
   find_package(MPI COMPONENTS C)
   if(MPI_C_FOUND)
-    target_link_libraries(vedem_scenario PUBLIC MPI::MPI_C)
-    target_compile_definitions(vedem_scenario PRIVATE VEDEM_HAVE_MPI)
+    target_link_libraries(vedem_run PUBLIC MPI::MPI_C)
+    target_compile_definitions(vedem_run PRIVATE VEDEM_HAVE_MPI)
   endif()
 endif()
 
 add_library(vedem INTERFACE)
-target_link_libraries(vedem INTERFACE vedem_scenario)
+target_link_libraries(vedem INTERFACE vedem_commands)
 
 file(GLOB app_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/apps/vedem/*.cpp")
 if(app_srcs)

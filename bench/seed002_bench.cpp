@@ -1,4 +1,4 @@
-// Benchmark program: the same run as `vedem bench` (scenario/bench_run.hpp), for the reference
+// Benchmark program: the same run as `vedem bench` (commands/bench.hpp), for the reference
 // results: seed 002's 3642-particle specimen, CVODE vs explicit vs frequency domain, linear
 // solvers, 1e4 s creep, 31-point sweep, scaling. Writes OUT/bench.json (default OUT: bench/results,
 // file bench/results/bench.json).
@@ -11,7 +11,7 @@
 #include <string>
 
 #include "vedem/core/error.hpp"
-#include "vedem/scenario/bench_run.hpp"
+#include "vedem/commands/bench.hpp"
 
 int main(int argc, char** argv) {
   vedem::BenchOptions o;

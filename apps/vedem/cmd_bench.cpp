@@ -1,4 +1,4 @@
-// vedem bench: the benchmarks of issue 8 (scenario/bench_run.hpp): implicit vs explicit vs frequency
+// vedem bench: the benchmarks of issue 8 (commands/bench.hpp): implicit vs explicit vs frequency
 // domain on seed 002's specimen, linear solvers side by side, scaling; a table on stdout and
 // DIR/bench.json (machine, version, load beside every timing).
 #include <iostream>
@@ -10,8 +10,8 @@
 
 #include "commands.hpp"
 #include "vedem/core/error.hpp"
-#include "vedem/scenario/bench_run.hpp"
-#include "vedem/scenario/work_queue.hpp"
+#include "vedem/commands/bench.hpp"
+#include "vedem/run/work_queue.hpp"
 
 namespace vedem::cli {
 

@@ -9,7 +9,7 @@
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/material_file.hpp"
-#include "vedem/scenario/curve.hpp"
+#include "vedem/commands/curve.hpp"
 #include "vedem/scenario/material_at.hpp"
 
 namespace vedem::cli {

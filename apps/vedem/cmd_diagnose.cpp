@@ -1,5 +1,5 @@
 // vedem diagnose: where a fitted law disagrees with measured sweeps, the named cause, the extended
-// law and the gain (scenario/diagnose_run.hpp).
+// law and the gain (commands/diagnose.hpp).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -10,7 +10,7 @@
 #include "commands.hpp"
 #include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
-#include "vedem/scenario/diagnose_run.hpp"
+#include "vedem/commands/diagnose.hpp"
 
 namespace vedem::cli {
 

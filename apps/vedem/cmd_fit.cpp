@@ -1,5 +1,5 @@
 // vedem fit: fits a material (GK or Burgers law, shift functions) to measured frequency sweeps and
-// writes its material file, the fit report, the master curve and plots (scenario/fit_run.hpp).
+// writes its material file, the fit report, the master curve and plots (commands/fit.hpp).
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -12,7 +12,7 @@
 #include "commands.hpp"
 #include "vedem/core/format.hpp"
 #include "vedem/core/error.hpp"
-#include "vedem/scenario/fit_run.hpp"
+#include "vedem/commands/fit.hpp"
 
 namespace vedem::cli {
 

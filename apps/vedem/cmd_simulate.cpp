@@ -1,5 +1,5 @@
 // vedem simulate: runs the test a scenario file describes on its DEM specimen
-// (scenario/simulate.hpp) and writes summary.json, results.csv, a plot and a particle VTK.
+// (commands/simulate.hpp) and writes summary.json, results.csv, a plot and a particle VTK.
 #include <csignal>
 #include <iostream>
 #include <memory>
@@ -10,8 +10,8 @@
 
 #include "commands.hpp"
 #include "vedem/scenario/scenario.hpp"
-#include "vedem/scenario/simulate.hpp"
-#include "vedem/scenario/work_queue.hpp"
+#include "vedem/commands/simulate.hpp"
+#include "vedem/run/work_queue.hpp"
 
 namespace vedem::cli {
 

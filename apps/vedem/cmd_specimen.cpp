@@ -5,7 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "vedem/scenario/specimen_run.hpp"
+#include "vedem/commands/specimen.hpp"
 
 namespace vedem::cli {
 

@@ -1,5 +1,5 @@
 // vedem verify: the physics checks of this build against closed forms and exact answers
-// (scenario/verify_run.hpp), with a table on stdout and DIR/summary.json, DIR/verify.csv.
+// (commands/verify.hpp), with a table on stdout and DIR/summary.json, DIR/verify.csv.
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -9,7 +9,7 @@
 
 #include "commands.hpp"
 #include "vedem/core/error.hpp"
-#include "vedem/scenario/verify_run.hpp"
+#include "vedem/commands/verify.hpp"
 
 namespace vedem::cli {
 

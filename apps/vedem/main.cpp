@@ -12,7 +12,7 @@
 
 #include "commands.hpp"
 #include "vedem/core/error.hpp"
-#include "vedem/scenario/version.hpp"
+#include "vedem/core/version.hpp"
 
 namespace vedem::cli {
 

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "vedem/core/constants.hpp"
+
 namespace vedem {
 
 struct KelvinElement {
@@ -79,7 +81,6 @@ class GKModel {
   std::vector<KelvinElement> kelvin_;
 };
 
-constexpr double kPi = 3.14159265358979323846;
 inline double omega_from_hz(double f_Hz) { return 2.0 * kPi * f_Hz; }
 
 }  // namespace vedem

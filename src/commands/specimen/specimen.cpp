@@ -1,5 +1,5 @@
 // vedem::run_specimen: what `vedem specimen` does (specimen_run.hpp).
-#include "vedem/scenario/specimen_run.hpp"
+#include "vedem/commands/specimen.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -10,8 +10,8 @@
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/scenario/build.hpp"
 #include "vedem/scenario/scenario.hpp"
-#include "vedem/scenario/system_report.hpp"
-#include "vedem/scenario/version.hpp"
+#include "vedem/run/system_report.hpp"
+#include "vedem/core/version.hpp"
 #include "vedem/specimen/specimen_io.hpp"
 #include "vedem/specimen/specimen_stats.hpp"
 

@@ -1,5 +1,5 @@
 // run_diagnose: `vedem diagnose` as a library function (diagnose_run.hpp).
-#include "vedem/scenario/diagnose_run.hpp"
+#include "vedem/commands/diagnose.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -24,11 +24,11 @@
 #include "vedem/rheology/gk_from_prony.hpp"
 #include "vedem/rheology/prony.hpp"
 #include "vedem/scenario/build.hpp"
-#include "vedem/scenario/curve.hpp"
-#include "vedem/scenario/plot.hpp"
-#include "vedem/scenario/run_summary.hpp"
+#include "vedem/commands/curve.hpp"
+#include "vedem/run/plot.hpp"
+#include "vedem/run/run_summary.hpp"
 #include "vedem/scenario/scenario.hpp"
-#include "vedem/scenario/version.hpp"
+#include "vedem/core/version.hpp"
 #include "vedem/specimen/phases.hpp"
 
 namespace vedem {

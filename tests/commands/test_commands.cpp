@@ -17,12 +17,12 @@
 #include "vedem/io/csv.hpp"
 #include "vedem/io/material_file.hpp"
 #include "vedem/scenario/build.hpp"
-#include "vedem/scenario/fit_run.hpp"
+#include "vedem/commands/fit.hpp"
 #include "vedem/scenario/scenario.hpp"
-#include "vedem/scenario/simulate.hpp"
-#include "vedem/scenario/specimen_run.hpp"
-#include "vedem/scenario/system_report.hpp"
-#include "vedem/scenario/verify_run.hpp"
+#include "vedem/commands/simulate.hpp"
+#include "vedem/commands/specimen.hpp"
+#include "vedem/run/system_report.hpp"
+#include "vedem/commands/verify.hpp"
 
 using namespace vedem;
 using Catch::Matchers::Contains;

@@ -1,5 +1,5 @@
 // measure_system: counts and timings of the assembled DEM system (system_report.hpp).
-#include "vedem/scenario/system_report.hpp"
+#include "vedem/run/system_report.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,5 +1,5 @@
 // run_simulation: `vedem simulate` as a library function (simulate.hpp).
-#include "vedem/scenario/simulate.hpp"
+#include "vedem/commands/simulate.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -26,11 +26,11 @@
 #include "vedem/io/csv.hpp"
 #include "vedem/rheology/prony.hpp"
 #include "vedem/scenario/build.hpp"
-#include "vedem/scenario/checkpoint.hpp"
+#include "vedem/run/checkpoint.hpp"
 #include "vedem/scenario/material_at.hpp"
-#include "vedem/scenario/plot.hpp"
-#include "vedem/scenario/version.hpp"
-#include "vedem/scenario/work_queue.hpp"
+#include "vedem/run/plot.hpp"
+#include "vedem/core/version.hpp"
+#include "vedem/run/work_queue.hpp"
 #include "vedem/specimen/specimen_stats.hpp"
 
 namespace vedem {

@@ -1,9 +1,9 @@
-#include "vedem/scenario/run_summary.hpp"
+#include "vedem/run/run_summary.hpp"
 
 #include <filesystem>
 
 #include "vedem/io/atomic_file.hpp"
-#include "vedem/scenario/version.hpp"
+#include "vedem/core/version.hpp"
 
 namespace vedem {
 

@@ -1,5 +1,5 @@
 // PNG plots through gnuplot (plot.hpp).
-#include "vedem/scenario/plot.hpp"
+#include "vedem/run/plot.hpp"
 
 #include <cstdio>
 #include <cstdlib>

@@ -22,7 +22,7 @@
 #include "program.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
-#include "vedem/scenario/checkpoint.hpp"
+#include "vedem/run/checkpoint.hpp"
 #include "vedem/scenario/scenario.hpp"
 
 namespace fs = std::filesystem;

@@ -19,7 +19,7 @@
 
 #include "program.hpp"
 #include "vedem/io/atomic_file.hpp"
-#include "vedem/scenario/work_queue.hpp"
+#include "vedem/run/work_queue.hpp"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;

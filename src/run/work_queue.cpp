@@ -1,5 +1,5 @@
 // run_work_items: threads and MPI ranks (work_queue.hpp).
-#include "vedem/scenario/work_queue.hpp"
+#include "vedem/run/work_queue.hpp"
 
 #include <algorithm>
 #include <chrono>

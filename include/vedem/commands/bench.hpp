@@ -38,7 +38,7 @@
 //              measured: the sweep's wall time against the 5-minute target (issue 8), per point
 //              wall, CPU, steps, rank, and the |G*| and phase errors vs the frequency domain.
 // MPI (`mpirun -n N vedem bench ...`): the cvode and cvode_sweep sections' points are work items
-// (scenario/work_queue.hpp, lowest frequency first) spread over the ranks; every other section runs
+// (run/work_queue.hpp, lowest frequency first) spread over the ranks; every other section runs
 // on rank 0 alone while the other ranks wait; rank 0 writes the same bench.json as a serial run
 // (the results are the same; the timings are of whichever rank ran the point, named in "rank").
 // Without MPI or with one rank everything runs in this process, one point after another.

@@ -1,4 +1,4 @@
-#include "vedem/scenario/bench_run.hpp"
+#include "vedem/commands/bench.hpp"
 
 #include <cholmod.h>
 #include <klu.h>
@@ -27,8 +27,8 @@
 #include "vedem/integrate/explicit_integrator.hpp"
 #include "vedem/integrate/frequency_solver.hpp"
 #include "vedem/io/atomic_file.hpp"
-#include "vedem/scenario/version.hpp"
-#include "vedem/scenario/work_queue.hpp"
+#include "vedem/core/version.hpp"
+#include "vedem/run/work_queue.hpp"
 #include "vedem/specimen/laguerre_packing.hpp"
 
 namespace vedem {

@@ -13,7 +13,7 @@
 #include "diagnose_test_files.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
-#include "vedem/scenario/diagnose_run.hpp"
+#include "vedem/commands/diagnose.hpp"
 
 using namespace vedem;
 using Catch::Matchers::Contains;

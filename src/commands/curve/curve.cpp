@@ -1,4 +1,4 @@
-#include "vedem/scenario/curve.hpp"
+#include "vedem/commands/curve.hpp"
 
 #include <cerrno>
 #include <cmath>

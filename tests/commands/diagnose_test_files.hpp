@@ -15,7 +15,7 @@
 
 #include "vedem/calibrate/dataset.hpp"
 #include "vedem/core/error.hpp"
-#include "vedem/scenario/diagnose_run.hpp"
+#include "vedem/commands/diagnose.hpp"
 
 namespace vedem::testing {
 

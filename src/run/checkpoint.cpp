@@ -1,5 +1,5 @@
 // Checkpoint files (checkpoint.hpp).
-#include "vedem/scenario/checkpoint.hpp"
+#include "vedem/run/checkpoint.hpp"
 
 #include <cstdint>
 #include <cstring>

@@ -1,4 +1,4 @@
-// `vedem diagnose` end to end (run_diagnose, scenario/diagnose_run.hpp) on small synthetic data:
+// `vedem diagnose` end to end (run_diagnose, commands/diagnose.hpp) on small synthetic data:
 // Burgers sweeps at 3 temperatures with a WLF shift and a small deterministic scatter. The files
 // and the diagnosis.json contract (baseline, ranked causes with id/evidence/where/score, extended,
 // gain); with --dem on a tiny cubic scenario, the dem section and its error budget; a bad --dem
@@ -13,8 +13,8 @@
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/rheology/gk_model.hpp"
-#include "vedem/scenario/diagnose_run.hpp"
-#include "vedem/scenario/plot.hpp"
+#include "vedem/commands/diagnose.hpp"
+#include "vedem/run/plot.hpp"
 
 using namespace vedem;
 using Catch::Matchers::Contains;

@@ -19,7 +19,7 @@
 #include "vedem/io/material_file.hpp"
 #include "vedem/rheology/gk_model.hpp"
 #include "vedem/scenario/scenario.hpp"
-#include "vedem/scenario/simulate.hpp"
+#include "vedem/commands/simulate.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;

@@ -12,7 +12,7 @@
 #include "vedem/io/csv.hpp"
 #include "vedem/io/material_file.hpp"
 #include "vedem/scenario/build.hpp"
-#include "vedem/scenario/curve.hpp"
+#include "vedem/commands/curve.hpp"
 #include "vedem/scenario/material_at.hpp"
 #include "vedem/specimen/specimen_io.hpp"
 

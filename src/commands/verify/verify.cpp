@@ -1,5 +1,5 @@
 // run_verification: `vedem verify` as a library function (verify_run.hpp).
-#include "vedem/scenario/verify_run.hpp"
+#include "vedem/commands/verify.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -22,7 +22,7 @@
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/csv.hpp"
 #include "vedem/rheology/prony.hpp"
-#include "vedem/scenario/version.hpp"
+#include "vedem/core/version.hpp"
 
 namespace vedem {
 

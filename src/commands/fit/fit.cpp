@@ -1,5 +1,5 @@
 // run_fit: `vedem fit` as a library function (fit_run.hpp).
-#include "vedem/scenario/fit_run.hpp"
+#include "vedem/commands/fit.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -17,10 +17,10 @@
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/csv.hpp"
 #include "vedem/scenario/build.hpp"
-#include "vedem/scenario/curve.hpp"
-#include "vedem/scenario/run_summary.hpp"
-#include "vedem/scenario/plot.hpp"
-#include "vedem/scenario/version.hpp"
+#include "vedem/commands/curve.hpp"
+#include "vedem/run/run_summary.hpp"
+#include "vedem/run/plot.hpp"
+#include "vedem/core/version.hpp"
 
 namespace vedem {
 
