@@ -8,6 +8,7 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
+#include "vedem/run/integrator_json.hpp"
 
 namespace vedem {
 
@@ -17,35 +18,6 @@ using json = nlohmann::json;
 const char* const kMagic = "vedem-checkpoint 1";
 
 static_assert(sizeof(double) == 8, "checkpoints store IEEE 754 doubles");
-
-json counters_to_json(const IntegratorSummary& s) {
-  return {{"integrator", s.integrator},   {"linear_solver", s.linear_solver},
-          {"steps", s.steps},             {"rhs_evals", s.rhs_evals},
-          {"jac_evals", s.jac_evals},     {"factorizations", s.factorizations},
-          {"newton_iters", s.newton_iters}, {"newton_conv_fails", s.newton_conv_fails},
-          {"error_test_fails", s.error_test_fails}, {"last_order", s.last_order},
-          {"last_step_s", s.last_step_s}, {"dt_s", s.dt_s},
-          {"mass_scale", s.mass_scale},   {"wall_s", s.wall_s}};
-}
-
-IntegratorSummary counters_from_json(const json& j) {
-  IntegratorSummary s;
-  s.integrator = j.at("integrator").get<std::string>();
-  s.linear_solver = j.at("linear_solver").get<std::string>();
-  s.steps = j.at("steps").get<long>();
-  s.rhs_evals = j.at("rhs_evals").get<long>();
-  s.jac_evals = j.at("jac_evals").get<long>();
-  s.factorizations = j.at("factorizations").get<long>();
-  s.newton_iters = j.at("newton_iters").get<long>();
-  s.newton_conv_fails = j.at("newton_conv_fails").get<long>();
-  s.error_test_fails = j.at("error_test_fails").get<long>();
-  s.last_order = j.at("last_order").get<int>();
-  s.last_step_s = j.at("last_step_s").get<double>();
-  s.dt_s = j.at("dt_s").get<double>();
-  s.mass_scale = j.at("mass_scale").get<double>();
-  s.wall_s = j.at("wall_s").get<double>();
-  return s;
-}
 
 bool little_endian() {
   const std::uint16_t one = 1;
@@ -63,7 +35,7 @@ void write_checkpoint_file(const std::string& path, const CheckpointFile& c) {
   for (const auto& p : s.history) h.push_back({p.t_s, p.value, p.strain, p.stress_Pa});
   const json j{{"item", c.item},   {"test", s.test},         {"t_s", s.t_s},     {"next", s.next},
                {"scheduled", s.scheduled}, {"history", h},  {"ts", s.ts},       {"reaction", s.reaction},
-               {"drive", s.drive}, {"counters", counters_to_json(s.counters)}};
+               {"drive", s.drive}, {"counters", integrator_summary_to_json(s.counters)}};
   std::string out = std::string(kMagic) + "\n" + j.dump() + "\n";
   const std::uint64_t n = s.y.size();
   const std::size_t head = out.size();
@@ -93,7 +65,7 @@ CheckpointFile read_checkpoint_file(const std::string& path) {
     s.ts = j.at("ts").get<std::vector<double>>();
     s.reaction = j.at("reaction").get<std::vector<double>>();
     s.drive = j.at("drive").get<std::vector<double>>();
-    s.counters = counters_from_json(j.at("counters"));
+    s.counters = integrator_summary_from_json(j.at("counters"));
   } catch (const json::exception& e) {
     throw Error("checkpoint " + path + ": bad header: " + e.what());
   }

@@ -30,6 +30,7 @@
 #include "vedem/core/version.hpp"
 #include "vedem/run/work_queue.hpp"
 #include "vedem/specimen/laguerre_packing.hpp"
+#include "vedem/run/integrator_factory.hpp"
 
 namespace vedem {
 
@@ -113,14 +114,12 @@ BondMaterials seed002_bonds() { return uniform_bonds(m0_30C(), 1.91, 1.0); }
 
 const double kStrain = 5e-5;
 
-IntegratorFactory cvode_factory(LinearSolver ls, int max_order, double strain) {
+IntegratorFactory bench_cvode_factory(LinearSolver ls, int max_order, double strain) {
   CvodeOptions base;
   base.rtol = 1e-6;
   base.linear_solver = ls;
   base.max_order = max_order;
-  return [base, strain](const DemSystem& s, PlateInput in) {
-    return std::make_unique<CvodeIntegrator>(s, std::move(in), scales_for_plate_test(s, strain, base));
-  };
+  return cvode_factory(base, strain);
 }
 
 json summary_json(const IntegratorSummary& s) {
@@ -410,7 +409,7 @@ void add_errors(json& j, const json& exact) {
 json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* exact) {
   reset_peak_rss();
   const double cpu0 = thread_cpu_s();
-  const FrequencyPoint p = frequency_point_time(sys, f, DynamicTestOptions{}, cvode_factory(ls, 5, kStrain));
+  const FrequencyPoint p = frequency_point_time(sys, f, DynamicTestOptions{}, bench_cvode_factory(ls, 5, kStrain));
   json j{{"freq_Hz", f},
          {"linear_solver", ls == LinearSolver::klu ? "klu (full Jacobian, AMD)" : "condensed (CHOLMOD)"},
          {"rtol", 1e-6},
@@ -590,7 +589,7 @@ json section_creep(Context& c) {
   reset_peak_rss();
   IntegratorSummary sum;
   auto t0 = Clock::now();
-  const auto pts = creep_test(sys, co, cvode_factory(LinearSolver::condensed, 2, strain), &sum);
+  const auto pts = creep_test(sys, co, bench_cvode_factory(LinearSolver::condensed, 2, strain), &sum);
   const double wall = since(t0);
   ExplicitIntegrator ei(sys, [](double) { return 0.0; }, ExplicitOptions{0.9, 0.0});
   const double steps = 1e4 / ei.dt();

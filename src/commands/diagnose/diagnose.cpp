@@ -30,6 +30,7 @@
 #include "vedem/scenario/scenario.hpp"
 #include "vedem/core/version.hpp"
 #include "vedem/specimen/phases.hpp"
+#include "vedem/run/integrator_factory.hpp"
 
 namespace vedem {
 
@@ -673,27 +674,6 @@ DemAggregateRun dem_aggregate_run(const Specimen& specimen, const SystemOptions&
   return a;
 }
 
-IntegratorFactory time_domain_factory(const IntegratorSpec& spec, double strain) {
-  if (spec.kind == IntegratorKind::cvode) {
-    CvodeOptions o;
-    o.rtol = spec.rtol;
-    o.max_order = spec.max_order;
-    o.linear_solver =
-        spec.linear_solver == LinearSolverKind::klu ? LinearSolver::klu : LinearSolver::condensed;
-    o.validate();
-    return [o, strain](const DemSystem& s, PlateInput in) {
-      return std::make_unique<CvodeIntegrator>(s, std::move(in),
-                                               scales_for_plate_test(s, strain, o));
-    };
-  }
-  ExplicitOptions o;
-  o.safety = spec.safety;
-  o.validate();
-  return [o](const DemSystem& s, PlateInput in) {
-    return std::make_unique<ExplicitIntegrator>(s, std::move(in), o);
-  };
-}
-
 // The scenario's time-domain integrator against the exact answer on the baseline's Tref isotherm.
 DemIntegrationCheck integration_check(const Scenario& sc, const Specimen& specimen,
                                       const SystemOptions& so, double alpha, const ExtendedModel& m,
@@ -730,7 +710,7 @@ DemIntegrationCheck integration_check(const Scenario& sc, const Specimen& specim
   dyn.fit_cycles = std::max(1, std::min(2, sc.test.cycles - 1));
   dyn.samples_per_cycle = sc.test.samples_per_cycle;
   dyn.validate();
-  const IntegratorFactory make = time_domain_factory(sc.integrator, sc.test.strain);
+  const IntegratorFactory make = integrator_factory(sc.integrator, sc.test.strain);
   calibrate::ErrorAccumulator acc;
   for (double f : c.freq_Hz) {
     const FrequencyPoint exact = frequency_point_exact(sys, f, sc.integrator.inertia);

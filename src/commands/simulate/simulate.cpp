@@ -32,6 +32,8 @@
 #include "vedem/core/version.hpp"
 #include "vedem/run/work_queue.hpp"
 #include "vedem/specimen/specimen_stats.hpp"
+#include "vedem/run/integrator_json.hpp"
+#include "vedem/run/integrator_factory.hpp"
 
 namespace vedem {
 
@@ -50,33 +52,6 @@ double thread_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-json counters_json(const IntegratorSummary& s) {
-  return {{"integrator", s.integrator},     {"linear_solver", s.linear_solver}, {"steps", s.steps},
-          {"rhs_evals", s.rhs_evals},       {"jac_evals", s.jac_evals},         {"factorizations", s.factorizations},
-          {"newton_iters", s.newton_iters}, {"newton_conv_fails", s.newton_conv_fails},
-          {"error_test_fails", s.error_test_fails}, {"last_order", s.last_order}, {"last_step_s", s.last_step_s},
-          {"dt_s", s.dt_s},                 {"mass_scale", s.mass_scale},       {"wall_s", s.wall_s}};
-}
-
-// strain: the test's strain amplitude (creep: an estimate), which sets CVODE's tolerance scales
-// through scales_for_plate_test on the system each run is given.
-IntegratorFactory make_factory(const IntegratorSpec& spec, double strain) {
-  if (spec.kind == IntegratorKind::cvode) {
-    CvodeOptions o;
-    o.rtol = spec.rtol;
-    o.max_order = spec.max_order;
-    o.linear_solver = spec.linear_solver == LinearSolverKind::klu ? LinearSolver::klu : LinearSolver::condensed;
-    o.validate();
-    return [o, strain](const DemSystem& s, PlateInput in) {
-      return std::make_unique<CvodeIntegrator>(s, std::move(in), scales_for_plate_test(s, strain, o));
-    };
-  }
-  ExplicitOptions o;
-  o.safety = spec.safety;
-  o.validate();
-  return [o](const DemSystem& s, PlateInput in) { return std::make_unique<ExplicitIntegrator>(s, std::move(in), o); };
 }
 
 std::string particles_vtk(const Specimen& sp, const std::vector<Vec3>& u, const std::vector<std::array<double, 6>>& sig,
@@ -415,7 +390,7 @@ Study::Study(const Scenario& sc, std::string out_dir, std::string label, const S
       const double strain_scale = sc.test.kind == TestKind::creep
                                       ? *sc.test.stress_Pa * macro.model.creep_compliance(*sc.test.duration_s)
                                       : sc.test.strain;
-      factories_.push_back(make_factory(sc.integrator, strain_scale));
+      factories_.push_back(integrator_factory(sc.integrator, strain_scale));
     }
   dyn_.strain = sc.test.strain;
   dyn_.ramp_cycles = sc.test.ramp_cycles;
@@ -570,21 +545,7 @@ void Study::flush(const std::string& status) {
     ++done;
     if (time_domain_ && r.contains("counters")) {
       const json& c = r["counters"];
-      IntegratorSummary s;
-      s.integrator = c["integrator"];
-      s.linear_solver = c["linear_solver"];
-      s.steps = c["steps"];
-      s.rhs_evals = c["rhs_evals"];
-      s.jac_evals = c["jac_evals"];
-      s.factorizations = c["factorizations"];
-      s.newton_iters = c["newton_iters"];
-      s.newton_conv_fails = c["newton_conv_fails"];
-      s.error_test_fails = c["error_test_fails"];
-      s.last_order = c["last_order"];
-      s.last_step_s = c["last_step_s"];
-      s.dt_s = c["dt_s"];
-      s.mass_scale = c["mass_scale"];
-      s.wall_s = c["wall_s"];
+      const IntegratorSummary s = integrator_summary_from_json(c);
       add_integrator_counters(total, s);
     }
     const std::string sv = (ensemble_ ? std::to_string(items_[i].seed) + "," : std::string()) +
@@ -608,7 +569,7 @@ void Study::flush(const std::string& status) {
   }
   j_["work"]["finished"] = done;
   j_["failed_items"] = failed;
-  j_["integrator_totals"] = time_domain_ ? counters_json(total) : json({{"integrator", "frequency"}, {"steps", 0}});
+  j_["integrator_totals"] = time_domain_ ? integrator_summary_to_json(total) : json({{"integrator", "frequency"}, {"steps", 0}});
   if (ensemble_) {
     // Per temperature and frequency (or output time): the spread over the specimens that finished it.
     std::ostringstream ec;
@@ -734,12 +695,12 @@ std::string Study::work(std::size_t idx) {
       if (ensemble_) e["seed"] = w.seed;
       if (delta_scales_) e["delta_for_macro"] = delta_ * mG / p.modulus_Pa;
       if (time_domain_) {
-        e["counters"] = counters_json(p.summary);
+        e["counters"] = integrator_summary_to_json(p.summary);
         e["cycles_used"] = p.cycles_used;
         e["cycle_amplitude_change"] = p.cycle_amplitude_change;
         e["cycle_phase_change_deg"] = p.cycle_phase_change_deg;
         e["steady"] = p.steady;
-        r["counters"] = counters_json(p.summary);
+        r["counters"] = integrator_summary_to_json(p.summary);
       }
       entries.push_back(e);
     } else {
@@ -773,7 +734,7 @@ std::string Study::work(std::size_t idx) {
         if (ensemble_) e["seed"] = w.seed;
         entries.push_back(e);
       }
-      r["counters"] = counters_json(s);
+      r["counters"] = integrator_summary_to_json(s);
     }
     r["status"] = "ok";
     r["entries"] = entries;

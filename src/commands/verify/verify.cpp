@@ -23,6 +23,7 @@
 #include "vedem/io/csv.hpp"
 #include "vedem/rheology/prony.hpp"
 #include "vedem/core/version.hpp"
+#include "vedem/run/integrator_factory.hpp"
 
 namespace vedem {
 
@@ -33,10 +34,6 @@ std::vector<double> log_grid(double lo, double hi, int per_decade) {
   const int n = static_cast<int>(std::lround(std::log10(hi / lo) * per_decade));
   for (int k = 0; k <= n; ++k) v.push_back(lo * std::pow(10.0, static_cast<double>(k) / per_decade));
   return v;
-}
-
-IntegratorFactory cvode(const CvodeOptions& o) {
-  return [o](const DemSystem& s, PlateInput in) { return std::make_unique<CvodeIntegrator>(s, std::move(in), o); };
 }
 
 // A Burgers set of the size a fit to a mastic near 30 C gives (glassy 3e8 Pa, Maxwell time 0.033 s,
@@ -120,7 +117,7 @@ double cvode_dsr_case(double* modulus_error) {
   base.rtol = 1e-6;
   base.linear_solver = LinearSolver::condensed;
   const FrequencyPoint exact = frequency_point_exact(sys, f, true);
-  const FrequencyPoint p = frequency_point_time(sys, f, opt, cvode(scales_for_plate_test(sys, opt.strain, base)));
+  const FrequencyPoint p = frequency_point_time(sys, f, opt, cvode_factory(scales_for_plate_test(sys, opt.strain, base)));
   *modulus_error = std::abs(p.modulus_Pa / exact.modulus_Pa - 1.0);
   return std::abs(p.phase_deg - exact.phase_deg);
 }
@@ -140,7 +137,7 @@ double creep_case() {
   CvodeOptions base;
   base.rtol = 1e-6;
   base.max_order = 2;  // A-stable: the lightly damped plate mode sits near the imaginary axis
-  const auto h = creep_test(loaded, opt, cvode(scales_for_plate_test(loaded, opt.stress_Pa / (c * law.glassy_modulus_Pa()), base)));
+  const auto h = creep_test(loaded, opt, cvode_factory(scales_for_plate_test(loaded, opt.stress_Pa / (c * law.glassy_modulus_Pa()), base)));
   double worst = 0.0;
   for (const auto& p : h) {
     const double expected =
@@ -164,7 +161,7 @@ double relaxation_case() {
   CvodeOptions base;
   base.rtol = 1e-6;
   base.max_order = 2;
-  const auto h = relaxation_test(sys, opt, cvode(scales_for_plate_test(sys, opt.strain, base)));
+  const auto h = relaxation_test(sys, opt, cvode_factory(scales_for_plate_test(sys, opt.strain, base)));
   double worst = 0.0;
   for (const auto& p : h) {
     const double expected = c * ramp_convolution([&](double s) { return G.relaxation_modulus_Pa(s); }, p.t_s, opt.ramp_s);
@@ -185,9 +182,7 @@ double explicit_order_case() {
   for (double safety : {0.8, 0.4, 0.2}) {
     ExplicitOptions eo;
     eo.safety = safety;
-    const FrequencyPoint p = frequency_point_time(sys, f, DynamicTestOptions{}, [eo](const DemSystem& s, PlateInput in) {
-      return std::make_unique<ExplicitIntegrator>(s, std::move(in), eo);
-    });
+    const FrequencyPoint p = frequency_point_time(sys, f, DynamicTestOptions{}, explicit_factory(eo));
     err.push_back(std::abs(p.phase_deg - exact.phase_deg));
     steps.push_back(static_cast<double>(p.summary.steps));
   }
