@@ -6,24 +6,19 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/timing.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/csv.hpp"
 
 namespace vedem::calibrate {
 
 namespace {
-
-constexpr double kDeg = kPi / 180.0;
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // "burgers" -> 1, "gk:N" -> N, "gk" / "auto" -> 0 (select).
 int parse_model(const std::string& m) {
@@ -54,11 +49,14 @@ void FitOptions::validate() const {
   if (replicate_policy != "scale" && replicate_policy != "exclude")
     throw Error("replicate_policy = '" + replicate_policy + "' must be scale or exclude");
   if (!modulus.empty() && modulus != "shear" && modulus != "axial")
-    throw Error("modulus = '" + modulus + "' must be shear, axial or empty (whatever the data hold)");
+    throw Error("modulus = '" + modulus +
+                "' must be shear, axial or empty (whatever the data hold)");
   if (Tref_C) require_finite("Tref_C", *Tref_C);
-  if (N_max < 0 || N_max > 60) throw Error("N_max = " + std::to_string(N_max) + " must be in 0..60");
+  if (N_max < 0 || N_max > 60)
+    throw Error("N_max = " + std::to_string(N_max) + " must be in 0..60");
   for (int r : replicates)
-    if (r < 1) throw Error("replicates: " + std::to_string(r) + " must be a positive replicate number");
+    if (r < 1)
+      throw Error("replicates: " + std::to_string(r) + " must be a positive replicate number");
   require_positive_finite("vgp_tolerance_deg", vgp_tolerance_deg);
   replicate_options.validate();
   master_options.validate();
@@ -82,7 +80,8 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   if (opt.modulus.empty()) {
     if (kinds.size() > 1)
       throw Error(data.source + ": material '" + r.material +
-                  "' has both shear (Gstar_Pa) and axial (Estar_Pa) rows; choose one (modulus = shear | axial)");
+                  "' has both shear (Gstar_Pa) and axial (Estar_Pa) rows; choose one (modulus = "
+                  "shear | axial)");
     kind = static_cast<ModulusKind>(*kinds.begin());
   } else {
     kind = opt.modulus == "shear" ? ModulusKind::shear : ModulusKind::axial;
@@ -103,7 +102,8 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   std::vector<int> reps = opt.replicates.empty() ? all_reps : opt.replicates;
   for (int x : reps)
     if (std::find(all_reps.begin(), all_reps.end(), x) == all_reps.end())
-      throw Error(data.source + ": material '" + r.material + "' has no replicate " + std::to_string(x));
+      throw Error(data.source + ": material '" + r.material + "' has no replicate " +
+                  std::to_string(x));
   auto fitted_rep = [&](int x) { return std::find(reps.begin(), reps.end(), x) != reps.end(); };
 
   // Disagreeing replicates that enter the fit together with their reference are handled.
@@ -120,7 +120,8 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
         << format_value(c.T_C) << " C by |G*| factor " << fmt("%.3f", c.factor) << " and phase "
         << fmt("%+.2f", c.phase_offset_deg) << " deg";
     if (h.action == "scaled")
-      why << "; its |G*| is divided by " << fmt("%.3f", c.factor) << " (a per-replicate vertical factor)";
+      why << "; its |G*| is divided by " << fmt("%.3f", c.factor)
+          << " (a per-replicate vertical factor)";
     else
       why << "; left out of the fit";
     h.reason = why.str();
@@ -158,7 +159,8 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
     r.points.push_back(fp);
   }
   if (inertia > 0)
-    r.notes.push_back(std::to_string(inertia) + " inertia-affected point(s) (phase > 90 deg) left out of the fit");
+    r.notes.push_back(std::to_string(inertia) +
+                      " inertia-affected point(s) (phase > 90 deg) left out of the fit");
 
   std::map<double, Isotherm> iso_map;
   for (const auto& p : r.points)
@@ -167,7 +169,8 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
       I.T_C = p.T_C;
       I.points.push_back(IsothermPoint{p.omega_rad_s, p.modulus_Pa, p.phase_deg});
     }
-  if (iso_map.empty()) throw Error(data.source + ": material '" + r.material + "': no points left to fit");
+  if (iso_map.empty())
+    throw Error(data.source + ": material '" + r.material + "': no points left to fit");
   std::vector<Isotherm> iso;
   for (auto& [T, I] : iso_map) iso.push_back(I);
 
@@ -176,12 +179,14 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   std::vector<double> Ts, la, lb;
   if (opt.shift == "none") {
     if (iso.size() != 1)
-      throw Error(data.source + ": material '" + r.material + "' has " + std::to_string(iso.size()) +
+      throw Error(data.source + ": material '" + r.material + "' has " +
+                  std::to_string(iso.size()) +
                   " temperatures; shift = none fits one only (use free, wlf or arrhenius)");
     const double T = iso[0].T_C;
     if (opt.Tref_C && *opt.Tref_C != T)
-      throw Error("Tref_C = " + format_value(*opt.Tref_C) + " must be the data's only temperature " +
-                  format_value(T) + " C when shift = none");
+      throw Error("Tref_C = " + format_value(*opt.Tref_C) +
+                  " must be the data's only temperature " + format_value(T) +
+                  " C when shift = none");
     r.shift = ShiftFunction::none(T);
     Ts = {T};
     la = {0.0};
@@ -214,21 +219,24 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
       try {
         r.shift = ShiftFunction::table(Ts, la);
       } catch (const Error& e) {
-        throw Error(data.source + ": material '" + r.material +
-                    "': the free shift factors do not fall steadily with temperature, so TTS does not "
-                    "hold for these data (" + std::string(e.what()) + ")");
+        throw Error(
+            data.source + ": material '" + r.material +
+            "': the free shift factors do not fall steadily with temperature, so TTS does not "
+            "hold for these data (" +
+            std::string(e.what()) + ")");
       }
     } else if (opt.shift == "wlf") {
       if (!r.wlf) throw Error(data.source + ": material '" + r.material + "': " + r.wlf_error);
       r.shift = r.wlf->function;
     } else {
-      if (!r.arrhenius) throw Error(data.source + ": material '" + r.material + "': " + r.arrhenius_error);
+      if (!r.arrhenius)
+        throw Error(data.source + ": material '" + r.material + "': " + r.arrhenius_error);
       r.shift = r.arrhenius->function;
     }
     for (const auto& pr : mc.pairs)
       if (!pr.note.empty())
-        r.notes.push_back("isotherms " + format_value(pr.T_cold_C) + " and " + format_value(pr.T_warm_C) +
-                          " C: " + pr.note);
+        r.notes.push_back("isotherms " + format_value(pr.T_cold_C) + " and " +
+                          format_value(pr.T_warm_C) + " C: " + pr.note);
     if (opt.vertical) r.vertical = io::VerticalShift{Ts, lb};
     r.vgp = van_gurp_palmen(iso, opt.vertical ? lb : std::vector<double>{}, opt.vgp_tolerance_deg);
     if (!r.vgp->acceptable) r.notes.push_back(r.vgp->verdict);
@@ -249,22 +257,30 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   fo.objective = parse_objective(opt.objective);
   const int N = parse_model(opt.model);
   // The noise floor of the model-size selection: the replicate scatter (0 without replicates).
-  const double sigma_lnG = r.replicates.has_replicates ? r.replicates.sigma_log10G * std::log(10.0) : 0.0;
-  const double sigma_phi_rad = r.replicates.has_replicates ? r.replicates.sigma_phase_deg * kDeg : 0.0;
+  const double sigma_lnG =
+      r.replicates.has_replicates ? r.replicates.sigma_log10G * std::log(10.0) : 0.0;
+  const double sigma_phi_rad =
+      r.replicates.has_replicates ? r.replicates.sigma_phase_deg * kRadPerDeg : 0.0;
   if (N == 0) {
     ModelSelection sel = select_gk(mp, opt.N_max, sigma_lnG, sigma_phi_rad, fo);
     r.fit = std::move(sel.best);
     r.selection = std::move(sel.report);
-    r.model_choice = std::string(r.fit.model.kind()) + " N = " + std::to_string(r.fit.model.kelvin_count()) +
-                     " (" + opt.model + ": grid size " +
-                     std::to_string(r.selection.candidates[static_cast<std::size_t>(r.selection.chosen)].grid_size) +
-                     " chosen by BIC)";
+    r.model_choice =
+        std::string(r.fit.model.kind()) + " N = " + std::to_string(r.fit.model.kelvin_count()) +
+        " (" + opt.model + ": grid size " +
+        std::to_string(
+            r.selection.candidates[static_cast<std::size_t>(r.selection.chosen)].grid_size) +
+        " chosen by BIC)";
   } else {
     r.fit = N == 1 ? fit_burgers(mp, fo) : fit_gk(mp, N, fo);
-    r.model_choice = std::string(r.fit.model.kind()) + " N = " + std::to_string(r.fit.model.kelvin_count()) +
-                     " (" + opt.model + ", as asked" +
-                     (static_cast<int>(r.fit.model.kelvin_count()) < N ? "; NNLS dropped " +
-                      std::to_string(N - static_cast<int>(r.fit.model.kelvin_count())) + " element(s)" : std::string()) + ")";
+    r.model_choice =
+        std::string(r.fit.model.kind()) + " N = " + std::to_string(r.fit.model.kelvin_count()) +
+        " (" + opt.model + ", as asked" +
+        (static_cast<int>(r.fit.model.kelvin_count()) < N
+             ? "; NNLS dropped " +
+                   std::to_string(N - static_cast<int>(r.fit.model.kelvin_count())) + " element(s)"
+             : std::string()) +
+        ")";
     r.selection.criterion = "none (model given)";
     r.selection.candidates.push_back(selection_candidate(r.fit, N));
     r.selection.chosen = 0;
@@ -279,10 +295,13 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
       }
     int ref = 0;
     for (std::size_t i = 0; i < Ts.size(); ++i)
-      if (std::abs(Ts[i] - r.master->Tref_C) < std::abs(Ts[static_cast<std::size_t>(ref)] - r.master->Tref_C)) ref = static_cast<int>(i);
+      if (std::abs(Ts[i] - r.master->Tref_C) <
+          std::abs(Ts[static_cast<std::size_t>(ref)] - r.master->Tref_C))
+        ref = static_cast<int>(i);
     auto falls = [&](const JointFit& f) {
       bool monotone = true;
-      for (std::size_t i = 1; i < Ts.size(); ++i) monotone = monotone && f.log10_aT[i] < f.log10_aT[i - 1];
+      for (std::size_t i = 1; i < Ts.size(); ++i)
+        monotone = monotone && f.log10_aT[i] < f.log10_aT[i - 1];
       return monotone;
     };
     JointFit jf = refine_with_shifts(sp, r.model, la, lb, ref, opt.vertical, fo);
@@ -297,7 +316,7 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
           const auto g = static_cast<std::size_t>(q.group);
           const auto J = f.fit.model.compliance(std::pow(10.0, f.log10_aT[g]) * q.omega_rad_s);
           const double dl = std::log(std::pow(10.0, f.log10_bT[g]) / std::abs(J) / q.modulus_Pa);
-          const double dp = std::atan2(-J.imag(), J.real()) - q.phase_deg * kDeg;
+          const double dp = std::atan2(-J.imag(), J.real()) - q.phase_deg * kRadPerDeg;
           rssG += dl * dl;
           rssP += dp * dp;
         }
@@ -313,10 +332,11 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
       const int g0 = r.selection.candidates[static_cast<std::size_t>(r.selection.chosen)].grid_size;
       const int g_max = selection_grid_limit(mp, opt.N_max);
       const int patience = 3;
-      js.criterion = "the BIC of the selection above, on the joint fits (model and shifts refined together; "
-                     "the shift parameters are the same for every N), scanned from grid size " +
-                     std::to_string(g0) + " up and down within 1.." + std::to_string(g_max) + ", stopping after " +
-                     std::to_string(patience) + " sizes without improvement";
+      js.criterion =
+          "the BIC of the selection above, on the joint fits (model and shifts refined together; "
+          "the shift parameters are the same for every N), scanned from grid size " +
+          std::to_string(g0) + " up and down within 1.." + std::to_string(g_max) +
+          ", stopping after " + std::to_string(patience) + " sizes without improvement";
       js.candidates.push_back(candidate(g0, jf));
       js.chosen = 0;
       JointFit best = jf;
@@ -327,10 +347,12 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
           for (const auto& q : sp) {
             const auto k = static_cast<std::size_t>(q.group);
             red.push_back(MasterPoint{std::pow(10.0, best.log10_aT[k]) * q.omega_rad_s,
-                                      q.modulus_Pa / std::pow(10.0, best.log10_bT[k]), q.phase_deg});
+                                      q.modulus_Pa / std::pow(10.0, best.log10_bT[k]),
+                                      q.phase_deg});
           }
           const ModelFit start = g == 1 ? fit_burgers(red, fo) : fit_gk(red, g, fo);
-          JointFit f = refine_with_shifts(sp, start.model, best.log10_aT, best.log10_bT, ref, opt.vertical, fo);
+          JointFit f = refine_with_shifts(sp, start.model, best.log10_aT, best.log10_bT, ref,
+                                          opt.vertical, fo);
           if (!falls(f)) {
             ++since;
             continue;
@@ -346,8 +368,9 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
         }
       }
       jf = std::move(best);
-      r.model_choice += "; N chosen again by BIC on the joint fits: " + std::string(jf.fit.model.kind()) +
-                        " N = " + std::to_string(jf.fit.model.kelvin_count());
+      r.model_choice +=
+          "; N chosen again by BIC on the joint fits: " + std::string(jf.fit.model.kind()) +
+          " N = " + std::to_string(jf.fit.model.kelvin_count());
     }
     if (monotone) {
       r.fit = jf.fit;
@@ -356,10 +379,13 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
       lb = jf.log10_bT;
       r.shift = ShiftFunction::table(Ts, la);
       if (opt.vertical) r.vertical = io::VerticalShift{Ts, lb};
-      r.notes.push_back("shift factors refined jointly with the model (the model-free ones are in the master curve)");
+      r.notes.push_back(
+          "shift factors refined jointly with the model (the model-free ones are in the master "
+          "curve)");
     } else {
-      r.notes.push_back("joint refinement of the shifts gave shift factors that do not fall with temperature; "
-                        "kept the model-free shifts and the model fitted to them");
+      r.notes.push_back(
+          "joint refinement of the shifts gave shift factors that do not fall with temperature; "
+          "kept the model-free shifts and the model fitted to them");
     }
   }
   r.timings.model_fit_s = seconds_since(t0);
@@ -370,11 +396,13 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
     for (double b : r.vertical->log10_bT) bmax = std::max(bmax, std::abs(b));
     const double phys = std::log10((Ts.back() + kZeroCelsius_K) / (Ts.front() + kZeroCelsius_K));
     if (bmax > phys)
-      r.notes.push_back("vertical shift factors reach 10^" + fmt("%.2f", bmax) + " = " +
-                        fmt("%.3g", std::pow(10.0, bmax)) +
-                        ", beyond the density-temperature factor T rho / (Tref rho_ref) (at most 10^" +
-                        fmt("%.2f", phys) + " over these temperatures): they absorb the isotherms' "
-                        "phase mismatch at equal |G*| (van Gurp-Palmen) rather than a physical vertical shift");
+      r.notes.push_back(
+          "vertical shift factors reach 10^" + fmt("%.2f", bmax) + " = " +
+          fmt("%.3g", std::pow(10.0, bmax)) +
+          ", beyond the density-temperature factor T rho / (Tref rho_ref) (at most 10^" +
+          fmt("%.2f", phys) +
+          " over these temperatures): they absorb the isotherms' "
+          "phase mismatch at equal |G*| (van Gurp-Palmen) rather than a physical vertical shift");
   }
 
   // ---- errors at the data's own temperatures
@@ -385,14 +413,15 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
     p.bT = std::pow(10.0, log10_bT_at(p.T_C));
     const auto J = r.model.compliance(p.aT * p.omega_rad_s);
     p.modulus_fit_Pa = p.bT / std::abs(J);
-    p.phase_fit_deg = std::atan2(-J.imag(), J.real()) / kDeg;
+    p.phase_fit_deg = std::atan2(-J.imag(), J.real()) / kRadPerDeg;
     if (!p.used) continue;
     perT[p.T_C].add(p.modulus_Pa, p.modulus_fit_Pa, p.phase_deg, p.phase_fit_deg);
     all.add(p.modulus_Pa, p.modulus_fit_Pa, p.phase_deg, p.phase_fit_deg);
   }
   r.overall = all.summary();
   for (const auto& [T, acc] : perT)
-    r.per_temperature.push_back(TemperatureErrors{T, r.shift.log10_aT(T), log10_bT_at(T), acc.summary()});
+    r.per_temperature.push_back(
+        TemperatureErrors{T, r.shift.log10_aT(T), log10_bT_at(T), acc.summary()});
   r.timings.total_s = seconds_since(t_start);
   return r;
 }
@@ -400,9 +429,11 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
 std::string FitResult::summary() const {
   std::ostringstream o;
   o << "material '" << material << "' (" << modulus << ", " << source << ")\n";
-  o << "  model: " << model_choice << "; objective " << options.objective << "; " << fit.optimizer << "\n";
+  o << "  model: " << model_choice << "; objective " << options.objective << "; " << fit.optimizer
+    << "\n";
   if (master) {
-    o << "  shift: " << options.shift << (options.vertical ? " + vertical" : "") << ", Tref " << format_value(master->Tref_C) << " C\n";
+    o << "  shift: " << options.shift << (options.vertical ? " + vertical" : "") << ", Tref "
+      << format_value(master->Tref_C) << " C\n";
     if (wlf) o << "    " << wlf->text() << "\n";
     if (arrhenius) o << "    " << arrhenius->text() << "\n";
     if (vgp) o << "    " << vgp->verdict << "\n";
@@ -414,21 +445,24 @@ std::string FitResult::summary() const {
   o << "  errors overall: " << overall.text() << "\n";
   for (const auto& t : per_temperature)
     o << "    " << fmt("%6.1f", t.T_C) << " C  log10 aT " << fmt("%+7.3f", t.log10_aT)
-      << (vertical ? "  log10 bT " + fmt("%+6.3f", t.log10_bT) : std::string()) << "  " << t.errors.text() << "\n";
+      << (vertical ? "  log10 bT " + fmt("%+6.3f", t.log10_bT) : std::string()) << "  "
+      << t.errors.text() << "\n";
   auto list = [&](const char* what, const SelectionReport& sr) {
     if (sr.candidates.size() <= 1) return;
     o << "  " << what << ": " << sr.criterion << "\n   ";
     for (std::size_t i = 0; i < sr.candidates.size(); ++i) {
       const auto& c = sr.candidates[i];
-      o << " N" << c.N << ":" << fmt("%.1f", c.bic) << (static_cast<int>(i) == sr.chosen ? "*" : "");
+      o << " N" << c.N << ":" << fmt("%.1f", c.bic)
+        << (static_cast<int>(i) == sr.chosen ? "*" : "");
     }
     o << "\n";
   };
   list("selection", selection);
   list("selection on the joint fits", joint_selection);
   for (const auto& n : notes) o << "  note: " << n << "\n";
-  o << "  time: " << fmt("%.2f", timings.total_s) << " s (replicates " << fmt("%.3f", timings.replicates_s)
-    << ", master curve " << fmt("%.3f", timings.master_curve_s) << ", model " << fmt("%.2f", timings.model_fit_s) << ")\n";
+  o << "  time: " << fmt("%.2f", timings.total_s) << " s (replicates "
+    << fmt("%.3f", timings.replicates_s) << ", master curve " << fmt("%.3f", timings.master_curve_s)
+    << ", model " << fmt("%.2f", timings.model_fit_s) << ")\n";
   return o.str();
 }
 
@@ -546,8 +580,11 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
                              {"estimated_from_polynomials", r.master->sigma_estimated}};
   }
   shift["wlf"] = r.wlf ? shift_fit_json(*r.wlf) : json({{"error", r.wlf_error}});
-  shift["arrhenius"] = r.arrhenius ? shift_fit_json(*r.arrhenius) : json({{"error", r.arrhenius_error}});
-  shift["vertical"] = r.vertical ? json({{"T_C", r.vertical->T_C}, {"log10_bT", r.vertical->log10_bT}}) : json(nullptr);
+  shift["arrhenius"] =
+      r.arrhenius ? shift_fit_json(*r.arrhenius) : json({{"error", r.arrhenius_error}});
+  shift["vertical"] = r.vertical
+                          ? json({{"T_C", r.vertical->T_C}, {"log10_bT", r.vertical->log10_bT}})
+                          : json(nullptr);
   j["shift"] = shift;
 
   if (r.vgp) {
@@ -558,8 +595,11 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
     v["verdict"] = r.vgp->verdict;
     v["pairs"] = json::array();
     for (const auto& p : r.vgp->pairs)
-      v["pairs"].push_back({{"T_cold_C", p.T_cold_C}, {"T_warm_C", p.T_warm_C}, {"overlap", p.overlap},
-                            {"rms_deg", p.rms_deg}, {"max_deg", p.max_deg}});
+      v["pairs"].push_back({{"T_cold_C", p.T_cold_C},
+                            {"T_warm_C", p.T_warm_C},
+                            {"overlap", p.overlap},
+                            {"rms_deg", p.rms_deg},
+                            {"max_deg", p.max_deg}});
     j["van_gurp_palmen"] = v;
   } else {
     j["van_gurp_palmen"] = nullptr;
@@ -578,21 +618,34 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
   rep["phase_tolerance_deg"] = R.options.phase_tolerance_deg;
   rep["comparisons"] = json::array();
   for (const auto& c : R.comparisons)
-    rep["comparisons"].push_back({{"T_C", c.T_C}, {"rep", c.rep}, {"reference_rep", c.reference_rep},
-                                  {"n", c.n}, {"factor", c.factor}, {"factor_min", c.factor_min},
-                                  {"factor_max", c.factor_max}, {"phase_offset_deg", c.phase_offset_deg},
+    rep["comparisons"].push_back({{"T_C", c.T_C},
+                                  {"rep", c.rep},
+                                  {"reference_rep", c.reference_rep},
+                                  {"n", c.n},
+                                  {"factor", c.factor},
+                                  {"factor_min", c.factor_min},
+                                  {"factor_max", c.factor_max},
+                                  {"phase_offset_deg", c.phase_offset_deg},
                                   {"modulus_disagrees", c.modulus_disagrees},
                                   {"phase_disagrees", c.phase_disagrees}});
   rep["findings"] = json::array();
   for (const auto& f : R.findings)
-    rep["findings"].push_back({{"rep", f.rep}, {"reference_rep", f.reference_rep}, {"T_C", f.T_C},
-                               {"factor_min", f.factor_min}, {"factor_max", f.factor_max},
-                               {"point_factor_min", f.point_factor_min}, {"point_factor_max", f.point_factor_max},
+    rep["findings"].push_back({{"rep", f.rep},
+                               {"reference_rep", f.reference_rep},
+                               {"T_C", f.T_C},
+                               {"factor_min", f.factor_min},
+                               {"factor_max", f.factor_max},
+                               {"point_factor_min", f.point_factor_min},
+                               {"point_factor_max", f.point_factor_max},
                                {"phase_offset_min_deg", f.phase_offset_min_deg},
-                               {"phase_offset_max_deg", f.phase_offset_max_deg}, {"text", f.text}});
+                               {"phase_offset_max_deg", f.phase_offset_max_deg},
+                               {"text", f.text}});
   rep["handling"] = json::array();
   for (const auto& h : r.replicate_handling)
-    rep["handling"].push_back({{"rep", h.rep}, {"T_C", h.T_C}, {"factor", h.factor}, {"action", h.action},
+    rep["handling"].push_back({{"rep", h.rep},
+                               {"T_C", h.T_C},
+                               {"factor", h.factor},
+                               {"action", h.action},
                                {"reason", h.reason}});
   j["replicates"] = rep;
 
@@ -604,19 +657,28 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
     sel["candidates"] = json::array();
     for (std::size_t i = 0; i < sr.candidates.size(); ++i) {
       const auto& c = sr.candidates[i];
-      sel["candidates"].push_back({{"grid_size", c.grid_size}, {"N", c.N}, {"k", c.k}, {"objective", c.objective},
-                                   {"rss_log", c.rss_log}, {"chi2", c.chi2}, {"bic", c.bic},
+      sel["candidates"].push_back({{"grid_size", c.grid_size},
+                                   {"N", c.N},
+                                   {"k", c.k},
+                                   {"objective", c.objective},
+                                   {"rss_log", c.rss_log},
+                                   {"chi2", c.chi2},
+                                   {"bic", c.bic},
                                    {"chosen", static_cast<int>(i) == sr.chosen},
-                                   {"errors", errors_json(c.errors)}, {"seconds", c.seconds}});
+                                   {"errors", errors_json(c.errors)},
+                                   {"seconds", c.seconds}});
     }
     return sel;
   };
   j["selection"] = selection_json(r.selection);
-  if (!r.joint_selection.candidates.empty()) j["selection_joint"] = selection_json(r.joint_selection);
+  if (!r.joint_selection.candidates.empty())
+    j["selection_joint"] = selection_json(r.joint_selection);
 
   json err;
-  err["definition"] = "seed 002: mean relative error of |G*| and of phase (%), and mean absolute phase error (deg), "
-                      "against the data at their own temperatures";
+  err["definition"] =
+      "seed 002: mean relative error of |G*| and of phase (%), and mean absolute phase error "
+      "(deg), "
+      "against the data at their own temperatures";
   err["overall"] = errors_json(r.overall);
   err["per_temperature"] = json::array();
   for (const auto& t : r.per_temperature) {
@@ -627,8 +689,10 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
     err["per_temperature"].push_back(e);
   }
   j["errors"] = err;
-  j["timings_s"] = {{"replicates", r.timings.replicates_s}, {"master_curve", r.timings.master_curve_s},
-                    {"model_fit", r.timings.model_fit_s}, {"total", r.timings.total_s}};
+  j["timings_s"] = {{"replicates", r.timings.replicates_s},
+                    {"master_curve", r.timings.master_curve_s},
+                    {"model_fit", r.timings.model_fit_s},
+                    {"total", r.timings.total_s}};
   j["notes"] = r.notes;
   io::write_file_atomic((d / "fit.json").string(), j.dump(2) + "\n");
 
@@ -640,10 +704,10 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
     c << io::csv_field(r.material) << "," << p.rep << "," << io::csv_number(p.T_C) << ","
       << io::csv_number(p.omega_rad_s / (2.0 * kPi)) << "," << io::csv_number(p.omega_rad_s) << ","
       << io::csv_number(p.aT) << "," << io::csv_number(p.bT) << ","
-      << io::csv_number(p.aT * p.omega_rad_s / (2.0 * kPi)) << "," << io::csv_number(p.modulus_Pa) << ","
-      << io::csv_number(p.modulus_fit_Pa) << "," << io::csv_number(p.phase_deg) << ","
-      << io::csv_number(p.phase_fit_deg) << "," << (p.used ? 1 : 0) << "," << io::csv_field(p.note) << ","
-      << p.line << "\n";
+      << io::csv_number(p.aT * p.omega_rad_s / (2.0 * kPi)) << "," << io::csv_number(p.modulus_Pa)
+      << "," << io::csv_number(p.modulus_fit_Pa) << "," << io::csv_number(p.phase_deg) << ","
+      << io::csv_number(p.phase_fit_deg) << "," << (p.used ? 1 : 0) << "," << io::csv_field(p.note)
+      << "," << p.line << "\n";
   }
   io::write_file_atomic((d / "fit_points.csv").string(), c.str());
 }

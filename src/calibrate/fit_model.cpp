@@ -5,12 +5,13 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <nlopt.hpp>
 #include <sstream>
 
-#include <nlopt.hpp>
-
 #include "vedem/calibrate/nnls.hpp"
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/timing.hpp"
 
 namespace vedem::calibrate {
 
@@ -33,13 +34,11 @@ void ModelFitOptions::validate() const {
 
 namespace {
 
-constexpr double kDeg = kPi / 180.0;
-
 struct Prepared {
   const std::vector<MasterPoint>* pts = nullptr;
-  std::vector<double> w;          // reduced angular frequency (joint refinement: measured)
+  std::vector<double> w;            // reduced angular frequency (joint refinement: measured)
   std::vector<int> aT_par, bT_par;  // joint refinement: index of the point's ln aT / ln bT, or -1
-  std::size_t shift_params = 0;     // joint refinement: how many shift parameters follow the GK ones
+  std::size_t shift_params = 0;  // joint refinement: how many shift parameters follow the GK ones
   std::vector<cplx> G0, lnG0;
   std::vector<double> Gp0, Gpp0;
   double wmin = 0, wmax = 0;
@@ -61,7 +60,7 @@ Prepared prepare(const std::vector<MasterPoint>& pts) {
     require_positive_finite(at + "modulus_Pa", p.modulus_Pa);
     if (!(p.phase_deg > 0.0 && p.phase_deg <= 90.0))
       throw Error(at + "phase_deg = " + format_value(p.phase_deg) + " must be in (0, 90]");
-    const double phi = p.phase_deg * kDeg;
+    const double phi = p.phase_deg * kRadPerDeg;
     const cplx G = std::polar(p.modulus_Pa, phi);
     P.w.push_back(p.omega_r_rad_s);
     P.G0.push_back(G);
@@ -151,7 +150,9 @@ Eigen::VectorXd linear_solve(const Prepared& P, const std::vector<double>& tau, 
     const cplx iw(0.0, P.w[static_cast<std::size_t>(i)]);
     const cplx G0 = P.G0[static_cast<std::size_t>(i)];
     for (Eigen::Index j = 0; j < m; ++j) {
-      const cplx a = j == 0 ? cplx(1.0) : j == 1 ? 1.0 / iw : 1.0 / (1.0 + iw * tau[static_cast<std::size_t>(j - 2)]);
+      const cplx a = j == 0   ? cplx(1.0)
+                     : j == 1 ? 1.0 / iw
+                              : 1.0 / (1.0 + iw * tau[static_cast<std::size_t>(j - 2)]);
       if (obj == Objective::log) {
         const cplx q = a * G0;  // a / J0
         A(2 * i, j) = q.real();
@@ -176,7 +177,8 @@ Eigen::VectorXd linear_solve(const Prepared& P, const std::vector<double>& tau, 
 
 // Log-parameters from compliances; zero free spring/dashpot get a start far below the data's
 // compliance (the refinement may raise them); zero Kelvin elements are dropped.
-std::vector<double> to_params(const Prepared& P, const Eigen::VectorXd& x, const std::vector<double>& tau) {
+std::vector<double> to_params(const Prepared& P, const Eigen::VectorXd& x,
+                              const std::vector<double>& tau) {
   std::vector<double> p;
   p.push_back(std::log(x[0] > 0 ? x[0] : 1e-3 * P.Jmin));
   p.push_back(std::log(x[1] > 0 ? x[1] : 1e-3 * P.Fmin));
@@ -203,8 +205,8 @@ double nlopt_fn(unsigned n, const double* x, double* grad, void* data) {
 // Bounds of the GK log-parameters: compliances from 1e-6 of the smallest to 1e3 times the largest
 // of the data's (these only keep L-BFGS finite; a parameter at such a bound has no effect on the
 // fit), retardation times within tau_margin_decades of the data's range.
-void gk_bounds(const Prepared& P, std::size_t gk, const ModelFitOptions& opt, std::vector<double>& lo,
-               std::vector<double>& hi) {
+void gk_bounds(const Prepared& P, std::size_t gk, const ModelFitOptions& opt,
+               std::vector<double>& lo, std::vector<double>& hi) {
   const double big = std::log(1e3), small = std::log(1e-6);
   lo[0] = std::log(P.Jmin) + small;
   hi[0] = std::log(P.Jmax) + big;
@@ -221,7 +223,8 @@ void gk_bounds(const Prepared& P, std::size_t gk, const ModelFitOptions& opt, st
 
 // L-BFGS from p within [lo, hi]; p becomes the best point found (never worse than the start).
 double run_lbfgs(const Prepared& P, std::vector<double>& p, const std::vector<double>& lo,
-                 const std::vector<double>& hi, const ModelFitOptions& opt, int* evals, std::string* how) {
+                 const std::vector<double>& hi, const ModelFitOptions& opt, int* evals,
+                 std::string* how) {
   const std::size_t dim = p.size();
   for (std::size_t j = 0; j < dim; ++j) p[j] = std::min(hi[j], std::max(lo[j], p[j]));
   const std::vector<double> start = p;
@@ -237,11 +240,20 @@ double run_lbfgs(const Prepared& P, std::vector<double>& p, const std::vector<do
   try {
     const nlopt::result r = o.optimize(p, f);
     switch (r) {
-      case nlopt::FTOL_REACHED: *how = "converged (relative objective change below tolerance)"; break;
-      case nlopt::XTOL_REACHED: *how = "converged (parameter change below tolerance)"; break;
-      case nlopt::MAXEVAL_REACHED: *how = "stopped at the evaluation limit"; break;
-      case nlopt::SUCCESS: *how = "converged"; break;
-      default: *how = "stopped (nlopt result " + std::to_string(static_cast<int>(r)) + ")";
+      case nlopt::FTOL_REACHED:
+        *how = "converged (relative objective change below tolerance)";
+        break;
+      case nlopt::XTOL_REACHED:
+        *how = "converged (parameter change below tolerance)";
+        break;
+      case nlopt::MAXEVAL_REACHED:
+        *how = "stopped at the evaluation limit";
+        break;
+      case nlopt::SUCCESS:
+        *how = "converged";
+        break;
+      default:
+        *how = "stopped (nlopt result " + std::to_string(static_cast<int>(r)) + ")";
     }
   } catch (const nlopt::roundoff_limited&) {
     *how = "converged to round-off";
@@ -263,7 +275,8 @@ GKModel model_from_params(const std::vector<double>& p, std::size_t gk) {
     const double J = std::exp(p[k]), tau = std::exp(p[k + 1]);
     kel.push_back(KelvinElement{1.0 / J, tau / J});
   }
-  std::sort(kel.begin(), kel.end(), [](const KelvinElement& a, const KelvinElement& b) { return a.tau_s() < b.tau_s(); });
+  std::sort(kel.begin(), kel.end(),
+            [](const KelvinElement& a, const KelvinElement& b) { return a.tau_s() < b.tau_s(); });
   return GKModel(1.0 / std::exp(p[0]), 1.0 / std::exp(p[1]), std::move(kel));
 }
 
@@ -272,9 +285,9 @@ void score(ModelFit& fit, const std::vector<MasterPoint>& pts) {
   fit.rss_log = 0.0;
   for (const auto& pt : pts) {
     const cplx J = fit.model.compliance(pt.omega_r_rad_s);
-    const double Gf = 1.0 / std::abs(J), pf = std::atan2(-J.imag(), J.real()) / kDeg;
+    const double Gf = 1.0 / std::abs(J), pf = std::atan2(-J.imag(), J.real()) / kRadPerDeg;
     acc.add(pt.modulus_Pa, Gf, pt.phase_deg, pf);
-    const double dl = std::log(Gf / pt.modulus_Pa), dp = (pf - pt.phase_deg) * kDeg;
+    const double dl = std::log(Gf / pt.modulus_Pa), dp = (pf - pt.phase_deg) * kRadPerDeg;
     fit.rss_log += dl * dl + dp * dp;
   }
   fit.errors = acc.summary();
@@ -302,10 +315,6 @@ std::vector<double> grid(double wmin, double wmax, int N) {
   return tau;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 }  // namespace
 
 double gk_objective(const std::vector<MasterPoint>& points, const std::vector<double>& p,
@@ -320,7 +329,8 @@ double gk_objective(const std::vector<MasterPoint>& points, const std::vector<do
 ModelFit fit_gk(const std::vector<MasterPoint>& points, int N, const ModelFitOptions& opt) {
   opt.validate();
   const auto t0 = std::chrono::steady_clock::now();
-  if (N < 1) throw Error("GK fit: N = " + std::to_string(N) + " Kelvin elements must be at least 1");
+  if (N < 1)
+    throw Error("GK fit: N = " + std::to_string(N) + " Kelvin elements must be at least 1");
   if (N == 1) return fit_burgers(points, opt);
   const Prepared P = prepare(points);
   if (2 * points.size() < static_cast<std::size_t>(2 + 2 * N))
@@ -376,14 +386,15 @@ int selection_grid_limit(const std::vector<MasterPoint>& points, int N_max) {
   return std::max(1, std::min(N_max, static_cast<int>(points.size()) - 1));
 }
 
-BicValue selection_bic(double rss_lnG, double rss_phase_rad2, std::size_t n_points, int k, double sigma_lnG,
-                       double sigma_phi_rad) {
+BicValue selection_bic(double rss_lnG, double rss_phase_rad2, std::size_t n_points, int k,
+                       double sigma_lnG, double sigma_phi_rad) {
   const double n = static_cast<double>(n_points);
   const double sG2 = std::max({sigma_lnG * sigma_lnG, rss_lnG / n, 1e-300});
   const double sP2 = std::max({sigma_phi_rad * sigma_phi_rad, rss_phase_rad2 / n, 1e-300});
   BicValue b;
   b.chi2 = rss_lnG / sG2 + rss_phase_rad2 / sP2;
-  b.bic = n * std::log(sG2) + rss_lnG / sG2 + n * std::log(sP2) + rss_phase_rad2 / sP2 + k * std::log(2.0 * n);
+  b.bic = n * std::log(sG2) + rss_lnG / sG2 + n * std::log(sP2) + rss_phase_rad2 / sP2 +
+          k * std::log(2.0 * n);
   return b;
 }
 
@@ -401,9 +412,10 @@ ModelSelection select_gk(const std::vector<MasterPoint>& points, int N_max, doub
   rep.sigma_phi_rad = sigma_phi_rad;
   std::ostringstream c;
   c << "BIC = sum over ln|G*| and phase of [n ln s^2 + RSS / s^2] + k ln(2n), s^2 = max(replicate "
-       "scatter^2, RSS/n) (the replicate scatter is the noise floor; misfit beyond it counts as noise "
+       "scatter^2, RSS/n) (the replicate scatter is the noise floor; misfit beyond it counts as "
+       "noise "
        "of unknown size); replicate scatter "
-    << format_value(sigma_lnG) << " in ln|G*| and " << format_value(sigma_phi_rad / kDeg)
+    << format_value(sigma_lnG) << " in ln|G*| and " << format_value(sigma_phi_rad / kRadPerDeg)
     << " deg; n = " << points.size() << " points; grid sizes N = 1.." << N_max
     << ", stopping after " << patience << " sizes without improvement";
   rep.criterion = c.str();
@@ -417,7 +429,7 @@ ModelSelection select_gk(const std::vector<MasterPoint>& points, int N_max, doub
     for (const auto& pt : points) {
       const cplx J = f.model.compliance(pt.omega_r_rad_s);
       const double dl = std::log(1.0 / std::abs(J) / pt.modulus_Pa);
-      const double dp = std::atan2(-J.imag(), J.real()) - pt.phase_deg * kDeg;
+      const double dp = std::atan2(-J.imag(), J.real()) - pt.phase_deg * kRadPerDeg;
       rssG += dl * dl;
       rssP += dp * dp;
     }
@@ -444,8 +456,8 @@ ModelSelection select_gk(const std::vector<MasterPoint>& points, int N_max, doub
 namespace vedem::calibrate {
 
 JointFit refine_with_shifts(const std::vector<ShiftedPoint>& points, const GKModel& start,
-                            std::vector<double> log10_aT, std::vector<double> log10_bT, int ref_group,
-                            bool vertical, const ModelFitOptions& opt) {
+                            std::vector<double> log10_aT, std::vector<double> log10_bT,
+                            int ref_group, bool vertical, const ModelFitOptions& opt) {
   opt.validate();
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t G = log10_aT.size();
@@ -453,8 +465,8 @@ JointFit refine_with_shifts(const std::vector<ShiftedPoint>& points, const GKMod
     throw Error("joint refinement: " + std::to_string(G) + " horizontal but " +
                 std::to_string(log10_bT.size()) + " vertical shifts");
   if (ref_group < 0 || static_cast<std::size_t>(ref_group) >= G)
-    throw Error("joint refinement: reference group " + std::to_string(ref_group) + " is not one of the " +
-                std::to_string(G) + " groups");
+    throw Error("joint refinement: reference group " + std::to_string(ref_group) +
+                " is not one of the " + std::to_string(G) + " groups");
   if (!start.has_free_spring() || !start.has_free_dashpot())
     throw Error("joint refinement: the start model needs a free spring and a free dashpot");
   // The start model's parameters and the free shift parameters.
@@ -484,11 +496,12 @@ JointFit refine_with_shifts(const std::vector<ShiftedPoint>& points, const GKMod
   for (std::size_t i = 0; i < points.size(); ++i) {
     const ShiftedPoint& q = points[i];
     if (q.group < 0 || static_cast<std::size_t>(q.group) >= G)
-      throw Error("joint refinement point " + std::to_string(i) + ": group " + std::to_string(q.group) +
-                  " is not one of the " + std::to_string(G) + " groups");
+      throw Error("joint refinement point " + std::to_string(i) + ": group " +
+                  std::to_string(q.group) + " is not one of the " + std::to_string(G) + " groups");
     const auto g = static_cast<std::size_t>(q.group);
     reduced.push_back(MasterPoint{q.omega_rad_s * std::pow(10.0, log10_aT[g]),
-                                  q.modulus_Pa / std::pow(10.0, vertical ? log10_bT[g] : 0.0), q.phase_deg});
+                                  q.modulus_Pa / std::pow(10.0, vertical ? log10_bT[g] : 0.0),
+                                  q.phase_deg});
   }
   Prepared P = prepare(reduced);
   // The data at their own frequencies and moduli; the shifts are parameters now.
@@ -497,10 +510,11 @@ JointFit refine_with_shifts(const std::vector<ShiftedPoint>& points, const GKMod
     const ShiftedPoint& q = points[i];
     const auto g = static_cast<std::size_t>(q.group);
     P.w[i] = q.omega_rad_s * (a_par[g] < 0 ? std::pow(10.0, log10_aT[g]) : 1.0);
-    const double lnG = std::log(q.modulus_Pa) - (vertical && b_par[g] < 0 ? log10_bT[g] * std::log(10.0) : 0.0);
-    const cplx G0 = std::polar(std::exp(lnG), q.phase_deg * kDeg);
+    const double lnG =
+        std::log(q.modulus_Pa) - (vertical && b_par[g] < 0 ? log10_bT[g] * std::log(10.0) : 0.0);
+    const cplx G0 = std::polar(std::exp(lnG), q.phase_deg * kRadPerDeg);
     P.G0[i] = G0;
-    P.lnG0[i] = cplx(lnG, q.phase_deg * kDeg);
+    P.lnG0[i] = cplx(lnG, q.phase_deg * kRadPerDeg);
     P.Gp0[i] = std::max(G0.real(), 1e-12 * std::abs(G0));
     P.Gpp0[i] = G0.imag();
     P.aT_par.push_back(a_par[g]);

@@ -7,6 +7,7 @@
 
 #include "polyfit.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/golden_section.hpp"
 #include "vedem/rheology/gk_model.hpp"
 
 namespace vedem::calibrate {
@@ -28,7 +29,8 @@ constexpr int kQuad = 64;  // midpoint nodes over the overlap
 // Mismatch of A moved by s against B. `phase_only`: D is the phase term alone (the vertical-shift
 // mode); otherwise both terms with A unshifted vertically. v, the mean log10|G*| offset that a
 // vertical shift would remove, is returned either way.
-PairEval eval_pair(const Curves& A, const Curves& B, double s, bool phase_only, double sG, double sP) {
+PairEval eval_pair(const Curves& A, const Curves& B, double s, bool phase_only, double sG,
+                   double sP) {
   PairEval e;
   const double lo = std::max(A.logG.lo + s, B.logG.lo), hi = std::min(A.logG.hi + s, B.logG.hi);
   if (!(hi > lo)) return e;
@@ -72,27 +74,13 @@ double minimise(const Curves& A, const Curves& B, double s_lo, double s_hi, doub
   *at_limit = best_i == 0 || best_i == steps;
   const double best_s = s_lo + best_i * h;
   auto f = [&](double s) { return eval_pair(A, B, s, phase_only, sG, sP).D; };
-  double a = std::max(s_lo, best_s - h), b = std::min(s_hi, best_s + h);
-  const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
-  double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
-  double f1 = f(c1), f2 = f(c2);
-  for (int it = 0; it < 60 && (b - a) > 1e-9; ++it) {
-    if (f1 < f2) {
-      b = c2;
-      c2 = c1;
-      f2 = f1;
-      c1 = b - gr * (b - a);
-      f1 = f(c1);
-    } else {
-      a = c1;
-      c1 = c2;
-      f1 = f2;
-      c2 = a + gr * (b - a);
-      f2 = f(c2);
-    }
-  }
-  const double s = 0.5 * (a + b);
-  return f(s) <= best_D ? s : best_s;
+  GoldenSectionOptions go;
+  go.tolerance = 1e-9;
+  go.max_iterations = 60;
+  go.choice = GoldenSectionChoice::midpoint;
+  const GoldenSectionResult g =
+      golden_section_minimise(f, std::max(s_lo, best_s - h), std::min(s_hi, best_s + h), go);
+  return g.f <= best_D ? g.x : best_s;
 }
 
 }  // namespace
@@ -116,13 +104,15 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
                                const MasterCurveOptions& opt) {
   opt.validate();
   if (isotherms_in.size() < 2) {
-    std::string t = isotherms_in.empty() ? "none" : "T = " + format_value(isotherms_in[0].T_C) + " C";
+    std::string t =
+        isotherms_in.empty() ? "none" : "T = " + format_value(isotherms_in[0].T_C) + " C";
     throw Error("time-temperature superposition needs at least 2 temperatures; the data have " +
                 std::to_string(isotherms_in.size()) + " (" + t +
                 "): fit without shifting (shift none) or add temperatures");
   }
   std::vector<Isotherm> iso = isotherms_in;
-  std::sort(iso.begin(), iso.end(), [](const Isotherm& a, const Isotherm& b) { return a.T_C < b.T_C; });
+  std::sort(iso.begin(), iso.end(),
+            [](const Isotherm& a, const Isotherm& b) { return a.T_C < b.T_C; });
 
   // 1. Isotherm polynomials.
   std::vector<Curves> cv;
@@ -147,7 +137,8 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
     if (distinct < 3)
       throw Error("isotherm " + format_value(I.T_C) + " C has " + std::to_string(distinct) +
                   " distinct frequencies; shifting needs at least 3");
-    cv.push_back(Curves{I.T_C, detail::make_curve(x, g, opt.poly_degree), detail::make_curve(x, p, opt.poly_degree)});
+    cv.push_back(Curves{I.T_C, detail::make_curve(x, g, opt.poly_degree),
+                        detail::make_curve(x, p, opt.poly_degree)});
   }
 
   MasterCurve mc;
@@ -182,8 +173,9 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
       // such a curve trades horizontal for vertical shift without limit, so the pair is shifted
       // as without vertical shifts, and v is only the mean |G*| offset left at that position.
       s = minimise(A, B, s_lo, s_hi, opt.scan_step_decades, false, sG, sP, &at_limit);
-      note = "phase alone does not locate this shift (best phase match at the overlap limit); "
-             "shifted by |G*| and phase, vertical factor = mean |G*| offset there";
+      note =
+          "phase alone does not locate this shift (best phase match at the overlap limit); "
+          "shifted by |G*| and phase, vertical factor = mean |G*| offset there";
     }
     if (at_limit && note.empty())
       note = "best match at the overlap limit: the isotherms do not superpose well";
@@ -230,10 +222,12 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
     << (opt.poly_degree == 0 ? std::string("piecewise-linear interpolation")
                              : "degree-" + std::to_string(opt.poly_degree) + " polynomials")
     << " of log10|G*| and phase per isotherm, mean squared distance over the overlap, "
-    << (mc.sigma_estimated ? "complex-log metric: ln|G*| and phase in rad"
-                           : "scales sG = " + format_value(sG) + " log10 Pa, sP = " + format_value(sP) + " deg")
+    << (mc.sigma_estimated
+            ? "complex-log metric: ln|G*| and phase in rad"
+            : "scales sG = " + format_value(sG) + " log10 Pa, sP = " + format_value(sP) + " deg")
     << ", minimum overlap " << format_value(opt.min_overlap_fraction) << " of the shorter isotherm"
-    << (opt.vertical ? "; vertical shifts: s from the phase, v from |G*|" : "; horizontal shifts only")
+    << (opt.vertical ? "; vertical shifts: s from the phase, v from |G*|"
+                     : "; horizontal shifts only")
     << ")";
   mc.method = m.str();
   return mc;

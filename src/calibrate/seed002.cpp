@@ -9,6 +9,7 @@
 #include "vedem/calibrate/dataset.hpp"
 #include "vedem/calibrate/fit_material.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/timing.hpp"
 #include "vedem/io/csv.hpp"
 
 namespace vedem::calibrate {
@@ -19,7 +20,9 @@ double num(const io::CsvTable& t, const io::CsvRow& r, const char* col) {
   const auto c = t.column(col);
   if (!c) throw Error(t.source + ": missing column " + col);
   const auto v = io::parse_finite_double(r.fields[*c]);
-  if (!v) throw Error(t.source + ":" + std::to_string(r.line) + ": " + col + " = '" + r.fields[*c] + "' is not a number");
+  if (!v)
+    throw Error(t.source + ":" + std::to_string(r.line) + ": " + col + " = '" + r.fields[*c] +
+                "' is not a number");
   return *v;
 }
 std::string str(const io::CsvTable& t, const io::CsvRow& r, const char* col) {
@@ -41,7 +44,8 @@ void range_of(double Tref, double* lo, double* hi) {
   }
 }
 
-ErrorSummary errors_of(const GKModel& fit, const GKModel& truth, const std::vector<double>& f_Hz, double f_min) {
+ErrorSummary errors_of(const GKModel& fit, const GKModel& truth, const std::vector<double>& f_Hz,
+                       double f_min) {
   ErrorAccumulator a;
   for (double f : f_Hz) {
     if (f <= f_min) continue;
@@ -85,7 +89,9 @@ std::vector<Seed002Case> read_seed002_cases(const std::string& dir) {
   std::vector<Seed002Case> out;
   for (const auto& key : order) {
     const Acc& a = acc[key];
-    if (!a.Em || !a.Cm) throw Error(gk.source + ": " + key.first + " at " + format_value(key.second) + " C has no element m");
+    if (!a.Em || !a.Cm)
+      throw Error(gk.source + ": " + key.first + " at " + format_value(key.second) +
+                  " C has no element m");
     Seed002Case c;
     c.mastic = key.first;
     c.Tref_C = key.second;
@@ -121,7 +127,8 @@ std::vector<Seed002Row> seed002_comparison(const std::string& dir, const std::st
   const io::CsvTable ref = io::read_csv_file(dir + "/seed002_reference_values.csv");
   for (const auto& r : ref.rows)
     if (str(ref, r, "table") == "table6")
-      t6[str(ref, r, "mastic") + "@" + str(ref, r, "Tref_C") + "@" + str(ref, r, "quantity")] = num(ref, r, "value");
+      t6[str(ref, r, "mastic") + "@" + str(ref, r, "Tref_C") + "@" + str(ref, r, "quantity")] =
+          num(ref, r, "value");
 
   std::vector<Seed002Row> rows;
   for (const auto& c : cases) {
@@ -158,7 +165,7 @@ std::vector<Seed002Row> seed002_comparison(const std::string& dir, const std::st
     row.t6_gk_phase = get("err_phase_pct_GK");
     row.t6_burgers_Gstar = get("err_Gstar_pct_Burgers");
     row.t6_burgers_phase = get("err_phase_pct_Burgers");
-    row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    row.seconds = seconds_since(t0);
     rows.push_back(row);
   }
   return rows;
@@ -167,12 +174,15 @@ std::vector<Seed002Row> seed002_comparison(const std::string& dir, const std::st
 std::string format_seed002_table(const std::vector<Seed002Row>& rows) {
   std::ostringstream o;
   char buf[400];
-  o << "Seed 002 GK master curves as data: mean relative error (%) of |G*| / phase (seed 002 definitions)\n"
-       "vedem fits over the whole master curve (all) and over f > 2 Hz (>2Hz, the range of Table 6);\n"
-       "seed Burgers = its Table 4 Burgers against its own GK curve; Table 6 = DEM vs laboratory.\n";
-  std::snprintf(buf, sizeof buf, "%-6s %4s | %3s %-15s %-15s | %-15s %-15s | %-13s | %-11s %-11s\n", "mastic", "T_C",
-                "N", "vedem GK all", "vedem GK >2Hz", "vedem Bur all", "vedem Bur >2Hz", "seed Bur >2Hz",
-                "T6 GK", "T6 Burgers");
+  o << "Seed 002 GK master curves as data: mean relative error (%) of |G*| / phase (seed 002 "
+       "definitions)\n"
+       "vedem fits over the whole master curve (all) and over f > 2 Hz (>2Hz, the range of Table "
+       "6);\n"
+       "seed Burgers = its Table 4 Burgers against its own GK curve; Table 6 = DEM vs "
+       "laboratory.\n";
+  std::snprintf(buf, sizeof buf, "%-6s %4s | %3s %-15s %-15s | %-15s %-15s | %-13s | %-11s %-11s\n",
+                "mastic", "T_C", "N", "vedem GK all", "vedem GK >2Hz", "vedem Bur all",
+                "vedem Bur >2Hz", "seed Bur >2Hz", "T6 GK", "T6 Burgers");
   o << buf;
   auto pair = [](double a, double b) {
     char s[40];
@@ -180,15 +190,21 @@ std::string format_seed002_table(const std::vector<Seed002Row>& rows) {
     return std::string(s);
   };
   for (const auto& r : rows) {
-    const std::string sb = r.seed_burgers_above_2Hz ? pair(r.seed_burgers_above_2Hz->Gstar_pct, r.seed_burgers_above_2Hz->phase_pct) : "n/a";
-    const std::string t6g = r.t6_gk_Gstar && r.t6_gk_phase ? pair(*r.t6_gk_Gstar, *r.t6_gk_phase) : "n/a";
-    const std::string t6b = r.t6_burgers_Gstar && r.t6_burgers_phase ? pair(*r.t6_burgers_Gstar, *r.t6_burgers_phase) : "n/a";
-    std::snprintf(buf, sizeof buf, "%-6s %4.0f | %3d %-15s %-15s | %-15s %-15s | %-13s | %-11s %-11s\n",
-                  r.mastic.c_str(), r.Tref_C, r.gk_N, pair(r.gk_all.Gstar_pct, r.gk_all.phase_pct).c_str(),
-                  pair(r.gk_above_2Hz.Gstar_pct, r.gk_above_2Hz.phase_pct).c_str(),
-                  pair(r.burgers_all.Gstar_pct, r.burgers_all.phase_pct).c_str(),
-                  pair(r.burgers_above_2Hz.Gstar_pct, r.burgers_above_2Hz.phase_pct).c_str(), sb.c_str(),
-                  t6g.c_str(), t6b.c_str());
+    const std::string sb = r.seed_burgers_above_2Hz ? pair(r.seed_burgers_above_2Hz->Gstar_pct,
+                                                           r.seed_burgers_above_2Hz->phase_pct)
+                                                    : "n/a";
+    const std::string t6g =
+        r.t6_gk_Gstar && r.t6_gk_phase ? pair(*r.t6_gk_Gstar, *r.t6_gk_phase) : "n/a";
+    const std::string t6b = r.t6_burgers_Gstar && r.t6_burgers_phase
+                                ? pair(*r.t6_burgers_Gstar, *r.t6_burgers_phase)
+                                : "n/a";
+    std::snprintf(
+        buf, sizeof buf, "%-6s %4.0f | %3d %-15s %-15s | %-15s %-15s | %-13s | %-11s %-11s\n",
+        r.mastic.c_str(), r.Tref_C, r.gk_N, pair(r.gk_all.Gstar_pct, r.gk_all.phase_pct).c_str(),
+        pair(r.gk_above_2Hz.Gstar_pct, r.gk_above_2Hz.phase_pct).c_str(),
+        pair(r.burgers_all.Gstar_pct, r.burgers_all.phase_pct).c_str(),
+        pair(r.burgers_above_2Hz.Gstar_pct, r.burgers_above_2Hz.phase_pct).c_str(), sb.c_str(),
+        t6g.c_str(), t6b.c_str());
     o << buf;
   }
   return o.str();

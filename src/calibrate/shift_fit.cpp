@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/golden_section.hpp"
 
 namespace vedem::calibrate {
 
@@ -15,7 +16,8 @@ void check(const std::vector<double>& T, const std::vector<double>& y, const cha
     throw Error(std::string(what) + " fit: " + std::to_string(T.size()) + " temperatures but " +
                 std::to_string(y.size()) + " shifts");
   if (T.size() < 2)
-    throw Error(std::string(what) + " fit: needs at least 2 temperatures, has " + std::to_string(T.size()));
+    throw Error(std::string(what) + " fit: needs at least 2 temperatures, has " +
+                std::to_string(T.size()));
   for (std::size_t i = 0; i < T.size(); ++i) {
     require_finite(std::string(what) + " fit T_C[" + std::to_string(i) + "]", T[i]);
     require_finite(std::string(what) + " fit log10_aT[" + std::to_string(i) + "]", y[i]);
@@ -41,10 +43,13 @@ void finish(ShiftFit& f, const std::vector<double>& T, const std::vector<double>
 std::string ShiftFit::text() const {
   char buf[240];
   if (function.kind() == ShiftFunction::Kind::wlf)
-    std::snprintf(buf, sizeof buf, "WLF C1 = %.4g, C2 = %.4g C (Tref %.4g C): rms residual %.3g decades (max %.3g)",
-                  function.C1(), function.C2_C(), function.Tref_C(), rms_residual, max_abs_residual);
+    std::snprintf(buf, sizeof buf,
+                  "WLF C1 = %.4g, C2 = %.4g C (Tref %.4g C): rms residual %.3g decades (max %.3g)",
+                  function.C1(), function.C2_C(), function.Tref_C(), rms_residual,
+                  max_abs_residual);
   else if (function.kind() == ShiftFunction::Kind::arrhenius)
-    std::snprintf(buf, sizeof buf, "Arrhenius Ea = %.4g kJ/mol (Tref %.4g C): rms residual %.3g decades (max %.3g)",
+    std::snprintf(buf, sizeof buf,
+                  "Arrhenius Ea = %.4g kJ/mol (Tref %.4g C): rms residual %.3g decades (max %.3g)",
                   function.Ea_J_mol() / 1e3, function.Tref_C(), rms_residual, max_abs_residual);
   else
     std::snprintf(buf, sizeof buf, "%s shift", function.kind_name().c_str());
@@ -87,25 +92,21 @@ ShiftFit fit_wlf(const std::vector<double>& T, const std::vector<double>& y, dou
       best_u = u;
     }
   }
-  const double h = (ub - ua) / steps, gr = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = std::max(ua, best_u - h), b = std::min(ub, best_u + h);
-  double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
-  double f1 = sse(c2min + std::exp(c1), nullptr), f2 = sse(c2min + std::exp(c2), nullptr);
-  for (int it = 0; it < 80; ++it) {
-    if (f1 < f2) {
-      b = c2; c2 = c1; f2 = f1; c1 = b - gr * (b - a); f1 = sse(c2min + std::exp(c1), nullptr);
-    } else {
-      a = c1; c1 = c2; f1 = f2; c2 = a + gr * (b - a); f2 = sse(c2min + std::exp(c2), nullptr);
-    }
-  }
-  double u = 0.5 * (a + b);
-  if (sse(c2min + std::exp(u), nullptr) > best) u = best_u;
+  const double h = (ub - ua) / steps;
+  GoldenSectionOptions go;
+  go.tolerance = 0.0;  // no width test: all 80 iterations
+  go.max_iterations = 80;
+  go.choice = GoldenSectionChoice::midpoint;
+  const GoldenSectionResult g =
+      golden_section_minimise([&](double u) { return sse(c2min + std::exp(u), nullptr); },
+                              std::max(ua, best_u - h), std::min(ub, best_u + h), go);
+  const double u = g.f > best ? best_u : g.x;
   const double C2 = c2min + std::exp(u);
   double C1 = 0.0;
   sse(C2, &C1);
   if (!(C1 > 0.0))
-    throw Error("WLF fit: the free shifts do not fall with temperature (best C1 = " + format_value(C1) +
-                "); no WLF function with positive constants fits them");
+    throw Error("WLF fit: the free shifts do not fall with temperature (best C1 = " +
+                format_value(C1) + "); no WLF function with positive constants fits them");
   ShiftFit f;
   f.function = ShiftFunction::wlf(Tref, C1, C2);
   finish(f, T, y);
@@ -119,15 +120,17 @@ ShiftFit fit_arrhenius(const std::vector<double>& T, const std::vector<double>& 
   const double TrK = Tref + kZeroCelsius_K;
   for (std::size_t i = 0; i < T.size(); ++i) {
     const double TK = T[i] + kZeroCelsius_K;
-    if (!(TK > 0)) throw Error("Arrhenius fit: T_C[" + std::to_string(i) + "] = " + format_value(T[i]) + " is below absolute zero");
+    if (!(TK > 0))
+      throw Error("Arrhenius fit: T_C[" + std::to_string(i) + "] = " + format_value(T[i]) +
+                  " is below absolute zero");
     const double g = (1.0 / TK - 1.0 / TrK) / (kGasConstant_J_molK * std::log(10.0));
     sgy += g * y[i];
     sgg += g * g;
   }
   const double Ea = sgg > 0 ? sgy / sgg : 0.0;
   if (!(Ea > 0.0))
-    throw Error("Arrhenius fit: the free shifts do not fall with temperature (best Ea = " + format_value(Ea) +
-                " J/mol); no positive activation energy fits them");
+    throw Error("Arrhenius fit: the free shifts do not fall with temperature (best Ea = " +
+                format_value(Ea) + " J/mol); no positive activation energy fits them");
   ShiftFit f;
   f.function = ShiftFunction::arrhenius(Tref, Ea);
   finish(f, T, y);

@@ -7,14 +7,15 @@
 #include <limits>
 #include <map>
 
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
+#include "vedem/core/golden_section.hpp"
+#include "vedem/core/timing.hpp"
 
 namespace vedem::diagnose {
 
 namespace {
-
-constexpr double kDeg = kPi / 180.0;
 
 double chi2_of(const std::vector<DataPoint>& pts, const ExtendedModel& m, const NoiseModel& nz) {
   const double wG = nz.sigma_lnG > 0 ? 1.0 / nz.sigma_lnG : 1.0;
@@ -25,7 +26,7 @@ double chi2_of(const std::vector<DataPoint>& pts, const ExtendedModel& m, const 
     const double a = std::abs(z);
     if (!(a > 0.0) || !std::isfinite(a)) return std::numeric_limits<double>::infinity();
     const double dG = wG * std::log(a / p.modulus_Pa);
-    const double dP = wP * (std::atan2(z.imag(), z.real()) - p.phase_deg * kDeg);
+    const double dP = wP * (std::atan2(z.imag(), z.real()) - p.phase_deg * kRadPerDeg);
     c += dG * dG + dP * dP;
   }
   return c;
@@ -48,26 +49,12 @@ double fit_shift(const std::vector<DataPoint>& pts, ExtendedModel& m, std::size_
       best = a;
     }
   }
-  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
-  double lo = best - 0.05, hi = best + 0.05;
-  double x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo), f1 = f(x1), f2 = f(x2);
-  for (int it = 0; it < 40 && hi - lo > 1e-7; ++it) {
-    if (f1 < f2) {
-      hi = x2;
-      x2 = x1;
-      f2 = f1;
-      x1 = hi - r * (hi - lo);
-      f1 = f(x1);
-    } else {
-      lo = x1;
-      x1 = x2;
-      f1 = f2;
-      x2 = lo + r * (hi - lo);
-      f2 = f(x2);
-    }
-  }
-  const double a = f1 < f2 ? x1 : x2;
-  const double fa = f(a);
+  GoldenSectionOptions go;
+  go.tolerance = 1e-7;
+  go.max_iterations = 40;
+  go.choice = GoldenSectionChoice::best_interior;
+  const GoldenSectionResult gs = golden_section_minimise(f, best - 0.05, best + 0.05, go);
+  const double a = gs.x, fa = gs.f;
   m.log10_aT[g] = fa < fbest ? a : best;
   return std::min(fa, fbest);
 }
@@ -76,10 +63,11 @@ double fit_shift(const std::vector<DataPoint>& pts, ExtendedModel& m, std::size_
 
 std::string CrossValidation::text() const {
   if (!done) return "held-out temperatures: not done (" + reason + ")";
-  std::string s = "held-out temperatures: chi2 " + format_significant(chi2, 4) + " over " + std::to_string(n) +
-                  " points (";
+  std::string s = "held-out temperatures: chi2 " + format_significant(chi2, 4) + " over " +
+                  std::to_string(n) + " points (";
   for (std::size_t i = 0; i < folds.size(); ++i)
-    s += (i ? ", " : "") + format_significant(folds[i].T_C, 3) + " C " + format_significant(folds[i].chi2, 3);
+    s += (i ? ", " : "") + format_significant(folds[i].T_C, 3) + " C " +
+         format_significant(folds[i].chi2, 3);
   if (!skipped_T_C.empty()) {
     s += "; not held out:";
     for (double T : skipped_T_C) s += " " + format_significant(T, 3) + " C";
@@ -88,8 +76,9 @@ std::string CrossValidation::text() const {
          format_significant(errors.phase_deg, 3) + " deg";
 }
 
-CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts, const ExtendedModel& model,
-                                       const NoiseModel& noise, const ExtendedFitOptions& options,
+CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts,
+                                       const ExtendedModel& model, const NoiseModel& noise,
+                                       const ExtendedFitOptions& options,
                                        const ExtendedModel* frame_model) {
   const ExtendedModel& frame = frame_model ? *frame_model : model;
   const auto t0 = std::chrono::steady_clock::now();
@@ -115,7 +104,8 @@ CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts, const 
       double step = 0.0;
       std::map<int, std::vector<double>> xs;
       for (const auto& p : train) {
-        const double x = frame.log10_aT[static_cast<std::size_t>(p.group)] + std::log10(p.omega_rad_s);
+        const double x =
+            frame.log10_aT[static_cast<std::size_t>(p.group)] + std::log10(p.omega_rad_s);
         auto it = range.find(p.group);
         if (it == range.end())
           range[p.group] = {x, x};
@@ -125,7 +115,8 @@ CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts, const 
       }
       for (auto& [k, v] : xs) {
         std::sort(v.begin(), v.end());
-        v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+        v.erase(std::unique(v.begin(), v.end(),
+                            [](double a, double b) { return std::abs(a - b) < 1e-9; }),
                 v.end());
         for (std::size_t i = 1; i < v.size(); ++i) step = std::max(step, v[i] - v[i - 1]);
       }
@@ -144,7 +135,8 @@ CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts, const 
       }
     }
     ExtendedModel start = model;
-    if (static_cast<std::size_t>(start.ref_group) == g) start.ref_group = g > 0 ? static_cast<int>(g) - 1 : 1;
+    if (static_cast<std::size_t>(start.ref_group) == g)
+      start.ref_group = g > 0 ? static_cast<int>(g) - 1 : 1;
     ExtendedModel m = fit_extended(train, start, noise, options).model;
     if (m.vertical) {
       // log10 bT_g from the other temperatures' trend (least-squares line in T).
@@ -170,7 +162,8 @@ CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts, const 
     std::vector<double> xh;  // the held-out sweep's own frequencies
     for (const auto& p : held) xh.push_back(std::log10(p.omega_rad_s));
     std::sort(xh.begin(), xh.end());
-    xh.erase(std::unique(xh.begin(), xh.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+    xh.erase(std::unique(xh.begin(), xh.end(),
+                         [](double a, double b) { return std::abs(a - b) < 1e-9; }),
              xh.end());
     double step = 0.0;  // its largest frequency step [decades]
     for (std::size_t i = 1; i < xh.size(); ++i) step = std::max(step, xh[i] - xh[i - 1]);
@@ -196,7 +189,7 @@ CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts, const 
     calibrate::ErrorAccumulator acc;
     for (const auto& p : held) {
       const auto z = m.predict(p);
-      const double ph = std::atan2(z.imag(), z.real()) / kDeg;
+      const double ph = std::atan2(z.imag(), z.real()) / kRadPerDeg;
       acc.add(p.modulus_Pa, std::abs(z), p.phase_deg, ph);
       all.add(p.modulus_Pa, std::abs(z), p.phase_deg, ph);
     }
@@ -211,7 +204,7 @@ CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts, const 
   }
   cv.errors = all.summary();
   cv.done = true;
-  cv.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  cv.seconds = seconds_since(t0);
   return cv;
 }
 

@@ -10,14 +10,15 @@
 #include <set>
 #include <sstream>
 
-#include "vedem/core/format.hpp"
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
+#include "vedem/core/timing.hpp"
 
 namespace vedem::diagnose {
 
 namespace {
 
-constexpr double kDeg = kPi / 180.0;
 constexpr double kLn10 = 2.302585092994046;
 
 bool liquid(const ExtendedModel& m) { return m.shear.has_free_dashpot(); }
@@ -40,7 +41,7 @@ NoiseModel noise_from_residuals(const std::vector<DataPoint>& pts, const Extende
     sw[{static_cast<int>(p.kind), p.T_C, p.rep}].push_back(
         {p.omega_rad_s,
          {std::log(std::abs(z) / p.modulus_Pa),
-          std::atan2(z.imag(), z.real()) - p.phase_deg * kDeg}});
+          std::atan2(z.imag(), z.real()) - p.phase_deg * kRadPerDeg}});
   }
   std::vector<double> eg, ep;
   for (auto& [k, v] : sw) {
@@ -316,12 +317,12 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
   // ---- noise
   if (opt.noise_Gstar_pct) {
     D.noise.sigma_lnG = std::log1p(*opt.noise_Gstar_pct / 100.0);
-    D.noise.sigma_phase_rad = *opt.noise_phase_deg * kDeg;
+    D.noise.sigma_phase_rad = *opt.noise_phase_deg * kRadPerDeg;
     D.noise.source = "stated noise model";
   } else if (D.replicates.has_replicates && D.replicates.noise_dof > 0 &&
              D.replicates.sigma_log10G > 0 && D.replicates.sigma_phase_deg > 0) {
     D.noise.sigma_lnG = D.replicates.sigma_log10G * kLn10;
-    D.noise.sigma_phase_rad = D.replicates.sigma_phase_deg * kDeg;
+    D.noise.sigma_phase_rad = D.replicates.sigma_phase_deg * kRadPerDeg;
     D.noise.dof = D.replicates.noise_dof;
     D.noise.source = "replicate scatter";
   } else {
@@ -406,7 +407,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
                   " factor(s)): a specimen or geometry problem, not the material";
     evaluate_candidate(cx, st, h, {s});
     h.accepted = true;  // reported first whatever the models do
-    h.verdict = "replicates disagree beyond their scatter; BIC gain " + format_significant(h.delta_bic, 3);
+    h.verdict =
+        "replicates disagree beyond their scatter; BIC gain " + format_significant(h.delta_bic, 3);
     st.hypotheses.push_back(h);
     st.accepted = 0;
     Cause c;
@@ -453,10 +455,10 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       if (bands.empty() && ra.size_beyond_noise && !ra.frequency_bands.empty())
         bands.push_back({ra.frequency_bands.front().lo, ra.frequency_bands.back().hi});
       h.signature = (ra.structured || ra.size_beyond_noise) && !bands.empty();
-      h.evidence = h.signature
-                       ? "misfit of one sign follows reduced frequency (runs z " + format_significant(ra.runs_z_G, 3) +
-                             " / " + format_significant(ra.runs_z_phase, 3) + ") in " + ra.where()
-                       : "no reduced-frequency band with structured misfit";
+      h.evidence = h.signature ? "misfit of one sign follows reduced frequency (runs z " +
+                                     format_significant(ra.runs_z_G, 3) + " / " +
+                                     format_significant(ra.runs_z_phase, 3) + ") in " + ra.where()
+                               : "no reduced-frequency band with structured misfit";
       if (h.signature) {
         const double flo = bands.front().first, fhi = bands.back().second;
         std::vector<ExtendedModel> starts;
@@ -516,7 +518,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
                       (axial_grew ? "axial" : "shear") + " chain (" + before.kind() +
                       " N = " + std::to_string(before.kelvin_count()) + " -> " +
                       std::to_string(after.kelvin_count()) +
-                      "), placed where the misfit lives (aT f " + format_significant(flo, 3) + "-" + format_significant(fhi, 3) + " Hz)";
+                      "), placed where the misfit lives (aT f " + format_significant(flo, 3) + "-" +
+                      format_significant(fhi, 3) + " Hz)";
       }
       st.hypotheses.push_back(h);
     }
@@ -526,11 +529,11 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       Hypothesis h;
       h.id = "no_terminal_flow";
       h.signature = D.checks.plateau;
-      h.evidence = "phase on the warmest sweep (" + format_significant(D.checks.plateau_T_C, 3) + " C) " +
-                   (D.checks.plateau_slope_deg_per_decade > 0 ? "falls" : "rises") +
+      h.evidence = "phase on the warmest sweep (" + format_significant(D.checks.plateau_T_C, 3) +
+                   " C) " + (D.checks.plateau_slope_deg_per_decade > 0 ? "falls" : "rises") +
                    " toward low frequency by " +
-                   format_significant(std::abs(D.checks.plateau_slope_deg_per_decade), 3) + " deg per decade (z " +
-                   format_significant(D.checks.plateau_z, 3) + ")";
+                   format_significant(std::abs(D.checks.plateau_slope_deg_per_decade), 3) +
+                   " deg per decade (z " + format_significant(D.checks.plateau_z, 3) + ")";
       if (h.signature) {
         ExtendedModel a = cur, b = cur;
         a.shear = GKModel::solid(cur.shear.Em_Pa(), cur.shear.kelvin());
@@ -582,7 +585,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
                    ? "do not change monotonically with temperature"
                    : "leave the isotherms apart in phase at equal |G*| (van Gurp-Palmen rms " +
                          format_significant(after.worst_rms_deg, 3) + " deg)") +
-              ", so they absorb another effect (BIC gain " + format_significant(h.delta_bic, 3) + ")";
+              ", so they absorb another effect (BIC gain " + format_significant(h.delta_bic, 3) +
+              ")";
         }
       }
       st.hypotheses.push_back(h);
@@ -618,7 +622,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
           if (r.kind == calibrate::ModulusKind::shear && r.T_C == Tsoft) ws.insert(r.freq_Hz);
         if (!ws.empty()) {
           auto it = ws.rbegin();
-          for (int i = 1; i < opt.check_options.storage_window && std::next(it) != ws.rend(); ++i) ++it;
+          for (int i = 1; i < opt.check_options.storage_window && std::next(it) != ws.rend(); ++i)
+            ++it;
           const double flo = *it;
           double zs = 0, dp = 0;
           int n = 0;
@@ -631,9 +636,10 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
           const double z = n ? zs / std::sqrt(static_cast<double>(n)) : 0.0;
           if (n && z < -opt.residual_options.z_critical) {
             h.signature = true;
-            h.evidence += "; but on the softest sweep (" + format_significant(Tsoft, 3) + " C) the phase at the top " +
-                          std::to_string(n) + " point(s) (" + format_significant(flo, 3) + "-" +
-                          format_significant(*ws.rbegin(), 3) + " Hz) lies " + format_significant(-dp / n, 3) +
+            h.evidence += "; but on the softest sweep (" + format_significant(Tsoft, 3) +
+                          " C) the phase at the top " + std::to_string(n) + " point(s) (" +
+                          format_significant(flo, 3) + "-" + format_significant(*ws.rbegin(), 3) +
+                          " Hz) lies " + format_significant(-dp / n, 3) +
                           " deg above the law's trend (z " + format_significant(-z, 3) +
                           "): G' bends before it falls";
             inertia_where = {Tsoft, flo, *ws.rbegin()};
@@ -714,22 +720,24 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       if (!h.evaluated) continue;
       const bool simplification = h.id == "no_terminal_flow" && within;
       // Within the noise there is no excess to explain: the BIC alone must be strong.
-      const bool ok_bic = simplification ? h.delta_bic > 0
-                                         : h.delta_bic >= opt.delta_bic_min &&
-                                               (within || h.explained >= opt.explained_fraction_min);
+      const bool ok_bic = simplification
+                              ? h.delta_bic > 0
+                              : h.delta_bic >= opt.delta_bic_min &&
+                                    (within || h.explained >= opt.explained_fraction_min);
       const bool cv_used = st.cv.done && h.cv.done;
-      h.cv_agrees = !cv_used || (simplification ? h.cv_gain >= -std::log(2.0 * st.quality.n)
-                                                : h.cv_gain > 0);
+      h.cv_agrees =
+          !cv_used || (simplification ? h.cv_gain >= -std::log(2.0 * st.quality.n) : h.cv_gain > 0);
       const bool ok = ok_bic && h.cv_agrees;
-      h.verdict = "BIC gain " + format_significant(h.delta_bic, 3) + ", removes " +
-                  format_significant(100 * h.explained, 3) + " % of the excess chi2" +
-                  (ok_bic ? "" : " (not enough)") +
-                  (cv_used ? "; held-out temperatures chi2 " + format_significant(st.cv.chi2, 4) +
-                                 " -> " + format_significant(h.cv.chi2, 4) +
-                                 (h.cv_agrees ? " (agrees)"
-                                              : " (disagrees: the extension does not predict unseen "
-                                                "temperatures better)")
-                           : std::string("; held-out temperatures not available"));
+      h.verdict =
+          "BIC gain " + format_significant(h.delta_bic, 3) + ", removes " +
+          format_significant(100 * h.explained, 3) + " % of the excess chi2" +
+          (ok_bic ? "" : " (not enough)") +
+          (cv_used ? "; held-out temperatures chi2 " + format_significant(st.cv.chi2, 4) + " -> " +
+                         format_significant(h.cv.chi2, 4) +
+                         (h.cv_agrees ? " (agrees)"
+                                      : " (disagrees: the extension does not predict unseen "
+                                        "temperatures better)")
+                   : std::string("; held-out temperatures not available"));
       if (ok && (pick < 0 || h.delta_bic > st.hypotheses[static_cast<std::size_t>(pick)].delta_bic))
         pick = static_cast<int>(i);
     }
@@ -745,11 +753,13 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
             if (h.id == "tts_vertical_shift" && h.fit) {
               const calibrate::VgpCheck v = vgp_after_vertical(pts, temps, h.fit->model.log10_bT,
                                                                D.checks.vgp->tolerance_deg);
-              after = ", and still " + format_significant(v.worst_rms_deg, 3) + " deg after the best vertical shifts";
+              after = ", and still " + format_significant(v.worst_rms_deg, 3) +
+                      " deg after the best vertical shifts";
             }
           c.evidence =
               "the isotherms do not superpose: at equal |G*| their phase angles differ by up to " +
-              format_significant(D.checks.vgp->worst_rms_deg, 3) + " deg rms (van Gurp-Palmen, tolerance " +
+              format_significant(D.checks.vgp->worst_rms_deg, 3) +
+              " deg rms (van Gurp-Palmen, tolerance " +
               format_significant(D.checks.vgp->tolerance_deg, 3) + " deg)" + after +
               ", so neither time-temperature superposition nor vertical shift factors describe "
               "these data "
@@ -813,16 +823,18 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       for (const auto& f : D.checks.storage_falls) {
         c.where.T_C.push_back(f.T_C);
         c.where.freq_Hz.push_back({f.f_lo_Hz, f.f_hi_Hz});
-        c.where.text += (c.where.text.empty() ? "" : "; ") + format_significant(f.T_C, 3) + " C, " + format_significant(f.f_lo_Hz, 3) +
-                        "-" + format_significant(f.f_hi_Hz, 3) + " Hz";
+        c.where.text += (c.where.text.empty() ? "" : "; ") + format_significant(f.T_C, 3) + " C, " +
+                        format_significant(f.f_lo_Hz, 3) + "-" + format_significant(f.f_hi_Hz, 3) +
+                        " Hz";
       }
       if (c.where.T_C.empty() && inertia_where) {
         const auto& w = *inertia_where;
         c.where.T_C.push_back(w[0]);
         c.where.freq_Hz.push_back({w[1], w[2]});
-        c.where.text = "the phase rises above the trend at " + format_significant(w[0], 3) + " C, " +
-                       format_significant(w[1], 3) + "-" + format_significant(w[2], 3) +
-                       " Hz (the softest sweep at its highest frequencies; G' bends but does not fall)";
+        c.where.text =
+            "the phase rises above the trend at " + format_significant(w[0], 3) + " C, " +
+            format_significant(w[1], 3) + "-" + format_significant(w[2], 3) +
+            " Hz (the softest sweep at its highest frequencies; G' bends but does not fall)";
       } else {
         c.where.text =
             "G' falls at " + c.where.text + " (the softest sweeps at the highest frequencies)";
@@ -831,8 +843,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       c.where = Where{};
       c.where.T_C = {D.checks.plateau_T_C};
       c.where.reduced_freq_Hz = {{wlo / (2 * kPi), std::min(whi, wlo * 100.0) / (2 * kPi)}};
-      c.where.text =
-          "lowest reduced frequencies (the warmest sweep, " + format_significant(D.checks.plateau_T_C, 3) + " C)";
+      c.where.text = "lowest reduced frequencies (the warmest sweep, " +
+                     format_significant(D.checks.plateau_T_C, 3) + " C)";
     } else if (h.id == "tts_vertical_shift") {
       c.where.reduced_freq_Hz.clear();
       c.where.T_C.clear();
@@ -842,7 +854,8 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
         if (std::abs(b) > 0.005) c.where.T_C.push_back(temps[g]);
         bmax = std::max(bmax, std::abs(b));
       }
-      c.where.text = "isotherms away from Tref (|log10 bT| up to " + format_significant(bmax, 3) + ")";
+      c.where.text =
+          "isotherms away from Tref (|log10 bT| up to " + format_significant(bmax, 3) + ")";
     }
     cur = h.fit->model;
     curq = h.fit->quality;
@@ -874,13 +887,13 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
   for (const auto& p : pts) {
     const auto a = D.baseline.model.predict(p), b = cur.predict(p);
     perT[p.T_C].first.add(p.modulus_Pa, std::abs(a), p.phase_deg,
-                          std::atan2(a.imag(), a.real()) / kDeg);
+                          std::atan2(a.imag(), a.real()) / kRadPerDeg);
     perT[p.T_C].second.add(p.modulus_Pa, std::abs(b), p.phase_deg,
-                           std::atan2(b.imag(), b.real()) / kDeg);
+                           std::atan2(b.imag(), b.real()) / kRadPerDeg);
   }
   for (const auto& [T, acc] : perT)
     D.per_temperature.push_back({T, acc.first.summary(), acc.second.summary()});
-  D.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  D.seconds = seconds_since(t0);
   return D;
 }
 
@@ -888,10 +901,11 @@ std::string Diagnosis::summary() const {
   std::ostringstream o;
   o << "material '" << material << "' (" << modulus << ", " << source << "), baseline "
     << model_name << "\n";
-  o << "  noise (" << noise.source << "): |G*| " << format_significant(100 * std::expm1(noise.sigma_lnG), 3)
-    << " %, phase " << format_significant(noise.sigma_phase_rad / kDeg, 3)
-    << " deg; resolution floor " << format_significant(100 * noise.resolution_lnG, 3) << " %, "
-    << format_significant(noise.resolution_phase_rad / kDeg, 3) << " deg\n";
+  o << "  noise (" << noise.source << "): |G*| "
+    << format_significant(100 * std::expm1(noise.sigma_lnG), 3) << " %, phase "
+    << format_significant(noise.sigma_phase_rad / kRadPerDeg, 3) << " deg; resolution floor "
+    << format_significant(100 * noise.resolution_lnG, 3) << " %, "
+    << format_significant(noise.resolution_phase_rad / kRadPerDeg, 3) << " deg\n";
   o << "  baseline: " << baseline.model.describe() << "\n    " << baseline.quality.errors.text()
     << "\n    " << baseline_residuals.text << "\n";
   for (const auto& l : checks.lines) o << "  check: " << l << "\n";
@@ -917,8 +931,9 @@ std::string Diagnosis::summary() const {
   }
   o << "  extended: " << extended.describe() << "\n    " << extended_quality.errors.text()
     << "\n    " << extended_residuals.text << "\n";
-  o << "  BIC " << format_significant(baseline.quality.bic, 3) << " -> " << format_significant(extended_quality.bic, 3) << "; time "
-    << format_significant(seconds, 3) << " s\n";
+  o << "  BIC " << format_significant(baseline.quality.bic, 3) << " -> "
+    << format_significant(extended_quality.bic, 3) << "; time " << format_significant(seconds, 3)
+    << " s\n";
   for (const auto& n : notes) o << "  note: " << n << "\n";
   return o.str();
 }

@@ -8,13 +8,13 @@
 #include <cstdlib>
 #include <limits>
 
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 
 namespace vedem::diagnose {
 
 namespace {
 
-constexpr double kDeg = kPi / 180.0;
 constexpr double kLn10 = 2.302585092994046;
 
 std::complex<double> law_modulus(const GKModel& m, double w) { return 1.0 / m.compliance(w); }
@@ -130,13 +130,14 @@ bool residuals(const std::vector<DataPoint>& pts, const ExtendedModel& m, const 
     if (!(a > 0.0) || !std::isfinite(a)) return false;
     r[static_cast<Eigen::Index>(2 * i)] = wG * (std::log(a) - std::log(pts[i].modulus_Pa));
     r[static_cast<Eigen::Index>(2 * i + 1)] =
-        wP * (std::atan2(z.imag(), z.real()) - pts[i].phase_deg * kDeg);
+        wP * (std::atan2(z.imag(), z.real()) - pts[i].phase_deg * kRadPerDeg);
   }
   return true;
 }
 
 // Standard deviation of the rounding of x as recorded: the fewest significant digits d that
-// reproduce x exactly, a rounding unit u = 10^(floor(log10 |x|) - d + 1), uniform rounding u/sqrt(12).
+// reproduce x exactly, a rounding unit u = 10^(floor(log10 |x|) - d + 1), uniform rounding
+// u/sqrt(12).
 double rounding_sd(double x) {
   if (!(std::abs(x) > 0.0) || !std::isfinite(x)) return 0.0;
   char buf[64];
@@ -164,7 +165,7 @@ std::pair<double, double> recorded_resolution(const std::vector<double>& modulus
   std::vector<double> g, p;
   for (double x : modulus_Pa)
     if (x > 0.0) g.push_back(rounding_sd(x) / x);
-  for (double x : phase_deg) p.push_back(rounding_sd(x) * kDeg);
+  for (double x : phase_deg) p.push_back(rounding_sd(x) * kRadPerDeg);
   return {std::max(arithmetic, median_of(g)), std::max(arithmetic, median_of(p))};
 }
 
@@ -237,8 +238,8 @@ FitQuality evaluate(const std::vector<DataPoint>& pts, const ExtendedModel& m,
   calibrate::ErrorAccumulator acc;
   for (const auto& p : pts) {
     const auto z = m.predict(p);
-    const double a = std::abs(z), ph = std::atan2(z.imag(), z.real()) / kDeg;
-    const double dG = std::log(a / p.modulus_Pa), dP = (ph - p.phase_deg) * kDeg;
+    const double a = std::abs(z), ph = std::atan2(z.imag(), z.real()) / kRadPerDeg;
+    const double dG = std::log(a / p.modulus_Pa), dP = (ph - p.phase_deg) * kRadPerDeg;
     q.rss_lnG += dG * dG;
     q.rss_phase_rad2 += dP * dP;
     acc.add(p.modulus_Pa, a, p.phase_deg, ph);

@@ -6,14 +6,14 @@
 #include <cstdio>
 #include <map>
 
-#include "vedem/core/format.hpp"
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 
 namespace vedem::diagnose {
 
 namespace {
 
-constexpr double kDeg = kPi / 180.0;
 constexpr double kLn10 = 2.302585092994046;
 
 struct SweepPoint {
@@ -123,12 +123,12 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
       bool ok = true;
       for (int j = 0; j < W; ++j) {
         const auto& q = s[i + static_cast<std::size_t>(j)];
-        const double Gp = std::exp(q.lnG) * std::cos(q.phase * kDeg);
+        const double Gp = std::exp(q.lnG) * std::cos(q.phase * kRadPerDeg);
         if (!(Gp > 0)) ok = false;
         x.push_back(q.x * kLn10);
         y.push_back(ok ? std::log(Gp) : 0.0);
         yg.push_back(q.lnG);
-        const double t = std::tan(std::min(q.phase, 89.9) * kDeg);
+        const double t = std::tan(std::min(q.phase, 89.9) * kRadPerDeg);
         var += (sG * sG + t * t * sP * sP) / std::max(1, q.m) / W;
       }
       // Booij-Thoone at the window's centre
@@ -154,11 +154,11 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
       bool ok = true;
       for (int j = 0; j < SW; ++j) {
         const auto& q = s[i + static_cast<std::size_t>(j)];
-        const double Gp = std::exp(q.lnG) * std::cos(q.phase * kDeg);
+        const double Gp = std::exp(q.lnG) * std::cos(q.phase * kRadPerDeg);
         if (!(Gp > 0)) ok = false;
         x.push_back(q.x * kLn10);
         y.push_back(ok ? std::log(Gp) : 0.0);
-        const double t = std::tan(std::min(q.phase, 89.9) * kDeg);
+        const double t = std::tan(std::min(q.phase, 89.9) * kRadPerDeg);
         var += (sG * sG + t * t * sP * sP) / std::max(1, q.m) / SW;
       }
       if (!ok) continue;
@@ -197,8 +197,9 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
         "of "
         "uncorrected instrument inertia) at";
     for (const auto& f : c.storage_falls)
-      s += " " + format_significant(f.T_C, 3) + " C " + format_significant(f.f_lo_Hz, 3) + "-" + format_significant(f.f_hi_Hz, 3) + " Hz (slope " +
-           format_significant(f.slope, 3) + ", z " + format_significant(f.z, 3) + ");";
+      s += " " + format_significant(f.T_C, 3) + " C " + format_significant(f.f_lo_Hz, 3) + "-" +
+           format_significant(f.f_hi_Hz, 3) + " Hz (slope " + format_significant(f.slope, 3) +
+           ", z " + format_significant(f.z, 3) + ");";
     c.lines.push_back(s);
   }
   if (flagged > 0)
@@ -235,7 +236,7 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
   (void)reps;
   if (iso.size() >= 2) {
     const double vslope = slope(allG, allP).first;  // deg per decade of |G*|
-    const double sP_deg = sP / kDeg, sL10 = sG / kLn10;
+    const double sP_deg = sP / kRadPerDeg, sL10 = sG / kLn10;
     // Noise of the averaged points plus the interpolation error of each curve (the second
     // differences also hold noise, 6 sigma^2 / 64: a little more allowance, never less).
     const double sinterp2 = interp_n ? interp_ss / interp_n : 0.0;
@@ -271,14 +272,15 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
       mm = std::max(mm, (*warm)[i].m);
     }
     const auto [b, sxx] = slope(x, y);
-    const double se = (sP / kDeg) / std::sqrt(static_cast<double>(mm)) / std::sqrt(sxx);
+    const double se = (sP / kRadPerDeg) / std::sqrt(static_cast<double>(mm)) / std::sqrt(sxx);
     c.plateau_slope_deg_per_decade = b;
     c.plateau_z = se > 0 ? b / se : 0.0;
     c.plateau = b > 0 && c.plateau_z > opt.z_critical;
     c.lines.push_back(
-        std::string("lowest frequencies of the warmest sweep (") + format_significant(c.plateau_T_C, 3) +
-        " C): phase " + (b > 0 ? "falls" : "rises") + " toward low frequency by " +
-        format_significant(std::abs(b), 3) + " deg per decade (z " + format_significant(c.plateau_z, 3) + "): " +
+        std::string("lowest frequencies of the warmest sweep (") +
+        format_significant(c.plateau_T_C, 3) + " C): phase " + (b > 0 ? "falls" : "rises") +
+        " toward low frequency by " + format_significant(std::abs(b), 3) + " deg per decade (z " +
+        format_significant(c.plateau_z, 3) + "): " +
         (c.plateau ? "an elastic plateau (no terminal flow in sight)" : "consistent with flow"));
   }
 
@@ -327,7 +329,7 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
     }
     c.shear_axial_matched = n;
     if (n >= 3 && sxxr > 0) {
-      const double s_r = std::sqrt(2.0 / mm) * sG, s_p = std::sqrt(2.0 / mm) * sP / kDeg;
+      const double s_r = std::sqrt(2.0 / mm) * sG, s_p = std::sqrt(2.0 / mm) * sP / kRadPerDeg;
       c.ratio_slope_per_decade = sxr / sxxr;
       c.phase_diff_slope_deg = sxp / sxxr;
       c.ratio_z = s_r > 0 ? c.ratio_slope_per_decade / (s_r / std::sqrt(sxxr)) : 0.0;
@@ -342,9 +344,11 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
       c.lines.push_back(
           "shear and axial sweeps at " + std::to_string(n) +
           " equal (T, f): |E*|/|G*| = " + format_significant(c.ratio_mean, 3) + ", changing by " +
-          format_significant(100 * c.ratio_slope_per_decade, 3) + " % per decade (z " + format_significant(c.ratio_z, 3) +
-          "); phase difference " + format_significant(c.phase_diff_mean_deg, 3) + " deg, changing " +
-          format_significant(c.phase_diff_slope_deg, 3) + " deg per decade (z " + format_significant(c.phase_diff_z, 3) +
+          format_significant(100 * c.ratio_slope_per_decade, 3) + " % per decade (z " +
+          format_significant(c.ratio_z, 3) + "); phase difference " +
+          format_significant(c.phase_diff_mean_deg, 3) + " deg, changing " +
+          format_significant(c.phase_diff_slope_deg, 3) + " deg per decade (z " +
+          format_significant(c.phase_diff_z, 3) +
           "): " + (c.shear_axial_vary ? "one chain cannot carry both" : "one chain carries both"));
     } else {
       c.lines.push_back("shear and axial rows share too few (T, f) points to compare directly");

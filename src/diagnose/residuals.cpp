@@ -6,14 +6,13 @@
 #include <cstdio>
 #include <map>
 
-#include "vedem/core/format.hpp"
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 
 namespace vedem::diagnose {
 
 namespace {
-
-constexpr double kDeg = kPi / 180.0;
 
 // Runs z-score of the signs of `v` (sequences given as index lists).
 double runs_z(const std::vector<std::vector<double>>& seqs) {
@@ -91,11 +90,11 @@ ResidualAnalysis analyse_residuals(const std::vector<DataPoint>& pts, const Exte
     r.modulus_Pa = p.modulus_Pa;
     r.modulus_fit_Pa = std::abs(z);
     r.phase_deg = p.phase_deg;
-    r.phase_fit_deg = std::atan2(z.imag(), z.real()) / kDeg;
+    r.phase_fit_deg = std::atan2(z.imag(), z.real()) / kRadPerDeg;
     r.d_lnG = std::log(r.modulus_fit_Pa / r.modulus_Pa);
     r.d_phase_deg = r.phase_fit_deg - r.phase_deg;
     r.z_G = r.d_lnG / sG;
-    r.z_phase = r.d_phase_deg * kDeg / sP;
+    r.z_phase = r.d_phase_deg * kRadPerDeg / sP;
     a.chi2_G += r.z_G * r.z_G;
     a.chi2_phase += r.z_phase * r.z_phase;
     a.points.push_back(r);
@@ -120,7 +119,7 @@ ResidualAnalysis analyse_residuals(const std::vector<DataPoint>& pts, const Exte
     for (const auto& e : v) {
       const PointResidual& r = *e.second;
       g.push_back(std::abs(r.d_lnG) > opt.z_critical * nz.resolution_lnG ? r.z_G : 0.0);
-      p.push_back(std::abs(r.d_phase_deg * kDeg) > opt.z_critical * nz.resolution_phase_rad
+      p.push_back(std::abs(r.d_phase_deg * kRadPerDeg) > opt.z_critical * nz.resolution_phase_rad
                       ? r.z_phase
                       : 0.0);
     }
@@ -159,10 +158,11 @@ ResidualAnalysis analyse_residuals(const std::vector<DataPoint>& pts, const Exte
   for (const auto& [T, v] : byT)
     a.temperature_bands.push_back(make_band("T_C", T, T, v, nz, opt.z_critical));
 
-  a.text = "chi2 |G*| " + format_significant(a.chi2_G, 3) + ", phase " + format_significant(a.chi2_phase, 3) + " for " + format_significant(a.expected, 3) +
+  a.text = "chi2 |G*| " + format_significant(a.chi2_G, 3) + ", phase " +
+           format_significant(a.chi2_phase, 3) + " for " + format_significant(a.expected, 3) +
            " +- " + format_significant(a.allowance, 3) +
-           " expected from the noise; runs of one sign z = " + format_significant(a.runs_z_G, 3) + " (|G*|), " +
-           format_significant(a.runs_z_phase, 3) + " (phase): " +
+           " expected from the noise; runs of one sign z = " + format_significant(a.runs_z_G, 3) +
+           " (|G*|), " + format_significant(a.runs_z_phase, 3) + " (phase): " +
            (a.within_noise ? "within the noise"
                            : std::string(a.size_beyond_noise ? "misfit beyond the noise" : "") +
                                  (a.size_beyond_noise && a.structured ? ", " : "") +
@@ -183,14 +183,17 @@ std::string ResidualAnalysis::where() const {
       if (std::abs(frequency_bands[j].mean_dphase_deg) > std::abs(mp))
         mp = frequency_bands[j].mean_dphase_deg;
     }
-    s += (s.empty() ? "" : "; ") + std::string("aT f ") + format_significant(frequency_bands[i].lo, 3) + "-" +
-         format_significant(frequency_bands[j - 1].hi, 3) + " Hz (mean model-minus-data up to |G*| " + format_significant(mg, 3) +
-         " %, phase " + format_significant(mp, 3) + " deg)";
+    s += (s.empty() ? "" : "; ") + std::string("aT f ") +
+         format_significant(frequency_bands[i].lo, 3) + "-" +
+         format_significant(frequency_bands[j - 1].hi, 3) +
+         " Hz (mean model-minus-data up to |G*| " + format_significant(mg, 3) + " %, phase " +
+         format_significant(mp, 3) + " deg)";
     i = j - 1;
   }
   for (const auto& b : temperature_bands)
     if (b.significant)
-      s += (s.empty() ? "" : "; ") + format_significant(b.lo, 3) + " C (|G*| " + format_significant(b.mean_dG_pct, 3) + " %, phase " +
+      s += (s.empty() ? "" : "; ") + format_significant(b.lo, 3) + " C (|G*| " +
+           format_significant(b.mean_dG_pct, 3) + " %, phase " +
            format_significant(b.mean_dphase_deg, 3) + " deg)";
   return s.empty() ? "nowhere significant" : s;
 }

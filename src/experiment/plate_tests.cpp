@@ -6,24 +6,22 @@
 #include <functional>
 #include <memory>
 
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/timing.hpp"
 #include "vedem/experiment/harmonic_fit.hpp"
 #include "vedem/integrate/frequency_solver.hpp"
 
 namespace vedem {
 
 namespace {
-constexpr double kDeg = 180.0 / kPi;
-double wall_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 void check_times(const std::vector<double>& t, const char* what) {
   if (t.empty()) throw Error(std::string(what) + ": output_times_s is empty");
   for (std::size_t i = 0; i < t.size(); ++i) {
     require_positive_finite(std::string(what) + " output_times_s[" + std::to_string(i) + "]", t[i]);
     if (i > 0 && !(t[i] > t[i - 1]))
-      throw Error(std::string(what) + " output_times_s[" + std::to_string(i) + "] = " + format_value(t[i]) +
-                  " must be greater than the one before");
+      throw Error(std::string(what) + " output_times_s[" + std::to_string(i) +
+                  "] = " + format_value(t[i]) + " must be greater than the one before");
   }
 }
 // A time-domain run in segments: advances the integrator, takes the scheduled checkpoints
@@ -32,16 +30,25 @@ void check_times(const std::vector<double>& t, const char* what) {
 class SegmentedRun {
  public:
   // end_s: the simulated time the test ends at (for progress reports).
-  SegmentedRun(const DemSystem& sys, PlateInput input, const IntegratorFactory& make, const CheckpointPolicy& pol,
-               std::string test, double end_s, std::function<void(TestCheckpoint&)> fill)
-      : sys_(sys), input_(std::move(input)), make_(make), pol_(pol), test_(std::move(test)), fill_(std::move(fill)),
-        end_s_(end_s), wall0_(std::chrono::steady_clock::now()), last_report_(wall0_) {
+  SegmentedRun(const DemSystem& sys, PlateInput input, const IntegratorFactory& make,
+               const CheckpointPolicy& pol, std::string test, double end_s,
+               std::function<void(TestCheckpoint&)> fill)
+      : sys_(sys),
+        input_(std::move(input)),
+        make_(make),
+        pol_(pol),
+        test_(std::move(test)),
+        fill_(std::move(fill)),
+        end_s_(end_s),
+        wall0_(std::chrono::steady_clock::now()),
+        last_report_(wall0_) {
     pol_.validate();
     double t0 = 0.0;
     y_.assign(static_cast<std::size_t>(sys.state_size()), 0.0);
     if (pol_.resume) {
       const TestCheckpoint& c = *pol_.resume;
-      if (c.test != test_) throw Error("checkpoint of a " + c.test + " test cannot resume a " + test_ + " test");
+      if (c.test != test_)
+        throw Error("checkpoint of a " + c.test + " test cannot resume a " + test_ + " test");
       if (c.y.size() != y_.size())
         throw Error("checkpoint state has " + std::to_string(c.y.size()) + " entries, the system " +
                     std::to_string(y_.size()));
@@ -89,7 +96,8 @@ class SegmentedRun {
   void report(double t) {
     if (!pol_.progress) return;
     const auto now = std::chrono::steady_clock::now();
-    if (pol_.progress_every_s > 0.0 && std::chrono::duration<double>(now - last_report_).count() < pol_.progress_every_s)
+    if (pol_.progress_every_s > 0.0 &&
+        std::chrono::duration<double>(now - last_report_).count() < pol_.progress_every_s)
       return;
     last_report_ = now;
     TestProgress p;
@@ -124,12 +132,16 @@ class SegmentedRun {
   }
   void poll(double t) {
     if (!pol_.stop_requested || !pol_.stop_requested()) return;
-    if (pol_.every_s > 0.0)  // resumed from the last scheduled checkpoint: the same arithmetic as without the stop
+    if (pol_.every_s >
+        0.0)  // resumed from the last scheduled checkpoint: the same arithmetic as without the stop
       throw TestStopped(test_ + " test stopped on request at t = " + format_value(t) +
                         " s; it resumes from its last scheduled checkpoint (" +
-                        (last_scheduled_ > 0.0 ? "t = " + format_value(last_scheduled_) + " s" : std::string("none yet: from the start")) + ")");
+                        (last_scheduled_ > 0.0 ? "t = " + format_value(last_scheduled_) + " s"
+                                               : std::string("none yet: from the start")) +
+                        ")");
     if (just_saved_ != t && pol_.save) pol_.save(snapshot(t, false));
-    throw TestStopped(test_ + " test stopped on request at t = " + format_value(t) + " s after writing a checkpoint");
+    throw TestStopped(test_ + " test stopped on request at t = " + format_value(t) +
+                      " s after writing a checkpoint");
   }
 
   const DemSystem& sys_;
@@ -158,21 +170,25 @@ double smooth_ramp(double t, double T) {
 
 double modulus_factor(const DemSystem& s) {
   const double r = s.radius_m(), h = s.height_m();
-  return s.options().mode == PlateMode::torsion ? 2.0 * h / (kPi * r * r * r * r) : h / (kPi * r * r);
+  return s.options().mode == PlateMode::torsion ? 2.0 * h / (kPi * r * r * r * r)
+                                                : h / (kPi * r * r);
 }
 
 double plate_amplitude(const DemSystem& s, double strain) {
-  return s.options().mode == PlateMode::torsion ? strain * s.height_m() / s.radius_m() : strain * s.height_m();
+  return s.options().mode == PlateMode::torsion ? strain * s.height_m() / s.radius_m()
+                                                : strain * s.height_m();
 }
 
 void DynamicTestOptions::validate() const {
   require_positive_finite("strain", strain);
-  if (ramp_cycles < 0) throw Error("ramp_cycles = " + std::to_string(ramp_cycles) + " must be >= 0");
+  if (ramp_cycles < 0)
+    throw Error("ramp_cycles = " + std::to_string(ramp_cycles) + " must be >= 0");
   if (fit_cycles < 1) throw Error("fit_cycles = " + std::to_string(fit_cycles) + " must be >= 1");
   if (steady_cycles < std::max(2, fit_cycles))
-    throw Error("steady_cycles = " + std::to_string(steady_cycles) + " must be >= max(2, fit_cycles = " +
-                std::to_string(fit_cycles) + ")");
-  if (samples_per_cycle < 8) throw Error("samples_per_cycle = " + std::to_string(samples_per_cycle) + " must be >= 8");
+    throw Error("steady_cycles = " + std::to_string(steady_cycles) +
+                " must be >= max(2, fit_cycles = " + std::to_string(fit_cycles) + ")");
+  if (samples_per_cycle < 8)
+    throw Error("samples_per_cycle = " + std::to_string(samples_per_cycle) + " must be >= 8");
   require_positive_finite("cycle_tolerance", cycle_tolerance);
 }
 
@@ -184,19 +200,20 @@ FrequencyPoint frequency_point_exact(const DemSystem& system, double f, bool ine
   FrequencyPoint p;
   p.freq_Hz = f;
   p.modulus_Pa = std::abs(r.plate_stiffness) * modulus_factor(system);
-  p.phase_deg = std::arg(r.plate_stiffness) * kDeg;
+  p.phase_deg = std::arg(r.plate_stiffness) * kDegPerRad;
   p.integrator = "frequency";
-  p.wall_s = wall_since(t0);
+  p.wall_s = seconds_since(t0);
   return p;
 }
 
-FrequencyPoint frequency_point_time(const DemSystem& system, double f, const DynamicTestOptions& opt,
-                                    const IntegratorFactory& make) {
+FrequencyPoint frequency_point_time(const DemSystem& system, double f,
+                                    const DynamicTestOptions& opt, const IntegratorFactory& make) {
   return frequency_point_time(system, f, opt, make, CheckpointPolicy{});
 }
 
-FrequencyPoint frequency_point_time(const DemSystem& system, double f, const DynamicTestOptions& opt,
-                                    const IntegratorFactory& make, const CheckpointPolicy& checkpoints) {
+FrequencyPoint frequency_point_time(const DemSystem& system, double f,
+                                    const DynamicTestOptions& opt, const IntegratorFactory& make,
+                                    const CheckpointPolicy& checkpoints) {
   require_positive_finite("freq_Hz", f);
   opt.validate();
   if (system.plate_node() >= 0) throw Error("a dynamic frequency point needs a prescribed plate");
@@ -218,12 +235,13 @@ FrequencyPoint frequency_point_time(const DemSystem& system, double f, const Dyn
       throw Error("checkpoint sample " + std::to_string(next) + " is outside the run's " +
                   std::to_string(static_cast<long>(total) * n) + " samples");
   }
-  SegmentedRun run(system, input, make, checkpoints, "dynamic", total * period, [&](TestCheckpoint& c) {
-    c.next = next;
-    c.ts = ts;
-    c.reaction = torque;
-    c.drive = angle;
-  });
+  SegmentedRun run(system, input, make, checkpoints, "dynamic", total * period,
+                   [&](TestCheckpoint& c) {
+                     c.next = next;
+                     c.ts = ts;
+                     c.reaction = torque;
+                     c.drive = angle;
+                   });
   const int first_kept = total - opt.fit_cycles - 1;  // keep one more cycle for the agreement check
   for (long j = next; j < static_cast<long>(total) * n; ++j) {
     const int cyc = static_cast<int>(j / n), k = static_cast<int>(j % n) + 1;
@@ -256,7 +274,7 @@ FrequencyPoint frequency_point_time(const DemSystem& system, double f, const Dyn
   FrequencyPoint p;
   p.freq_Hz = f;
   p.modulus_Pa = ratio * modulus_factor(system);
-  double ph = lag * kDeg;
+  double ph = lag * kDegPerRad;
   while (ph > 180.0) ph -= 360.0;
   while (ph <= -180.0) ph += 360.0;
   p.phase_deg = ph;
@@ -264,9 +282,10 @@ FrequencyPoint frequency_point_time(const DemSystem& system, double f, const Dyn
   p.integrator = p.summary.integrator;
   p.cycles_used = opt.fit_cycles;
   p.cycle_amplitude_change = std::abs(r2 / r1 - 1.0);
-  p.cycle_phase_change_deg = std::abs(l2 - l1) * kDeg;
-  p.steady = p.cycle_amplitude_change <= opt.cycle_tolerance && std::abs(l2 - l1) <= opt.cycle_tolerance;
-  p.wall_s = wall_since(t0);
+  p.cycle_phase_change_deg = std::abs(l2 - l1) * kDegPerRad;
+  p.steady =
+      p.cycle_amplitude_change <= opt.cycle_tolerance && std::abs(l2 - l1) <= opt.cycle_tolerance;
+  p.wall_s = seconds_since(t0);
   return p;
 }
 
@@ -275,8 +294,8 @@ void CreepOptions::validate() const {
   require_positive_finite("ramp_s", ramp_s);
   require_non_negative_finite("unload_at_s", unload_at_s);
   if (unload_at_s > 0.0 && unload_at_s < ramp_s)
-    throw Error("unload_at_s = " + format_value(unload_at_s) + " s must be 0 (no unloading) or at least ramp_s = " +
-                format_value(ramp_s) + " s");
+    throw Error("unload_at_s = " + format_value(unload_at_s) +
+                " s must be 0 (no unloading) or at least ramp_s = " + format_value(ramp_s) + " s");
   check_times(output_times_s, "creep");
 }
 
@@ -286,17 +305,18 @@ void RelaxationOptions::validate() const {
   check_times(output_times_s, "relaxation");
 }
 
-std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
-                                     IntegratorSummary* summary) {
+std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt,
+                                     const IntegratorFactory& make, IntegratorSummary* summary) {
   return creep_test(system, opt, make, summary, CheckpointPolicy{});
 }
 
 // The history tests (creep, relaxation): one output at each output time, checkpointed.
 namespace {
-std::vector<HistoryPoint> history_run(const DemSystem& system, const std::vector<double>& times, PlateInput input,
-                                      const IntegratorFactory& make, IntegratorSummary* summary,
-                                      const CheckpointPolicy& checkpoints, const std::string& test,
-                                      const std::function<HistoryPoint(double, const std::vector<double>&)>& read) {
+std::vector<HistoryPoint> history_run(
+    const DemSystem& system, const std::vector<double>& times, PlateInput input,
+    const IntegratorFactory& make, IntegratorSummary* summary, const CheckpointPolicy& checkpoints,
+    const std::string& test,
+    const std::function<HistoryPoint(double, const std::vector<double>&)>& read) {
   std::vector<HistoryPoint> out;
   long next = 0;
   if (checkpoints.resume) {
@@ -304,12 +324,14 @@ std::vector<HistoryPoint> history_run(const DemSystem& system, const std::vector
     next = checkpoints.resume->next;
     if (next < 0 || next > static_cast<long>(times.size()) || static_cast<long>(out.size()) != next)
       throw Error("checkpoint output index " + std::to_string(next) + " does not fit the test's " +
-                  std::to_string(times.size()) + " output times (" + std::to_string(out.size()) + " recorded)");
+                  std::to_string(times.size()) + " output times (" + std::to_string(out.size()) +
+                  " recorded)");
   }
-  SegmentedRun run(system, std::move(input), make, checkpoints, test, times.back(), [&](TestCheckpoint& c) {
-    c.next = next;
-    c.history = out;
-  });
+  SegmentedRun run(system, std::move(input), make, checkpoints, test, times.back(),
+                   [&](TestCheckpoint& c) {
+                     c.next = next;
+                     c.history = out;
+                   });
   for (long i = next; i < static_cast<long>(times.size()); ++i) {
     const double t = times[static_cast<std::size_t>(i)];
     run.advance(t);
@@ -322,17 +344,21 @@ std::vector<HistoryPoint> history_run(const DemSystem& system, const std::vector
 }
 }  // namespace
 
-std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
-                                     IntegratorSummary* summary, const CheckpointPolicy& checkpoints) {
+std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt,
+                                     const IntegratorFactory& make, IntegratorSummary* summary,
+                                     const CheckpointPolicy& checkpoints) {
   opt.validate();
-  if (system.plate_node() < 0) throw Error("a creep test needs a loaded plate (PlateDrive::loaded)");
+  if (system.plate_node() < 0)
+    throw Error("a creep test needs a loaded plate (PlateDrive::loaded)");
   const double r = system.radius_m(), h = system.height_m();
   const bool torsion = system.options().mode == PlateMode::torsion;
   // Load that gives the nominal stress: T = tau pi r^3 / 2, or F = sigma pi r^2.
   const double load = torsion ? opt.stress_Pa * kPi * r * r * r / 2.0 : opt.stress_Pa * kPi * r * r;
   const double Tr = opt.ramp_s, tu = opt.unload_at_s;
   // r(t) - r(t - tu): smooth_ramp is 0 for negative times.
-  const auto level = [=](double t) { return smooth_ramp(t, Tr) - (tu > 0.0 ? smooth_ramp(t - tu, Tr) : 0.0); };
+  const auto level = [=](double t) {
+    return smooth_ramp(t, Tr) - (tu > 0.0 ? smooth_ramp(t - tu, Tr) : 0.0);
+  };
   const PlateInput input = [=](double t) { return load * level(t); };
   const std::int64_t ps = system.node_offset(system.plate_node());
   return history_run(system, opt.output_times_s, input, make, summary, checkpoints, "creep",
@@ -347,7 +373,8 @@ std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions
 }
 
 std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
-                                          const IntegratorFactory& make, IntegratorSummary* summary) {
+                                          const IntegratorFactory& make,
+                                          IntegratorSummary* summary) {
   return relaxation_test(system, opt, make, summary, CheckpointPolicy{});
 }
 
@@ -363,9 +390,10 @@ std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const Relaxat
                        HistoryPoint p;
                        p.t_s = t;
                        p.strain = opt.strain * smooth_ramp(t, Tr);
-                       // stress per unit reaction = modulus_factor * (strain per unit s) = modulus_factor / s(strain = 1).
-                       p.stress_Pa = system.plate_reaction(y.data(), input(t)) * modulus_factor(system) /
-                                     plate_amplitude(system, 1.0);
+                       // stress per unit reaction = modulus_factor * (strain per unit s) =
+                       // modulus_factor / s(strain = 1).
+                       p.stress_Pa = system.plate_reaction(y.data(), input(t)) *
+                                     modulus_factor(system) / plate_amplitude(system, 1.0);
                        p.value = p.stress_Pa / p.strain;
                        return p;
                      });

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/timing.hpp"
 #include "vedem/integrate/condensed_solver.hpp"
 #include "vedem/integrate/serial_vector_ops.hpp"
 #include "vedem/integrate/sundials_handles.hpp"
@@ -29,7 +30,8 @@ void CvodeOptions::validate() const {
   if (max_steps < 1) throw Error("max_steps = " + std::to_string(max_steps) + " must be positive");
   require_non_negative_finite("max_step_s", max_step_s);
   require_non_negative_finite("initial_step_s", initial_step_s);
-  if (lsetup_frequency < 0) throw Error("lsetup_frequency = " + std::to_string(lsetup_frequency) + " must be >= 0");
+  if (lsetup_frequency < 0)
+    throw Error("lsetup_frequency = " + std::to_string(lsetup_frequency) + " must be >= 0");
   require_non_negative_finite("delta_gamma_max_lsetup", delta_gamma_max_lsetup);
 }
 
@@ -43,12 +45,13 @@ struct CvodeIntegrator::Impl {
   sundials::LinearSolver ls;
   sundials::CvodeMemory mem;
   std::unique_ptr<CondensedSolver> condensed;  // linear_solver == condensed
-  CscMatrix jac_at_y;  // a nonlinear (frictional) system's Jacobian at the current state
+  CscMatrix jac_at_y;          // a nonlinear (frictional) system's Jacobian at the current state
   std::string callback_error;  // an exception caught inside a callback
   std::string cvode_message;   // the last message of CVODE's error handler
   double wall_s = 0.0;
 
-  Impl(const DemSystem& s, PlateInput in, const CvodeOptions& o) : sys(s), input(std::move(in)), opt(o) {}
+  Impl(const DemSystem& s, PlateInput in, const CvodeOptions& o)
+      : sys(s), input(std::move(in)), opt(o) {}
 
   static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
     auto* self = static_cast<Impl*>(user);
@@ -64,15 +67,18 @@ struct CvodeIntegrator::Impl {
   // solver (it has no matrix), so solve decides: it reads CVODE's current gamma and refactors when
   // there is no factorization yet or gamma has moved by more than delta_gamma_max_lsetup (default
   // 0.2, CVODE's own rule for matrix-based solvers) from the factored one; with a stale gamma the
-  // correction is scaled by 2 / (1 + gamma / gamma_factored) as CVODE does for matrix-based solvers.
+  // correction is scaled by 2 / (1 + gamma / gamma_factored) as CVODE does for matrix-based
+  // solvers.
   static SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
   static int ls_solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
     auto* self = static_cast<Impl*>(S->content);
     try {
       realtype gamma = 0.0;
-      if (CVodeGetCurrentGamma(self->mem.get(), &gamma) < 0) throw Error("CVodeGetCurrentGamma failed");
+      if (CVodeGetCurrentGamma(self->mem.get(), &gamma) < 0)
+        throw Error("CVodeGetCurrentGamma failed");
       CondensedSolver& cs = *self->condensed;
-      const double dgmax = self->opt.delta_gamma_max_lsetup > 0 ? self->opt.delta_gamma_max_lsetup : 0.2;
+      const double dgmax =
+          self->opt.delta_gamma_max_lsetup > 0 ? self->opt.delta_gamma_max_lsetup : 0.2;
       if (cs.factorizations() == 0 || std::abs(gamma / cs.gamma() - 1.0) > dgmax) cs.factor(gamma);
       cs.solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
       const double ratio = gamma / cs.gamma();
@@ -134,7 +140,8 @@ struct CvodeIntegrator::Impl {
         for (int d = 0; d < 3; ++d) {
           const GKChain& chain = d == 0 ? law.normal : law.tangential;
           const double elongation_m = std::abs(f[d]) / chain.k_m();
-          for (int j = 0; j < chain.internal_count(); ++j, ++o) w[o] = 1.0 / (rtol * elongation_m + a[o]);
+          for (int j = 0; j < chain.internal_count(); ++j, ++o)
+            w[o] = 1.0 / (rtol * elongation_m + a[o]);
         }
         // Slips (frictional contacts) like the tangential chains: relative to |f_t| / k_m,t.
         for (int j = 0; j < law.slip_count(); ++j, ++o)
@@ -146,7 +153,8 @@ struct CvodeIntegrator::Impl {
       return -1;
     }
   }
-  static int jac(realtype t, N_Vector yv, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+  static int jac(realtype t, N_Vector yv, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector,
+                 N_Vector) {
     auto* self = static_cast<Impl*>(user);
     if (!self->sys.is_linear()) {  // friction: re-assembled at y, same pattern as jacobian()
       try {
@@ -168,23 +176,29 @@ struct CvodeIntegrator::Impl {
   }
   static void on_error(int code, const char* module, const char* function, char* msg, void* user) {
     auto* self = static_cast<Impl*>(user);
-    self->cvode_message = std::string(module) + "." + function + " (" + std::to_string(code) + "): " + msg;
+    self->cvode_message =
+        std::string(module) + "." + function + " (" + std::to_string(code) + "): " + msg;
   }
 
   // The state kind and index with the largest weighted local error estimate.
   std::string worst_component() {
     const std::int64_t n = sys.state_size();
     sundials::Vector w(n, ctx), e(n, ctx);
-    if (CVodeGetErrWeights(mem.get(), w.get()) < 0 || CVodeGetEstLocalErrors(mem.get(), e.get()) < 0)
+    if (CVodeGetErrWeights(mem.get(), w.get()) < 0 ||
+        CVodeGetEstLocalErrors(mem.get(), e.get()) < 0)
       return "unknown";
     std::int64_t k = 0;
     double best = -1.0;
     for (std::int64_t i = 0; i < n; ++i) {
       const double v = std::abs(w.data()[i] * e.data()[i]);
-      if (v > best) { best = v; k = i; }
+      if (v > best) {
+        best = v;
+        k = i;
+      }
     }
     const std::int64_t nd = sys.dof();
-    std::string kind = k < nd ? "displacement q" : (k < 2 * nd ? "velocity v" : "contact internal z");
+    std::string kind =
+        k < nd ? "displacement q" : (k < 2 * nd ? "velocity v" : "contact internal z");
     return kind + "[" + std::to_string(k < nd ? k : (k < 2 * nd ? k - nd : k - 2 * nd)) +
            "] (weighted error " + format_value(best) + ")";
   }
@@ -205,7 +219,8 @@ CvodeOptions scales_for_plate_test(const DemSystem& system, double strain, Cvode
   return base;
 }
 
-CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, const CvodeOptions& options)
+CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input,
+                                 const CvodeOptions& options)
     : impl_(std::make_unique<Impl>(system, std::move(input), options)) {
   options.validate();
   Impl& m = *impl_;
@@ -221,23 +236,27 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
     const double rate_1_s = options.velocity_scale_m_s / options.displacement_scale_m;
     const bool rotation = i < 2 * nd && (i % nd) % 6 >= 3;  // thx, thy, thz or their rates
     double scale = options.displacement_scale_m;
-    if (i < nd) scale = rotation ? options.rotation_scale_rad : options.displacement_scale_m;
-    else if (i < 2 * nd) scale = rotation ? options.rotation_scale_rad * rate_1_s : options.velocity_scale_m_s;
+    if (i < nd)
+      scale = rotation ? options.rotation_scale_rad : options.displacement_scale_m;
+    else if (i < 2 * nd)
+      scale = rotation ? options.rotation_scale_rad * rate_1_s : options.velocity_scale_m_s;
     if (system.plate_node() >= 0) {
       const std::int64_t p = system.node_offset(system.plate_node());
       if (i == p) scale = options.plate_scale;
-      if (i == nd + p) scale = options.plate_scale * options.velocity_scale_m_s / options.displacement_scale_m;
+      if (i == nd + p)
+        scale = options.plate_scale * options.velocity_scale_m_s / options.displacement_scale_m;
     }
     a[i] = options.rtol * scale * options.atol_ratio;
   }
   if (options.linear_solver == LinearSolver::klu) {
     m.A = sundials::SparseMatrix(n, std::max<std::int64_t>(system.jacobian().nnz(), 1), m.ctx);
     m.ls = sundials::LinearSolver(SUNLinSol_KLU(m.y.get(), m.A.get(), m.ctx.get()));
-  // SUNDIALS' KLU wrapper orders with COLAMD by default; on this Jacobian AMD (on A + A^T) gives
-  // ~10x less fill: measured on a 21,564-state cubic specimen, L+U 0.83M vs 5.0M nonzeros and a
-  // refactorization of 0.025 s vs 1.2 s.
-  sundials::check_flag(SUNLinSol_KLUSetOrdering(m.ls.get(), options.klu_ordering == KluOrdering::amd ? 0 : 1),
-                       "SUNLinSol_KLUSetOrdering");
+    // SUNDIALS' KLU wrapper orders with COLAMD by default; on this Jacobian AMD (on A + A^T) gives
+    // ~10x less fill: measured on a 21,564-state cubic specimen, L+U 0.83M vs 5.0M nonzeros and a
+    // refactorization of 0.025 s vs 1.2 s.
+    sundials::check_flag(
+        SUNLinSol_KLUSetOrdering(m.ls.get(), options.klu_ordering == KluOrdering::amd ? 0 : 1),
+        "SUNLinSol_KLUSetOrdering");
   } else {
     m.ls = sundials::LinearSolver(m.make_condensed_solver());
   }
@@ -257,15 +276,20 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input, cons
     sundials::check_flag(CVodeSetLinearSolver(cv, m.ls.get(), nullptr), "CVodeSetLinearSolver");
   }
   sundials::check_flag(CVodeSetMaxOrd(cv, options.max_order), "CVodeSetMaxOrd");
-  sundials::check_flag(CVodeSetStabLimDet(cv, options.stability_limit_detection ? SUNTRUE : SUNFALSE),
-                       "CVodeSetStabLimDet");
+  sundials::check_flag(
+      CVodeSetStabLimDet(cv, options.stability_limit_detection ? SUNTRUE : SUNFALSE),
+      "CVodeSetStabLimDet");
   sundials::check_flag(CVodeSetMaxNumSteps(cv, options.max_steps), "CVodeSetMaxNumSteps");
-  if (options.max_step_s > 0) sundials::check_flag(CVodeSetMaxStep(cv, options.max_step_s), "CVodeSetMaxStep");
-  if (options.initial_step_s > 0) sundials::check_flag(CVodeSetInitStep(cv, options.initial_step_s), "CVodeSetInitStep");
+  if (options.max_step_s > 0)
+    sundials::check_flag(CVodeSetMaxStep(cv, options.max_step_s), "CVodeSetMaxStep");
+  if (options.initial_step_s > 0)
+    sundials::check_flag(CVodeSetInitStep(cv, options.initial_step_s), "CVodeSetInitStep");
   if (options.lsetup_frequency > 0)
-    sundials::check_flag(CVodeSetLSetupFrequency(cv, options.lsetup_frequency), "CVodeSetLSetupFrequency");
+    sundials::check_flag(CVodeSetLSetupFrequency(cv, options.lsetup_frequency),
+                         "CVodeSetLSetupFrequency");
   if (options.delta_gamma_max_lsetup > 0)
-    sundials::check_flag(CVodeSetDeltaGammaMaxLSetup(cv, options.delta_gamma_max_lsetup), "CVodeSetDeltaGammaMaxLSetup");
+    sundials::check_flag(CVodeSetDeltaGammaMaxLSetup(cv, options.delta_gamma_max_lsetup),
+                         "CVodeSetDeltaGammaMaxLSetup");
   // The Jacobian is constant: re-evaluating it never improves Newton convergence. (With friction
   // it is not: CVODE's default re-evaluation frequency is kept.)
   if (options.linear_solver == LinearSolver::klu && system.is_linear())
@@ -289,13 +313,16 @@ void CvodeIntegrator::advance(double tout, std::vector<double>& y) {
   const auto t0 = std::chrono::steady_clock::now();
   realtype tret = t_;
   const int flag = CVode(m.mem.get(), tout, m.y.get(), &tret, CV_NORMAL);
-  m.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  m.wall_s += seconds_since(t0);
   if (flag < 0) {
     char* name = CVodeGetReturnFlagName(flag);
-    std::string msg = "CVODE failed with " + std::string(name ? name : "?") + " at t = " + format_value(tret) + " s";
+    std::string msg = "CVODE failed with " + std::string(name ? name : "?") +
+                      " at t = " + format_value(tret) + " s";
     std::free(name);
-    if (!m.callback_error.empty()) msg += ": " + m.callback_error;
-    else msg += "; largest weighted error in " + m.worst_component();
+    if (!m.callback_error.empty())
+      msg += ": " + m.callback_error;
+    else
+      msg += "; largest weighted error in " + m.worst_component();
     if (!m.cvode_message.empty()) msg += " [" + m.cvode_message + "]";
     throw Error(msg);
   }

@@ -4,25 +4,30 @@
 #include <cmath>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/timing.hpp"
 
 namespace vedem {
 
 void ExplicitOptions::validate() const {
-  if (!(safety > 0.0 && safety <= 1.0)) throw Error("safety = " + format_value(safety) + " must be in (0, 1]");
+  if (!(safety > 0.0 && safety <= 1.0))
+    throw Error("safety = " + format_value(safety) + " must be in (0, 1]");
   require_non_negative_finite("dt_s", dt_s);
 }
 
-ExplicitIntegrator::ExplicitIntegrator(const DemSystem& system, PlateInput input, const ExplicitOptions& o)
+ExplicitIntegrator::ExplicitIntegrator(const DemSystem& system, PlateInput input,
+                                       const ExplicitOptions& o)
     : sys_(system), input_(std::move(input)) {
   o.validate();
   // Power iteration underestimates w_max slightly; 100 iterations on these spectra are within a
   // few per cent, which the safety factor covers.
   const double wmax = system.max_frequency_rad_s(100);
-  if (!(wmax > 0.0)) throw Error("explicit integrator: the system has no inertial modes (no free DOF)");
+  if (!(wmax > 0.0))
+    throw Error("explicit integrator: the system has no inertial modes (no free DOF)");
   dt_crit_ = 2.0 / wmax;
   dt_ = o.dt_s > 0.0 ? o.dt_s : o.safety * dt_crit_;
   if (dt_ > dt_crit_)
-    throw Error("explicit dt_s = " + format_value(dt_) + " s must not exceed the critical step " + format_value(dt_crit_) + " s");
+    throw Error("explicit dt_s = " + format_value(dt_) + " s must not exceed the critical step " +
+                format_value(dt_crit_) + " s");
 }
 
 void ExplicitIntegrator::reset(double t0, const std::vector<double>& y0) {
@@ -51,7 +56,8 @@ void ExplicitIntegrator::step(double h) {
   const std::size_t nc = sys_.contacts().size();
   thread_local std::vector<std::array<double, 3>> u0;
   u0.resize(nc);
-  for (std::size_t c = 0; c < nc; ++c) u0[c] = sys_.contact_displacement(static_cast<int>(c), y_.data(), p0);
+  for (std::size_t c = 0; c < nc; ++c)
+    u0[c] = sys_.contact_displacement(static_cast<int>(c), y_.data(), p0);
   for (std::int64_t k = 0; k < nd; ++k) {
     v[k] += 0.5 * h * a_[k];
     q[k] += h * v[k];
@@ -98,9 +104,10 @@ void ExplicitIntegrator::advance(double tout, std::vector<double>& y) {
       t_ = start + h * static_cast<double>(i);  // no drift of the time from summing h
     }
   }
-  wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  wall_s_ += seconds_since(t0);
   for (double v : y_)
-    if (!std::isfinite(v)) throw Error("explicit integrator: non-finite state at t = " + format_value(t_) + " s");
+    if (!std::isfinite(v))
+      throw Error("explicit integrator: non-finite state at t = " + format_value(t_) + " s");
   y = y_;
 }
 

@@ -9,33 +9,30 @@
 #include <cmath>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/timing.hpp"
 
 namespace vedem {
 
 using cd = std::complex<double>;
 using SpMat = Eigen::SparseMatrix<cd, Eigen::ColMajor, int>;
 
-namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
-
 void FrequencySolverOptions::validate() const {
   require_positive_finite("rtol", rtol);
   if (rtol >= 1.0) throw Error("rtol = " + format_value(rtol) + " must be below 1");
   if (reuse_max_iterations < 1)
-    throw Error("reuse_max_iterations = " + std::to_string(reuse_max_iterations) + " must be at least 1");
+    throw Error("reuse_max_iterations = " + std::to_string(reuse_max_iterations) +
+                " must be at least 1");
   if (max_refinement_steps < 0)
-    throw Error("max_refinement_steps = " + std::to_string(max_refinement_steps) + " must not be negative");
+    throw Error("max_refinement_steps = " + std::to_string(max_refinement_steps) +
+                " must not be negative");
   if (max_iterations < 1)
     throw Error("max_iterations = " + std::to_string(max_iterations) + " must be at least 1");
   if (restart < 1) throw Error("restart = " + std::to_string(restart) + " must be at least 1");
 }
 
 struct FrequencySolver::Impl {
-  SpMat K;                 // A(w), full pattern (both triangles)
-  std::vector<double> P;   // P(w) on K's pattern
+  SpMat K;                // A(w), full pattern (both triangles)
+  std::vector<double> P;  // P(w) on K's pattern
   Eigen::VectorXcd rhs;
   std::vector<std::array<cd, 3>> kstar;  // per contact (n, t1, t2) at the last assembly
   // For each contact: the positions in K.valuePtr() of its block entries, in the order
@@ -53,7 +50,7 @@ struct FrequencySolver::Impl {
   std::vector<int> lower_slot;  // slot in K of every entry of Pl
   cholmod_factor* L = nullptr;
   bool factored = false;  // L holds a numerical factor of P (of the last factored frequency)
-  double shift = 0.0;  // relative diagonal shift that made P definite (0: none needed)
+  double shift = 0.0;     // relative diagonal shift that made P definite (0: none needed)
   cholmod_dense *B = nullptr, *X = nullptr, *Y = nullptr, *E = nullptr;
   Impl() {
     cholmod_l_start(&cm);
@@ -77,19 +74,22 @@ struct FrequencySolver::Impl {
       b[n + i] = r[i].imag();
     }
     if (!cholmod_l_solve2(CHOLMOD_A, L, B, nullptr, &X, nullptr, &Y, &E, &cm))
-      throw Error("frequency solver: CHOLMOD solve failed (status " + std::to_string(cm.status) + ")");
+      throw Error("frequency solver: CHOLMOD solve failed (status " + std::to_string(cm.status) +
+                  ")");
     const double* x = static_cast<const double*>(X->x);
     z.resize(n);
     for (Eigen::Index i = 0; i < n; ++i) z[i] = cd(x[i], x[n + i]);
   }
 };
 
-FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia, const FrequencySolverOptions& options)
+FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
+                                 const FrequencySolverOptions& options)
     : sys_(system), inertia_(inertia), options_(options), impl_(std::make_unique<Impl>()) {
   options_.validate();
   system.require_linear("the frequency-domain solver");
   if (system.plate_node() >= 0)
-    throw Error("the frequency-domain solver needs a prescribed plate (the test drives its motion)");
+    throw Error(
+        "the frequency-domain solver needs a prescribed plate (the test drives its motion)");
   const int n = static_cast<int>(system.dof());
   // Pattern: the 6x6 blocks of every pair of nodes sharing a contact, and the mass blocks.
   std::vector<Eigen::Triplet<cd, int>> trip;
@@ -112,7 +112,8 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia, const Fr
     const int* begin = K.innerIndexPtr() + K.outerIndexPtr()[col];
     const int* end = K.innerIndexPtr() + K.outerIndexPtr()[col + 1];
     const int* it = std::lower_bound(begin, end, r);
-    if (it == end || *it != r) throw Error("frequency solver: entry missing from the pattern (internal)");
+    if (it == end || *it != r)
+      throw Error("frequency solver: entry missing from the pattern (internal)");
     return static_cast<int>(it - K.innerIndexPtr());
   };
   impl_->slots.resize(system.contacts().size());
@@ -198,9 +199,9 @@ void FrequencySolver::assemble(double omega) {
   for (int i = 0; i < n; ++i) {
     const double pii = pv[impl_->diag_slot[i]];
     if (!(pii > 0.0))
-      throw Error("frequency solver: degree of freedom " + std::to_string(i) + " of free particle " +
-                  std::to_string(i / 6) + " has no stiffness (P_ii = " + format_value(pii) +
-                  " must be positive: a particle without contacts)");
+      throw Error("frequency solver: degree of freedom " + std::to_string(i) +
+                  " of free particle " + std::to_string(i / 6) + " has no stiffness (P_ii = " +
+                  format_value(pii) + " must be positive: a particle without contacts)");
     impl_->d[i] = 1.0 / std::sqrt(pii);
   }
 }
@@ -229,7 +230,8 @@ void FrequencySolver::solve_lu(FrequencyResult& out) {
   q_.assign(Q.data(), Q.data() + Q.size());
   // Iterative refinement: the LU's own backward error grows with the conditioning (measured up to
   // 6e-10 on a mixed-law specimen at 1e-3 Hz), a few corrections bring it to rtol.
-  for (out.refinement_steps = 0; out.refinement_steps < options_.max_refinement_steps; ++out.refinement_steps) {
+  for (out.refinement_steps = 0; out.refinement_steps < options_.max_refinement_steps;
+       ++out.refinement_steps) {
     if (scaled_residual() <= options_.rtol) break;
     const Eigen::VectorXcd r = impl_->rhs - impl_->K * Q;
     Q += impl_->lu.solve(r);
@@ -271,26 +273,33 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   if (!im.L) {
     for (std::size_t t = 0; t < im.lower_slot.size(); ++t) px[t] = im.P[im.lower_slot[t]];
     im.L = cholmod_l_analyze(im.Pl, cm);
-    if (!im.L) throw Error("frequency solver: CHOLMOD analysis failed (status " + std::to_string(cm->status) + ")");
+    if (!im.L)
+      throw Error("frequency solver: CHOLMOD analysis failed (status " +
+                  std::to_string(cm->status) + ")");
     im.B = cholmod_l_allocate_dense(n, 2, n, CHOLMOD_REAL, cm);
     if (!im.B) throw Error("frequency solver: CHOLMOD could not allocate the right-hand sides");
   }
   // P is singular when the assembly has zero-energy modes (B x = 0: e.g. the counter-rotating
   // "gear" modes of a cubic array, which no contact resists). A then is singular too, but
   // consistently so (rhs is orthogonal to null(B)); such modes carry no reaction. P is then made
-  // definite by a diagonal shift P + eps diag(P), eps from 1e-14 up by 100x until CHOLMOD accepts it
-  // (kept for the next frequency); GMRES corrects for it.
+  // definite by a diagonal shift P + eps diag(P), eps from 1e-14 up by 100x until CHOLMOD accepts
+  // it (kept for the next frequency); GMRES corrects for it.
   for (;;) {
     for (std::size_t t = 0; t < im.lower_slot.size(); ++t) px[t] = im.P[im.lower_slot[t]];
-    for (Eigen::Index j = 0; j < n; ++j) px[pp[j]] *= 1.0 + im.shift;  // first lower entry = diagonal
+    for (Eigen::Index j = 0; j < n; ++j)
+      px[pp[j]] *= 1.0 + im.shift;  // first lower entry = diagonal
     cholmod_l_factorize(im.Pl, im.L, cm);
     if (cm->status != CHOLMOD_NOT_POSDEF) break;
     im.shift = im.shift == 0.0 ? 1e-14 : 100.0 * im.shift;
     if (im.shift > 1e-4)
-      throw Error("frequency solver: P is not positive definite at omega = " + format_value(out.omega_rad_s) +
-                  " rad/s even with a diagonal shift of 1e-4 (column " + std::to_string(im.L->minor) + ")");
+      throw Error("frequency solver: P is not positive definite at omega = " +
+                  format_value(out.omega_rad_s) +
+                  " rad/s even with a diagonal shift of 1e-4 (column " +
+                  std::to_string(im.L->minor) + ")");
   }
-  if (cm->status < 0) throw Error("frequency solver: CHOLMOD factorization failed (status " + std::to_string(cm->status) + ")");
+  if (cm->status < 0)
+    throw Error("frequency solver: CHOLMOD factorization failed (status " +
+                std::to_string(cm->status) + ")");
   out.preconditioner_shift = im.shift;
   out.factor_s += seconds_since(t0);
   out.factor_nonzeros = cm->lnz;
@@ -299,8 +308,8 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
 }
 
 // Restarted GMRES, right-preconditioned, on the scaled system (D A D) x = D rhs, Q = D x, with the
-// preconditioner D P D (applied as D^-1 P^-1 D^-1). Complex Givens rotations; classical Gram-Schmidt
-// done twice (orthogonal to round-off, which a 1e-12 residual needs).
+// preconditioner D P D (applied as D^-1 P^-1 D^-1). Complex Givens rotations; classical
+// Gram-Schmidt done twice (orthogonal to round-off, which a 1e-12 residual needs).
 bool FrequencySolver::gmres(FrequencyResult& out, int max_iterations) {
   Impl& im = *impl_;
   const Eigen::Index n = im.rhs.size();
@@ -410,8 +419,10 @@ bool FrequencySolver::solve_krylov(FrequencyResult& out) {
   const bool reuse = options_.reuse_factor && impl_->factored;
   if (!reuse) factor_preconditioner(out);
   out.factor_reused = reuse;
-  bool ok = gmres(out, reuse ? std::min(options_.reuse_max_iterations, options_.max_iterations) : options_.max_iterations);
-  if (!ok && reuse) {  // the old factor is too far from this frequency's P: factor it and start again
+  bool ok = gmres(out, reuse ? std::min(options_.reuse_max_iterations, options_.max_iterations)
+                             : options_.max_iterations);
+  if (!ok &&
+      reuse) {  // the old factor is too far from this frequency's P: factor it and start again
     factor_preconditioner(out);
     out.factor_reused = false;
     ok = gmres(out, options_.max_iterations);
@@ -432,8 +443,9 @@ FrequencyResult FrequencySolver::solve(double omega) {
     const double reached = scaled_residual();
     if (!options_.lu_fallback)
       throw Error("frequency solver: GMRES did not reach rtol = " + format_value(options_.rtol) +
-                  " at omega = " + format_value(omega) + " rad/s within max_iterations = " +
-                  std::to_string(options_.max_iterations) + " (scaled residual " + format_value(reached) + ")");
+                  " at omega = " + format_value(omega) +
+                  " rad/s within max_iterations = " + std::to_string(options_.max_iterations) +
+                  " (scaled residual " + format_value(reached) + ")");
     solve_lu(out);
   }
   out.relative_residual = scaled_residual();
@@ -445,7 +457,8 @@ FrequencyResult FrequencySolver::solve(double omega) {
     for (int d = 0; d < 3; ++d) {
       cd u = c.b[d];
       for (int a = 0; a < c.entries; ++a)
-        for (int ka = 0; ka < 6; ++ka) u += c.entry[a].blk[d][ka] * Q[sys_.node_offset(c.entry[a].node) + ka];
+        for (int ka = 0; ka < 6; ++ka)
+          u += c.entry[a].blk[d][ka] * Q[sys_.node_offset(c.entry[a].node) + ka];
       R += c.b[d] * impl_->kstar[ci][d] * u;
     }
   }

@@ -3,12 +3,12 @@
 #include <cmath>
 #include <vector>
 
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 
 namespace vedem {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kLatticeTolerance = 1e-10;
 }  // namespace
 
@@ -34,7 +34,8 @@ Specimen make_cubic_array(const CubicArrayOptions& options) {
   options.validate();
   const double r = options.radius_m;
   const double spacing = 2.0 * r;
-  const int nz = static_cast<int>(std::floor(options.height_m / spacing * (1.0 + kLatticeTolerance)));
+  const int nz =
+      static_cast<int>(std::floor(options.height_m / spacing * (1.0 + kLatticeTolerance)));
 
   // Sites (i, j) of one layer with i^2 + j^2 <= rl^2, rl = (D/2 - r) / (2r).
   const double rl = (0.5 * options.diameter_m - r) / spacing;
@@ -56,8 +57,8 @@ Specimen make_cubic_array(const CubicArrayOptions& options) {
     return site_index[(i + imax) * width + (j + imax)];
   };
 
-  const double area = options.area == CubicArrayOptions::ContactArea::circle ? kPi * r * r
-                                                                             : spacing * spacing;
+  const double area =
+      options.area == CubicArrayOptions::ContactArea::circle ? kPi * r * r : spacing * spacing;
   double mass = 0.0, inertia = 0.0;
   if (options.mass_basis == CubicArrayOptions::MassBasis::sphere) {
     mass = options.density_kg_m3 * 4.0 / 3.0 * kPi * r * r * r;

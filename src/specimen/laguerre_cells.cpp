@@ -1,19 +1,17 @@
 #include "specimen/laguerre_cells.hpp"
 
-#include <voro++.hh>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <voro++.hh>
 
 #include "specimen/polyhedron.hpp"
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 
 namespace vedem::specimen_detail {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Cuts cell c (generator at g, scaled units) by the polygon's side planes until every vertex lies
 // inside the polygon. The side k has outward normal at angle (k + 1/2) 2 pi / N and apothem a; the

@@ -14,18 +14,18 @@
 #include "specimen/random_uniform.hpp"
 #include "specimen/sphere_packing.hpp"
 #include "specimen/vec3_ops.hpp"
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/timing.hpp"
 
 namespace vedem {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 void require_int_at_least(const char* name, long long value, long long minimum) {
   if (value < minimum)
-    throw Error(std::string(name) + " = " + std::to_string(value) + " must be >= " +
-                std::to_string(minimum));
+    throw Error(std::string(name) + " = " + std::to_string(value) +
+                " must be >= " + std::to_string(minimum));
 }
 
 void require_open_range(const char* name, double value, double lo, double hi, bool hi_closed) {
@@ -33,10 +33,6 @@ void require_open_range(const char* name, double value, double lo, double hi, bo
   if (!ok)
     throw Error(std::string(name) + " = " + format_value(value) + " must be in (" +
                 format_value(lo) + ", " + format_value(hi) + (hi_closed ? "]" : ")"));
-}
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 // One view of a facet between cells a < b, from cell `a` (from_low) or from cell `b`.
@@ -111,7 +107,8 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   std::mt19937_64 engine(options.seed);
   std::vector<double> d(n);
   for (double& di : d)
-    di = options.diameter_min_m + (options.diameter_max_m - options.diameter_min_m) * uniform01(engine);
+    di = options.diameter_min_m +
+         (options.diameter_max_m - options.diameter_min_m) * uniform01(engine);
   std::sort(d.begin(), d.end(), [](double a, double b) { return a > b; });
   double drawn_volume = 0.0;
   for (double di : d) drawn_volume += kPi * di * di * di / 6.0;
@@ -182,7 +179,8 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   for (int k = 0; k < n; ++k) {
     for (const CellFace& face : cells[k].faces) {
       if (face.neighbor < 0) continue;
-      if (face.neighbor == k) throw Error("voro++ gave cell " + std::to_string(k) + " a face with itself");
+      if (face.neighbor == k)
+        throw Error("voro++ gave cell " + std::to_string(k) + " a face with itself");
       FacetView v;
       v.a = std::min(k, face.neighbor);
       v.b = std::max(k, face.neighbor);
@@ -198,7 +196,8 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   PackingReport rep;
   for (std::size_t first = 0; first < views.size();) {
     std::size_t last = first;
-    while (last < views.size() && views[last].a == views[first].a && views[last].b == views[first].b)
+    while (last < views.size() && views[last].a == views[first].a &&
+           views[last].b == views[first].b)
       ++last;
     // Sum the views from each side (a convex pair shares one facet; duplicates would be merged).
     double area[2] = {0.0, 0.0};
@@ -225,7 +224,8 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
     bond.i = a;
     bond.j = b;
     bond.area_m2 = 0.5 * (area[0] + area[1]);
-    bond.point_m = scale(add(scale(moment[0], 1.0 / area[0]), scale(moment[1], 1.0 / area[1])), 0.5);
+    bond.point_m =
+        scale(add(scale(moment[0], 1.0 / area[0]), scale(moment[1], 1.0 / area[1])), 0.5);
     const Vec3 gap = sub(packing.centres[b], packing.centres[a]);
     bond.normal = scale(gap, 1.0 / norm(gap));
     bond.length_m = norm(sub(spec.particles[b].x_m, spec.particles[a].x_m));
@@ -252,7 +252,10 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
       const double z = spec.particles[k].x_m[2];
       c.length_m = plate == Plate::bottom ? z : height - z;
       spec.plate_contacts.push_back(c);
-      if (plate == Plate::bottom) ++rep.cells_on_bottom; else ++rep.cells_on_top;
+      if (plate == Plate::bottom)
+        ++rep.cells_on_bottom;
+      else
+        ++rep.cells_on_top;
     }
   }
 
@@ -262,7 +265,8 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   rep.sphere_porosity = 1.0 - sphere_volume / cylinder_volume;
   rep.generation_scale = gen_scale;
   rep.cell_diameter_ratio = std::cbrt(cylinder_volume / drawn_volume);
-  rep.placement_attempts = static_cast<int>(std::min<long long>(packing.placement_attempts, 2147483647LL));
+  rep.placement_attempts =
+      static_cast<int>(std::min<long long>(packing.placement_attempts, 2147483647LL));
   rep.max_overlap_fraction_reached = packing.max_overlap_fraction;
   rep.relaxation_iterations = packing.relaxation_iterations;
   rep.total_cell_volume_m3 = total_volume;

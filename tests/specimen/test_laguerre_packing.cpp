@@ -7,14 +7,13 @@
 #include <cstdio>
 #include <utility>
 
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/specimen/laguerre_packing.hpp"
 
 using namespace vedem;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 RandomPackingOptions small_options() {
   RandomPackingOptions o;

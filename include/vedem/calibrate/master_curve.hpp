@@ -21,7 +21,8 @@
 //        left there; the pair's note says so.
 //      The overlap moves continuously with s, so D is continuous; s is scanned on a fine grid over
 //      every position that leaves an overlap of at least min_overlap_fraction of the shorter
-//      isotherm, and the best grid point is refined by golden section.
+//      isotherm, and the best grid point is refined by golden section
+//      (core/golden_section.hpp).
 //   3. log10 aT and log10 bT are summed from pair to pair and referred to Tref (aT = bT = 1 there;
 //      linear interpolation in T when Tref is not a measured temperature).
 #pragma once

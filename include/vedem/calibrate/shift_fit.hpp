@@ -3,7 +3,8 @@
 //   WLF        log10 aT = -C1 (T - Tref) / (C2 + T - Tref)        C1 [-], C2 [C]; C2 + Tmin - Tref > 0
 //   Arrhenius  log10 aT = Ea / (R ln 10) (1/T - 1/Tref)           Ea [J/mol], T in K
 // WLF is linear in C1 for a given C2: C1 has a closed form and C2 is found by a scan in
-// ln(C2 - C2_min) followed by golden section. Arrhenius is linear in Ea.
+// ln(C2 - C2_min) followed by golden section (core/golden_section.hpp, 80 iterations on the
+// bracketing scan step). Arrhenius is linear in Ea.
 #pragma once
 
 #include <string>
