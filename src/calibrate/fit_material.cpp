@@ -63,15 +63,12 @@ void FitOptions::validate() const {
   model_options.validate();
 }
 
-FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
-  const auto t_start = std::chrono::steady_clock::now();
-  opt_in.validate();
-  FitOptions opt = opt_in;
-  FitResult r;
-  r.options = opt;
-  r.source = data.source;
+namespace {
 
-  // ---- selection: material, modulus kind
+// The stages of fit_material, in order. Each fills its part of the result r.
+
+// ---- selection: the material's rows of one modulus kind (r.material, r.modulus set).
+Dataset select_kind(const Dataset& data, const FitOptions& opt, FitResult& r) {
   Dataset mat = data.select(opt.material);
   r.material = mat.points.front().material;
   std::set<int> kinds;
@@ -93,21 +90,28 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   kd.source = mat.source;
   for (const auto& p : mat.points)
     if (p.kind == kind) kd.points.push_back(p);
+  return kd;
+}
 
-  // ---- replicates
-  auto t0 = std::chrono::steady_clock::now();
+// The handling of a disagreeing replicate at one temperature, by (rep, T_C).
+using HandlingMap = std::map<std::pair<int, double>, ReplicateHandling>;
+
+// ---- replicates: the analysis (r.replicates), the replicates to fit (returned) and the handling
+// of those that disagree with their reference while both enter the fit (r.replicate_handling).
+std::vector<int> analyse_fitted_replicates(const Dataset& kd, const FitOptions& opt, FitResult& r,
+                                           HandlingMap& handling) {
+  const auto t0 = std::chrono::steady_clock::now();
   r.replicates = analyse_replicates(kd, opt.replicate_options);
   r.timings.replicates_s = seconds_since(t0);
   const std::vector<int> all_reps = kd.replicates(r.material);
   std::vector<int> reps = opt.replicates.empty() ? all_reps : opt.replicates;
   for (int x : reps)
     if (std::find(all_reps.begin(), all_reps.end(), x) == all_reps.end())
-      throw Error(data.source + ": material '" + r.material + "' has no replicate " +
+      throw Error(r.source + ": material '" + r.material + "' has no replicate " +
                   std::to_string(x));
   auto fitted_rep = [&](int x) { return std::find(reps.begin(), reps.end(), x) != reps.end(); };
 
   // Disagreeing replicates that enter the fit together with their reference are handled.
-  std::map<std::pair<int, double>, ReplicateHandling> handling;
   for (const auto& c : r.replicates.comparisons) {
     if (!c.disagrees() || !fitted_rep(c.rep) || !fitted_rep(c.reference_rep)) continue;
     ReplicateHandling h;
@@ -128,8 +132,12 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
     handling[{c.rep, c.T_C}] = h;
     r.replicate_handling.push_back(h);
   }
+  return reps;
+}
 
-  // ---- points to fit
+// ---- points to fit (r.points): each row used or not, with the reason, and scaled replicates.
+void points_to_fit(const Dataset& kd, const std::vector<int>& reps, const HandlingMap& handling,
+                   FitResult& r) {
   int inertia = 0;
   for (const auto& m : kd.points) {
     FitPoint fp;
@@ -139,7 +147,7 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
     fp.omega_rad_s = m.omega_rad_s;
     fp.modulus_Pa = m.modulus_Pa;
     fp.phase_deg = m.phase_deg;
-    fp.used = fitted_rep(m.rep);
+    fp.used = std::find(reps.begin(), reps.end(), m.rep) != reps.end();
     if (!fp.used) fp.note = "replicate not selected";
     if (m.inertia_affected) {
       fp.used = false;
@@ -161,7 +169,10 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   if (inertia > 0)
     r.notes.push_back(std::to_string(inertia) +
                       " inertia-affected point(s) (phase > 90 deg) left out of the fit");
+}
 
+// The used points grouped into isotherms, by ascending temperature.
+std::vector<Isotherm> isotherms_of(const FitResult& r) {
   std::map<double, Isotherm> iso_map;
   for (const auto& p : r.points)
     if (p.used) {
@@ -170,17 +181,26 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
       I.points.push_back(IsothermPoint{p.omega_rad_s, p.modulus_Pa, p.phase_deg});
     }
   if (iso_map.empty())
-    throw Error(data.source + ": material '" + r.material + "': no points left to fit");
+    throw Error(r.source + ": material '" + r.material + "': no points left to fit");
   std::vector<Isotherm> iso;
   for (auto& [T, I] : iso_map) iso.push_back(I);
+  return iso;
+}
 
-  // ---- shifts
-  t0 = std::chrono::steady_clock::now();
-  std::vector<double> Ts, la, lb;
+// Shift factors per fitted temperature (ascending): log10 aT and log10 bT.
+struct ShiftTable {
+  std::vector<double> T_C, log10_aT, log10_bT;
+};
+
+// ---- shifts: one temperature (shift = none), or the master curve with WLF and Arrhenius fitted
+// to its free shifts and the shift function asked for (r.shift, r.master, r.wlf, r.arrhenius,
+// r.vertical, r.vgp).
+ShiftTable fit_shifts(const std::vector<Isotherm>& iso, const FitOptions& opt, FitResult& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ShiftTable st;
   if (opt.shift == "none") {
     if (iso.size() != 1)
-      throw Error(data.source + ": material '" + r.material + "' has " +
-                  std::to_string(iso.size()) +
+      throw Error(r.source + ": material '" + r.material + "' has " + std::to_string(iso.size()) +
                   " temperatures; shift = none fits one only (use free, wlf or arrhenius)");
     const double T = iso[0].T_C;
     if (opt.Tref_C && *opt.Tref_C != T)
@@ -188,81 +208,101 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
                   " must be the data's only temperature " + format_value(T) +
                   " C when shift = none");
     r.shift = ShiftFunction::none(T);
-    Ts = {T};
-    la = {0.0};
-    lb = {0.0};
+    st.T_C = {T};
+    st.log10_aT = {0.0};
+    st.log10_bT = {0.0};
     if (opt.vertical) r.notes.push_back("vertical shifts need two or more temperatures; ignored");
-  } else {
-    if (iso.size() < 2)
-      throw Error(data.source + ": material '" + r.material + "' has a single temperature (" +
-                  format_value(iso[0].T_C) + " C) but shift = " + opt.shift +
-                  " asks for time-temperature superposition; use shift = none");
-    MasterCurveOptions mo = opt.master_options;
-    mo.Tref_C = opt.Tref_C;
-    mo.vertical = opt.vertical;
-    r.master = build_master_curve(iso, mo);
-    const MasterCurve& mc = *r.master;
-    Ts = mc.T_C;
-    la = mc.log10_aT;
-    lb = mc.log10_bT;
-    try {
-      r.wlf = fit_wlf(Ts, la, mc.Tref_C);
-    } catch (const Error& e) {
-      r.wlf_error = e.what();
-    }
-    try {
-      r.arrhenius = fit_arrhenius(Ts, la, mc.Tref_C);
-    } catch (const Error& e) {
-      r.arrhenius_error = e.what();
-    }
-    if (opt.shift == "free") {
-      try {
-        r.shift = ShiftFunction::table(Ts, la);
-      } catch (const Error& e) {
-        throw Error(
-            data.source + ": material '" + r.material +
-            "': the free shift factors do not fall steadily with temperature, so TTS does not "
-            "hold for these data (" +
-            std::string(e.what()) + ")");
-      }
-    } else if (opt.shift == "wlf") {
-      if (!r.wlf) throw Error(data.source + ": material '" + r.material + "': " + r.wlf_error);
-      r.shift = r.wlf->function;
-    } else {
-      if (!r.arrhenius)
-        throw Error(data.source + ": material '" + r.material + "': " + r.arrhenius_error);
-      r.shift = r.arrhenius->function;
-    }
-    for (const auto& pr : mc.pairs)
-      if (!pr.note.empty())
-        r.notes.push_back("isotherms " + format_value(pr.T_cold_C) + " and " +
-                          format_value(pr.T_warm_C) + " C: " + pr.note);
-    if (opt.vertical) r.vertical = io::VerticalShift{Ts, lb};
-    r.vgp = van_gurp_palmen(iso, opt.vertical ? lb : std::vector<double>{}, opt.vgp_tolerance_deg);
-    if (!r.vgp->acceptable) r.notes.push_back(r.vgp->verdict);
+    r.timings.master_curve_s = seconds_since(t0);
+    return st;
   }
+  if (iso.size() < 2)
+    throw Error(r.source + ": material '" + r.material + "' has a single temperature (" +
+                format_value(iso[0].T_C) + " C) but shift = " + opt.shift +
+                " asks for time-temperature superposition; use shift = none");
+  MasterCurveOptions mo = opt.master_options;
+  mo.Tref_C = opt.Tref_C;
+  mo.vertical = opt.vertical;
+  r.master = build_master_curve(iso, mo);
+  const MasterCurve& mc = *r.master;
+  st.T_C = mc.T_C;
+  st.log10_aT = mc.log10_aT;
+  st.log10_bT = mc.log10_bT;
+  const std::vector<double>& Ts = st.T_C;
+  const std::vector<double>& la = st.log10_aT;
+  try {
+    r.wlf = fit_wlf(Ts, la, mc.Tref_C);
+  } catch (const Error& e) {
+    r.wlf_error = e.what();
+  }
+  try {
+    r.arrhenius = fit_arrhenius(Ts, la, mc.Tref_C);
+  } catch (const Error& e) {
+    r.arrhenius_error = e.what();
+  }
+  if (opt.shift == "free") {
+    try {
+      r.shift = ShiftFunction::table(Ts, la);
+    } catch (const Error& e) {
+      throw Error(r.source + ": material '" + r.material +
+                  "': the free shift factors do not fall steadily with temperature, so TTS does "
+                  "not hold for these data (" +
+                  std::string(e.what()) + ")");
+    }
+  } else if (opt.shift == "wlf") {
+    if (!r.wlf) throw Error(r.source + ": material '" + r.material + "': " + r.wlf_error);
+    r.shift = r.wlf->function;
+  } else {
+    if (!r.arrhenius)
+      throw Error(r.source + ": material '" + r.material + "': " + r.arrhenius_error);
+    r.shift = r.arrhenius->function;
+  }
+  for (const auto& pr : mc.pairs)
+    if (!pr.note.empty())
+      r.notes.push_back("isotherms " + format_value(pr.T_cold_C) + " and " +
+                        format_value(pr.T_warm_C) + " C: " + pr.note);
+  if (opt.vertical) r.vertical = io::VerticalShift{Ts, st.log10_bT};
+  r.vgp = van_gurp_palmen(iso, opt.vertical ? st.log10_bT : std::vector<double>{},
+                          opt.vgp_tolerance_deg);
+  if (!r.vgp->acceptable) r.notes.push_back(r.vgp->verdict);
   r.timings.master_curve_s = seconds_since(t0);
+  return st;
+}
 
-  auto log10_bT_at = [&](double T) { return r.vertical ? r.vertical->log10_bT_at(T) : 0.0; };
+double log10_bT_at(const FitResult& r, double T) {
+  return r.vertical ? r.vertical->log10_bT_at(T) : 0.0;
+}
 
-  // ---- model fit on the reduced data
-  t0 = std::chrono::steady_clock::now();
-  std::vector<MasterPoint> mp;
+// What the model fit works on: the used points reduced to the master curve, the options, the
+// model size asked for (0: chosen by BIC) and the noise floor of the size selection.
+struct ModelFitSetup {
+  std::vector<MasterPoint> master_points;
+  ModelFitOptions options;
+  int N = 0;
+  double sigma_lnG = 0.0, sigma_phi_rad = 0.0;
+};
+
+ModelFitSetup model_fit_setup(const FitOptions& opt, const FitResult& r) {
+  ModelFitSetup s;
   for (const auto& p : r.points)
     if (p.used) {
-      const double aT = r.shift.aT(p.T_C), bT = std::pow(10.0, log10_bT_at(p.T_C));
-      mp.push_back(MasterPoint{aT * p.omega_rad_s, p.modulus_Pa / bT, p.phase_deg});
+      const double aT = r.shift.aT(p.T_C), bT = std::pow(10.0, log10_bT_at(r, p.T_C));
+      s.master_points.push_back(MasterPoint{aT * p.omega_rad_s, p.modulus_Pa / bT, p.phase_deg});
     }
-  ModelFitOptions fo = opt.model_options;
-  fo.objective = parse_objective(opt.objective);
-  const int N = parse_model(opt.model);
+  s.options = opt.model_options;
+  s.options.objective = parse_objective(opt.objective);
+  s.N = parse_model(opt.model);
   // The noise floor of the model-size selection: the replicate scatter (0 without replicates).
-  const double sigma_lnG =
-      r.replicates.has_replicates ? r.replicates.sigma_log10G * std::log(10.0) : 0.0;
-  const double sigma_phi_rad =
-      r.replicates.has_replicates ? r.replicates.sigma_phase_deg * kRadPerDeg : 0.0;
-  if (N == 0) {
-    ModelSelection sel = select_gk(mp, opt.N_max, sigma_lnG, sigma_phi_rad, fo);
+  s.sigma_lnG = r.replicates.has_replicates ? r.replicates.sigma_log10G * std::log(10.0) : 0.0;
+  s.sigma_phi_rad = r.replicates.has_replicates ? r.replicates.sigma_phase_deg * kRadPerDeg : 0.0;
+  return s;
+}
+
+// ---- model fit on the reduced data: GK with N by BIC, or the law asked for (r.fit, r.model,
+// r.selection, r.model_choice).
+void fit_master_model(const FitOptions& opt, const ModelFitSetup& s, FitResult& r) {
+  if (s.N == 0) {
+    ModelSelection sel =
+        select_gk(s.master_points, opt.N_max, s.sigma_lnG, s.sigma_phi_rad, s.options);
     r.fit = std::move(sel.best);
     r.selection = std::move(sel.report);
     r.model_choice =
@@ -272,7 +312,9 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
             r.selection.candidates[static_cast<std::size_t>(r.selection.chosen)].grid_size) +
         " chosen by BIC)";
   } else {
-    r.fit = N == 1 ? fit_burgers(mp, fo) : fit_gk(mp, N, fo);
+    const int N = s.N;
+    r.fit =
+        N == 1 ? fit_burgers(s.master_points, s.options) : fit_gk(s.master_points, N, s.options);
     r.model_choice =
         std::string(r.fit.model.kind()) + " N = " + std::to_string(r.fit.model.kelvin_count()) +
         " (" + opt.model + ", as asked" +
@@ -286,131 +328,152 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
     r.selection.chosen = 0;
   }
   r.model = r.fit.model;
-  if (opt.refine_shifts && r.master && opt.shift == "free") {
-    std::vector<ShiftedPoint> sp;
-    for (const auto& p : r.points)
-      if (p.used) {
-        const int g = static_cast<int>(std::find(Ts.begin(), Ts.end(), p.T_C) - Ts.begin());
-        sp.push_back(ShiftedPoint{p.omega_rad_s, p.modulus_Pa, p.phase_deg, g});
-      }
-    int ref = 0;
-    for (std::size_t i = 0; i < Ts.size(); ++i)
-      if (std::abs(Ts[i] - r.master->Tref_C) <
-          std::abs(Ts[static_cast<std::size_t>(ref)] - r.master->Tref_C))
-        ref = static_cast<int>(i);
-    auto falls = [&](const JointFit& f) {
-      bool monotone = true;
-      for (std::size_t i = 1; i < Ts.size(); ++i)
-        monotone = monotone && f.log10_aT[i] < f.log10_aT[i - 1];
-      return monotone;
-    };
-    JointFit jf = refine_with_shifts(sp, r.model, la, lb, ref, opt.vertical, fo);
-    const bool monotone = falls(jf);
-    if (monotone && N == 0) {
-      // N was chosen by BIC on the model-free master curve, but the model reported is the joint
-      // one: choose N again with the same criterion on the joint fits. Each grid size is fitted to
-      // the data reduced with the best joint shifts so far, then refined with the shifts.
-      auto candidate = [&](int grid, const JointFit& f) {
-        double rssG = 0.0, rssP = 0.0;
-        for (const auto& q : sp) {
-          const auto g = static_cast<std::size_t>(q.group);
-          const auto J = f.fit.model.compliance(std::pow(10.0, f.log10_aT[g]) * q.omega_rad_s);
-          const double dl = std::log(std::pow(10.0, f.log10_bT[g]) / std::abs(J) / q.modulus_Pa);
-          const double dp = std::atan2(-J.imag(), J.real()) - q.phase_deg * kRadPerDeg;
-          rssG += dl * dl;
-          rssP += dp * dp;
-        }
-        SelectionCandidate c = selection_candidate(f.fit, grid);
-        const BicValue bv = selection_bic(rssG, rssP, sp.size(), c.k, sigma_lnG, sigma_phi_rad);
-        c.chi2 = bv.chi2;
-        c.bic = bv.bic;
-        return c;
-      };
-      SelectionReport& js = r.joint_selection;
-      js.sigma_lnG = sigma_lnG;
-      js.sigma_phi_rad = sigma_phi_rad;
-      const int g0 = r.selection.candidates[static_cast<std::size_t>(r.selection.chosen)].grid_size;
-      const int g_max = selection_grid_limit(mp, opt.N_max);
-      const int patience = 3;
-      js.criterion =
-          "the BIC of the selection above, on the joint fits (model and shifts refined together; "
-          "the shift parameters are the same for every N), scanned from grid size " +
-          std::to_string(g0) + " up and down within 1.." + std::to_string(g_max) +
-          ", stopping after " + std::to_string(patience) + " sizes without improvement";
-      js.candidates.push_back(candidate(g0, jf));
-      js.chosen = 0;
-      JointFit best = jf;
-      for (int dir : {+1, -1}) {
-        int since = 0;
-        for (int g = g0 + dir; g >= 1 && g <= g_max && since < patience; g += dir) {
-          std::vector<MasterPoint> red;
-          for (const auto& q : sp) {
-            const auto k = static_cast<std::size_t>(q.group);
-            red.push_back(MasterPoint{std::pow(10.0, best.log10_aT[k]) * q.omega_rad_s,
-                                      q.modulus_Pa / std::pow(10.0, best.log10_bT[k]),
-                                      q.phase_deg});
-          }
-          const ModelFit start = g == 1 ? fit_burgers(red, fo) : fit_gk(red, g, fo);
-          JointFit f = refine_with_shifts(sp, start.model, best.log10_aT, best.log10_bT, ref,
-                                          opt.vertical, fo);
-          if (!falls(f)) {
-            ++since;
-            continue;
-          }
-          js.candidates.push_back(candidate(g, f));
-          if (js.candidates.back().bic < js.candidates[static_cast<std::size_t>(js.chosen)].bic) {
-            js.chosen = static_cast<int>(js.candidates.size()) - 1;
-            best = std::move(f);
-            since = 0;
-          } else {
-            ++since;
-          }
-        }
-      }
-      jf = std::move(best);
-      r.model_choice +=
-          "; N chosen again by BIC on the joint fits: " + std::string(jf.fit.model.kind()) +
-          " N = " + std::to_string(jf.fit.model.kelvin_count());
-    }
-    if (monotone) {
-      r.fit = jf.fit;
-      r.model = jf.fit.model;
-      la = jf.log10_aT;
-      lb = jf.log10_bT;
-      r.shift = ShiftFunction::table(Ts, la);
-      if (opt.vertical) r.vertical = io::VerticalShift{Ts, lb};
-      r.notes.push_back(
-          "shift factors refined jointly with the model (the model-free ones are in the master "
-          "curve)");
-    } else {
-      r.notes.push_back(
-          "joint refinement of the shifts gave shift factors that do not fall with temperature; "
-          "kept the model-free shifts and the model fitted to them");
-    }
-  }
-  r.timings.model_fit_s = seconds_since(t0);
-  if (r.vertical) {
-    // The classical vertical factor T rho / (Tref rho_ref) spans at most log10(Tmax/Tmin) (kelvin)
-    // over the data, density changing less than temperature; larger factors absorb something else.
-    double bmax = 0.0;
-    for (double b : r.vertical->log10_bT) bmax = std::max(bmax, std::abs(b));
-    const double phys = std::log10((Ts.back() + kZeroCelsius_K) / (Ts.front() + kZeroCelsius_K));
-    if (bmax > phys)
-      r.notes.push_back(
-          "vertical shift factors reach 10^" + fmt("%.2f", bmax) + " = " +
-          fmt("%.3g", std::pow(10.0, bmax)) +
-          ", beyond the density-temperature factor T rho / (Tref rho_ref) (at most 10^" +
-          fmt("%.2f", phys) +
-          " over these temperatures): they absorb the isotherms' "
-          "phase mismatch at equal |G*| (van Gurp-Palmen) rather than a physical vertical shift");
-  }
+}
 
-  // ---- errors at the data's own temperatures
+// Horizontal shifts that fall strictly with temperature over the n fitted temperatures.
+bool shifts_fall(const JointFit& f, std::size_t n) {
+  bool monotone = true;
+  for (std::size_t i = 1; i < n; ++i) monotone = monotone && f.log10_aT[i] < f.log10_aT[i - 1];
+  return monotone;
+}
+
+// The selection criterion (the BIC of select_gk) evaluated on a joint fit of grid size `grid`.
+SelectionCandidate joint_candidate(int grid, const JointFit& f, const std::vector<ShiftedPoint>& sp,
+                                   const ModelFitSetup& s) {
+  double rssG = 0.0, rssP = 0.0;
+  for (const auto& q : sp) {
+    const auto g = static_cast<std::size_t>(q.group);
+    const auto J = f.fit.model.compliance(std::pow(10.0, f.log10_aT[g]) * q.omega_rad_s);
+    const double dl = std::log(std::pow(10.0, f.log10_bT[g]) / std::abs(J) / q.modulus_Pa);
+    const double dp = std::atan2(-J.imag(), J.real()) - q.phase_deg * kRadPerDeg;
+    rssG += dl * dl;
+    rssP += dp * dp;
+  }
+  SelectionCandidate c = selection_candidate(f.fit, grid);
+  const BicValue bv = selection_bic(rssG, rssP, sp.size(), c.k, s.sigma_lnG, s.sigma_phi_rad);
+  c.chi2 = bv.chi2;
+  c.bic = bv.bic;
+  return c;
+}
+
+// N was chosen by BIC on the model-free master curve, but the model reported is the joint one:
+// choose N again with the same criterion on the joint fits (r.joint_selection). Each grid size is
+// fitted to the data reduced with the best joint shifts so far, then refined with the shifts;
+// returns the best joint fit.
+JointFit select_on_joint_fits(const FitOptions& opt, const ModelFitSetup& s,
+                              const std::vector<ShiftedPoint>& sp, int ref, std::size_t n_T,
+                              const JointFit& jf, FitResult& r) {
+  SelectionReport& js = r.joint_selection;
+  js.sigma_lnG = s.sigma_lnG;
+  js.sigma_phi_rad = s.sigma_phi_rad;
+  const int g0 = r.selection.candidates[static_cast<std::size_t>(r.selection.chosen)].grid_size;
+  const int g_max = selection_grid_limit(s.master_points, opt.N_max);
+  const int patience = 3;
+  js.criterion =
+      "the BIC of the selection above, on the joint fits (model and shifts refined together; "
+      "the shift parameters are the same for every N), scanned from grid size " +
+      std::to_string(g0) + " up and down within 1.." + std::to_string(g_max) + ", stopping after " +
+      std::to_string(patience) + " sizes without improvement";
+  js.candidates.push_back(joint_candidate(g0, jf, sp, s));
+  js.chosen = 0;
+  JointFit best = jf;
+  for (int dir : {+1, -1}) {
+    int since = 0;
+    for (int g = g0 + dir; g >= 1 && g <= g_max && since < patience; g += dir) {
+      std::vector<MasterPoint> red;
+      for (const auto& q : sp) {
+        const auto k = static_cast<std::size_t>(q.group);
+        red.push_back(MasterPoint{std::pow(10.0, best.log10_aT[k]) * q.omega_rad_s,
+                                  q.modulus_Pa / std::pow(10.0, best.log10_bT[k]), q.phase_deg});
+      }
+      const ModelFit start = g == 1 ? fit_burgers(red, s.options) : fit_gk(red, g, s.options);
+      JointFit f = refine_with_shifts(sp, start.model, best.log10_aT, best.log10_bT, ref,
+                                      opt.vertical, s.options);
+      if (!shifts_fall(f, n_T)) {
+        ++since;
+        continue;
+      }
+      js.candidates.push_back(joint_candidate(g, f, sp, s));
+      if (js.candidates.back().bic < js.candidates[static_cast<std::size_t>(js.chosen)].bic) {
+        js.chosen = static_cast<int>(js.candidates.size()) - 1;
+        best = std::move(f);
+        since = 0;
+      } else {
+        ++since;
+      }
+    }
+  }
+  return best;
+}
+
+// ---- joint refinement (refine_shifts with free shifts): the free shifts and the model refined
+// together; kept only when the horizontal shifts still fall with temperature.
+void refine_shifts_jointly(const FitOptions& opt, const ModelFitSetup& s, ShiftTable& st,
+                           FitResult& r) {
+  const std::vector<double>& Ts = st.T_C;
+  std::vector<ShiftedPoint> sp;
+  for (const auto& p : r.points)
+    if (p.used) {
+      const int g = static_cast<int>(std::find(Ts.begin(), Ts.end(), p.T_C) - Ts.begin());
+      sp.push_back(ShiftedPoint{p.omega_rad_s, p.modulus_Pa, p.phase_deg, g});
+    }
+  int ref = 0;
+  for (std::size_t i = 0; i < Ts.size(); ++i)
+    if (std::abs(Ts[i] - r.master->Tref_C) <
+        std::abs(Ts[static_cast<std::size_t>(ref)] - r.master->Tref_C))
+      ref = static_cast<int>(i);
+  JointFit jf =
+      refine_with_shifts(sp, r.model, st.log10_aT, st.log10_bT, ref, opt.vertical, s.options);
+  const bool monotone = shifts_fall(jf, Ts.size());
+  if (monotone && s.N == 0) {
+    jf = select_on_joint_fits(opt, s, sp, ref, Ts.size(), jf, r);
+    r.model_choice +=
+        "; N chosen again by BIC on the joint fits: " + std::string(jf.fit.model.kind()) +
+        " N = " + std::to_string(jf.fit.model.kelvin_count());
+  }
+  if (monotone) {
+    r.fit = jf.fit;
+    r.model = jf.fit.model;
+    st.log10_aT = jf.log10_aT;
+    st.log10_bT = jf.log10_bT;
+    r.shift = ShiftFunction::table(Ts, st.log10_aT);
+    if (opt.vertical) r.vertical = io::VerticalShift{Ts, st.log10_bT};
+    r.notes.push_back(
+        "shift factors refined jointly with the model (the model-free ones are in the master "
+        "curve)");
+  } else {
+    r.notes.push_back(
+        "joint refinement of the shifts gave shift factors that do not fall with temperature; "
+        "kept the model-free shifts and the model fitted to them");
+  }
+}
+
+// A note when the vertical factors exceed what density and temperature can explain: the
+// classical vertical factor T rho / (Tref rho_ref) spans at most log10(Tmax/Tmin) (kelvin) over
+// the data, density changing less than temperature; larger factors absorb something else.
+void note_vertical_size(const std::vector<double>& Ts, FitResult& r) {
+  if (!r.vertical) return;
+  double bmax = 0.0;
+  for (double b : r.vertical->log10_bT) bmax = std::max(bmax, std::abs(b));
+  const double phys = std::log10((Ts.back() + kZeroCelsius_K) / (Ts.front() + kZeroCelsius_K));
+  if (bmax > phys)
+    r.notes.push_back(
+        "vertical shift factors reach 10^" + fmt("%.2f", bmax) + " = " +
+        fmt("%.3g", std::pow(10.0, bmax)) +
+        ", beyond the density-temperature factor T rho / (Tref rho_ref) (at most 10^" +
+        fmt("%.2f", phys) +
+        " over these temperatures): they absorb the isotherms' "
+        "phase mismatch at equal |G*| (van Gurp-Palmen) rather than a physical vertical shift");
+}
+
+// ---- errors at the data's own temperatures (each point's fitted values, r.overall and
+// r.per_temperature).
+void errors_at_own_temperatures(FitResult& r) {
   std::map<double, ErrorAccumulator> perT;
   ErrorAccumulator all;
   for (auto& p : r.points) {
     p.aT = r.shift.aT(p.T_C);
-    p.bT = std::pow(10.0, log10_bT_at(p.T_C));
+    p.bT = std::pow(10.0, log10_bT_at(r, p.T_C));
     const auto J = r.model.compliance(p.aT * p.omega_rad_s);
     p.modulus_fit_Pa = p.bT / std::abs(J);
     p.phase_fit_deg = std::atan2(-J.imag(), J.real()) / kRadPerDeg;
@@ -421,7 +484,35 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   r.overall = all.summary();
   for (const auto& [T, acc] : perT)
     r.per_temperature.push_back(
-        TemperatureErrors{T, r.shift.log10_aT(T), log10_bT_at(T), acc.summary()});
+        TemperatureErrors{T, r.shift.log10_aT(T), log10_bT_at(r, T), acc.summary()});
+}
+
+}  // namespace
+
+FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
+  const auto t_start = std::chrono::steady_clock::now();
+  opt_in.validate();
+  const FitOptions& opt = opt_in;
+  FitResult r;
+  r.options = opt;
+  r.source = data.source;
+
+  const Dataset kd = select_kind(data, opt, r);
+  HandlingMap handling;
+  const std::vector<int> reps = analyse_fitted_replicates(kd, opt, r, handling);
+  points_to_fit(kd, reps, handling, r);
+  const std::vector<Isotherm> iso = isotherms_of(r);
+  ShiftTable st = fit_shifts(iso, opt, r);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const ModelFitSetup setup = model_fit_setup(opt, r);
+  fit_master_model(opt, setup, r);
+  if (opt.refine_shifts && r.master && opt.shift == "free")
+    refine_shifts_jointly(opt, setup, st, r);
+  r.timings.model_fit_s = seconds_since(t0);
+  note_vertical_size(st.T_C, r);
+
+  errors_at_own_temperatures(r);
   r.timings.total_s = seconds_since(t_start);
   return r;
 }

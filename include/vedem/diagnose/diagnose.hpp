@@ -43,6 +43,8 @@
 //   than the BIC's price of that parameter, ln(2n)). With one temperature the BIC decides alone.
 //   Among the accepted, the largest BIC gain is named. replicate_inconsistency is reported first
 //   whatever the models do and is not cross-validated.
+//   The hypotheses are a list (hypotheses.hpp, model_hypotheses()): each a test function with the
+//   flags that tell the search how to treat it; a new cause is a function there plus one line.
 // Units: Pa, Hz, rad/s, deg, C.
 #pragma once
 
@@ -78,6 +80,13 @@ struct DiagnoseOptions {
   void validate() const;  // throws vedem::Error naming the field, its value and the rule
 };
 
+struct Where {
+  std::vector<std::pair<double, double>> reduced_freq_Hz;  // bands of aT f
+  std::vector<double> T_C;
+  std::vector<std::pair<double, double>> freq_Hz;  // measured frequencies (inertia)
+  std::string text;
+};
+
 struct Hypothesis {
   std::string id;
   bool signature = false;  // the model-free evidence is present
@@ -87,11 +96,12 @@ struct Hypothesis {
   std::optional<ExtendedFit> fit;
   double delta_bic = 0.0;  // BIC(current) - BIC(extended): > 0 favours the extension
   double explained = 0.0;  // fraction of the excess chi2 removed
-  CrossValidation cv;    // of the extension (held-out temperatures)
-  double cv_gain = 0.0;  // chi2_cv(current) - chi2_cv(extension): > 0 favours the extension
-  bool cv_agrees = true;  // the held-out temperatures agree with the BIC (or were not available)
+  CrossValidation cv;      // of the extension (held-out temperatures)
+  double cv_gain = 0.0;    // chi2_cv(current) - chi2_cv(extension): > 0 favours the extension
+  bool cv_agrees = true;   // the held-out temperatures agree with the BIC (or were not available)
   bool accepted = false;
-  std::string verdict;  // one line
+  std::string verdict;    // one line
+  Where signature_where;  // where the test located its signature itself (else empty)
 };
 
 struct Step {
@@ -101,13 +111,6 @@ struct Step {
   CrossValidation cv;  // of the current law (done when some hypothesis was evaluated)
   std::vector<Hypothesis> hypotheses;
   int accepted = -1;  // index into hypotheses
-};
-
-struct Where {
-  std::vector<std::pair<double, double>> reduced_freq_Hz;  // bands of aT f
-  std::vector<double> T_C;
-  std::vector<std::pair<double, double>> freq_Hz;  // measured frequencies (inertia)
-  std::string text;
 };
 
 struct Cause {
