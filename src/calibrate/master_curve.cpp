@@ -147,7 +147,7 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
   mc.sigma_estimated = !(sG > 0.0 && sP > 0.0);
   if (mc.sigma_estimated) {
     sG = 1.0 / std::log(10.0);
-    sP = 180.0 / kPi;
+    sP = kDegPerRad;
   }
   mc.sigma_log10G = sG;
   mc.sigma_phase_deg = sP;
