@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/text_encoding.hpp"
 
 namespace vedem::io {
 
@@ -79,7 +80,7 @@ std::string read_text_file(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw Error("cannot read " + path);
-  return ss.str();
+  return decode_utf8_text(ss.str(), path);
 }
 
 }  // namespace vedem::io

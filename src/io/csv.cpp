@@ -6,6 +6,7 @@
 #include <set>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/text_encoding.hpp"
 #include "vedem/io/atomic_file.hpp"
 
 namespace vedem::io {
@@ -73,7 +74,9 @@ std::optional<std::size_t> CsvTable::column(std::string_view name) const {
   return std::nullopt;
 }
 
-CsvTable parse_csv(std::string_view text, const std::string& source) {
+CsvTable parse_csv(std::string_view text_in, const std::string& source) {
+  const std::string_view text = strip_utf8_bom(text_in);
+  require_utf8(text, source);
   CsvTable t;
   t.source = source;
   std::size_t lineno = 0, pos = 0;
@@ -119,6 +122,8 @@ CsvTable read_csv_file(const std::string& path) { return parse_csv(read_text_fil
 
 std::optional<double> parse_finite_double(std::string_view field) {
   if (field.empty()) return std::nullopt;
+  // Decimal notation only: strtod would also take hexadecimal ("0x10" = 16), "inf" and "nan".
+  if (field.find_first_not_of("0123456789+-.eE") != std::string_view::npos) return std::nullopt;
   const std::string s(field);
   char* end = nullptr;
   errno = 0;

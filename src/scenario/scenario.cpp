@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/scenario/material_at.hpp"
 
@@ -603,6 +604,26 @@ RunSpec read_run(const Reader& r, const Table& t) {
   return run;
 }
 
+// A run that cannot end: checkpoint_every_s so small that the simulated time holds more than
+// kMaxCheckpoints checkpoints (each one writes the whole state: megabytes on the seed 002
+// specimen). The simulated time is duration_s (creep, relaxation), or (ramp_cycles + cycles) / f
+// at the lowest frequency (dsr, uniaxial), the longest of the run's items.
+constexpr double kMaxCheckpoints = 1e5;
+
+void check_checkpoint_count(const Reader& r, const Table& t, const Scenario& s) {
+  if (!(s.run.checkpoint_every_s > 0.0)) return;
+  double end_s = 0.0;
+  if (s.test.duration_s) end_s = *s.test.duration_s;
+  for (double f : s.test.freq_Hz) end_s = std::max(end_s, (s.test.ramp_cycles + s.test.cycles) / f);
+  const double n = end_s / s.run.checkpoint_every_s;
+  if (n > kMaxCheckpoints)
+    r.fail(t, "checkpoint_every_s",
+           "checkpoint_every_s = " + format_value(s.run.checkpoint_every_s) + " gives " +
+               format_significant(n, 3) + " checkpoints over the " + format_value(end_s) +
+               " s of simulated time; at most " + format_significant(kMaxCheckpoints, 3) +
+               " (choose checkpoint_every_s >= " + format_value(end_s / kMaxCheckpoints) + " s)");
+}
+
 // What friction rules out: a frictional (nonlinear) system has no frequency-domain steady state
 // and no constant per-law chain blocks (DemSystem::require_linear).
 void check_friction(const Reader& r, const toml::table& root, const Scenario& s) {
@@ -764,6 +785,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source, const 
   s.integrator = read_integrator(r, r.table(top, "integrator", "[integrator]"), s.test);
   s.output = read_output(r, r.table(top, "output", "[output]"));
   s.run = read_run(r, r.table(top, "run", "[run]"));
+  check_checkpoint_count(r, r.table(top, "run", "[run]"), s);
   check_friction(r, root, s);
   if (options.load_materials) load_materials(r, root, s);
   return s;

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "vedem/core/error.hpp"
+#include "vedem/specimen/size_guard.hpp"
 
 namespace vedem {
 
@@ -28,6 +29,9 @@ void CubicArrayOptions::validate() const {
   if (mass_basis != MassBasis::sphere && mass_basis != MassBasis::cell)
     throw Error("mass_basis = " + std::to_string(static_cast<int>(mass_basis)) +
                 " must be sphere or cell");
+  require_specimen_fits(estimated_cubic_particles(*this), kMaxParticles,
+                        "diameter_m = " + format_value(diameter_m) + ", height_m = " +
+                            format_value(height_m) + ", radius_m = " + format_value(radius_m));
 }
 
 Specimen make_cubic_array(const CubicArrayOptions& options) {

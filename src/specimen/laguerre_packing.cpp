@@ -15,6 +15,7 @@
 #include "specimen/sphere_packing.hpp"
 #include "specimen/vec3_ops.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/specimen/size_guard.hpp"
 
 namespace vedem {
 
@@ -72,6 +73,8 @@ void RandomPackingOptions::validate() const {
     throw Error("clip = " + std::to_string(static_cast<int>(clip)) +
                 " must be polygon or voro_wall_cylinder");
   require_int_at_least("polygon_sides", polygon_sides, 16);
+  require_specimen_fits(static_cast<double>(particles), CubicArrayOptions::kMaxParticles,
+                        "particles = " + std::to_string(particles));
 }
 
 std::string PackingReport::full_report() const {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/text_encoding.hpp"
 
 namespace vedem {
 
@@ -170,6 +171,8 @@ class LineReader {
   std::string_view token(std::size_t k) const { return tokens_[k]; }
 
   double parse_double(std::string_view token, const std::string& what) {
+    // Decimal notation only: strtod would also take hexadecimal ("0x10"), "inf" and "nan".
+    if (token.find_first_not_of("0123456789+-.eE") != std::string_view::npos) fail(what);
     const std::string s(token);
     char* end = nullptr;
     errno = 0;
@@ -202,6 +205,8 @@ class LineReader {
   bool read_raw() {
     if (!std::getline(in_, text_)) return false;
     ++line_;
+    if (line_ == 1) text_ = std::string(strip_utf8_bom(text_));
+    require_utf8(text_, path_, static_cast<std::size_t>(line_));
     if (!text_.empty() && text_.back() == '\r') text_.pop_back();
     return true;
   }
@@ -288,6 +293,8 @@ Specimen read_specimen(const std::string& path) {
     p.x_m = {v[0], v[1], v[2]};
     p.radius_m = v[3];
     p.mass_kg = v[4];
+    if (!(p.radius_m > 0.0)) in.fail("a radius_m > 0 in field 4 (particle " + std::to_string(k) + ")");
+    if (!(p.mass_kg > 0.0)) in.fail("a mass_kg > 0 in field 5 (particle " + std::to_string(k) + ")");
     for (int t = 0; t < 6; ++t) p.inertia_kg_m2[t] = v[5 + t];
     p.phase = in.parse_int(in.token(11), "an integer phase in field 12");
     if (p.phase < 0 || p.phase >= phases)

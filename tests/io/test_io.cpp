@@ -230,3 +230,31 @@ TEST_CASE("material file: unknown keys and bad values name file, line, key, valu
   CHECK_THAT(material_error("[model\nkind = 1\n"), Catch::Contains("m.toml:1:") && Catch::Contains("TOML syntax"));
   CHECK(material_error(base).empty());
 }
+
+TEST_CASE("CSV: a UTF-8 byte-order mark keeps the first column name, Latin-1 is refused with file, line and column, hexadecimal is no number", "[io][encoding]") {
+  const CsvTable t = parse_csv("\xEF\xBB\xBFmaterial,T_C\nbinder,46\n", "bom.csv");
+  REQUIRE(t.header.size() == 2);
+  CHECK(t.header[0] == "material");  // not "\xEF\xBB\xBFmaterial"
+  CHECK(t.column("material") == std::optional<std::size_t>(0));
+
+  // "Caf\xE9" is Latin-1 for the UTF-8 "Caf\xC3\xA9": refused at line 2, column 4.
+  CHECK_THROWS_WITH(parse_csv("material,T_C\nCaf\xE9,46\n", "latin1.csv"),
+                    Catch::Contains("latin1.csv:2:4:") && Catch::Contains("0xE9") &&
+                        Catch::Contains("UTF-8"));
+  CHECK(parse_csv("material,T_C\nCaf\xC3\xA9,46\n", "utf8.csv").rows[0].fields[0] == "Caf\xC3\xA9");
+
+  // The same rules for a file on disk (read_text_file decodes every text file vedem reads).
+  const fs::path d = scratch_dir("encoding");
+  {
+    std::ofstream f(d / "latin1.csv", std::ios::binary);
+    f << "material,T_C\n# comment\nb\xE9,46\n";
+  }
+  CHECK_THROWS_WITH(read_csv_file((d / "latin1.csv").string()),
+                    Catch::Contains("latin1.csv:3:2:") && Catch::Contains("0xE9"));
+
+  CHECK_FALSE(parse_finite_double("0x10"));  // strtod alone reads 16
+  CHECK_FALSE(parse_finite_double("0x1p3"));
+  CHECK_FALSE(parse_finite_double("infinity"));
+  CHECK(parse_finite_double("-1.5E-3") == Approx(-1.5e-3));
+  CHECK(parse_finite_double("+2") == Approx(2.0));
+}

@@ -459,3 +459,21 @@ TEST_CASE("TOML syntax errors name file, line and column", "[scenario][errors]")
   CHECK_THAT(error_of("[specimen]\nkind = \n"), Contains("case.toml:2:"));
   CHECK_THAT(error_of("[specimen]\nkind = \n"), Contains("TOML syntax"));
 }
+
+TEST_CASE("scenario: a specimen or a run that cannot be made is refused at read time with the key, the value and the estimate", "[scenario][size_guard]") {
+  // Cubic lattice index overflow (diameter_m = 1e10 built 4 particles at x = -429496.7 m before).
+  const std::string huge = error_of(
+      "[specimen]\nkind = \"cubic\"\ndiameter_m = 1e10\n"
+      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
+  CHECK_THAT(huge, Contains("case.toml:") && Contains("diameter_m = 1e+10") && Contains("particles"));
+  const std::string thin = error_of(
+      "[specimen]\nkind = \"cubic\"\ndiameter_m = 2.0\nradius_m = 1e-7\nheight_m = 2e-3\n"
+      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
+  CHECK_THAT(thin, Contains("radius_m = 1e-07") && Contains("GB"));
+  // checkpoint_every_s = 1e-300 over a 1 Hz point (2 + 3 cycles: 5 s simulated): 5e300 checkpoints.
+  const std::string ck = error_of(kMinimal + "[run]\ncheckpoint_every_s = 1e-300\n");
+  CHECK_THAT(ck, Contains("checkpoint_every_s = 1e-300") && Contains("checkpoints") &&
+                     Contains("at most 1e+05"));
+  // 1e-4 s over the same 5 s: 5e4 checkpoints, allowed.
+  CHECK(error_of(kMinimal + "[run]\ncheckpoint_every_s = 1e-4\n").empty());
+}

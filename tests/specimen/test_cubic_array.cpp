@@ -7,6 +7,7 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/specimen/cubic_array.hpp"
+#include "vedem/specimen/size_guard.hpp"
 
 using namespace vedem;
 
@@ -141,4 +142,36 @@ TEST_CASE("cubic array options are validated with named messages", "[cubic]") {
   o = CubicArrayOptions{};
   o.density_kg_m3 = std::nan("");
   CHECK_THROWS_AS(make_cubic_array(o), vedem::Error);
+}
+
+TEST_CASE("cubic array: sizes that overflow or exceed the limit are refused before allocation, naming the keys and the estimate", "[cubic][size_guard]") {
+  // The estimate bounds the true count from above and stays within a few per cent of it.
+  for (double r : {2e-4, 1.5e-4, 1e-4}) {
+    CubicArrayOptions o;
+    o.radius_m = r;
+    const double n = static_cast<double>(make_cubic_array(o).particles.size());
+    CHECK(estimated_cubic_particles(o) >= n);
+    CHECK(estimated_cubic_particles(o) <= 1.25 * n);  // (rl + 1/2)^2 / rl^2 at rl >= 9.5
+  }
+  // diameter_m = 1e10 made the lattice index overflow int (4 particles at x = -429496.7 m).
+  CubicArrayOptions o;
+  o.diameter_m = 1e10;
+  CHECK_THROWS_WITH(make_cubic_array(o), Catch::Contains("diameter_m = 1e+10") &&
+                                             Catch::Contains("particles") &&
+                                             Catch::Contains("refused before building"));
+  // diameter_m = 2 with radius_m = 1e-7: about 8e17 particles, beyond the index.
+  o = CubicArrayOptions{};
+  o.diameter_m = 2.0;
+  o.radius_m = 1e-7;
+  CHECK_THROWS_WITH(make_cubic_array(o), Catch::Contains("radius_m = 1e-07") &&
+                                             Catch::Contains("particle index"));
+  // height_m = 1e308: nz alone overflows.
+  o = CubicArrayOptions{};
+  o.height_m = 1e308;
+  CHECK_THROWS_WITH(make_cubic_array(o), Catch::Contains("height_m = 1e+308"));
+  // Just above the limit of 1e7 particles (and far below the index): the limit is named.
+  o = CubicArrayOptions{};
+  o.radius_m = 1e-5;  // D = 8 mm, H = 2 mm: 100 layers of ~1.26e5 sites
+  REQUIRE(estimated_cubic_particles(o) > CubicArrayOptions::kMaxParticles);
+  CHECK_THROWS_WITH(make_cubic_array(o), Catch::Contains("limit of 1e+07 particles"));
 }

@@ -130,6 +130,41 @@ TEST_CASE("corrupted specimen files give errors naming file and line", "[io]") {
     CHECK_THROWS_WITH(read_specimen(bad),
                       Catch::StartsWith(bad + ":" + std::to_string(target) + ": expected a finite number in field 1"));
   }
+  // A negative radius, a zero mass and a hexadecimal number in particle lines: each refused.
+  {
+    const int first = line_of(lines, "particles ") + 2;
+    const auto field_replaced = [&](int line, int field, const std::string& value) {
+      std::vector<std::string> l = lines;
+      std::istringstream in(l[line - 1]);
+      std::vector<std::string> f;
+      for (std::string w; in >> w;) f.push_back(w);
+      f[field - 1] = value;
+      std::string joined;
+      for (const auto& w : f) joined += (joined.empty() ? "" : " ") + w;
+      l[line - 1] = joined;
+      write_lines(bad, l);
+    };
+    field_replaced(first + 2, 4, "-1e-4");
+    CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(first + 2) +
+                                                            ": expected a radius_m > 0 in field 4"));
+    field_replaced(first, 5, "0");
+    CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(first) +
+                                                            ": expected a mass_kg > 0 in field 5"));
+    field_replaced(first + 1, 1, "0x10");
+    CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(first + 1) +
+                                                            ": expected a finite number in field 1"));
+  }
+  // A byte-order mark is read over; a Latin-1 byte is refused at its line.
+  {
+    std::vector<std::string> l = lines;
+    l[0] = "\xEF\xBB\xBF" + l[0];
+    write_lines(bad, l);
+    CHECK(read_specimen(bad).particles.size() == s.particles.size());
+    l = lines;
+    l[2] += " # caf\xE9";
+    write_lines(bad, l);
+    CHECK_THROWS_WITH(read_specimen(bad), Catch::Contains(bad + ":3:") && Catch::Contains("0xE9"));
+  }
   // A bond with i >= j.
   {
     std::vector<std::string> l = lines;

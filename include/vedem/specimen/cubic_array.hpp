@@ -23,8 +23,12 @@ struct CubicArrayOptions {
   double density_kg_m3 = 2000.0;
   enum class MassBasis { sphere, cell } mass_basis = MassBasis::sphere;
 
+  // At most this many particles (the limit of a random packing's `particles` too).
+  static constexpr double kMaxParticles = 1e7;
+
   // Throws vedem::Error unless D, H, r and the density are positive and finite, H >= 2r
-  // (at least one layer) and D >= 2r (at least the site on the axis).
+  // (at least one layer), D >= 2r (at least the site on the axis), and the particle count these
+  // give (specimen/size_guard.hpp) is within kMaxParticles and the machine's memory.
   void validate() const;
 };
 
