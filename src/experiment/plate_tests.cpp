@@ -51,8 +51,7 @@ class SegmentedRun {
       done_ = c.counters;
     }
     t_start_ = t0;
-    integ_ = make_(sys_, input_);
-    integ_->reset(t0, y_);
+    integ_ = start(t0);
     if (pol_.every_s > 0.0) {
       next_k_ = static_cast<long>(std::floor(t0 / pol_.every_s)) + 1;
       while (next_k_ * pol_.every_s <= t0) ++next_k_;
@@ -64,12 +63,12 @@ class SegmentedRun {
   void advance(double t) {
     while (pol_.every_s > 0.0 && next_time() < t) {
       const double tc = next_time();
-      integ_->advance(tc, y_);
+      advance_to(tc);
       report(tc);
       take(tc, true);
       poll(tc);
     }
-    integ_->advance(t, y_);
+    advance_to(t);
     report(t);
   }
   // After the caller recorded what it reads at t: the checkpoint due at t, then a stop request.
@@ -85,6 +84,32 @@ class SegmentedRun {
 
  private:
   double next_time() const { return static_cast<double>(next_k_) * pol_.every_s; }
+  // A new integrator from (t0, y_), with an interrupt that reports progress and answers a stop
+  // request within kInterruptEvery_s of wall time even inside one long advance.
+  static constexpr double kInterruptEvery_s = 0.2;
+  std::unique_ptr<Integrator> start(double t0) {
+    std::unique_ptr<Integrator> in = make_(sys_, input_);
+    in->reset(t0, y_);
+    if (pol_.stop_requested || pol_.progress) {
+      Integrator* raw = in.get();
+      in->set_interrupt(
+          [this, raw] {
+            report(raw->time());
+            return pol_.stop_requested && pol_.stop_requested();
+          },
+          kInterruptEvery_s);
+    }
+    return in;
+  }
+  // integ_->advance(t); when the interrupt ended it early on a stop request, the stop (poll): an
+  // unscheduled checkpoint at the time reached (no scheduled checkpoints) or none (with them).
+  void advance_to(double t) {
+    integ_->advance(t, y_);
+    while (integ_->interrupted()) {
+      poll(integ_->time());  // throws on a stop request
+      integ_->advance(t, y_);
+    }
+  }
   // A progress report at simulated time t, when one is due (CheckpointPolicy::progress).
   void report(double t) {
     if (!pol_.progress) return;
@@ -116,8 +141,7 @@ class SegmentedRun {
     const TestCheckpoint c = snapshot(t, scheduled);
     if (pol_.save) pol_.save(c);
     add_integrator_counters(done_, integ_->summary());
-    integ_ = make_(sys_, input_);
-    integ_->reset(t, y_);
+    integ_ = start(t);
     ++next_k_;
     just_saved_ = t;
     last_scheduled_ = t;

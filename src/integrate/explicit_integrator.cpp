@@ -88,20 +88,38 @@ void ExplicitIntegrator::step(double h) {
 void ExplicitIntegrator::advance(double tout, std::vector<double>& y) {
   if (y_.empty()) throw Error("explicit integrator: advance before reset");
   const auto t0 = std::chrono::steady_clock::now();
+  interrupted_ = false;
   const double span = tout - t_;
   if (span > 0.0) {
     const long n = static_cast<long>(std::ceil(span / dt_ * (1.0 - 1e-12)));
     const double h = span / static_cast<double>(n);
     const double start = t_;
+    auto last_poll = t0;
     for (long i = 1; i <= n; ++i) {
       step(h);
       t_ = start + h * static_cast<double>(i);  // no drift of the time from summing h
+      if (poll_ && i % 64 == 0 && i < n) {
+        const auto now = std::chrono::steady_clock::now();
+        if (std::chrono::duration<double>(now - last_poll).count() >= poll_every_s_) {
+          last_poll = now;
+          if (poll_()) {  // interrupted: t_ < tout, y_ the state at t_
+            interrupted_ = true;
+            break;
+          }
+        }
+      }
     }
   }
   wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (double v : y_)
     if (!std::isfinite(v)) throw Error("explicit integrator: non-finite state at t = " + format_value(t_) + " s");
   y = y_;
+}
+
+void ExplicitIntegrator::set_interrupt(std::function<bool()> poll, double every_wall_s) {
+  if (!(every_wall_s >= 0.0)) throw Error("explicit integrator: every_wall_s = " + format_value(every_wall_s) + " must be >= 0");
+  poll_ = std::move(poll);
+  poll_every_s_ = every_wall_s;
 }
 
 IntegratorSummary ExplicitIntegrator::summary() const {

@@ -27,6 +27,9 @@ class ExplicitIntegrator final : public Integrator {
   void reset(double t0, const std::vector<double>& y0) override;
   // Takes equal steps no longer than dt() that land exactly on tout.
   void advance(double tout, std::vector<double>& y) override;
+  // Polled every 64 steps once every_wall_s of wall time has passed since the last poll.
+  void set_interrupt(std::function<bool()> poll, double every_wall_s) override;
+  bool interrupted() const override { return interrupted_; }
   double time() const override { return t_; }
   IntegratorSummary summary() const override;
   double dt() const { return dt_; }
@@ -38,6 +41,9 @@ class ExplicitIntegrator final : public Integrator {
   PlateInput input_;
   double dt_ = 0.0, dt_crit_ = 0.0, t_ = 0.0;
   std::vector<double> y_, a_, f_;
+  std::function<bool()> poll_;
+  double poll_every_s_ = 0.0;
+  bool interrupted_ = false;
   // Exact-exponential step coefficients of every law for the step coeffs_h_ (recomputed only
   // when the step changes, so a step costs no exponentials).
   std::vector<std::array<GKChain::StepCoefficients, 2>> coeffs_;

@@ -35,8 +35,20 @@ class Integrator {
   virtual ~Integrator() = default;
   // Starts (or restarts) at t0 with state y0.
   virtual void reset(double t0, const std::vector<double>& y0) = 0;
-  // Advances to tout (> current time) and writes the state there into y.
+  // Advances to tout (> current time) and writes the state there into y. With an interrupt set
+  // (below) it may return early: then interrupted(), time() < tout and y is the state at time().
   virtual void advance(double tout, std::vector<double>& y) = 0;
+  // An interrupt for long advances: an integrator whose one advance can take minutes (explicit
+  // Verlet takes millions of steps per sample at low frequency) calls `poll` about every
+  // `every_wall_s` seconds of wall time during an advance, and returns early when it answers true.
+  // The poll may also report progress. Integrators whose advances are short (CVODE between two
+  // samples or output times) ignore it: their callers poll between advances.
+  virtual void set_interrupt(std::function<bool()> poll, double every_wall_s) {
+    (void)poll;
+    (void)every_wall_s;
+  }
+  // True when the last advance returned early on the interrupt (then time() < its tout).
+  virtual bool interrupted() const { return false; }
   virtual double time() const = 0;
   virtual IntegratorSummary summary() const = 0;
 };
