@@ -31,6 +31,31 @@ const std::set<std::string> kKnown{"T_C",       "freq_Hz",    "omega_rad_s", "Gs
 
 }  // namespace
 
+namespace {
+
+// A plausibility check: phases in degrees of an asphalt binder or mixture lie between a few
+// degrees (glassy, mixtures) and 90; when every phase of a material and modulus kind is at most
+// pi/2 = 1.5708, the column was almost surely written in radians (phase_deg is in degrees).
+// Three points at least, so that a file of one or two odd rows is not flagged.
+void warn_if_radians(Dataset& ds) {
+  constexpr double kHalfPi = 1.5707963267948966;
+  std::map<std::pair<std::string, int>, std::pair<double, int>> range;  // max phase, count
+  for (const Measurement& m : ds.points) {
+    auto& r = range[{m.material, static_cast<int>(m.kind)}];
+    r.first = std::max(r.first, m.phase_deg);
+    ++r.second;
+  }
+  for (const auto& [key, r] : range)
+    if (r.second >= 3 && r.first <= kHalfPi)
+      ds.warnings.push_back(ds.source + ": every phase_deg of " +
+                            (key.first.empty() ? std::string("the data") : "material '" + key.first + "'") +
+                            " (" + modulus_kind_name(static_cast<ModulusKind>(key.second)) + ", " +
+                            std::to_string(r.second) + " points) is at most " + format_value(r.first) +
+                            " <= pi/2: the phases look like radians, but phase_deg is in degrees");
+}
+
+}  // namespace
+
 Dataset parse_dataset(std::string_view text, const std::string& source) {
   const io::CsvTable t = io::parse_csv(text, source);
   Dataset ds;
@@ -156,6 +181,7 @@ Dataset parse_dataset(std::string_view text, const std::string& source) {
     ds.points.push_back(std::move(m));
   }
   if (ds.points.empty()) throw Error(source + ": the file has a header but no data rows");
+  warn_if_radians(ds);
   return ds;
 }
 

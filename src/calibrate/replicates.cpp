@@ -142,6 +142,8 @@ ReplicateReport analyse_replicates(const Dataset& data, const ReplicateOptions& 
   if (dof > 0) {
     rep.sigma_log10G = std::sqrt(ss_d / (2.0 * dof));
     rep.sigma_phase_deg = std::sqrt(ss_e / (2.0 * dof));
+    rep.scatter_exceeds_tolerance = rep.sigma_log10G > std::log10(1.0 + opt.tolerance_pct / 100.0) ||
+                                    rep.sigma_phase_deg > opt.phase_tolerance_deg;
   }
 
   // Comparisons with the reference (or, where it is absent, the lowest replicate present).
@@ -225,7 +227,11 @@ std::string ReplicateReport::summary() const {
     << fmt(100.0 * (std::pow(10.0, sigma_log10G) - 1.0), 2) << " % in |G*| ("
     << fmt(sigma_log10G, 3) << " log10), " << fmt(sigma_phase_deg, 2) << " deg in phase ("
     << noise_dof << " degrees of freedom)\n";
-  if (findings.empty())
+  if (scatter_exceeds_tolerance)
+    o << "  the replicates do not agree: their scatter exceeds the tolerance of "
+      << fmt(options.tolerance_pct) << " % and " << fmt(options.phase_tolerance_deg)
+      << " deg, so no single replicate's offset can be told from it\n";
+  else if (findings.empty())
     o << "  all replicates agree within " << fmt(options.tolerance_pct) << " % and "
       << fmt(options.phase_tolerance_deg) << " deg\n";
   for (const auto& f : findings) o << "  " << f.text << "\n";

@@ -119,3 +119,17 @@ TEST_CASE("dataset: a phase above 90 deg is kept, flagged and warned about", "[d
   REQUIRE(d.warnings.size() == 1);
   CHECK_THAT(d.warnings[0], Catch::Contains("inertia.csv:3") && Catch::Contains("93.5"));
 }
+
+TEST_CASE("dataset: phases that look like radians are warned about, per material and modulus kind", "[dataset]") {
+  // Material a: phases 1.1-1.3 (radians of 63-74 deg) -> warned. Material b: 60-70 deg -> not.
+  const Dataset d = parse_dataset(
+      "material,T_C,freq_Hz,Gstar_Pa,phase_deg\n"
+      "a,46,1,1e4,1.3\na,46,3,2e4,1.2\na,46,10,4e4,1.1\n"
+      "b,46,1,1e4,70\nb,46,3,2e4,65\nb,46,10,4e4,60\n",
+      "rad.csv");
+  REQUIRE(d.warnings.size() == 1);
+  CHECK_THAT(d.warnings[0], Catch::Contains("rad.csv") && Catch::Contains("material 'a'") &&
+                                Catch::Contains("radians"));
+  // Two points are too few to judge.
+  CHECK(parse_dataset("T_C,freq_Hz,Gstar_Pa,phase_deg\n46,1,1e4,1.3\n46,3,2e4,1.2\n", "two.csv").warnings.empty());
+}

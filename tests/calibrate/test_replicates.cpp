@@ -1,6 +1,7 @@
 // Tests of the replicate analysis: synthetic replicates and the shipped TFHRC data.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "synthetic.hpp"
@@ -63,6 +64,36 @@ TEST_CASE("replicates: a factor-1.5 replicate is found, a 2 % one is not", "[rep
       CHECK(c.factor == Approx(1.02).epsilon(4e-3));
       CHECK_FALSE(c.disagrees());  // statistically real, but below the 10 % tolerance
     }
+}
+
+TEST_CASE("replicates: pure noise is not reported as agreement", "[replicates]") {
+  // Three replicates of the same sweeps, each point scattered by up to a factor 10^1.2 = 16 and
+  // 20 deg: a scatter far above the 10 % / 1 deg tolerance, in which no offset is significant.
+  const GKModel truth = testing::binder_truth();
+  const ShiftFunction wlf = ShiftFunction::wlf(46, 10, 120);
+  Dataset d = testing::synthetic_sweeps(truth, wlf, {58, 70, 82}, 0.0, "m", 1);
+  for (int r = 2; r <= 3; ++r) {
+    Dataset x = testing::synthetic_sweeps(truth, wlf, {58, 70, 82}, 0.0, "m", r);
+    d.points.insert(d.points.end(), x.points.begin(), x.points.end());
+  }
+  add_noise(d, 1.2, 20.0, 5);
+  for (auto& m : d.points) m.phase_deg = std::min(89.0, std::max(1.0, m.phase_deg));
+  const ReplicateReport rep = analyse_replicates(d);
+  CHECK(rep.has_replicates);
+  CHECK(rep.scatter_exceeds_tolerance);
+  CHECK(std::pow(10.0, rep.sigma_log10G) - 1.0 > 1.0);  // over 100 %
+  CHECK_THAT(rep.summary(), Catch::Contains("do not agree") && !Catch::Contains("all replicates agree"));
+
+  // The same replicates with a scatter of 0.5 % / 0.05 deg agree, and say so.
+  Dataset q = testing::synthetic_sweeps(truth, wlf, {58, 70, 82}, 0.0, "m", 1);
+  for (int r = 2; r <= 3; ++r) {
+    Dataset x = testing::synthetic_sweeps(truth, wlf, {58, 70, 82}, 0.0, "m", r);
+    q.points.insert(q.points.end(), x.points.begin(), x.points.end());
+  }
+  add_noise(q, 0.002, 0.05, 6);
+  const ReplicateReport ok = analyse_replicates(q);
+  CHECK_FALSE(ok.scatter_exceeds_tolerance);
+  CHECK_THAT(ok.summary(), Catch::Contains("all replicates agree within 10 % and 1 deg"));
 }
 
 TEST_CASE("replicates: without replicates there is no scatter and nothing to report", "[replicates]") {

@@ -61,6 +61,10 @@ struct ReplicateReport {
   bool has_replicates = false;  // some temperature has two or more replicates
   double sigma_log10G = 0.0, sigma_phase_deg = 0.0;  // the noise estimate (0 without replicates)
   int noise_dof = 0;
+  // The scatter itself exceeds the tolerances (10^sigma_log10G - 1 > tolerance_pct, or
+  // sigma_phase_deg > phase_tolerance_deg): the replicates do not agree, and an offset of one of
+  // them cannot be told from that scatter, so `findings` may be empty although nothing agrees.
+  bool scatter_exceeds_tolerance = false;
   ReplicateOptions options;
   std::vector<ReplicateComparison> comparisons;
   std::vector<ReplicateFinding> findings;
