@@ -37,7 +37,17 @@ MaterialAtTemperature material_at_temperature(const io::MaterialFile& material,
                 "; it must be positive and finite");
   GKModel model = material.model.time_scaled(aT);
   if (bT != 1.0) model = model.scaled(bT);
-  return MaterialAtTemperature{model, T, aT, bT};
+  MaterialAtTemperature out{model, T, aT, bT, {}};
+  if (shift.kind() == ShiftFunction::Kind::table && !shift.table_T_C().empty()) {
+    const double lo = shift.table_T_C().front(), hi = shift.table_T_C().back();
+    if (T < lo || T > hi)
+      out.warnings.push_back(head + "lies outside the temperatures of the material's table shift (" +
+                             format_value(lo) + " to " + format_value(hi) + " C): log10 aT = " +
+                             format_value(std::log10(aT)) +
+                             " is extrapolated linearly from the end segment, and the law there is "
+                             "a guess");
+  }
+  return out;
 }
 
 }  // namespace vedem

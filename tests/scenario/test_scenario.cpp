@@ -9,6 +9,7 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/scenario/build.hpp"
+#include "vedem/scenario/material_at.hpp"
 #include "vedem/scenario/scenario.hpp"
 
 using namespace vedem;
@@ -476,4 +477,19 @@ TEST_CASE("scenario: a specimen or a run that cannot be made is refused at read 
                      Contains("at most 1e+05"));
   // 1e-4 s over the same 5 s: 5e4 checkpoints, allowed.
   CHECK(error_of(kMinimal + "[run]\ncheckpoint_every_s = 1e-4\n").empty());
+}
+
+TEST_CASE("material_at_temperature warns when a table shift is extrapolated", "[scenario][material_at]") {
+  io::MaterialFile m{GKModel::burgers(1e8, 1e6, 1e7, 1e5), std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+  m.shift = ShiftFunction::table({10.0, 46.0, 82.0}, {4.0, 0.0, -2.6});
+  CHECK(material_at_temperature(m, 46.0, "[test] temp_C").warnings.empty());
+  CHECK(material_at_temperature(m, 82.0, "[test] temp_C").warnings.empty());  // the end itself
+  const auto hot = material_at_temperature(m, 200.0, "[test] temp_C");
+  REQUIRE(hot.warnings.size() == 1);
+  CHECK_THAT(hot.warnings[0], Contains("[test] temp_C = 200") && Contains("10 to 82 C") &&
+                                  Contains("extrapolated"));
+  CHECK(material_at_temperature(m, 0.0, "--temp").warnings.size() == 1);
+  // A WLF shift is a law, not a table: no warning from here.
+  m.shift = ShiftFunction::wlf(46.0, 10.0, 120.0);
+  CHECK(material_at_temperature(m, 100.0, "--temp").warnings.empty());
 }

@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "vedem/io/material_file.hpp"
 #include "vedem/rheology/gk_model.hpp"
@@ -17,6 +18,10 @@ struct MaterialAtTemperature {
   GKModel model;                 // the law at T
   std::optional<double> T_C;     // the temperature (nullopt: the file's model as it stands)
   double aT = 1.0, bT = 1.0;
+  // Plausibility warnings (the caller prints them on stderr and lists them in its JSON
+  // "warnings"): a temperature outside the temperatures a table shift was fitted at is an
+  // extrapolation of log10 aT by its end segments.
+  std::vector<std::string> warnings;
 };
 
 // T_C = nullopt: the model as written (at the shift's Tref when there is one).
