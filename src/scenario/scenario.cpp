@@ -239,7 +239,8 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
   const std::vector<std::string> random_keys{"particles",        "diameter_min_m",       "diameter_max_m",
                                              "radius_min_m",     "radius_max_m",         "seed",
                                              "seeds",            "packing_fraction",     "max_overlap_fraction",
-                                             "expansion_stages"};
+                                             "expansion_stages", "max_relaxation_iterations",
+                                             "max_placement_attempts"};
   std::vector<std::string> known = common, used = common;
   known.insert(known.end(), cubic_keys.begin(), cubic_keys.end());
   known.insert(known.end(), random_keys.begin(), random_keys.end());
@@ -330,6 +331,11 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
     p.max_overlap_fraction = r.number(t, "max_overlap_fraction", p.max_overlap_fraction,
                                       [](double x) { return x > 0.0 && x < 0.5; }, "in (0, 0.5)");
     p.expansion_stages = static_cast<int>(r.integer(t, "expansion_stages", p.expansion_stages, 1, 1000));
+    // The packing's iteration caps, which its failure messages advise raising.
+    p.max_relaxation_iterations = static_cast<int>(
+        r.integer(t, "max_relaxation_iterations", p.max_relaxation_iterations, 1, 1000000000));
+    p.max_placement_attempts = static_cast<int>(
+        r.integer(t, "max_placement_attempts", p.max_placement_attempts, 1, 1000000000));
     try {
       p.validate();
     } catch (const Error& e) {

@@ -86,6 +86,13 @@ json specimen_to_json(const SpecimenSpec& s) {
     j["packing_fraction"] = p.packing_fraction;
     j["max_overlap_fraction"] = p.max_overlap_fraction;
     j["expansion_stages"] = p.expansion_stages;
+    // Listed only when set away from their defaults (older summaries do not hold them, and a
+    // resumed run compares the inputs key by key).
+    const RandomPackingOptions defaults;
+    if (p.max_relaxation_iterations != defaults.max_relaxation_iterations)
+      j["max_relaxation_iterations"] = p.max_relaxation_iterations;
+    if (p.max_placement_attempts != defaults.max_placement_attempts)
+      j["max_placement_attempts"] = p.max_placement_attempts;
   }
   json phases = json::array();
   for (const auto& ph : s.phases)

@@ -493,3 +493,21 @@ TEST_CASE("material_at_temperature warns when a table shift is extrapolated", "[
   m.shift = ShiftFunction::wlf(46.0, 10.0, 120.0);
   CHECK(material_at_temperature(m, 100.0, "--temp").warnings.empty());
 }
+
+TEST_CASE("scenario: the packing caps its failure messages advise are keys; a directory is not a scenario", "[scenario]") {
+  const Scenario s = parse(
+      "[specimen]\nkind = \"random\"\nparticles = 50\nmax_relaxation_iterations = 1234\n"
+      "max_placement_attempts = 99\n"
+      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
+  CHECK(s.specimen.random.max_relaxation_iterations == 1234);
+  CHECK(s.specimen.random.max_placement_attempts == 99);
+  CHECK_THAT(error_of("[specimen]\nkind = \"random\"\nmax_relaxation_iterations = 0\n"
+                      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"),
+             Contains("max_relaxation_iterations"));
+  try {
+    read_scenario(scratch().dir.string());
+    FAIL("a directory was read as a scenario");
+  } catch (const Error& e) {
+    CHECK_THAT(std::string(e.what()), Contains("is a directory, not a file"));
+  }
+}

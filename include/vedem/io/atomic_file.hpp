@@ -13,7 +13,9 @@ namespace vedem::io {
 // path and the system's reason on any failure; the temporary file is then removed.
 void write_file_atomic(const std::string& path, std::string_view content);
 
-// Reads a whole file; throws vedem::Error naming the path when it cannot be opened or read.
+// Reads a whole text file as UTF-8 (core/text_encoding.hpp: a leading byte-order mark is dropped,
+// other encodings are refused with line and column); throws vedem::Error naming the path when it
+// is a directory or cannot be opened or read.
 std::string read_text_file(const std::string& path);
 
 }  // namespace vedem::io

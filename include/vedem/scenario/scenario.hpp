@@ -5,7 +5,8 @@
 //   [specimen]  kind = "cubic" | "random"; diameter_m, height_m, density_kg_m3 (both kinds);
 //               cubic: radius_m, area = "circle" | "square", mass_basis = "sphere" | "cell";
 //               random: particles, diameter_min_m, diameter_max_m (or radius_min_m, radius_max_m),
-//               seed, packing_fraction, max_overlap_fraction, expansion_stages;
+//               seed, packing_fraction, max_overlap_fraction, expansion_stages,
+//               max_relaxation_iterations, max_placement_attempts (the packing's caps);
 //               seeds = [s1, s2, ...] (instead of seed): an ensemble, the same test on one random
 //               specimen per packing seed (the phases keep their own seed);
 //               file = a specimen file written by `vedem specimen` (then it is read, not built;
