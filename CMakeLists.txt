@@ -19,8 +19,11 @@ option(VEDEM_BUILD_TESTS "Build the Catch2 tests and verification cases" ON)
 
 add_compile_options(-Wall -Wextra)
 if(VEDEM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow (a double out of range converted to an integer) is not part of
+  # -fsanitize=undefined; it is what turned diameter_m = 1e10 into a 4-particle specimen.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined,float-cast-overflow)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(SUNDIALS 6.4 REQUIRED)
