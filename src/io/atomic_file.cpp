@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/text_encoding.hpp"
 
 namespace vedem::io {
 
@@ -74,12 +75,15 @@ void write_file_atomic(const std::string& path, std::string_view content) {
 }
 
 std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error("cannot read " + path + ": it is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot open " + path + ": " + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw Error("cannot read " + path);
-  return ss.str();
+  return decode_utf8_text(ss.str(), path);
 }
 
 }  // namespace vedem::io

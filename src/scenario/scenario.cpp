@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/scenario/material_at.hpp"
 
@@ -238,7 +239,8 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
   const std::vector<std::string> random_keys{"particles",        "diameter_min_m",       "diameter_max_m",
                                              "radius_min_m",     "radius_max_m",         "seed",
                                              "seeds",            "packing_fraction",     "max_overlap_fraction",
-                                             "expansion_stages"};
+                                             "expansion_stages", "max_relaxation_iterations",
+                                             "max_placement_attempts"};
   std::vector<std::string> known = common, used = common;
   known.insert(known.end(), cubic_keys.begin(), cubic_keys.end());
   known.insert(known.end(), random_keys.begin(), random_keys.end());
@@ -329,6 +331,11 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
     p.max_overlap_fraction = r.number(t, "max_overlap_fraction", p.max_overlap_fraction,
                                       [](double x) { return x > 0.0 && x < 0.5; }, "in (0, 0.5)");
     p.expansion_stages = static_cast<int>(r.integer(t, "expansion_stages", p.expansion_stages, 1, 1000));
+    // The packing's iteration caps, which its failure messages advise raising.
+    p.max_relaxation_iterations = static_cast<int>(
+        r.integer(t, "max_relaxation_iterations", p.max_relaxation_iterations, 1, 1000000000));
+    p.max_placement_attempts = static_cast<int>(
+        r.integer(t, "max_placement_attempts", p.max_placement_attempts, 1, 1000000000));
     try {
       p.validate();
     } catch (const Error& e) {
@@ -603,6 +610,26 @@ RunSpec read_run(const Reader& r, const Table& t) {
   return run;
 }
 
+// A run that cannot end: checkpoint_every_s so small that the simulated time holds more than
+// kMaxCheckpoints checkpoints (each one writes the whole state: megabytes on the seed 002
+// specimen). The simulated time is duration_s (creep, relaxation), or (ramp_cycles + cycles) / f
+// at the lowest frequency (dsr, uniaxial), the longest of the run's items.
+constexpr double kMaxCheckpoints = 1e5;
+
+void check_checkpoint_count(const Reader& r, const Table& t, const Scenario& s) {
+  if (!(s.run.checkpoint_every_s > 0.0)) return;
+  double end_s = 0.0;
+  if (s.test.duration_s) end_s = *s.test.duration_s;
+  for (double f : s.test.freq_Hz) end_s = std::max(end_s, (s.test.ramp_cycles + s.test.cycles) / f);
+  const double n = end_s / s.run.checkpoint_every_s;
+  if (n > kMaxCheckpoints)
+    r.fail(t, "checkpoint_every_s",
+           "checkpoint_every_s = " + format_value(s.run.checkpoint_every_s) + " gives " +
+               format_significant(n, 3) + " checkpoints over the " + format_value(end_s) +
+               " s of simulated time; at most " + format_significant(kMaxCheckpoints, 3) +
+               " (choose checkpoint_every_s >= " + format_value(end_s / kMaxCheckpoints) + " s)");
+}
+
 // What friction rules out: a frictional (nonlinear) system has no frequency-domain steady state
 // and no constant per-law chain blocks (DemSystem::require_linear).
 void check_friction(const Reader& r, const toml::table& root, const Scenario& s) {
@@ -764,6 +791,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source, const 
   s.integrator = read_integrator(r, r.table(top, "integrator", "[integrator]"), s.test);
   s.output = read_output(r, r.table(top, "output", "[output]"));
   s.run = read_run(r, r.table(top, "run", "[run]"));
+  check_checkpoint_count(r, r.table(top, "run", "[run]"), s);
   check_friction(r, root, s);
   if (options.load_materials) load_materials(r, root, s);
   return s;

@@ -9,6 +9,7 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/scenario/build.hpp"
+#include "vedem/scenario/material_at.hpp"
 #include "vedem/scenario/scenario.hpp"
 
 using namespace vedem;
@@ -458,4 +459,55 @@ TEST_CASE("material files: read, missing, and the test temperature checked", "[s
 TEST_CASE("TOML syntax errors name file, line and column", "[scenario][errors]") {
   CHECK_THAT(error_of("[specimen]\nkind = \n"), Contains("case.toml:2:"));
   CHECK_THAT(error_of("[specimen]\nkind = \n"), Contains("TOML syntax"));
+}
+
+TEST_CASE("scenario: a specimen or a run that cannot be made is refused at read time with the key, the value and the estimate", "[scenario][size_guard]") {
+  // Cubic lattice index overflow (diameter_m = 1e10 built 4 particles at x = -429496.7 m before).
+  const std::string huge = error_of(
+      "[specimen]\nkind = \"cubic\"\ndiameter_m = 1e10\n"
+      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
+  CHECK_THAT(huge, Contains("case.toml:") && Contains("diameter_m = 1e+10") && Contains("particles"));
+  const std::string thin = error_of(
+      "[specimen]\nkind = \"cubic\"\ndiameter_m = 2.0\nradius_m = 1e-7\nheight_m = 2e-3\n"
+      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
+  CHECK_THAT(thin, Contains("radius_m = 1e-07") && Contains("GB"));
+  // checkpoint_every_s = 1e-300 over a 1 Hz point (2 + 3 cycles: 5 s simulated): 5e300 checkpoints.
+  const std::string ck = error_of(kMinimal + "[run]\ncheckpoint_every_s = 1e-300\n");
+  CHECK_THAT(ck, Contains("checkpoint_every_s = 1e-300") && Contains("checkpoints") &&
+                     Contains("at most 1e+05"));
+  // 1e-4 s over the same 5 s: 5e4 checkpoints, allowed.
+  CHECK(error_of(kMinimal + "[run]\ncheckpoint_every_s = 1e-4\n").empty());
+}
+
+TEST_CASE("material_at_temperature warns when a table shift is extrapolated", "[scenario][material_at]") {
+  io::MaterialFile m{GKModel::burgers(1e8, 1e6, 1e7, 1e5), std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+  m.shift = ShiftFunction::table({10.0, 46.0, 82.0}, {4.0, 0.0, -2.6});
+  CHECK(material_at_temperature(m, 46.0, "[test] temp_C").warnings.empty());
+  CHECK(material_at_temperature(m, 82.0, "[test] temp_C").warnings.empty());  // the end itself
+  const auto hot = material_at_temperature(m, 200.0, "[test] temp_C");
+  REQUIRE(hot.warnings.size() == 1);
+  CHECK_THAT(hot.warnings[0], Contains("[test] temp_C = 200") && Contains("10 to 82 C") &&
+                                  Contains("extrapolated"));
+  CHECK(material_at_temperature(m, 0.0, "--temp").warnings.size() == 1);
+  // A WLF shift is a law, not a table: no warning from here.
+  m.shift = ShiftFunction::wlf(46.0, 10.0, 120.0);
+  CHECK(material_at_temperature(m, 100.0, "--temp").warnings.empty());
+}
+
+TEST_CASE("scenario: the packing caps its failure messages advise are keys; a directory is not a scenario", "[scenario]") {
+  const Scenario s = parse(
+      "[specimen]\nkind = \"random\"\nparticles = 50\nmax_relaxation_iterations = 1234\n"
+      "max_placement_attempts = 99\n"
+      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
+  CHECK(s.specimen.random.max_relaxation_iterations == 1234);
+  CHECK(s.specimen.random.max_placement_attempts == 99);
+  CHECK_THAT(error_of("[specimen]\nkind = \"random\"\nmax_relaxation_iterations = 0\n"
+                      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"),
+             Contains("max_relaxation_iterations"));
+  try {
+    read_scenario(scratch().dir.string());
+    FAIL("a directory was read as a scenario");
+  } catch (const Error& e) {
+    CHECK_THAT(std::string(e.what()), Contains("is a directory, not a file"));
+  }
 }
