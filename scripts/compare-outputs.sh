@@ -52,6 +52,10 @@ machine = re.compile(r"(wall|seconds|cpu|elapsed|date|timestamp|load|memory|rss|
                      r"_time_s$|time_s$|^time$|started|finished_at|threads_limit|omp|^timings|assembly_s$|^rhs_s$|"
                      r"construction_s$|^solve_s$|setup_s$|packing_s$|tessellation_s$)", re.I)
 timer = re.compile(r"\b\d+(\.\d+)?(e[-+]?\d+)?\s*(s|ms|min)\b")
+# Absolute paths of the checkout that ran (its data/ and examples/ inputs) are masked too.
+root_path = re.compile(r"[^\s\"',]*/(data|examples)/")
+def mask(text, root):
+    return root_path.sub(r"<ROOT>/\1/", text.replace(os.path.abspath(root), "<OUT>"))
 def strip(v):
     if isinstance(v, dict):
         return {k: strip(x) for k, x in v.items() if not machine.search(k)}
@@ -60,7 +64,7 @@ def strip(v):
     return v
 def text_lines(path, root, rel):
     # The output directory's own path is masked; CSV columns that measure the machine are dropped.
-    text = open(path, errors="replace").read().replace(os.path.abspath(root), "<OUT>")
+    text = mask(open(path, errors="replace").read(), root)
     lines = [timer.sub("<t>", l) for l in text.split("\n")]
     if rel.endswith(".csv") and lines and "," in lines[0]:
         rows = list(csv.reader(lines))
@@ -82,8 +86,8 @@ for f in sorted(fa & fb):
         continue
     pa, pb = os.path.join(a_root, f), os.path.join(b_root, f)
     if f.endswith(".json"):
-        ja = strip(json.loads(open(pa).read().replace(os.path.abspath(a_root), "<OUT>")))
-        jb = strip(json.loads(open(pb).read().replace(os.path.abspath(b_root), "<OUT>")))
+        ja = strip(json.loads(mask(open(pa).read(), a_root)))
+        jb = strip(json.loads(mask(open(pb).read(), b_root)))
         if ja != jb:
             print(f"differs: {f}"); bad += 1
         continue

@@ -95,17 +95,18 @@ calibrate::VgpCheck vgp_after_vertical(const std::vector<DataPoint>& pts,
   return calibrate::van_gurp_palmen(iso, b, tol);
 }
 
-PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseModel& nz, int reps,
-                               int flagged, const PhysicalCheckOptions& opt) {
-  opt.validate();
-  PhysicalChecks c;
-  c.inertia_flagged_points = flagged;
-  const auto sw = sweeps_of(pts);
-  const double sG = nz.sigma_lnG, sP = nz.sigma_phase_rad;
-  const int W = opt.window;
-  const int shear = static_cast<int>(calibrate::ModulusKind::shear),
-            axial = static_cast<int>(calibrate::ModulusKind::axial);
+namespace {
 
+// G' must not fall with frequency (a sliding window's slope of ln G' against ln w, judged
+// against the noise), and the Booij-Thoone relation phase = 90 deg x dlog|G*|/dlog w at each
+// window's centre (first-order Kramers-Kronig).
+void check_storage_and_booij_thoone(PhysicalChecks& c,
+                                    const std::map<std::pair<int, double>, Sweep>& sw,
+                                    const NoiseModel& nz, const PhysicalCheckOptions& opt,
+                                    int flagged) {
+  const double sG = nz.sigma_lnG, sP = nz.sigma_phase_rad;
+  const int shear = static_cast<int>(calibrate::ModulusKind::shear);
+  const int W = opt.window;
   // ---- G' must not fall; Booij-Thoone
   double bt_ss = 0;
   int bt_n = 0;
@@ -209,7 +210,14 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
   c.lines.push_back("Booij-Thoone (phase vs 90 deg x slope of log|G*|): rms deviation " +
                     format_significant(c.booij_thoone_rms_deg, 3) +
                     " deg over all sweeps (first-order Kramers-Kronig; a few degrees is normal)");
+}
 
+// The van Gurp-Palmen overlap of the shear isotherms, with a tolerance from the noise and the
+// curves' interpolation error.
+void check_van_gurp_palmen(PhysicalChecks& c, const std::map<std::pair<int, double>, Sweep>& sw,
+                           const NoiseModel& nz, const PhysicalCheckOptions& opt) {
+  const double sG = nz.sigma_lnG, sP = nz.sigma_phase_rad;
+  const int shear = static_cast<int>(calibrate::ModulusKind::shear);
   // ---- van Gurp-Palmen
   std::vector<calibrate::Isotherm> iso;
   std::vector<double> allG, allP;
@@ -233,7 +241,6 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
     }
     iso.push_back(I);
   }
-  (void)reps;
   if (iso.size() >= 2) {
     const double vslope = slope(allG, allP).first;  // deg per decade of |G*|
     const double sP_deg = sP / kRadPerDeg, sL10 = sG / kLn10;
@@ -254,7 +261,14 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
     c.vgp_ok = c.vgp->acceptable;
     c.lines.push_back(c.vgp->verdict + " (tolerance from the noise)");
   }
+}
 
+// The phase slope over the lowest frequencies of the warmest shear sweep: an elastic plateau
+// (phase falling toward low frequency beyond the noise) or flow.
+void check_plateau(PhysicalChecks& c, const std::map<std::pair<int, double>, Sweep>& sw,
+                   const NoiseModel& nz, const PhysicalCheckOptions& opt) {
+  const double sP = nz.sigma_phase_rad;
+  const int shear = static_cast<int>(calibrate::ModulusKind::shear);
   // ---- plateau on the warmest shear sweep
   const Sweep* warm = nullptr;
   for (const auto& [key, s] : sw)
@@ -283,7 +297,15 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
         format_significant(c.plateau_z, 3) + "): " +
         (c.plateau ? "an elastic plateau (no terminal flow in sight)" : "consistent with flow"));
   }
+}
 
+// Shear and axial rows at equal (T, f): whether |E*|/|G*| and the phase difference stay constant
+// (one chain can carry both) or change with frequency.
+void check_shear_axial(PhysicalChecks& c, const std::map<std::pair<int, double>, Sweep>& sw,
+                       const NoiseModel& nz, const PhysicalCheckOptions& opt) {
+  const double sG = nz.sigma_lnG, sP = nz.sigma_phase_rad;
+  const int shear = static_cast<int>(calibrate::ModulusKind::shear),
+            axial = static_cast<int>(calibrate::ModulusKind::axial);
   // ---- shear / axial
   bool has_s = false, has_a = false;
   for (const auto& [key, s] : sw) (key.first == shear ? has_s : has_a) = true;
@@ -354,6 +376,21 @@ PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseMod
       c.lines.push_back("shear and axial rows share too few (T, f) points to compare directly");
     }
   }
+}
+
+}  // namespace
+
+PhysicalChecks physical_checks(const std::vector<DataPoint>& pts, const NoiseModel& nz, int reps,
+                               int flagged, const PhysicalCheckOptions& opt) {
+  opt.validate();
+  (void)reps;
+  PhysicalChecks c;
+  c.inertia_flagged_points = flagged;
+  const auto sw = sweeps_of(pts);
+  check_storage_and_booij_thoone(c, sw, nz, opt, flagged);
+  check_van_gurp_palmen(c, sw, nz, opt);
+  check_plateau(c, sw, nz, opt);
+  check_shear_axial(c, sw, nz, opt);
   return c;
 }
 
