@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vedem/core/log_spaced.hpp"  // log_spaced (used with parse_frequency_spec)
 #include "vedem/rheology/gk_model.hpp"
 
 namespace vedem {
@@ -15,9 +16,6 @@ namespace vedem {
 // Parses a frequency list: "0.1,1,10" (comma-separated Hz) or "LO:HI:N" (N >= 2 log-spaced points
 // from LO to HI inclusive, 0 < LO < HI). Throws vedem::Error naming `option`, the value and the rule.
 std::vector<double> parse_frequency_spec(std::string_view text, const std::string& option = "--freq-hz");
-
-// N log-spaced values from lo to hi, both ends exact.
-std::vector<double> log_spaced(double lo, double hi, int n);
 
 inline constexpr const char* kCurveHeader = "freq_Hz,omega_rad_s,Gstar_Pa,phase_deg,Gp_Pa,Gpp_Pa,Jp_1_Pa,Jpp_1_Pa";
 

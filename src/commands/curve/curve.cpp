@@ -47,18 +47,6 @@ std::string g17(double v) {
 
 }  // namespace
 
-std::vector<double> log_spaced(double lo, double hi, int n) {
-  require_positive_finite("lo", lo);
-  require_positive_finite("hi", hi);
-  if (n < 2) throw Error("log_spaced: n = " + std::to_string(n) + " must be at least 2");
-  std::vector<double> f(static_cast<std::size_t>(n));
-  const double a = std::log10(lo), b = std::log10(hi);
-  for (int k = 0; k < n; ++k) f[k] = std::pow(10.0, a + (b - a) * k / (n - 1));
-  f.front() = lo;
-  f.back() = hi;
-  return f;
-}
-
 std::vector<double> parse_frequency_spec(std::string_view text, const std::string& option) {
   const std::string head = option + " = \"" + std::string(text) + "\": ";
   if (trim(text).empty()) throw Error(head + "must be a list of frequencies (0.1,1,10) or LO:HI:N");
