@@ -96,6 +96,9 @@ vedem_module(scenario   DEPS vedem_io vedem_system)
 # run: the machinery every command shares (work queue over threads and MPI ranks, checkpoints,
 # summaries, plots, the assembled-system report).
 vedem_module(run        DEPS vedem_scenario vedem_experiment)
+# diagnose_dem: the DEM-level diagnosis (src/diagnose/dem/): a diagnosis carried to the DEM of a
+# scenario's specimen (bonds, delta, error budget, Model I calibration, aggregate phase).
+vedem_module(diagnose_dem DIR diagnose/dem DEPS vedem_run vedem_diagnose)
 # commands: one folder per command (src/commands/<command>/), each running it and writing its
 # outputs; the program in apps/vedem only parses command lines into their options.
 vedem_module(commands   RECURSE DEPS vedem_run vedem_diagnose)
