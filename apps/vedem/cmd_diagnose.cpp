@@ -2,15 +2,17 @@
 // law and the gain (commands/diagnose.hpp).
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <cstdio>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
-#include "vedem/core/format.hpp"
-#include "vedem/core/error.hpp"
 #include "vedem/commands/diagnose.hpp"
+#include "vedem/core/constants.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
+#include "vedem/core/timing.hpp"
 
 namespace vedem::cli {
 
@@ -41,16 +43,17 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
   if (!global_options().quiet)
     a.run.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   const DiagnoseRun run = run_diagnose(a.run);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = seconds_since(t0);
   const auto& d = run.diagnosis;
   say("vedem diagnose: " + run.data_description);
-  say("  noise (" + d.noise.source + "): |G*| " + format_significant(100 * std::expm1(d.noise.sigma_lnG), 3) +
-      " %, phase " + format_significant(d.noise.sigma_phase_rad * 180.0 / kPi, 3) + " deg");
+  say("  noise (" + d.noise.source + "): |G*| " +
+      format_significant(100 * std::expm1(d.noise.sigma_lnG), 3) + " %, phase " +
+      format_significant(d.noise.sigma_phase_rad / kRadPerDeg, 3) + " deg");
   say("  baseline " + d.baseline.model.describe() + ": " + d.baseline.quality.errors.text());
   for (std::size_t i = 0; i < d.causes.size(); ++i) {
     const auto& c = d.causes[i];
-    say("  cause " + std::to_string(i + 1) + ": " + c.id + " (BIC gain " + format_significant(c.score, 3) +
-        "), where: " + c.where.text);
+    say("  cause " + std::to_string(i + 1) + ": " + c.id + " (BIC gain " +
+        format_significant(c.score, 3) + "), where: " + c.where.text);
     if (!c.extension.empty()) say("    extension: " + c.extension);
   }
   say("  extended " + d.extended.describe() + ": " + d.extended_quality.errors.text());
@@ -61,7 +64,9 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
         std::to_string(m.particles) + " particles): delta " +
         format_significant(m.baseline.delta, 3) + " (baseline), " +
         format_significant(m.extended.delta, 3) + " (extended)");
-    const auto text = [&m](const calibrate::ErrorSummary& e) { return dem_errors_text(e, m.axial); };
+    const auto text = [&m](const calibrate::ErrorSummary& e) {
+      return dem_errors_text(e, m.axial);
+    };
     say("    budget: model form " + text(m.baseline.model_form));
     say("            DEM homogenisation " + text(m.baseline.dem_vs_law));
     say("            integration " +

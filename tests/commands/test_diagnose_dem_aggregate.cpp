@@ -1,8 +1,9 @@
 // `vedem diagnose --dem` with a solid truth (an elastic network behind a liquid GK baseline): the
 // named cause is no_terminal_flow and, beside the DEM of the baseline and extended laws, the DEM of
 // a two-phase specimen whose plateau is carried by an elastic aggregate skeleton
-// (diagnose_run.hpp, DemAggregateRun). The same truth behind a Burgers baseline, which cannot
-// follow it: the aggregate-phase DEM must reach the factor over the baseline DEM the truth implies.
+// (diagnose/dem/aggregate_phase.hpp, DemAggregateRun). The same truth behind a Burgers baseline,
+// which cannot follow it: the aggregate-phase DEM must reach the factor over the baseline DEM the
+// truth implies.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -1,4 +1,4 @@
-// `vedem diagnose --dem` with a uniaxial scenario beside a dsr one (diagnose_run.hpp): data with
+// `vedem diagnose --dem` with a uniaxial scenario beside a dsr one (commands/diagnose.hpp): data with
 // shear and axial rows from different chains (normal_shear_mismatch hidden), the uniaxial DEM
 // compared with the axial rows, Model II bonds for the baseline (c G* in every bond) and seed
 // 000's Model I bonds for the extended law (normal chains from its axial law, tangential from its
