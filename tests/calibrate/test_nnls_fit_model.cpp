@@ -8,6 +8,7 @@
 #include "vedem/calibrate/fit_model.hpp"
 #include "vedem/calibrate/nnls.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/jacobian_check.hpp"
 
 using namespace vedem;
 using namespace vedem::calibrate;
@@ -89,18 +90,21 @@ TEST_CASE("gk_objective: the analytic gradient matches central differences", "[f
     std::vector<double> grad;
     const double f = gk_objective(pts, p, obj, &grad);
     REQUIRE(f > 0.0);
-    for (std::size_t j = 0; j < p.size(); ++j) {
-      // Central differences in log-parameters: h = 1e-5 gives truncation ~h^2 f''' ~ 1e-10
-      // relative and round-off ~eps f / h ~ 1e-11 relative.
-      const double h = 1e-5;
-      auto q = p;
-      q[j] += h;
-      const double fp = gk_objective(pts, q, obj, nullptr);
-      q[j] -= 2 * h;
-      const double fm = gk_objective(pts, q, obj, nullptr);
-      const double fd = (fp - fm) / (2 * h);
-      CHECK(grad[j] == Approx(fd).epsilon(1e-6).margin(1e-9 * f));
-    }
+    // The gradient as the one row of the Jacobian of f (core/jacobian_check.hpp: errors relative
+    // to the largest gradient component S). Central differences in log-parameters, h = 1e-5:
+    // truncation ~ h^2 f''' / 6 ~ 1e-10 of S (f varies on the scale 1 of a log-parameter) and
+    // round-off ~ eps f / h ~ 2e-11 f / S of it; the bound 1e-6 leaves room for f''' and f / S
+    // of a few hundred.
+    const JacobianFunction objective = [&](const std::vector<double>& q, std::vector<double>& y) {
+      y[0] = gk_objective(pts, q, obj, nullptr);
+    };
+    JacobianCheckOptions o;
+    o.scale = 1.0;
+    o.relative_step = 1e-5;
+    o.tolerance = 1e-6;
+    const JacobianCheckResult r = check_jacobian_dense(objective, p, 1, grad, o);
+    INFO("objective " << (obj == Objective::log ? "log" : "seed002") << ": " << r.text());
+    CHECK(r.passed());
   }
 }
 

@@ -1,10 +1,9 @@
 // Tests of vedem::ContactLaw and vedem::PhaseLawTable: analytic Jacobian blocks of a whole
-// contact vs central finite differences (sliding with friction, sticking, broken and open, Model I),
-// the incremental friction return mapping and tension cut-off, agreement of the incremental form
-// with the chains' own step, the linear elastic wall law, and input checks.
-#include <catch2/catch.hpp>
-
+// contact vs central finite differences (sliding with friction, sticking, broken and open, Model
+// I), the incremental friction return mapping and tension cut-off, agreement of the incremental
+// form with the chains' own step, the linear elastic wall law, and input checks.
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -13,6 +12,7 @@
 #include "vedem/contact/contact_law.hpp"
 #include "vedem/contact/phase_law_table.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/jacobian_check.hpp"
 
 using namespace vedem;
 using vedem::testing::burgers_chain;
@@ -23,25 +23,29 @@ namespace {
 // A state vector with every internal displacement of order 1e-7 m, alternating in sign.
 std::vector<double> some_state(const ContactLaw& law) {
   std::vector<double> z(law.internal_count());
-  for (std::size_t j = 0; j < z.size(); ++j) z[j] = 1e-8 * (1.0 + 0.37 * j) * (j % 3 == 1 ? -1.0 : 1.0);
+  for (std::size_t j = 0; j < z.size(); ++j)
+    z[j] = 1e-8 * (1.0 + 0.37 * j) * (j % 3 == 1 ? -1.0 : 1.0);
   return z;
 }
 
-// Central differences of force() and rates() over every u and z entry vs jacobian(). Every
-// variable is a displacement, so one step h = 1e-11 m (1e-5 of the 1e-6 m scale) serves all:
-// truncation of the smooth friction terms is ~ (h / 1e-6)^2 = 1e-10 relative and round-off
-// ~ eps / 1e-5 = 1e-11, both well inside the 1e-7 asked. An entry passes when it is within 1e-7 of
-// its own magnitude, or (for entries that are zero) within 1e-7 of the largest in its row.
-void check_jacobian(const ContactLaw& law, const Vec3& u, const std::vector<double>& z, bool broken) {
+// Central differences of force() and rates() over every u and z entry vs jacobian()
+// (core/jacobian_check.hpp: the error of an entry relative to the largest analytic entry of its
+// row), and every nonzero entry inside jacobian_pattern(). Every variable is a displacement of
+// order 1e-6 m (|u| <= 4e-6, |z| ~ 1e-8..1e-7), so one step h = 1e-5 x 1e-6 m = 1e-11 m serves
+// all. Truncation of the smooth friction terms (the others are linear) is ~ (h / 1e-6 m)^2 = 1e-10
+// of the row S_i; round-off is eps x (the magnitudes of the row's terms, which sum to at most
+// S_i sum |x_j| ~ S_i 1e-5 m) / h ~ 2.2e-16 x 1e-5 / 1e-11 = 2e-10 of the row. Both are well
+// inside the 1e-8 asked.
+void check_law_jacobian(const ContactLaw& law, const Vec3& u, const std::vector<double>& z,
+                        bool broken) {
   const int m = law.internal_count();
   ContactJacobian J, P;
   law.jacobian(u, z.data(), broken, J);
   law.jacobian_pattern(P);
-  const double h = 1e-11;
   // Columns: 0..2 are u, 3.. are z. Rows: 0..2 are forces, 3.. are rates.
-  auto analytic = [&](int row, int col) {
+  auto analytic = [&](std::int64_t row, std::int64_t col) {
     if (row < 3) return col < 3 ? J.df_du[3 * row + col] : J.df_dz[row * m + col - 3];
-    const int r = row - 3;
+    const std::int64_t r = row - 3;
     return col < 3 ? J.dz_du[r * 3 + col] : J.dz_dz[r * m + col - 3];
   };
   auto pattern = [&](int row, int col) {
@@ -49,43 +53,29 @@ void check_jacobian(const ContactLaw& law, const Vec3& u, const std::vector<doub
     const int r = row - 3;
     return col < 3 ? P.dz_du[r * 3 + col] : P.dz_dz[r * m + col - 3];
   };
-  const int rows = 3 + m, cols = 3 + m;
-  std::vector<double> fd(static_cast<std::size_t>(rows) * cols);
-  for (int col = 0; col < cols; ++col) {
-    Vec3 up = u, um = u;
-    auto zp = z, zm = z;
-    if (col < 3) {
-      up[col] += h;
-      um[col] -= h;
-    } else {
-      zp[col - 3] += h;
-      zm[col - 3] -= h;
-    }
-    const Vec3 fp = law.force(up, zp.data(), broken), fm = law.force(um, zm.data(), broken);
-    std::vector<double> rp(m), rm(m);
-    law.rates(up, zp.data(), broken, rp.data());
-    law.rates(um, zm.data(), broken, rm.data());
-    for (int row = 0; row < 3; ++row) fd[row * cols + col] = (fp[row] - fm[row]) / (2 * h);
-    for (int r = 0; r < m; ++r) fd[(3 + r) * cols + col] = (rp[r] - rm[r]) / (2 * h);
-  }
-  int failures = 0;
-  for (int row = 0; row < rows; ++row) {
-    double row_scale = 0.0;
-    for (int col = 0; col < cols; ++col) row_scale = std::max(row_scale, std::abs(analytic(row, col)));
-    for (int col = 0; col < cols; ++col) {
-      const double a = analytic(row, col), d = fd[row * cols + col];
-      const double tol = 1e-7 * (a != 0.0 ? std::abs(a) : row_scale);
-      if (!(std::abs(a - d) <= tol)) {
-        ++failures;
-        UNSCOPED_INFO("row " << row << " col " << col << ": analytic " << a << " vs FD " << d);
-      }
-      if (a != 0.0 && pattern(row, col) == 0.0) {
-        ++failures;
+  std::vector<double> x(u.begin(), u.end());
+  x.insert(x.end(), z.begin(), z.end());
+  const JacobianFunction f = [&](const std::vector<double>& xs, std::vector<double>& y) {
+    const Vec3 us{xs[0], xs[1], xs[2]};
+    const Vec3 force = law.force(us, xs.data() + 3, broken);
+    std::copy(force.begin(), force.end(), y.begin());
+    law.rates(us, xs.data() + 3, broken, y.data() + 3);
+  };
+  JacobianCheckOptions o;
+  o.scale = 1e-6;
+  o.relative_step = 1e-5;
+  o.tolerance = 1e-8;
+  const JacobianCheckResult r = check_jacobian(f, x, 3 + m, analytic, o);
+  INFO(r.text());
+  CHECK(r.passed());
+  int outside = 0;
+  for (int row = 0; row < 3 + m; ++row)
+    for (int col = 0; col < 3 + m; ++col)
+      if (analytic(row, col) != 0.0 && pattern(row, col) == 0.0) {
+        ++outside;
         UNSCOPED_INFO("row " << row << " col " << col << " is nonzero but not in the pattern");
       }
-    }
-  }
-  CHECK(failures == 0);
+  CHECK(outside == 0);
 }
 
 ContactOptions friction(double mu) {
@@ -109,7 +99,8 @@ TEST_CASE("ContactLaw: state layout", "[contact][contact_law]") {
   CHECK(law.tangential().k_m() == Approx(0.5 * law.normal().k_m()).epsilon(1e-15));
 }
 
-TEST_CASE("ContactLaw: analytic Jacobian blocks match central differences", "[contact][contact_law]") {
+TEST_CASE("ContactLaw: analytic Jacobian blocks match central differences",
+          "[contact][contact_law]") {
   const GKChain gk = gk9_chain();  // k_m,n = 5.2e4 N/m
   SECTION("friction on, sliding under compression (f_t not along an axis)") {
     const ContactLaw law = ContactLaw::model_II(gk, 0.6, friction(0.5));
@@ -123,7 +114,7 @@ TEST_CASE("ContactLaw: analytic Jacobian blocks match central differences", "[co
     std::vector<double> dz(law.internal_count());
     law.rates(u, z.data(), false, dz.data());
     REQUIRE(std::hypot(dz[law.slip_offset()], dz[law.slip_offset() + 1]) > 0.0);
-    check_jacobian(law, u, z, false);
+    check_law_jacobian(law, u, z, false);
   }
   SECTION("friction on, sticking") {
     const ContactLaw law = ContactLaw::model_II(gk, 0.6, friction(0.5));
@@ -131,29 +122,31 @@ TEST_CASE("ContactLaw: analytic Jacobian blocks match central differences", "[co
     const auto z = some_state(law);
     const Vec3 f = law.force(u, z.data());
     REQUIRE(std::hypot(f[1], f[2]) < 0.5 * 0.5 * -f[0]);
-    check_jacobian(law, u, z, false);
+    check_law_jacobian(law, u, z, false);
   }
   SECTION("friction on, sliding in tension (cap zero)") {
     const ContactLaw law = ContactLaw::model_II(gk, 0.6, friction(0.5));
     const Vec3 u{3e-6, 1e-6, 2e-6};
-    check_jacobian(law, u, some_state(law), false);
+    check_law_jacobian(law, u, some_state(law), false);
   }
   SECTION("broken bond, open and closed") {
     ContactOptions o = friction(0.3);
     o.tensile_strength_N = 0.01;
     const ContactLaw law = ContactLaw::model_II(gk, 1.0, o);
     const auto z = some_state(law);
-    check_jacobian(law, Vec3{3e-6, 1e-6, -1e-6}, z, true);   // open: f_n = 0
-    check_jacobian(law, Vec3{-3e-6, 1e-6, -1e-6}, z, true);  // closed
+    check_law_jacobian(law, Vec3{3e-6, 1e-6, -1e-6}, z, true);   // open: f_n = 0
+    check_law_jacobian(law, Vec3{-3e-6, 1e-6, -1e-6}, z, true);  // closed
     CHECK(law.force(Vec3{3e-6, 0, 0}, z.data(), true)[0] == 0.0);
   }
   SECTION("Model I without friction") {
     const ContactLaw law = ContactLaw::model_I(gk, burgers_chain());
-    check_jacobian(law, Vec3{1e-6, -2e-6, 5e-7}, some_state(law), false);
+    check_law_jacobian(law, Vec3{1e-6, -2e-6, 5e-7}, some_state(law), false);
   }
 }
 
-TEST_CASE("ContactLaw: regularised slip rate is the excess over the Coulomb cap over eta_slip along f_t", "[contact][contact_law]") {
+TEST_CASE(
+    "ContactLaw: regularised slip rate is the excess over the Coulomb cap over eta_slip along f_t",
+    "[contact][contact_law]") {
   ContactOptions o = friction(0.5);
   o.slip_viscosity_N_s_m = 3.0;
   const ContactLaw law = ContactLaw::linear_elastic(1e5, 4e4, o);
@@ -172,7 +165,8 @@ TEST_CASE("ContactLaw: regularised slip rate is the excess over the Coulomb cap 
   CHECK(ContactLaw::linear_elastic(1e5, 4e4, friction(0.5)).eta_slip() == Approx(4e4 * 1e-6));
 }
 
-TEST_CASE("ContactLaw: incremental form equals the chains' own step without options", "[contact][contact_law]") {
+TEST_CASE("ContactLaw: incremental form equals the chains' own step without options",
+          "[contact][contact_law]") {
   const ContactLaw law = ContactLaw::model_I(gk9_chain(), burgers_chain());
   ContactState s = law.initial_state();
   const GKChain &cn = law.normal(), &ct = law.tangential();
@@ -190,7 +184,8 @@ TEST_CASE("ContactLaw: incremental form equals the chains' own step without opti
   }
 }
 
-TEST_CASE("ContactLaw: incremental Coulomb return mapping caps |f_t| at mu |f_n| and slips", "[contact][contact_law]") {
+TEST_CASE("ContactLaw: incremental Coulomb return mapping caps |f_t| at mu |f_n| and slips",
+          "[contact][contact_law]") {
   const double mu = 0.4;
   const ContactLaw law = ContactLaw::model_II(gk9_chain(), 0.5, friction(mu));
   ContactState s = law.initial_state();
@@ -222,7 +217,9 @@ TEST_CASE("ContactLaw: incremental Coulomb return mapping caps |f_t| at mu |f_n|
   CHECK(last_slip > 5e-6);
 }
 
-TEST_CASE("ContactLaw: tension cut-off breaks the bond irreversibly and then carries compression only", "[contact][contact_law]") {
+TEST_CASE(
+    "ContactLaw: tension cut-off breaks the bond irreversibly and then carries compression only",
+    "[contact][contact_law]") {
   ContactOptions o;
   o.tensile_strength_N = 0.005;
   const ContactLaw law = ContactLaw::model_II(gk9_chain(), 0.5, o);
@@ -275,7 +272,8 @@ TEST_CASE("ContactLaw: linear elastic wall law", "[contact][contact_law]") {
   CHECK(std::abs(wall.normal_stiffness(10.0) - 2e5) < 1e-9);
 }
 
-TEST_CASE("ContactLaw and PhaseLawTable: bad input gives an Error naming the field", "[contact][contact_law]") {
+TEST_CASE("ContactLaw and PhaseLawTable: bad input gives an Error naming the field",
+          "[contact][contact_law]") {
   using Catch::Contains;
   const GKChain gk = gk9_chain();
   REQUIRE_THROWS_WITH(ContactLaw::model_II(gk, 0.0), Contains("alpha"));
@@ -294,11 +292,14 @@ TEST_CASE("ContactLaw and PhaseLawTable: bad input gives an Error naming the fie
   REQUIRE_THROWS_WITH(ContactLaw::linear_elastic(1e4, NAN), Contains("k_s_N_m"));
   // An empty chain cannot be made: no elements at all, or no free spring.
   REQUIRE_THROWS_AS(GKModel(std::nullopt, std::nullopt, {}), Error);
-  REQUIRE_THROWS_WITH(ContactLaw::model_II(GKChain(GKModel::kelvin_voigt(1e4, 1.0)), 1.0), Contains("free spring"));
+  REQUIRE_THROWS_WITH(ContactLaw::model_II(GKChain(GKModel::kelvin_voigt(1e4, 1.0)), 1.0),
+                      Contains("free spring"));
   ContactState wrong;
   wrong.z.resize(3);
-  REQUIRE_THROWS_WITH(ContactLaw::model_II(gk, 1.0).step(Vec3{}, Vec3{}, 1e-3, wrong), Contains("internal_count"));
-  REQUIRE_THROWS_WITH(ContactLaw::model_II(gk, 1.0).step(Vec3{}, Vec3{}, -1.0, wrong), Contains("dt"));
+  REQUIRE_THROWS_WITH(ContactLaw::model_II(gk, 1.0).step(Vec3{}, Vec3{}, 1e-3, wrong),
+                      Contains("internal_count"));
+  REQUIRE_THROWS_WITH(ContactLaw::model_II(gk, 1.0).step(Vec3{}, Vec3{}, -1.0, wrong),
+                      Contains("dt"));
 
   PhaseLawTable table({"mastic", "aggregate", "wall"});
   table.set(0, 0, ContactLaw::model_II(gk, 1.0));
@@ -306,7 +307,8 @@ TEST_CASE("ContactLaw and PhaseLawTable: bad input gives an Error naming the fie
   CHECK(table.contains(0, 2));
   CHECK(table.at(0, 2).internal_count() == 0);  // unordered pair
   CHECK(table.at(0, 0).internal_count() == 30);
-  REQUIRE_THROWS_WITH(table.at(1, 0), Contains("phase 1 (aggregate)") && Contains("phase 0 (mastic)"));
+  REQUIRE_THROWS_WITH(table.at(1, 0),
+                      Contains("phase 1 (aggregate)") && Contains("phase 0 (mastic)"));
   REQUIRE_THROWS_WITH(table.at(1, 7), Contains("phase 7"));
   REQUIRE_THROWS_WITH(table.set(-1, 0, ContactLaw::model_II(gk, 1.0)), Contains("-1"));
 }

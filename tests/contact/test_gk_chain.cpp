@@ -1,20 +1,20 @@
 // Tests of vedem::GKChain: analytic Jacobian vs finite differences, k*(w) vs the macroscopic
 // G*(w), the order of the incremental step against the exact response to a sinusoidal
 // displacement, exactness of the step for a linear (here constant) force, and input checks.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
 #include "laws_for_tests.hpp"
 #include "vedem/contact/gk_chain.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/jacobian_check.hpp"
 #include "vedem/rheology/prony.hpp"
 
 using namespace vedem;
-using vedem::testing::gk9_chain;
 using vedem::testing::burgers_chain;
+using vedem::testing::gk9_chain;
 
 namespace {
 
@@ -56,8 +56,8 @@ double sine_error(const GKChain& chain, const ExactSine& ex, bool periodic_start
     const double t = n * dt;
     const double u = ex.u0 * std::sin(ex.w * t);
     const double f = chain.step(u_prev, u, coeffs, z.data());
-    const double fe = periodic_start ? std::imag(F * std::exp(std::complex<double>(0.0, ex.w * t)))
-                                     : ex.force(t);
+    const double fe =
+        periodic_start ? std::imag(F * std::exp(std::complex<double>(0.0, ex.w * t))) : ex.force(t);
     if (t > t_from) err = std::max(err, std::abs(f - fe));
     u_prev = u;
   }
@@ -66,7 +66,8 @@ double sine_error(const GKChain& chain, const ExactSine& ex, bool periodic_start
 
 }  // namespace
 
-TEST_CASE("GKChain: analytic ODE Jacobian matches central finite differences (9 elements)", "[contact][gk_chain]") {
+TEST_CASE("GKChain: analytic ODE Jacobian matches central finite differences (9 elements)",
+          "[contact][gk_chain]") {
   const GKChain chain = gk9_chain();
   const int m = chain.internal_count();
   REQUIRE(m == 10);
@@ -76,33 +77,33 @@ TEST_CASE("GKChain: analytic ODE Jacobian matches central finite differences (9 
 
   std::vector<double> dz_du(m), dz_dz(m * m);
   chain.rate_jacobian(dz_du.data(), dz_dz.data());
-
-  // The law is linear, so central differences are exact up to round-off: with a step of 1e-4
-  // of the displacement scale, round-off in the differenced rates is ~ eps * 1e4 ~ 1e-12 relative,
-  // well inside the 1e-7 asked.
-  const double h = 1e-4 * 1e-6;
-  auto rel = [](double a, double b) { return std::abs(a - b) / std::max(std::abs(a), 1e-300); };
-  std::vector<double> rp(m), rm(m);
-  {
-    chain.rates(u + h, z.data(), rp.data());
-    chain.rates(u - h, z.data(), rm.data());
-    const double df_du = (chain.force(u + h, z.data()) - chain.force(u - h, z.data())) / (2 * h);
-    CHECK(rel(chain.k_m(), df_du) < 1e-7);
-    for (int i = 0; i < m; ++i) CHECK(rel(dz_du[i], (rp[i] - rm[i]) / (2 * h)) < 1e-7);
-  }
-  for (int j = 0; j < m; ++j) {
-    auto zp = z, zm = z;
-    zp[j] += h;
-    zm[j] -= h;
-    chain.rates(u, zp.data(), rp.data());
-    chain.rates(u, zm.data(), rm.data());
-    const double df_dz = (chain.force(u, zp.data()) - chain.force(u, zm.data())) / (2 * h);
-    CHECK(rel(-chain.k_m(), df_dz) < 1e-7);
-    for (int i = 0; i < m; ++i) CHECK(rel(dz_dz[i * m + j], (rp[i] - rm[i]) / (2 * h)) < 1e-7);
-  }
+  // x = (u, z), y = (force, rates); the force is k_m (u - sum of z), so its row is k_m, -k_m, ...
+  auto analytic = [&](std::int64_t row, std::int64_t col) {
+    if (row == 0) return col == 0 ? chain.k_m() : -chain.k_m();
+    return col == 0 ? dz_du[row - 1] : dz_dz[(row - 1) * m + col - 1];
+  };
+  std::vector<double> x{u};
+  x.insert(x.end(), z.begin(), z.end());
+  const JacobianFunction f = [&](const std::vector<double>& xs, std::vector<double>& y) {
+    y[0] = chain.force(xs[0], xs.data() + 1);
+    chain.rates(xs[0], xs.data() + 1, y.data() + 1);
+  };
+  // The law is linear, so central differences are exact up to round-off (core/jacobian_check.hpp):
+  // step h = 1e-4 of the displacement scale 1e-6 m; the magnitudes of a row's terms sum to at most
+  // S_i sum |x_j| = S_i 2.3e-6 m, so round-off is ~ eps x 2.3e-6 / 1e-10 = 5e-12 of the row S_i,
+  // well inside the 1e-9 asked.
+  JacobianCheckOptions o;
+  o.scale = 1e-6;
+  o.relative_step = 1e-4;
+  o.tolerance = 1e-9;
+  const JacobianCheckResult r = check_jacobian(f, x, 1 + m, analytic, o);
+  INFO(r.text());
+  CHECK(r.passed());
+  CHECK(r.entries == (1 + m) * (1 + m));
 }
 
-TEST_CASE("GKChain: complex stiffness equals A/L delta times the macroscopic complex modulus", "[contact][gk_chain]") {
+TEST_CASE("GKChain: complex stiffness equals A/L delta times the macroscopic complex modulus",
+          "[contact][gk_chain]") {
   using namespace vedem::testing;
   for (const GKModel& macro : {gk9_macro(), burgers_macro()}) {
     const GKChain chain = GKChain::from_macro(macro, kArea, kLength, kDelta);
@@ -120,7 +121,8 @@ TEST_CASE("GKChain: complex stiffness equals A/L delta times the macroscopic com
   CHECK(std::abs(solid.stiffness(0.0) - 1.0 / (1.0 / 2e4 + 1.0 / 1e4)) < 1e-9);
 }
 
-TEST_CASE("GKChain: incremental step is second order for a sinusoidal displacement", "[contact][gk_chain]") {
+TEST_CASE("GKChain: incremental step is second order for a sinusoidal displacement",
+          "[contact][gk_chain]") {
   // A 1 Hz sine, two periods, 32 to 1024 steps per period. The force is only assumed linear
   // over each step, so the local error is O(dt^3) and the global O(dt^2): log2 of successive
   // error ratios must be 2 (measured 1.99-2.06 here). Errors run from 4e-3 down to 1e-5 of the
@@ -133,11 +135,12 @@ TEST_CASE("GKChain: incremental step is second order for a sinusoidal displaceme
     const ExactSine ex{to_prony(chain.as_model()), 1e-6, 2.0 * kPi};
     for (bool periodic : {false, true}) {
       std::vector<double> err;
-      for (int n = 64; n <= 2048; n *= 2) err.push_back(sine_error(chain, ex, periodic, periodic ? 0.0 : 1.0, 2.0, n));
+      for (int n = 64; n <= 2048; n *= 2)
+        err.push_back(sine_error(chain, ex, periodic, periodic ? 0.0 : 1.0, 2.0, n));
       for (std::size_t k = 1; k < err.size(); ++k) {
         const double order = std::log2(err[k - 1] / err[k]);
-        INFO((periodic ? "periodic start" : "from rest") << ", steps per period " << (32 << k)
-             << ": error " << err[k] << ", order " << order);
+        INFO((periodic ? "periodic start" : "from rest")
+             << ", steps per period " << (32 << k) << ": error " << err[k] << ", order " << order);
         CHECK(order == Approx(2.0).margin(0.3));
       }
       // Measured 3.2e-3 at 32 steps per period, 3.1e-6 at 1024.
@@ -147,7 +150,8 @@ TEST_CASE("GKChain: incremental step is second order for a sinusoidal displaceme
   }
 }
 
-TEST_CASE("GKChain: step is exact for a constant force (creep) at any step size", "[contact][gk_chain]") {
+TEST_CASE("GKChain: step is exact for a constant force (creep) at any step size",
+          "[contact][gk_chain]") {
   // Force control: from rest, a zero-length step takes u to F/k_m (the elastic response); each
   // further step solves for the u1 that keeps f = F, using f1 = f_trial + S (u1 - u0), S the step
   // stiffness (the step is affine in u1). The update is exact for a force linear over the step,
@@ -170,7 +174,8 @@ TEST_CASE("GKChain: step is exact for a constant force (creep) at any step size"
       const double u1 = u + (F - f_trial) / chain.step_stiffness(dt);
       const double f = chain.step(u, u1, dt, z.data());
       CHECK(std::abs(f - F) <= 1e-12 * std::abs(F));
-      worst = std::max(worst, std::abs(u1 - F * law.creep_compliance(t1)) / std::abs(F * law.creep_compliance(t1)));
+      worst = std::max(worst, std::abs(u1 - F * law.creep_compliance(t1)) /
+                                  std::abs(F * law.creep_compliance(t1)));
       u = u1;
       t = t1;
     }
@@ -180,7 +185,8 @@ TEST_CASE("GKChain: step is exact for a constant force (creep) at any step size"
   }
 }
 
-TEST_CASE("GKChain: the step's parts agree with each other and with the ODE form", "[contact][gk_chain]") {
+TEST_CASE("GKChain: the step's parts agree with each other and with the ODE form",
+          "[contact][gk_chain]") {
   const GKChain chain = gk9_chain();
   const int m = chain.internal_count();
   std::vector<double> z0(m);

@@ -1,11 +1,11 @@
 // The assembled system: analytic Jacobian vs finite differences, rigid-body motions, momentum.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 
 #include "small_specimen.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/jacobian_check.hpp"
 #include "vedem/system/dem_system.hpp"
 
 using namespace vedem;
@@ -21,34 +21,26 @@ std::vector<double> random_state(const DemSystem& sys, unsigned seed) {
   return y;
 }
 
-// Max over columns of ||J_fd - J||_inf / ||J||_inf (central differences; the system is linear, so
-// the difference quotient is exact up to round-off of order eps * |y| / h).
-double jacobian_fd_error(const DemSystem& sys, double plate_input) {
+// The constant Jacobian against central differences of the rhs at a random state
+// (core/jacobian_check.hpp: the error of an entry relative to the largest |J| in its row, S_i). The
+// system is linear, so the difference quotient has no truncation error and a large step only
+// shrinks round-off: h = 10 x the state's size 1e-7 = 1e-6. Round-off is eps x (the magnitudes of
+// the row's terms) / h. In most rows those sum to about S_i sum |y_j| over the row's nonzeros
+// (~100 x 1e-7 = 1e-5): eps x 1e-5 / 1e-6 ~ 2e-15 of the row. The row of a loaded torsion plate
+// also holds the load, 0.3 N m over the plate's inertia (~3e-16 kg m^2), ~1e15 rad/s^2, which is
+// 0.04 (rigid plate bonds) to 0.3 (elastic) times S_i in rad: eps x 0.3 / 1e-6 ~ 7e-11 of the row.
+// The bound 1e-9 leaves a factor 15 over that worst row.
+JacobianCheckResult jacobian_fd_check(const DemSystem& sys, double plate_input) {
   const auto& J = sys.jacobian();
-  const std::int64_t n = sys.state_size();
-  std::vector<double> y = random_state(sys, 3), fp(n), fm(n), col(n);
-  double Jmax = 0.0;
-  for (double v : J.values) Jmax = std::max(Jmax, std::abs(v));
-  double worst = 0.0;
-  for (std::int64_t c = 0; c < n; ++c) {
-    const double h = 1e-6;
-    const double y0 = y[c];
-    y[c] = y0 + h;
-    sys.rhs(y.data(), plate_input, fp.data());
-    y[c] = y0 - h;
-    sys.rhs(y.data(), plate_input, fm.data());
-    y[c] = y0;
-    std::fill(col.begin(), col.end(), 0.0);
-    double cmax = 0.0;
-    for (auto k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k) {
-      col[J.row_ind[k]] = J.values[k];
-      cmax = std::max(cmax, std::abs(J.values[k]));
-    }
-    double err = 0.0;
-    for (std::int64_t r = 0; r < n; ++r) err = std::max(err, std::abs((fp[r] - fm[r]) / (2 * h) - col[r]));
-    worst = std::max(worst, err / std::max(cmax, 1e-300));
-  }
-  return worst;
+  const JacobianFunction rhs = [&](const std::vector<double>& x, std::vector<double>& ydot) {
+    sys.rhs(x.data(), plate_input, ydot.data());
+  };
+  JacobianCheckOptions o;
+  o.scale = 1e-7;
+  o.relative_step = 10.0;
+  o.tolerance = 1e-9;
+  return check_jacobian_csc(rhs, random_state(sys, 3), sys.state_size(), J.col_ptr, J.row_ind,
+                            J.values, o);
 }
 
 }  // namespace
@@ -68,9 +60,10 @@ TEST_CASE("analytic Jacobian equals finite differences for every plate option") 
       for (auto k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k) diag |= J.row_ind[k] == c;
       REQUIRE(diag);
     }
-    const double err = jacobian_fd_error(sys, drive == PlateDrive::loaded ? 0.3 : 2e-7);
+    const JacobianCheckResult r = jacobian_fd_check(sys, drive == PlateDrive::loaded ? 0.3 : 2e-7);
     INFO("mode " << int(mode) << " drive " << int(drive) << " bonding " << int(bonding));
-    CHECK(err <= 1e-6);
+    INFO(r.text());
+    CHECK(r.passed());
   }
 }
 
@@ -99,7 +92,8 @@ TEST_CASE("rigid translation and small rigid rotation create no contact force") 
     for (double v : f) CHECK(std::abs(v) <= 1e-12 * scale);
   }
   double zmax = 0.0;
-  for (std::int64_t k = 2 * sys.dof(); k < sys.state_size(); ++k) zmax = std::max(zmax, std::abs(yd[k]));
+  for (std::int64_t k = 2 * sys.dof(); k < sys.state_size(); ++k)
+    zmax = std::max(zmax, std::abs(yd[k]));
   CHECK(zmax <= 1e-12 * 1e-7 * 1e5);  // fastest chain rate ~ k/c ~ 1e5 1/s times 1e-7 m
 }
 
@@ -112,7 +106,8 @@ TEST_CASE("with the plates free, contact forces conserve linear and angular mome
   Vec3 P{0, 0, 0}, L{0, 0, 0};
   double fscale = 0.0;
   for (std::size_t c = 0; c < sys.contacts().size(); ++c)
-    for (double v : sys.contact_force(static_cast<int>(c), y.data(), 0.0)) fscale = std::max(fscale, std::abs(v));
+    for (double v : sys.contact_force(static_cast<int>(c), y.data(), 0.0))
+      fscale = std::max(fscale, std::abs(v));
   for (std::size_t p = 0; p < s.particles.size(); ++p) {
     const auto M = sys.mass_block(static_cast<int>(p));
     const double* a = yd.data() + sys.dof() + 6 * p;
@@ -136,7 +131,8 @@ TEST_CASE("layout counts and bad input") {
   const Specimen s = small_specimen(3, 3, 4, true);
   const DemSystem sys(s, two_phase_materials(), SystemOptions{});
   const auto& l = sys.layout();
-  CHECK(l.free_particles + l.fixed_particles + l.plate_particles == static_cast<int>(s.particles.size()));
+  CHECK(l.free_particles + l.fixed_particles + l.plate_particles ==
+        static_cast<int>(s.particles.size()));
   CHECK(l.fixed_particles == 9);
   CHECK(l.plate_particles == 9);
   CHECK(l.dof == 6 * l.free_particles);
@@ -144,9 +140,12 @@ TEST_CASE("layout counts and bad input") {
   CHECK(l.state == 2 * l.dof + l.internal);
   BondMaterials only_mastic(std::nullopt);
   only_mastic.set(0, 0, BondMaterial{test_gk9(), std::nullopt, 1.0, 1.0});
-  CHECK_THROWS_WITH(DemSystem(s, only_mastic, SystemOptions{}), Catch::Contains("no bond law is set for the pair"));
+  CHECK_THROWS_WITH(DemSystem(s, only_mastic, SystemOptions{}),
+                    Catch::Contains("no bond law is set for the pair"));
   SystemOptions bad;
   bad.mass_scale = -1;
-  CHECK_THROWS_WITH(DemSystem(s, two_phase_materials(), bad), "mass_scale = -1 must be positive and finite");
-  CHECK_THROWS_AS(BondMaterial({GKModel::kelvin_voigt(1, 1), std::nullopt, 1, 1}).validate(), Error);
+  CHECK_THROWS_WITH(DemSystem(s, two_phase_materials(), bad),
+                    "mass_scale = -1 must be positive and finite");
+  CHECK_THROWS_AS(BondMaterial({GKModel::kelvin_voigt(1, 1), std::nullopt, 1, 1}).validate(),
+                  Error);
 }

@@ -7,6 +7,7 @@
 
 #include "small_specimen.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/jacobian_check.hpp"
 #include "vedem/system/dem_system.hpp"
 
 using namespace vedem;
@@ -75,34 +76,24 @@ std::vector<double> regime_state(const DemSystem& sys, double plate_input, unsig
   return y;
 }
 
-// Max over entries of |J_fd - J| / (largest |J| in that row), central differences with step h.
-// Rows, not columns: a column of a normal-chain state holds the particles' accelerations (~1e13)
-// beside the slip rates (~1e6), so a column scale would hide an error in the slip rows. The rhs is
-// smooth around the state (no regime change within h), so the error is the truncation
-// O((h/|y|)^2) ~ 1e-8 plus round-off eps |y| / h ~ 2e-12, far below the bound.
-double jacobian_fd_error(const DemSystem& sys, std::vector<double> y, double plate_input,
-                         const CscMatrix& J, double h) {
-  const std::int64_t n = sys.state_size();
-  std::vector<double> fp(n), fm(n), col(n), row_scale(n, 0.0);
-  for (std::int64_t c = 0; c < n; ++c)
-    for (auto k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k)
-      row_scale[J.row_ind[k]] = std::max(row_scale[J.row_ind[k]], std::abs(J.values[k]));
-  double worst = 0.0;
-  for (std::int64_t c = 0; c < n; ++c) {
-    const double y0 = y[c];
-    y[c] = y0 + h;
-    sys.rhs(y.data(), plate_input, fp.data());
-    y[c] = y0 - h;
-    sys.rhs(y.data(), plate_input, fm.data());
-    y[c] = y0;
-    std::fill(col.begin(), col.end(), 0.0);
-    for (auto k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k) col[J.row_ind[k]] = J.values[k];
-    for (std::int64_t r = 0; r < n; ++r) {
-      const double err = std::abs((fp[r] - fm[r]) / (2 * h) - col[r]);
-      if (err > 0.0) worst = std::max(worst, err / std::max(row_scale[r], 1e-300));
-    }
-  }
-  return worst;
+// The assembled Jacobian J at state y against central differences of the rhs
+// (core/jacobian_check.hpp: the error of an entry relative to the largest |J| in its row). Rows,
+// not columns: a column of a normal-chain state holds the particles' accelerations (~1e13) beside
+// the slip rates (~1e6), so a column scale would hide an error in the slip rows. Step h = 1e-4 of
+// the state's size 1e-7 = 1e-11. The rhs is smooth around the state (no regime change within h),
+// so the error is the truncation O((h / |y|)^2) ~ 1e-8 plus round-off: the magnitudes of a row's
+// terms sum to about S_i sum |y_j| over its nonzeros (~100 x 1e-7 = 1e-5), giving
+// eps x 1e-5 / h ~ 2e-10 of the row. The bound 1e-6 leaves a factor 100 over the truncation.
+JacobianCheckResult jacobian_fd_check(const DemSystem& sys, const std::vector<double>& y,
+                                      double plate_input, const CscMatrix& J) {
+  const JacobianFunction rhs = [&](const std::vector<double>& x, std::vector<double>& ydot) {
+    sys.rhs(x.data(), plate_input, ydot.data());
+  };
+  JacobianCheckOptions o;
+  o.scale = 1e-7;
+  o.relative_step = 1e-4;
+  o.tolerance = 1e-6;
+  return check_jacobian_csc(rhs, y, sys.state_size(), J.col_ptr, J.row_ind, J.values, o);
 }
 
 bool same_pattern(const CscMatrix& a, const CscMatrix& b) {
@@ -136,8 +127,11 @@ TEST_CASE(
     CHECK(same_pattern(Jm, sys.jacobian()));
     CHECK(same_pattern(Js, sys.jacobian()));
     CHECK(Jm.values != Js.values);  // the slip rows do depend on the state
-    CHECK(jacobian_fd_error(sys, y_mixed, input, Jm, 1e-11) <= 1e-6);
-    CHECK(jacobian_fd_error(sys, y_stick, input, Js, 1e-11) <= 1e-6);
+    const JacobianCheckResult rm = jacobian_fd_check(sys, y_mixed, input, Jm);
+    const JacobianCheckResult rs = jacobian_fd_check(sys, y_stick, input, Js);
+    INFO("mixed regimes: " << rm.text() << "\nall sticking: " << rs.text());
+    CHECK(rm.passed());
+    CHECK(rs.passed());
   }
 }
 
