@@ -144,7 +144,21 @@ if(VEDEM_BUILD_TESTS)
           endif()
           target_compile_definitions(${kind}_${mod} PRIVATE
             VEDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-          catch_discover_tests(${kind}_${mod} TEST_PREFIX "${kind}_${mod}: " PROPERTIES LABELS ${kind})
+          set(spec "")
+          if(kind STREQUAL "test" AND mod STREQUAL "commands")
+            # The program tests run the vedem executable built beside them (program.hpp) and fail
+            # when it is missing: building them builds it.
+            if(TARGET vedem_cli)
+              add_dependencies(${kind}_${mod} vedem_cli)
+            endif()
+            # The [mpi] tests run 2 ranks and fail without MPI; a build without MPI leaves them out.
+            if(NOT (VEDEM_MPI AND MPI_C_FOUND))
+              set(spec TEST_SPEC "~[mpi]")
+              message(STATUS "vedem is built without MPI: the [mpi] program tests are not registered")
+            endif()
+          endif()
+          catch_discover_tests(${kind}_${mod} ${spec}
+            TEST_PREFIX "${kind}_${mod}: " PROPERTIES LABELS ${kind})
         endif()
       endif()
     endforeach()

@@ -2,20 +2,20 @@
 // bench.json as the serial run: every non-timing figure of the cvode section (modulus, phase,
 // errors, CVODE's counters) equal. Settings: the quick cvode section (1 and 100 Hz) on the
 // 500-particle quick specimen (smaller random packings of this cell size do not relax; about a
-// minute under load). Skipped (with a warning) when vedem is built without MPI or mpirun is
-// missing. The cvode_sweep section (31 points, 300 particles) runs under mpirun -n 2 when it can,
+// minute under load). Tagged [mpi]: it fails when vedem is built without MPI or mpirun is missing,
+// and a build without MPI leaves it out of CTest. The cvode_sweep section (31 points, 300
+// particles) runs under mpirun -n 2 when vedem is built with MPI (mpirun missing then fails),
 // serially otherwise: every point there, steady, within the accuracy criterion, the ranks recorded.
-#include <catch2/catch.hpp>
-
-#include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <set>
-#include <string>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <string>
 
 #include "program.hpp"
 #include "vedem/io/atomic_file.hpp"
@@ -29,31 +29,33 @@ namespace {
 using vedem::testing::sh;
 using vedem::testing::vedem_program;
 
-json bench_json(const fs::path& out) { return json::parse(vedem::io::read_text_file((out / "bench.json").string())); }
+json bench_json(const fs::path& out) {
+  return json::parse(vedem::io::read_text_file((out / "bench.json").string()));
+}
 
 // Each point is deterministic and travels as JSON text with round-trip doubles, so the rank that
 // computed it cannot change it: equal to 1e-12 relative (room only for library reductions whose
 // order could depend on threads).
-bool close(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)); }
+bool close(double a, double b) {
+  return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
+}
 
 }  // namespace
 
-TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results") {
+TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results", "[mpi]") {
   const std::string vedem = vedem_program();
-  REQUIRE(!vedem.empty());
-  if (!vedem::mpi_built() || sh("command -v mpirun >/dev/null 2>&1") != 0) {
-    WARN("vedem is built without MPI (or mpirun is missing): the 2-rank bench is skipped");
-    return;
-  }
-  const fs::path dir = fs::temp_directory_path() / ("vedem_bench_mpi_" + std::to_string(::getpid()));
+  vedem::testing::require_mpi();
+  const fs::path dir =
+      fs::temp_directory_path() / ("vedem_bench_mpi_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const std::string args = " --quiet bench --quick --sections cvode --out ";
   REQUIRE(sh(vedem + args + (dir / "serial").string() + " > /dev/null") == 0);
   const std::string mpi_env =
       "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ";
-  REQUIRE(sh(mpi_env + "mpirun --oversubscribe --allow-run-as-root -n 2 " + vedem + args + (dir / "mpi").string() +
-             " > /dev/null") == 0);
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 ";
+  REQUIRE(sh(mpi_env + "mpirun --oversubscribe --allow-run-as-root -n 2 " + vedem + args +
+             (dir / "mpi").string() + " > /dev/null") == 0);
   const json a = bench_json(dir / "serial"), b = bench_json(dir / "mpi");
   CHECK(a["status"] == "complete");
   CHECK(b["status"] == "complete");
@@ -69,18 +71,22 @@ TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results")
     CHECK(pa[k]["freq_Hz"] == pb[k]["freq_Hz"]);
     CHECK(pa[k]["counters"] == pb[k]["counters"]);  // steps, RHS evaluations, factorizations, ...
     CHECK(pa[k]["steady"] == pb[k]["steady"]);
-    for (const char* key : {"Gstar_Pa", "phase_deg"}) CHECK(close(pa[k][key].get<double>(), pb[k][key].get<double>()));
+    for (const char* key : {"Gstar_Pa", "phase_deg"})
+      CHECK(close(pa[k][key].get<double>(), pb[k][key].get<double>()));
     // The errors are differences of nearly equal numbers: compared on the scale of what they
     // differ from (the phase in degrees, the relative modulus 1).
-    CHECK(std::abs(pa[k]["phase_error_deg"].get<double>() - pb[k]["phase_error_deg"].get<double>()) <=
-          1e-12 * std::abs(pa[k]["phase_deg"].get<double>()));
-    CHECK(std::abs(pa[k]["modulus_error_rel"].get<double>() - pb[k]["modulus_error_rel"].get<double>()) <= 1e-12);
+    CHECK(
+        std::abs(pa[k]["phase_error_deg"].get<double>() - pb[k]["phase_error_deg"].get<double>()) <=
+        1e-12 * std::abs(pa[k]["phase_deg"].get<double>()));
+    CHECK(std::abs(pa[k]["modulus_error_rel"].get<double>() -
+                   pb[k]["modulus_error_rel"].get<double>()) <= 1e-12);
     ranks.insert(pb[k]["rank"].get<int>());
   }
   // Two points, two workers (rank 0's compute thread and rank 1): the points went to both.
   CHECK(ranks.size() == 2);
   // rank 0 alone ran the rest of the section: the KLU comparison is there and the same.
-  const json &ka = a["sections"]["cvode"]["klu_full_500_particles_1Hz"], &kb = b["sections"]["cvode"]["klu_full_500_particles_1Hz"];
+  const json &ka = a["sections"]["cvode"]["klu_full_500_particles_1Hz"],
+             &kb = b["sections"]["cvode"]["klu_full_500_particles_1Hz"];
   CHECK(ka["klu"]["counters"] == kb["klu"]["counters"]);
   CHECK(close(ka["klu"]["Gstar_Pa"].get<double>(), kb["klu"]["Gstar_Pa"].get<double>()));
   fs::remove_all(dir);
@@ -88,16 +94,21 @@ TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results")
 
 TEST_CASE("vedem bench cvode_sweep measures 31 CVODE points over the ranks") {
   const std::string vedem = vedem_program();
-  REQUIRE(!vedem.empty());
-  const fs::path dir = fs::temp_directory_path() / ("vedem_bench_sweep_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("vedem_bench_sweep_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   // 300 particles: 31 points in about 11 s (Release) on one process.
-  const std::string args = " --quiet bench --sections cvode_sweep --particles 300 --out " + dir.string() + " > /dev/null";
-  const bool mpi = vedem::mpi_built() && sh("command -v mpirun >/dev/null 2>&1") == 0;
+  const std::string args = " --quiet bench --sections cvode_sweep --particles 300 --out " +
+                           dir.string() + " > /dev/null";
+  // On 2 ranks when vedem is built with MPI (then mpirun must be there), serially otherwise.
+  const bool mpi = vedem::mpi_built();
+  if (mpi) vedem::testing::require_mpi();
   const std::string mpi_env =
       "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ";
-  REQUIRE(sh(mpi ? mpi_env + "mpirun --oversubscribe --allow-run-as-root -n 2 " + vedem + args : vedem + args) == 0);
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 ";
+  REQUIRE(sh(mpi ? mpi_env + "mpirun --oversubscribe --allow-run-as-root -n 2 " + vedem + args
+                 : vedem + args) == 0);
   const json b = bench_json(dir);
   CHECK(b["status"] == "complete");
   const json& s = b["sections"]["cvode_sweep"];
@@ -117,7 +128,8 @@ TEST_CASE("vedem bench cvode_sweep measures 31 CVODE points over the ranks") {
   }
   CHECK(s["total_steps"].get<long>() == steps);
   CHECK(s["max_abs_phase_error_deg"].get<double>() == worst);
-  // rtol 1e-6 gives about 2e-3 deg on this specimen; the benchmark's accuracy criterion is 0.05 deg.
+  // rtol 1e-6 gives about 2e-3 deg on this specimen; the benchmark's accuracy criterion is 0.05
+  // deg.
   CHECK(worst <= 0.05);
   CHECK(s["target_met"].get<bool>() == (s["sweep_wall_s"].get<double>() < 300.0));
   CHECK(s["ranks"].get<int>() == (mpi ? 2 : 1));

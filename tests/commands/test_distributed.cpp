@@ -1,11 +1,14 @@
 // Work distribution of `vedem simulate`: the same sweep serial, on 2 threads and on 2 MPI ranks
 // (mpirun -n 2 --oversubscribe, allowed to run as root) gives the same results; an ensemble
 // ([specimen] seeds) reports mean, standard deviation and range per frequency; a batch of
-// scenarios on 2 ranks equals the serial batch; SIGTERM to rank 0 stops a 2-rank run cleanly (rank 0
-// halts the others) and --resume finishes it with the results of an uninterrupted run. The MPI cases are skipped (with a
-// warning) when vedem was built without MPI or mpirun is missing.
-#include <catch2/catch.hpp>
+// scenarios on 2 ranks equals the serial batch; SIGTERM to rank 0 stops a 2-rank run cleanly (rank
+// 0 halts the others) and --resume finishes it with the results of an uninterrupted run. The MPI
+// cases ([mpi]) fail when vedem was built without MPI or mpirun is missing (program.hpp); a build
+// without MPI leaves them out of CTest.
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -13,15 +16,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <nlohmann/json.hpp>
 
 #include "program.hpp"
 #include "vedem/io/atomic_file.hpp"
@@ -35,7 +35,9 @@ namespace {
 using vedem::testing::sh;
 using vedem::testing::vedem_program;
 
-json summary(const fs::path& out) { return json::parse(vedem::io::read_text_file((out / "summary.json").string())); }
+json summary(const fs::path& out) {
+  return json::parse(vedem::io::read_text_file((out / "summary.json").string()));
+}
 
 // Every result of b equals a's to 1e-12 relative: each item is deterministic and independent, and
 // results travel as JSON text with round-trip doubles, so the process or thread that computed an
@@ -52,7 +54,9 @@ void same_results(const json& a, const json& b, const std::string& mod) {
   }
 }
 
-std::string mat() { return std::string(VEDEM_SOURCE_DIR) + "/examples/materials/seed002_M-0_30C_gk.toml"; }
+std::string mat() {
+  return std::string(VEDEM_SOURCE_DIR) + "/examples/materials/seed002_M-0_30C_gk.toml";
+}
 
 // A /proc file whole ("" when it cannot be read: the process ended); /proc sizes read as 0.
 std::string read_proc(const fs::path& p) {
@@ -73,7 +77,9 @@ pid_t rank0_child(pid_t parent) {
     if (close_paren == std::string::npos) continue;
     char state = 0;
     long ppid = -1;
-    if (std::sscanf(stat.c_str() + close_paren + 1, " %c %ld", &state, &ppid) != 2 || ppid != parent) continue;
+    if (std::sscanf(stat.c_str() + close_paren + 1, " %c %ld", &state, &ppid) != 2 ||
+        ppid != parent)
+      continue;
     const std::string env = read_proc(e.path() / "environ");
     const std::string key = std::string("OMPI_COMM_WORLD_RANK=0") + '\0';
     if (env.find(std::string(1, '\0') + key) != std::string::npos || env.rfind(key, 0) == 0)
@@ -82,13 +88,12 @@ pid_t rank0_child(pid_t parent) {
   return -1;
 }
 
-bool mpi_usable() { return vedem::mpi_built() && sh("command -v mpirun >/dev/null 2>&1") == 0; }
-
 // mpirun as root with 2 ranks on 2 cores or fewer.
 const char* kMpiEnv =
     // Open MPI keeps some memory to the end: under the sanitizers leak reports would fail the run.
     "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
-    "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ";
+    "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+    "OMPI_MCA_rmaps_base_oversubscribe=1 ";
 const char* kMpirun = "mpirun --oversubscribe --allow-run-as-root -n 2 ";
 
 // The item files of a run directory: id -> text.
@@ -96,7 +101,8 @@ std::map<std::string, std::string> item_files(const fs::path& out) {
   std::map<std::string, std::string> m;
   if (!fs::exists(out / "items")) return m;
   for (const auto& e : fs::directory_iterator(out / "items"))
-    if (e.path().extension() == ".json") m[e.path().stem().string()] = vedem::io::read_text_file(e.path().string());
+    if (e.path().extension() == ".json")
+      m[e.path().stem().string()] = vedem::io::read_text_file(e.path().string());
   return m;
 }
 
@@ -107,27 +113,40 @@ std::size_t count_ext(const fs::path& d, const std::string& ext) {
   return n;
 }
 
-}  // namespace
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("vedem_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
 
-TEST_CASE("vedem simulate: serial, 2 threads and 2 MPI ranks give the same sweep and ensemble", "[cli][mpi]") {
-  const std::string vedem = vedem_program();
-  if (vedem.empty()) {
-    WARN("vedem is not built in this build directory: test skipped");
-    return;
-  }
-  const fs::path dir = fs::temp_directory_path() / ("vedem_test_mpi_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  // An ensemble of 3 random specimens x 5 frequencies (frequency domain, exact steady state).
+// An ensemble of 3 random specimens x 5 frequencies (frequency domain, exact steady state), written
+// into dir; its path.
+std::string ensemble_scenario(const fs::path& dir) {
   const std::string sc = (dir / "ens.toml").string();
   vedem::io::write_file_atomic(
-      sc, "[specimen]\nkind = \"random\"\nparticles = 120\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\npacking_fraction = 0.5\n"
-          "diameter_min_m = 1.6e-4\ndiameter_max_m = 2.4e-4\nseeds = [11, 12, 13]\n[material]\nfile = \"" +
-              mat() + "\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [0.01, 0.1, 1.0, 10.0, 100.0]\ntemp_C = 30.0\n"
-                      "[integrator]\nkind = \"frequency\"\n");
+      sc,
+      "[specimen]\nkind = \"random\"\nparticles = 120\ndiameter_m = 1.6e-3\nheight_m = "
+      "0.8e-3\npacking_fraction = 0.5\n"
+      "diameter_min_m = 1.6e-4\ndiameter_max_m = 2.4e-4\nseeds = [11, 12, 13]\n[material]\nfile = "
+      "\"" +
+          mat() +
+          "\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [0.01, 0.1, 1.0, 10.0, 100.0]\ntemp_C = 30.0\n"
+          "[integrator]\nkind = \"frequency\"\n");
+  return sc;
+}
+
+}  // namespace
+
+TEST_CASE("vedem simulate: serial and 2 threads give the same sweep and ensemble", "[cli]") {
+  const std::string vedem = vedem_program();
+  const fs::path dir = fresh_dir("threads");
+  const std::string sc = ensemble_scenario(dir);
   const std::string q = " --quiet >" + (dir / "log.txt").string() + " 2>&1";
   REQUIRE(sh(vedem + " simulate " + sc + " --out " + (dir / "serial").string() + q) == 0);
-  REQUIRE(sh(vedem + " simulate " + sc + " --out " + (dir / "threads").string() + " --threads 2" + q) == 0);
+  REQUIRE(sh(vedem + " simulate " + sc + " --out " + (dir / "threads").string() + " --threads 2" +
+             q) == 0);
   const json s = summary(dir / "serial"), t = summary(dir / "threads");
   same_results(s, t, "Gstar_Pa");
   CHECK(t["work"]["threads"] == 2);
@@ -157,22 +176,23 @@ TEST_CASE("vedem simulate: serial, 2 threads and 2 MPI ranks give the same sweep
     CHECK(pts[q5].contains("delta_for_macro"));
   }
   CHECK(fs::exists(dir / "serial" / "ensemble.csv"));
+  fs::remove_all(dir);
+}
 
-  if (!vedem::mpi_built() || sh("command -v mpirun >/dev/null 2>&1") != 0) {
-    WARN("vedem is built without MPI (or mpirun is missing): the 2-rank run is skipped");
-    fs::remove_all(dir);
-    return;
-  }
-  const std::string mpirun =
-      // Open MPI keeps some memory to the end: under the sanitizers leak reports would fail the run.
-      "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-      "mpirun --oversubscribe --allow-run-as-root -n 2 ";
-  REQUIRE(sh(mpirun + vedem + " simulate " + sc + " --out " + (dir / "mpi").string() + q) == 0);
-  const json m = summary(dir / "mpi");
+TEST_CASE("vedem simulate: 2 MPI ranks give the serial sweep and ensemble", "[cli][mpi]") {
+  const std::string vedem = vedem_program();
+  vedem::testing::require_mpi();
+  const fs::path dir = fresh_dir("mpi");
+  const std::string sc = ensemble_scenario(dir);
+  const std::string q = " --quiet >" + (dir / "log.txt").string() + " 2>&1";
+  REQUIRE(sh(vedem + " simulate " + sc + " --out " + (dir / "serial").string() + q) == 0);
+  REQUIRE(sh(std::string(kMpiEnv) + kMpirun + vedem + " simulate " + sc + " --out " +
+             (dir / "mpi").string() + q) == 0);
+  const json s = summary(dir / "serial"), m = summary(dir / "mpi");
   CHECK(m["work"]["ranks"] == 2);
   same_results(s, m, "Gstar_Pa");
-  // Both ranks computed items (dynamic hand-out: rank 1 asks first, rank 0's thread takes the next).
+  // Both ranks computed items (dynamic hand-out: rank 1 asks first, rank 0's thread takes the
+  // next).
   int on_rank1 = 0;
   for (const auto& e : fs::directory_iterator(dir / "mpi" / "items"))
     on_rank1 += json::parse(vedem::io::read_text_file(e.path().string()))["rank"] == 1;
@@ -181,7 +201,8 @@ TEST_CASE("vedem simulate: serial, 2 threads and 2 MPI ranks give the same sweep
   // The ensemble figures from results equal to 1e-12: mean, min, max to 1e-12 relative; the
   // standard deviation, a difference of nearly equal numbers, to 1e-12 of the mean.
   const json &ps = s["ensemble"]["points"], &pm = m["ensemble"]["points"];
-  REQUIRE(ps.size() == pm.size());
+  REQUIRE(ps.size() == 5);
+  REQUIRE(pm.size() == ps.size());
   for (std::size_t k = 0; k < ps.size(); ++k)
     for (const char* key : {"Gstar_Pa", "phase_deg", "delta_for_macro"}) {
       const json &a = ps[k][key], &b = pm[k][key];
@@ -193,25 +214,31 @@ TEST_CASE("vedem simulate: serial, 2 threads and 2 MPI ranks give the same sweep
   fs::remove_all(dir);
 }
 
-TEST_CASE("vedem simulate: a batch of scenarios on 2 MPI ranks equals the serial batch", "[cli][mpi][batch]") {
+TEST_CASE("vedem simulate: a batch of scenarios on 2 MPI ranks equals the serial batch",
+          "[cli][mpi][batch]") {
   const std::string vedem = vedem_program();
-  if (vedem.empty() || !mpi_usable()) {
-    WARN("vedem is not built here, or without MPI, or mpirun is missing: test skipped");
-    return;
-  }
-  const fs::path dir = fs::temp_directory_path() / ("vedem_test_mpi_batch_" + std::to_string(::getpid()));
+  vedem::testing::require_mpi();
+  const fs::path dir =
+      fs::temp_directory_path() / ("vedem_test_mpi_batch_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::string spec = "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
-                           "density_kg_m3 = 2000.0\n[material]\nfile = \"" + mat() + "\"\n";
+  const std::string spec =
+      "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
+      "density_kg_m3 = 2000.0\n[material]\nfile = \"" +
+      mat() + "\"\n";
   vedem::io::write_file_atomic((dir / "dsr.toml").string(),
-                               spec + "[test]\nkind = \"dsr\"\nfreq_Hz = [0.1, 1.0, 10.0, 100.0]\n[integrator]\nkind = \"frequency\"\n");
+                               spec +
+                                   "[test]\nkind = \"dsr\"\nfreq_Hz = [0.1, 1.0, 10.0, "
+                                   "100.0]\n[integrator]\nkind = \"frequency\"\n");
   vedem::io::write_file_atomic((dir / "axial.toml").string(),
-                               spec + "[test]\nkind = \"uniaxial\"\nfreq_Hz = [0.3, 3.0, 30.0]\n[integrator]\nkind = \"frequency\"\n");
+                               spec +
+                                   "[test]\nkind = \"uniaxial\"\nfreq_Hz = [0.3, 3.0, "
+                                   "30.0]\n[integrator]\nkind = \"frequency\"\n");
   const std::string both = (dir / "dsr.toml").string() + " " + (dir / "axial.toml").string();
   const std::string q = " --quiet >" + (dir / "log.txt").string() + " 2>&1";
   REQUIRE(sh(vedem + " simulate " + both + " --out " + (dir / "serial").string() + q) == 0);
-  REQUIRE(sh(std::string(kMpiEnv) + kMpirun + vedem + " simulate " + both + " --out " + (dir / "mpi").string() + q) == 0);
+  REQUIRE(sh(std::string(kMpiEnv) + kMpirun + vedem + " simulate " + both + " --out " +
+             (dir / "mpi").string() + q) == 0);
   const json a = summary(dir / "serial"), b = summary(dir / "mpi");
   CHECK(b["work"]["ranks"] == 2);
   CHECK(b["work"]["items"] == 7);
@@ -227,8 +254,9 @@ TEST_CASE("vedem simulate: a batch of scenarios on 2 MPI ranks equals the serial
   // Duplicate names: refused before anything is written, naming both files.
   fs::create_directories(dir / "other");
   fs::copy_file(dir / "dsr.toml", dir / "other" / "dsr.toml");
-  CHECK(sh(vedem + " simulate " + (dir / "dsr.toml").string() + " " + (dir / "other" / "dsr.toml").string() +
-           " --out " + (dir / "dup").string() + " >" + (dir / "dup_log.txt").string() + " 2>&1") == 1);
+  CHECK(sh(vedem + " simulate " + (dir / "dsr.toml").string() + " " +
+           (dir / "other" / "dsr.toml").string() + " --out " + (dir / "dup").string() + " >" +
+           (dir / "dup_log.txt").string() + " 2>&1") == 1);
   const std::string err = vedem::io::read_text_file((dir / "dup_log.txt").string());
   CHECK(err.find((dir / "other" / "dsr.toml").string()) != std::string::npos);
   CHECK(err.find("same name \"dsr\"") != std::string::npos);
@@ -236,26 +264,31 @@ TEST_CASE("vedem simulate: a batch of scenarios on 2 MPI ranks equals the serial
   fs::remove_all(dir);
 }
 
-TEST_CASE("vedem simulate: SIGTERM to rank 0 stops 2 ranks cleanly and --resume equals the uninterrupted run",
-          "[cli][mpi][endurance]") {
+TEST_CASE(
+    "vedem simulate: SIGTERM to rank 0 stops 2 ranks cleanly and --resume equals the uninterrupted "
+    "run",
+    "[cli][mpi][endurance]") {
   const std::string vedem = vedem_program();
-  if (vedem.empty() || !mpi_usable()) {
-    WARN("vedem is not built here, or without MPI, or mpirun is missing: test skipped");
-    return;
-  }
-  const fs::path dir = fs::temp_directory_path() / ("vedem_test_mpi_term_" + std::to_string(::getpid()));
+  vedem::testing::require_mpi();
+  const fs::path dir =
+      fs::temp_directory_path() / ("vedem_test_mpi_term_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   // CVODE DSR points on the 148-particle cubic specimen, checkpointed every 2 ms of simulated time
   // (several checkpoints in the low-frequency points, which run first).
   const std::string sc = (dir / "term.toml").string();
   vedem::io::write_file_atomic(
-      sc, "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
-          "density_kg_m3 = 2000.0\n[material]\nfile = \"" + mat() + "\"\n[test]\nkind = \"dsr\"\n"
-          "freq_Hz = [300.0, 350.0, 400.0]\ntemp_C = 30.0\ncycles = 2\nramp_cycles = 1\nsamples_per_cycle = 16\n"
+      sc,
+      "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
+      "density_kg_m3 = 2000.0\n[material]\nfile = \"" +
+          mat() +
+          "\"\n[test]\nkind = \"dsr\"\n"
+          "freq_Hz = [300.0, 350.0, 400.0]\ntemp_C = 30.0\ncycles = 2\nramp_cycles = "
+          "1\nsamples_per_cycle = 16\n"
           "[integrator]\nkind = \"cvode\"\nrtol = 1e-6\n[run]\ncheckpoint_every_s = 0.002\n");
   const std::string q = " --quiet >" + (dir / "log.txt").string() + " 2>&1";
-  REQUIRE(sh(vedem + " simulate " + sc + " --out " + (dir / "ref").string() + q) == 0);  // uninterrupted, serial
+  REQUIRE(sh(vedem + " simulate " + sc + " --out " + (dir / "ref").string() + q) ==
+          0);  // uninterrupted, serial
 
   const fs::path out = dir / "stopped";
   std::fflush(stdout);
@@ -281,8 +314,9 @@ TEST_CASE("vedem simulate: SIGTERM to rank 0 stops 2 ranks cleanly and --resume 
     const char* asan = std::getenv("ASAN_OPTIONS");
     const std::string a = std::string(asan ? asan : "") + (asan ? ":" : "") + "detect_leaks=0";
     ::setenv("ASAN_OPTIONS", a.c_str(), 1);
-    ::execlp("mpirun", "mpirun", "--oversubscribe", "--allow-run-as-root", "-n", "2", vedem.c_str(), "simulate",
-             sc.c_str(), "--out", out.string().c_str(), "--quiet", static_cast<char*>(nullptr));
+    ::execlp("mpirun", "mpirun", "--oversubscribe", "--allow-run-as-root", "-n", "2", vedem.c_str(),
+             "simulate", sc.c_str(), "--out", out.string().c_str(), "--quiet",
+             static_cast<char*>(nullptr));
     std::_Exit(121);
   }
   REQUIRE(pid > 0);
@@ -295,7 +329,9 @@ TEST_CASE("vedem simulate: SIGTERM to rank 0 stops 2 ranks cleanly and --resume 
     return ended;
   };
   const auto t0 = std::chrono::steady_clock::now();
-  auto waited = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto waited = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   while (!poll_end() && count_ext(out / "items", ".json") == 0 && waited() < 60.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   const auto t1 = std::chrono::steady_clock::now();
@@ -315,15 +351,17 @@ TEST_CASE("vedem simulate: SIGTERM to rank 0 stops 2 ranks cleanly and --resume 
   const json s = summary(out);  // whole: written atomically
   const auto kept = item_files(out);
   const std::size_t checkpoints = count_ext(out / "checkpoints", ".ckpt");
-  if (rank0 <= 0 || s["status"] == "complete") {
-    WARN("the run finished before SIGTERM arrived: stop not exercised");
-  } else {
-    CHECK_THAT(s["status"].get<std::string>(), Catch::Matchers::Contains("stopped on request"));
-    CHECK(log.find("continue with --resume") != std::string::npos);
-    CHECK(!kept.empty());                                  // finished items kept
-    CHECK(kept.size() < s["work"]["items"].get<std::size_t>());  // and some left to do
-  }
-  REQUIRE(sh(std::string(kMpiEnv) + kMpirun + vedem + " simulate " + sc + " --out " + out.string() + " --resume" + q) == 0);
+  // The signal went while items were running (one had finished, a later one was running), to
+  // rank 0 as found: a run that finished first, or a rank 0 not found, did not test the stop.
+  REQUIRE(signalled);
+  REQUIRE(rank0 > 0);
+  REQUIRE(s["status"] != "complete");
+  CHECK_THAT(s["status"].get<std::string>(), Catch::Matchers::Contains("stopped on request"));
+  CHECK(log.find("continue with --resume") != std::string::npos);
+  CHECK(!kept.empty());                                        // finished items kept
+  CHECK(kept.size() < s["work"]["items"].get<std::size_t>());  // and some left to do
+  REQUIRE(sh(std::string(kMpiEnv) + kMpirun + vedem + " simulate " + sc + " --out " + out.string() +
+             " --resume" + q) == 0);
   const json r = summary(out), ref = summary(dir / "ref");
   CHECK(r["status"] == "complete");
   CHECK(r["work"]["resumed"] == true);
@@ -332,7 +370,8 @@ TEST_CASE("vedem simulate: SIGTERM to rank 0 stops 2 ranks cleanly and --resume 
   for (const auto& [id, text] : kept) CHECK(after.at(id) == text);
   // Items that had a checkpoint continued from it.
   int from_checkpoint = 0;
-  for (const auto& [id, text] : after) from_checkpoint += json::parse(text).value("resumed_from_t_s", 0.0) > 0.0;
+  for (const auto& [id, text] : after)
+    from_checkpoint += json::parse(text).value("resumed_from_t_s", 0.0) > 0.0;
   if (checkpoints > 0) CHECK(from_checkpoint > 0);
   // Equal to the uninterrupted run to 1e-12: a stopped item restarts from its last scheduled
   // checkpoint, where the uninterrupted run restarted its integrator too (plate_tests.hpp).
