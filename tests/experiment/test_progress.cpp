@@ -3,8 +3,8 @@
 // estimate of the time left; throttled by wall time; and results identical with and without it
 // (the callback only reads). Also: with scheduled checkpoints a stop resumes from the last of
 // them, equal to the uninterrupted run.
+#include <algorithm>
 #include <catch2/catch.hpp>
-
 #include <memory>
 #include <vector>
 
@@ -27,7 +27,9 @@ IntegratorFactory cvode(double strain) {
 }
 
 IntegratorFactory verlet() {
-  return [](const DemSystem& s, PlateInput in) { return std::make_unique<ExplicitIntegrator>(s, std::move(in), ExplicitOptions{}); };
+  return [](const DemSystem& s, PlateInput in) {
+    return std::make_unique<ExplicitIntegrator>(s, std::move(in), ExplicitOptions{});
+  };
 }
 
 DemSystem make_system(PlateDrive drive) {
@@ -45,7 +47,11 @@ void check_reports(const std::vector<TestProgress>& r, const std::string& test, 
     CHECK(r[i].test == test);
     CHECK(r[i].end_s == end_s);
     CHECK(r[i].left_s >= 0.0);
-    CHECK(r[i].wall_s >= 0.0);
+    // The estimate of the time left is the documented one (plate_tests.hpp TestProgress, t_start
+    // = 0 in these runs, which do not resume): wall time per simulated second so far times the
+    // simulated time still to run.
+    CHECK(r[i].left_s ==
+          Approx(r[i].wall_s * std::max(0.0, end_s - r[i].t_s) / r[i].t_s).epsilon(1e-12));
     if (i > 0) {
       CHECK(r[i].t_s > r[i - 1].t_s);
       CHECK(r[i].steps >= r[i - 1].steps);
@@ -59,7 +65,8 @@ void check_reports(const std::vector<TestProgress>& r, const std::string& test, 
 
 }  // namespace
 
-TEST_CASE("dynamic point: progress after every sample, results identical with and without it", "[experiment][progress]") {
+TEST_CASE("dynamic point: progress after every sample, results identical with and without it",
+          "[experiment][progress]") {
   const DemSystem sys = make_system(PlateDrive::prescribed);
   DynamicTestOptions d;
   d.ramp_cycles = 1;
@@ -95,11 +102,14 @@ TEST_CASE("dynamic point: progress after every sample, results identical with an
   }
   CheckpointPolicy bad;
   bad.progress_every_s = -1.0;
-  CHECK_THROWS_WITH(frequency_point_time(sys, f, d, cvode(d.strain), bad), Catch::Matchers::Contains("progress_every_s"));
+  CHECK_THROWS_WITH(frequency_point_time(sys, f, d, cvode(d.strain), bad),
+                    Catch::Matchers::Contains("progress_every_s"));
 }
 
-TEST_CASE("creep with checkpoints: progress at outputs and checkpoints, results identical, a stop resumes exactly",
-          "[experiment][progress]") {
+TEST_CASE(
+    "creep with checkpoints: progress at outputs and checkpoints, results identical, a stop "
+    "resumes exactly",
+    "[experiment][progress]") {
   const DemSystem sys = make_system(PlateDrive::loaded);
   CreepOptions c;
   c.stress_Pa = 100.0;
@@ -129,7 +139,8 @@ TEST_CASE("creep with checkpoints: progress at outputs and checkpoints, results 
   int polls = 0;
   stop.stop_requested = [&] { return ++polls >= 5; };  // after the 2nd checkpoint (t = 14 ms)
   stop.save = [&](const TestCheckpoint& k) { saved.push_back(k); };
-  CHECK_THROWS_WITH(creep_test(sys, c, make, nullptr, stop), Catch::Matchers::Contains("last scheduled checkpoint"));
+  CHECK_THROWS_WITH(creep_test(sys, c, make, nullptr, stop),
+                    Catch::Matchers::Contains("last scheduled checkpoint"));
   REQUIRE(!saved.empty());
   for (const auto& k : saved) CHECK(k.scheduled);
   CheckpointPolicy cont;
