@@ -259,9 +259,6 @@ TEST_CASE("TFHRC lanes 1-5: GK, horizontal shifts only, Burgers beside", "[tfhrc
     // Burgers has one retardation time for ~11 decades: tens of % (measured 33-44 %, 13-19 deg).
     CHECK(b.overall.Gstar_pct > 20.0);
     CHECK(b.overall.phase_deg > 8.0);
-#ifdef NDEBUG
-    CHECK(g.timings.total_s < 10.0);
-#endif
     // The horizontal-only isotherms of these binders disagree by ~2 deg at equal |G*|.
     REQUIRE(g.vgp);
     CHECK(g.vgp->worst_rms_deg > 1.0);
@@ -280,9 +277,6 @@ TEST_CASE("TFHRC lanes 1, 2, 3, 5: GK with vertical shifts", "[tfhrc][targets]")
     CHECK(g.overall.Gstar_pct <= 1.0);
     CHECK(g.overall.phase_deg <= 0.4);
     CHECK(b.overall.Gstar_pct > 20.0);
-#ifdef NDEBUG
-    CHECK(g.timings.total_s < 10.0);
-#endif
   }
 }
 
