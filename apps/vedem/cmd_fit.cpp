@@ -1,5 +1,6 @@
 // vedem fit: fits a material (GK or Burgers law, shift functions) to measured frequency sweeps and
 // writes its material file, the fit report, the master curve and plots (commands/fit.hpp).
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -7,12 +8,11 @@
 #include <sstream>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 #include "commands.hpp"
-#include "vedem/core/format.hpp"
-#include "vedem/core/error.hpp"
 #include "vedem/commands/fit.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
+#include "vedem/core/timing.hpp"
 
 namespace vedem::cli {
 
@@ -33,34 +33,43 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
   a.run.plots = !a.no_plots;
   a.run.fit.validate();  // bad --model etc. before any work
   const auto t0 = std::chrono::steady_clock::now();
-  if (!global_options().quiet) a.run.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  if (!global_options().quiet)
+    a.run.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   const FitRun run = run_fit(a.run);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = seconds_since(t0);
   const auto& r = run.result;
   say("vedem fit: " + run.data_description);
-  say("  model " + r.model_choice + "; shift " + r.shift.kind_name() + ", Tref " + format_value(r.shift.Tref_C()) +
-      " C" + (r.vertical ? " + vertical shifts" : ""));
+  say("  model " + r.model_choice + "; shift " + r.shift.kind_name() + ", Tref " +
+      format_value(r.shift.Tref_C()) + " C" + (r.vertical ? " + vertical shifts" : ""));
   say("  overall: " + r.overall.text());
   for (const auto& t : r.per_temperature)
-    say("  " + format_significant(t.T_C, 3) + " C (log10 aT " + format_significant(t.log10_aT, 3) + "): " + t.errors.text());
+    say("  " + format_significant(t.T_C, 3) + " C (log10 aT " + format_significant(t.log10_aT, 3) +
+        "): " + t.errors.text());
   {
     std::istringstream lines(r.replicates.summary());
-    for (std::string line; std::getline(lines, line);) say("  replicates: " + line.substr(line.find_first_not_of(' ')));
+    for (std::string line; std::getline(lines, line);)
+      say("  replicates: " + line.substr(line.find_first_not_of(' ')));
   }
   for (const auto& h : r.replicate_handling)
-    say("  replicate " + std::to_string(h.rep) + " at " + format_significant(h.T_C, 3) + " C " + h.action + " (factor " + format_significant(h.factor, 3) +
-        "): " + h.reason);
+    say("  replicate " + std::to_string(h.rep) + " at " + format_significant(h.T_C, 3) + " C " +
+        h.action + " (factor " + format_significant(h.factor, 3) + "): " + h.reason);
   for (const auto& n : r.notes) say("  note: " + n);
   if (run.delta)
-    say("  delta " + format_significant(run.delta->delta, 3) + " (alpha " + format_significant(run.delta->alpha, 3) + ") on " +
-        std::to_string(run.delta_particles) + " particles of " + a.run.delta_scenario + "; spread over " +
-        format_significant(run.delta->freq_Hz.front(), 3) + "-" + format_significant(run.delta->freq_Hz.back(), 3) + " Hz " + format_significant(run.delta->spread, 3) +
-        ", DEM-macro phase <= " + format_significant(run.delta->max_phase_difference_deg, 3) + " deg (" + format_significant(run.delta->wall_s, 3) + " s)");
+    say("  delta " + format_significant(run.delta->delta, 3) + " (alpha " +
+        format_significant(run.delta->alpha, 3) + ") on " + std::to_string(run.delta_particles) +
+        " particles of " + a.run.delta_scenario + "; spread over " +
+        format_significant(run.delta->freq_Hz.front(), 3) + "-" +
+        format_significant(run.delta->freq_Hz.back(), 3) + " Hz " +
+        format_significant(run.delta->spread, 3) +
+        ", DEM-macro phase <= " + format_significant(run.delta->max_phase_difference_deg, 3) +
+        " deg (" + format_significant(run.delta->wall_s, 3) + " s)");
   say("  " + run.plot_note);
   bool png = false;
-  for (const auto& f : run.files) png = png || (f.size() > 4 && f.compare(f.size() - 4, 4, ".png") == 0);
+  for (const auto& f : run.files)
+    png = png || (f.size() > 4 && f.compare(f.size() - 4, 4, ".png") == 0);
   say("  wrote " + a.run.out_dir +
-      "/{material.toml, fit.json, summary.json, fit_points.csv, master_curve.csv, master_model.csv" +
+      "/{material.toml, fit.json, summary.json, fit_points.csv, master_curve.csv, "
+      "master_model.csv" +
       (png ? ", *.png}" : "}") + " in " + format_significant(wall, 3) + " s");
 }
 
@@ -68,48 +77,65 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
 
 void register_fit(CLI::App& app) {
   auto args = std::make_shared<FitArgs>();
-  CLI::App* sub = app.add_subcommand("fit", "Fits a GK or Burgers material (with TTS shifts) to measured frequency sweeps");
+  CLI::App* sub = app.add_subcommand(
+      "fit", "Fits a GK or Burgers material (with TTS shifts) to measured frequency sweeps");
   sub->footer(
-      "Data: the measured-data CSV of DESIGN.md section 4, or data/seed002_gk_params.csv (seed 002's\n"
-      "GK table; --material M-0 and --tref 30|50 pick a master curve, used as data at 10 points per\n"
-      "decade). Writes DIR/material.toml (read by vedem curve --material and scenario files), fit.json\n"
-      "(errors per temperature and overall: mean relative error of |G*| and of phase in %, phase error\n"
+      "Data: the measured-data CSV of DESIGN.md section 4, or data/seed002_gk_params.csv (seed "
+      "002's\n"
+      "GK table; --material M-0 and --tref 30|50 pick a master curve, used as data at 10 points "
+      "per\n"
+      "decade). Writes DIR/material.toml (read by vedem curve --material and scenario files), "
+      "fit.json\n"
+      "(errors per temperature and overall: mean relative error of |G*| and of phase in %, phase "
+      "error\n"
       "in deg; shift factors; replicate findings; model-size choice; notes), fit_points.csv,\n"
       "master_curve.csv (data reduced to Tref with the model), master_model.csv and PNG plots\n"
       "(master_Gstar.png, master_phase.png, black_diagram.png; needs gnuplot). Replicates that\n"
-      "disagree are scaled onto the reference replicate (reported in fit.json). A progress line goes to\n"
+      "disagree are scaled onto the reference replicate (reported in fit.json). A progress line "
+      "goes to\n"
       "stderr unless --quiet. Nothing is written when the input is bad.\n"
-      "Example: vedem fit --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 --model auto\n"
+      "Example: vedem fit --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 --model "
+      "auto\n"
       "         --tref 46 --out out/lane1\n");
   sub->add_option("--data", args->run.data, "Measured data (CSV), or a seed 002 GK parameter table")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--material", args->run.fit.material, "Material (the CSV's material column; seed 002: mastic)");
-  sub->add_option("--model", args->run.fit.model,
-                  "burgers | gk (N by BIC) | gk:N (N Kelvin elements) | auto (= gk; N = 1 is Burgers)")
+  sub->add_option("--material", args->run.fit.material,
+                  "Material (the CSV's material column; seed 002: mastic)");
+  sub->add_option(
+         "--model", args->run.fit.model,
+         "burgers | gk (N by BIC) | gk:N (N Kelvin elements) | auto (= gk; N = 1 is Burgers)")
       ->default_str("auto");
-  CLI::Option* tref = sub->add_option("--tref", args->tref, "Reference temperature in C (default: the middle measured one)");
-  CLI::Option* shift = sub->add_option("--shift", args->shift,
-                                       "free (model-free shift factors) | wlf | arrhenius | none (default: free, or "
-                                       "none for data at one temperature)")
-                           ->check(CLI::IsMember({"free", "wlf", "arrhenius", "none"}));
-  sub->add_flag("--vertical-shift", args->run.fit.vertical, "Fit vertical shift factors bT as well");
-  sub->add_option("--replicates", args->run.fit.replicates, "Replicates to fit, e.g. 1 or 1,2 (default: all)")
+  CLI::Option* tref = sub->add_option(
+      "--tref", args->tref, "Reference temperature in C (default: the middle measured one)");
+  CLI::Option* shift =
+      sub->add_option("--shift", args->shift,
+                      "free (model-free shift factors) | wlf | arrhenius | none (default: free, or "
+                      "none for data at one temperature)")
+          ->check(CLI::IsMember({"free", "wlf", "arrhenius", "none"}));
+  sub->add_flag("--vertical-shift", args->run.fit.vertical,
+                "Fit vertical shift factors bT as well");
+  sub->add_option("--replicates", args->run.fit.replicates,
+                  "Replicates to fit, e.g. 1 or 1,2 (default: all)")
       ->delimiter(',')
       ->check(CLI::PositiveNumber);
   sub->add_flag("--refine-shifts", args->run.fit.refine_shifts,
-                "Refine the free (and vertical) shifts jointly with the model, and with N by BIC choose N again "
+                "Refine the free (and vertical) shifts jointly with the model, and with N by BIC "
+                "choose N again "
                 "on the joint fits (default: model-free shifts)");
   sub->add_option("--replicate-policy", args->run.fit.replicate_policy,
                   "Disagreeing replicates: scale (onto the reference, default) | exclude")
       ->check(CLI::IsMember({"scale", "exclude"}));
-  sub->add_option("--delta-scenario", args->run.delta_scenario,
-                  "Scenario whose specimen and plates calibrate delta (one frequency-domain solve at the lowest "
-                  "and at the highest reduced frequency); material.toml then holds [dem] delta, alpha")
+  sub->add_option(
+         "--delta-scenario", args->run.delta_scenario,
+         "Scenario whose specimen and plates calibrate delta (one frequency-domain solve at the "
+         "lowest "
+         "and at the highest reduced frequency); material.toml then holds [dem] delta, alpha")
       ->check(CLI::ExistingFile);
-  CLI::Option* alpha = sub->add_option("--alpha", args->alpha,
-                                       "Tangential/normal ratio for the delta calibration (default: the scenario's "
-                                       "[material] alpha, else 1)");
+  CLI::Option* alpha =
+      sub->add_option("--alpha", args->alpha,
+                      "Tangential/normal ratio for the delta calibration (default: the scenario's "
+                      "[material] alpha, else 1)");
   sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
   sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
   sub->callback([args, tref, shift, alpha] {

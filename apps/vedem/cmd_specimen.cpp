@@ -1,38 +1,29 @@
 // vedem specimen: builds the specimen a scenario describes and writes it with its summary.
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "commands.hpp"
 #include "vedem/commands/specimen.hpp"
 
 namespace vedem::cli {
 
-namespace {
-
-struct SpecimenArgs {
-  std::string scenario;
-  std::string out;
-};
-
-}  // namespace
-
 void register_specimen(CLI::App& app) {
-  auto args = std::make_shared<SpecimenArgs>();
+  auto args = std::make_shared<SpecimenOptions>();
   CLI::App* sub = app.add_subcommand("specimen", "Builds the specimen a scenario file describes");
   sub->footer(
       "Reads [specimen] (cubic array or random Laguerre packing, phases) and [material] of the\n"
       "scenario, builds the specimen and writes DIR/specimen.txt, DIR/specimen.vtk and\n"
       "DIR/summary.json (inputs, counts, porosity and wall time of random packings, version), and\n"
       "assembles the DEM system of the scenario's material: state size (positions, velocities,\n"
-      "internal variables), Jacobian nonzeros, and the wall time of one assembly (best and mean of 3)\n"
+      "internal variables), Jacobian nonzeros, and the wall time of one assembly (best and mean of "
+      "3)\n"
       "and of one right-hand-side evaluation (best and mean of 5), in summary.json \"system\".\n"
       "Example: vedem specimen examples/cubic_small_dsr.toml --out out/cubic\n");
   sub->add_option("scenario", args->scenario, "Scenario file (TOML)")->required();
-  sub->add_option("--out", args->out, "Output directory (created if missing)")->required();
+  sub->add_option("--out", args->out_dir, "Output directory (created if missing)")->required();
   sub->callback([args] {
-    for (const auto& line : run_specimen(args->scenario, args->out).lines) say(line);
+    for (const auto& line : run_specimen(*args).lines) say(line);
   });
 }
 

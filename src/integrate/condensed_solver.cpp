@@ -113,6 +113,19 @@ std::int64_t CondensedSolver::condensed_nonzeros() const {
   return chol_->S ? static_cast<std::int64_t>(static_cast<const std::int64_t*>(chol_->S->p)[n_]) : 0;
 }
 
+CscMatrix CondensedSolver::condensed_lower() const {
+  CscMatrix S;
+  if (!chol_->S) return S;
+  const auto* p = static_cast<const std::int64_t*>(chol_->S->p);
+  const auto* i = static_cast<const std::int64_t*>(chol_->S->i);
+  const auto* x = static_cast<const double*>(chol_->S->x);
+  S.rows = S.cols = n_;
+  S.col_ptr.assign(p, p + n_ + 1);
+  S.row_ind.assign(i, i + p[n_]);
+  S.values.assign(x, x + p[n_]);
+  return S;
+}
+
 int CondensedSolver::chain_shapes() const { return static_cast<int>(shapes_.size()); }
 
 double CondensedSolver::factor_nonzeros() const {

@@ -340,6 +340,51 @@ Specimen read_specimen(const std::string& path) {
   return spec;
 }
 
+std::string vtk_number(double value, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, value);
+  return buf;
+}
+
+void append_vtk_points(std::string& out, const Specimen& spec, const std::string& title,
+                       std::size_t extra_points, int digits) {
+  out += "# vtk DataFile Version 3.0\n" + title + "\nASCII\nDATASET POLYDATA\nPOINTS " +
+         std::to_string(spec.particles.size() + extra_points) + " double\n";
+  for (const Particle& p : spec.particles)
+    out += vtk_number(p.x_m[0], digits) + ' ' + vtk_number(p.x_m[1], digits) + ' ' +
+           vtk_number(p.x_m[2], digits) + '\n';
+}
+
+void append_vtk_vertices(std::string& out, const Specimen& spec) {
+  const std::size_t n = spec.particles.size();
+  if (n == 0) return;
+  out += "VERTICES " + std::to_string(n) + ' ' + std::to_string(2 * n) + '\n';
+  for (std::size_t k = 0; k < n; ++k) out += "1 " + std::to_string(k) + '\n';
+}
+
+namespace {
+
+// The head line(s) of one point array of n values of `type` ("int", "double").
+void append_array_head(std::string& out, const char* name, const char* type, std::size_t n,
+                       VtkArrayStyle style) {
+  if (style == VtkArrayStyle::field)
+    out += std::string(name) + " 1 " + std::to_string(n) + ' ' + type + '\n';
+  else
+    out += std::string("SCALARS ") + name + ' ' + type + " 1\nLOOKUP_TABLE default\n";
+}
+
+}  // namespace
+
+void append_vtk_phase(std::string& out, const Specimen& spec, VtkArrayStyle style) {
+  append_array_head(out, "phase", "int", spec.particles.size(), style);
+  for (const Particle& p : spec.particles) out += std::to_string(p.phase) + '\n';
+}
+
+void append_vtk_radius(std::string& out, const Specimen& spec, VtkArrayStyle style, int digits) {
+  append_array_head(out, "radius_m", "double", spec.particles.size(), style);
+  for (const Particle& p : spec.particles) out += vtk_number(p.radius_m, digits) + '\n';
+}
+
 void write_specimen_vtk(const Specimen& spec, const std::string& path) {
   const std::size_t n = spec.particles.size(), m = spec.bonds.size();
   for (std::size_t k = 0; k < m; ++k)
@@ -347,44 +392,42 @@ void write_specimen_vtk(const Specimen& spec, const std::string& path) {
         static_cast<std::size_t>(spec.bonds[k].j) >= n)
       throw Error("bonds[" + std::to_string(k) + "] refers to a particle outside [0, " +
                   std::to_string(n) + ")");
-  TempFile out(path);
-  std::FILE* f = out.get();
-  std::fprintf(f, "# vtk DataFile Version 3.0\n");
-  std::fprintf(f, "vedem specimen %s: %zu particles, %zu bonds (SI units)\n",
-               spec.kind.empty() ? "-" : spec.kind.c_str(), n, m);
-  std::fprintf(f, "ASCII\nDATASET POLYDATA\n");
-  std::fprintf(f, "POINTS %zu double\n", n);
-  for (const Particle& p : spec.particles)
-    std::fprintf(f, "%.10g %.10g %.10g\n", p.x_m[0], p.x_m[1], p.x_m[2]);
-  if (n > 0) {
-    std::fprintf(f, "VERTICES %zu %zu\n", n, 2 * n);
-    for (std::size_t k = 0; k < n; ++k) std::fprintf(f, "1 %zu\n", k);
-  }
+  constexpr int digits = 10;
+  auto num = [](double v) { return vtk_number(v, digits); };
+  std::string o;
+  append_vtk_points(o, spec,
+                    "vedem specimen " + (spec.kind.empty() ? std::string("-") : spec.kind) + ": " +
+                        std::to_string(n) + " particles, " + std::to_string(m) +
+                        " bonds (SI units)",
+                    0, digits);
+  append_vtk_vertices(o, spec);
   if (m > 0) {
-    std::fprintf(f, "LINES %zu %zu\n", m, 3 * m);
-    for (const Bond& b : spec.bonds) std::fprintf(f, "2 %d %d\n", b.i, b.j);
+    o += "LINES " + std::to_string(m) + ' ' + std::to_string(3 * m) + '\n';
+    for (const Bond& b : spec.bonds)
+      o += "2 " + std::to_string(b.i) + ' ' + std::to_string(b.j) + '\n';
   }
   if (n > 0) {
     // FIELD arrays rather than SCALARS: every legacy reader loads all FIELD arrays, while plain
     // vtkPolyDataReader keeps only the first SCALARS unless told otherwise.
-    std::fprintf(f, "POINT_DATA %zu\nFIELD point_arrays 3\n", n);
-    std::fprintf(f, "radius_m 1 %zu double\n", n);
-    for (const Particle& p : spec.particles) std::fprintf(f, "%.10g\n", p.radius_m);
-    std::fprintf(f, "mass_kg 1 %zu double\n", n);
-    for (const Particle& p : spec.particles) std::fprintf(f, "%.10g\n", p.mass_kg);
-    std::fprintf(f, "phase 1 %zu int\n", n);
-    for (const Particle& p : spec.particles) std::fprintf(f, "%d\n", p.phase);
-    std::fprintf(f, "CELL_DATA %zu\nFIELD cell_arrays 3\n", n + m);
-    std::fprintf(f, "area_m2 1 %zu double\n", n + m);
-    for (std::size_t k = 0; k < n; ++k) std::fprintf(f, "0\n");
-    for (const Bond& b : spec.bonds) std::fprintf(f, "%.10g\n", b.area_m2);
-    std::fprintf(f, "length_m 1 %zu double\n", n + m);
-    for (std::size_t k = 0; k < n; ++k) std::fprintf(f, "0\n");
-    for (const Bond& b : spec.bonds) std::fprintf(f, "%.10g\n", b.length_m);
-    std::fprintf(f, "is_bond 1 %zu int\n", n + m);
-    for (std::size_t k = 0; k < n; ++k) std::fprintf(f, "0\n");
-    for (std::size_t k = 0; k < m; ++k) std::fprintf(f, "1\n");
+    o += "POINT_DATA " + std::to_string(n) + "\nFIELD point_arrays 3\n";
+    append_vtk_radius(o, spec, VtkArrayStyle::field, digits);
+    o += "mass_kg 1 " + std::to_string(n) + " double\n";
+    for (const Particle& p : spec.particles) o += num(p.mass_kg) + '\n';
+    append_vtk_phase(o, spec, VtkArrayStyle::field);
+    const std::string cells = std::to_string(n + m);
+    o += "CELL_DATA " + cells + "\nFIELD cell_arrays 3\n";
+    o += "area_m2 1 " + cells + " double\n";
+    for (std::size_t k = 0; k < n; ++k) o += "0\n";
+    for (const Bond& b : spec.bonds) o += num(b.area_m2) + '\n';
+    o += "length_m 1 " + cells + " double\n";
+    for (std::size_t k = 0; k < n; ++k) o += "0\n";
+    for (const Bond& b : spec.bonds) o += num(b.length_m) + '\n';
+    o += "is_bond 1 " + cells + " int\n";
+    for (std::size_t k = 0; k < n; ++k) o += "0\n";
+    for (std::size_t k = 0; k < m; ++k) o += "1\n";
   }
+  TempFile out(path);
+  std::fputs(o.c_str(), out.get());
   out.commit();
 }
 

@@ -7,33 +7,37 @@
 //              0.1, 1, 10, 100 Hz: wall, assembly / factor / solve split, iterations, residual; the
 //              complex LU at 1 Hz beside it. It is the reference the time-domain errors are read
 //              against (with inertia).
-//   cvode      one time-domain DSR point per frequency (2 ramp + 3 steady cycles, CVODE BDF rtol 1e-6,
-//              condensed linear solver): wall, steps, factorizations, RHS evaluations, peak resident
-//              memory of the run, |G*| and phase error vs the frequency-domain answer. KLU on the full
-//              Jacobian at 1 Hz on the 500-particle specimen (measured), and for the seed 002 one
-//              projected from the condensed run's factorization count and the measured KLU factor time
-//              (the KLU run would take ~30 min there; the JSON says "projected").
+//   cvode      one time-domain DSR point per frequency (2 ramp + 3 steady cycles, CVODE BDF rtol
+//   1e-6,
+//              condensed linear solver): wall, steps, factorizations, RHS evaluations, peak
+//              resident memory of the run, |G*| and phase error vs the frequency-domain answer. KLU
+//              on the full Jacobian at 1 Hz on the 500-particle specimen (measured), and for the
+//              seed 002 one projected from the condensed run's factorization count and the measured
+//              KLU factor time (the KLU run would take ~30 min there; the JSON says "projected").
 //   explicit   velocity Verlet at its stability limit (safety 0.9 of 2 / w_max): cost per step
 //              measured over a few hundred steps, times the steps a point needs
 //              (5 periods / dt): projected wall time, and speedup_at_equal_accuracy = explicit
 //              time / CVODE time per frequency. The explicit error at its stability limit is far
-//              below 0.05 deg (9e-8 deg measured on the small cubic specimen), so no larger explicit
-//              step reaches 0.05 deg: its time at 0.05 deg is the stability-limited one; CVODE's time
-//              is taken at rtol 1e-6, whose measured error must be <= 0.05 deg (reported as
-//              implicit_meets_accuracy; a conservative ratio, a looser rtol would be cheaper).
+//              below 0.05 deg (9e-8 deg measured on the small cubic specimen), so no larger
+//              explicit step reaches 0.05 deg: its time at 0.05 deg is the stability-limited one;
+//              CVODE's time is taken at rtol 1e-6, whose measured error must be <= 0.05 deg
+//              (reported as implicit_meets_accuracy; a conservative ratio, a looser rtol would be
+//              cheaper).
 //   creep      1e4 s of creep (loaded plate, 1 kPa, ramp 1e-3 s), CVODE condensed, BDF order <= 2:
 //              steps and wall, vs the explicit steps 1e4 s / dt and their projected time.
 //   solvers    the Newton matrix I - gamma J at gamma = 1e-3 s: KLU on the full Jacobian (AMD),
-//              and the condensed SPD matrix S (condensed_solver.hpp) by KLU (AMD, COLAMD) and CHOLMOD
-//              supernodal (AMD, METIS nested dissection): analyse, factor, solve times and factor
-//              nonzeros (fill); which BLAS is linked.
-//   scaling    specimens of about 500, 3642, 15000, 60000 particles (quick: 500, 3642) of the same cell
+//              and the condensed SPD matrix S (condensed_solver.hpp) by KLU (AMD, COLAMD) and
+//              CHOLMOD supernodal (AMD, METIS nested dissection): analyse, factor, solve times and
+//              factor nonzeros (fill); which BLAS is linked.
+//   scaling    specimens of about 500, 3642, 15000, 60000 particles (quick: 500, 3642) of the same
+//   cell
 //              size: frequency-domain time per point and peak memory, CVODE condensed time per 1 Hz
 //              point up to 15000 particles (60000: frequency domain and condensed factorization
 //              only, said so), fitted exponents t ~ N^p, factor fill.
-//   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency domain
-//              (P factored at every frequency, and with FrequencySolverOptions::reuse_factor), and the
-//              CVODE sweep time projected from the cvode section's per-point times.
+//   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency
+//   domain
+//              (P factored at every frequency, and with FrequencySolverOptions::reuse_factor), and
+//              the CVODE sweep time projected from the cvode section's per-point times.
 //   cvode_sweep (full only) the same 31 points in the time domain, each a cvode-section point,
 //              measured: the sweep's wall time against the 5-minute target (issue 8), per point
 //              wall, CPU, steps, rank, and the |G*| and phase errors vs the frequency domain.
@@ -49,10 +53,9 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace vedem {
 
@@ -68,6 +71,8 @@ struct BenchOptions {
   // Particles of the bench specimen (0: 3642; quick: 500), same cell size; small values for tests.
   int specimen_particles = 0;
   std::function<void(const std::string&)> progress;  // one line per measurement (may be empty)
+  // Throws vedem::Error (run/option_error.hpp form) for an empty out_dir, an unknown section, a
+  // particle count below 50 or a scaling_cvode_max_particles below -1.
   void validate() const;
 };
 
@@ -76,6 +81,7 @@ struct BenchRun {
   double wall_s = 0.0;
 };
 
+// Validates the options, then runs the sections.
 BenchRun run_bench(const BenchOptions& options);
 
 // Resident-memory helpers (Linux /proc): the peak resident set size of this process [bytes] since

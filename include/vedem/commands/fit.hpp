@@ -1,6 +1,6 @@
 // vedem::run_fit: what `vedem fit` does. Reads the measured data (the DESIGN.md section 4 CSV, or
-// seed 002's GK parameter table, whose master curve of one mastic then stands in for measured data),
-// fits the material with calibrate::fit_material and writes, in the output directory:
+// seed 002's GK parameter table, whose master curve of one mastic then stands in for measured
+// data), fits the material with calibrate::fit_material and writes, in the output directory:
 //   material.toml     the material file (DESIGN.md section 4), read by `vedem curve --material` and
 //                     by scenario files unchanged
 //   fit.json          errors per temperature and overall (seed 002 definitions: mean relative error
@@ -31,9 +31,9 @@
 namespace vedem {
 
 struct FitRunOptions {
-  std::string data;            // CSV path
-  calibrate::FitOptions fit;   // material, model, Tref_C, shift, vertical, ...
-  bool shift_given = false;    // false: shift "free" with 2+ temperatures, "none" with one
+  std::string data;           // CSV path
+  calibrate::FitOptions fit;  // material, model, Tref_C, shift, vertical, ...
+  bool shift_given = false;   // false: shift "free" with 2+ temperatures, "none" with one
   std::string out_dir;
   bool plots = true;
   // Scenario whose specimen and plates calibrate delta ("" = no delta calibration; material.toml
@@ -44,13 +44,16 @@ struct FitRunOptions {
   std::optional<double> alpha;
   // Called once the data are read and checked, before the fit (may be empty).
   std::function<void(const std::string&)> progress;
+  // Throws vedem::Error (run/option_error.hpp form) for an empty data path or out_dir, or an
+  // alpha that is not positive and finite. The fit options are checked by the fit itself.
+  void validate() const;
 };
 
 struct FitRun {
   calibrate::FitResult result;
   std::string data_description;  // what was fitted, one line
   std::vector<std::string> files;
-  std::string plot_note;         // one line
+  std::string plot_note;  // one line
   // Set when delta was calibrated (FitRunOptions::delta_scenario).
   std::optional<DeltaCalibration> delta;
   std::size_t delta_particles = 0;
@@ -65,14 +68,15 @@ bool is_seed002_table(const std::string& path);
 // range (calibrate/seed002.hpp). Throws vedem::Error naming the mastic or temperature and the ones
 // available.
 calibrate::Dataset seed002_dataset(const std::string& table_path, const std::string& mastic,
-                                   std::optional<double> Tref_C, std::string* description = nullptr);
+                                   std::optional<double> Tref_C,
+                                   std::string* description = nullptr);
 
 // The data reduced to Tref and the model: one row per data point, columns
 // T_C,rep,omega_rad_s,aT,bT,omega_reduced_rad_s,freq_reduced_Hz,Gstar_reduced_Pa,phase_deg,
 // Gstar_model_Pa,phase_model_deg,used  (Gstar_reduced = |G*| / bT, model at aT w).
 std::string master_curve_csv(const calibrate::FitResult& result);
 
-// Fits and writes every output (see the top of this file).
+// Validates the options, fits and writes every output (see the top of this file).
 FitRun run_fit(const FitRunOptions& options);
 
 }  // namespace vedem

@@ -13,7 +13,8 @@
 //   summary.json  inputs (scenario_to_json), version, specimen and system figures, the macro law,
 //                 "results" (per frequency: freq_Hz, Gstar_Pa or Estar_Pa, phase_deg, macro_*,
 //                 integrator, steps, wall_s, counters; per time for creep/relaxation), integrator
-//                 totals, "status" ("running" while points remain, then "complete" or "failed: ...")
+//                 totals, "status" ("running" while points remain, then "complete" or "failed:
+//                 ...")
 //   results.csv   the results table
 //   results.png   DEM vs macro |G*| and phase (or J(t) / G(t)), when [output] plots (gnuplot)
 //   particles.vtk when [output] vtk, dsr/uniaxial: every particle's phase, displacement [m] and
@@ -67,10 +68,9 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "vedem/core/error.hpp"
 #include "vedem/scenario/scenario.hpp"
@@ -84,7 +84,11 @@ struct SimulateOptions {
   bool resume = false;
   int threads = 1;                       // compute threads of this process (rank 0)
   std::function<bool()> stop_requested;  // polled often; true: checkpoint and stop (may be empty)
-  double point_progress_every_s = 5.0;   // wall s between progress lines inside a point (0: every advance)
+  double point_progress_every_s =
+      5.0;  // wall s between progress lines inside a point (0: every advance)
+  // Throws vedem::Error (run/option_error.hpp form) for an empty out_dir, threads outside
+  // [1, 4096] or a negative or non-finite point_progress_every_s.
+  void validate() const;
 };
 
 // Thrown by rank 0 when the run was stopped on request (everything written, resumable): not a
@@ -100,8 +104,10 @@ struct SimulationRun {
   std::vector<std::string> lines;  // closing report
 };
 
+// Both validate the options first.
 SimulationRun run_simulation(const Scenario& scenario, const SimulateOptions& options);
 // Several scenarios in one queue; options.out_dir holds one directory per scenario (its stem).
-SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios, const SimulateOptions& options);
+SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios,
+                                   const SimulateOptions& options);
 
 }  // namespace vedem

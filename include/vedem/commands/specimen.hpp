@@ -5,18 +5,26 @@
 // (inputs, specimen, packing report, "system", version), each atomically: bad input leaves nothing.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 namespace vedem {
+
+struct SpecimenOptions {
+  std::string scenario;  // the scenario file (TOML)
+  std::string out_dir;   // --out
+  // Throws vedem::Error (run/option_error.hpp form) for an empty scenario path or out_dir.
+  void validate() const;
+};
 
 struct SpecimenRun {
   nlohmann::json summary;          // as written to summary.json
   std::vector<std::string> lines;  // the report the command prints
 };
 
+// Validates the options, then builds, measures and writes.
+SpecimenRun run_specimen(const SpecimenOptions& options);
 SpecimenRun run_specimen(const std::string& scenario_path, const std::string& out_dir);
 
 }  // namespace vedem

@@ -34,8 +34,8 @@ namespace vedem {
 struct VerifyCase {
   std::string id, what;
   double measured = 0.0, bound = 0.0;  // passes when the rule holds
-  std::string rule;                    // "<=" (measured <= bound) or "within" (|measured - target| <= bound)
-  double target = 0.0;                 // for "within"
+  std::string rule;     // "<=" (measured <= bound) or "within" (|measured - target| <= bound)
+  double target = 0.0;  // for "within"
   std::string unit;
   bool passed = false;
   double wall_s = 0.0;
@@ -45,6 +45,8 @@ struct VerifyOptions {
   bool quick = false;  // leave out the time-domain histories (creep, relaxation, explicit_order)
   std::string out_dir;
   std::function<void(const std::string&)> progress;  // one line per case (may be empty)
+  // Throws vedem::Error (run/option_error.hpp form) for an empty out_dir.
+  void validate() const;
 };
 
 struct VerifyRun {
@@ -53,7 +55,8 @@ struct VerifyRun {
   double wall_s = 0.0;
 };
 
-// Runs every case (a failing case does not stop the others) and writes the outputs.
+// Validates the options, runs every case (a failing case does not stop the others) and writes
+// the outputs.
 VerifyRun run_verification(const VerifyOptions& options);
 
 }  // namespace vedem

@@ -44,6 +44,10 @@ class CondensedSolver {
   double factor_nonzeros() const;           // of the Cholesky factor L
   long factorizations() const { return factorizations_; }
   int chain_shapes() const;  // distinct chain shapes (about one per material and direction)
+  // The lower triangle of S as the last factor() assembled it (CSC, condensed_size() square,
+  // sorted row indices; empty before the first factor()): the matrix itself, for comparing
+  // linear solvers on it (vedem bench).
+  CscMatrix condensed_lower() const;
 
  private:
   struct Shape;  // chains equal up to k_m: D^-1, gamma D^-1 a, 1^T D^-1 for the current gamma

@@ -25,6 +25,7 @@
 // Plate contacts are not drawn.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "vedem/specimen/specimen.hpp"
@@ -43,5 +44,24 @@ Specimen read_specimen(const std::string& path);
 
 // Writes the VTK view described above to `path` (same temporary-file rule).
 void write_specimen_vtk(const Specimen& spec, const std::string& path);
+
+// The legacy-VTK text every particle view of vedem shares: the VTK view above and `vedem
+// simulate`'s particles.vtk and contacts.vtk are built from these pieces. Doubles are written with
+// `digits` significant digits (printf "%.*g"), integers as they are.
+enum class VtkArrayStyle {
+  field,    // "<name> 1 <n> <type>" inside a FIELD block (the view above)
+  scalars,  // "SCALARS <name> <type> 1" and "LOOKUP_TABLE default"
+};
+std::string vtk_number(double value, int digits);
+// "# vtk DataFile Version 3.0", `title`, "ASCII", "DATASET POLYDATA", "POINTS <n + extra_points>
+// double" and the n particle reference points x_m [m], one per line; the caller appends its
+// extra_points points after them.
+void append_vtk_points(std::string& out, const Specimen& spec, const std::string& title,
+                       std::size_t extra_points, int digits);
+// "VERTICES <n> <2n>" and one vertex cell "1 <k>" per particle (nothing without particles).
+void append_vtk_vertices(std::string& out, const Specimen& spec);
+// One point array: the particles' phase index ("phase", int) or radius ("radius_m" [m], double).
+void append_vtk_phase(std::string& out, const Specimen& spec, VtkArrayStyle style);
+void append_vtk_radius(std::string& out, const Specimen& spec, VtkArrayStyle style, int digits);
 
 }  // namespace vedem

@@ -1,8 +1,8 @@
-#include "vedem/commands/curve.hpp"
+// parse_frequency_spec and log_spaced (run/frequency_list.hpp).
+#include "vedem/run/frequency_list.hpp"
 
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 
 #include "vedem/core/error.hpp"
@@ -39,12 +39,6 @@ std::vector<std::string> split(std::string_view s, char sep) {
   return parts;
 }
 
-std::string g17(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 }  // namespace
 
 std::vector<double> log_spaced(double lo, double hi, int n) {
@@ -74,10 +68,12 @@ std::vector<double> parse_frequency_spec(std::string_view text, const std::strin
     if (!to_double(parts[1], hi) || !(hi > 0.0) || !std::isfinite(hi))
       throw Error(head + "HI = \"" + parts[1] + "\" must be a positive finite frequency in Hz");
     if (!(lo < hi))
-      throw Error(head + "LO = " + format_value(lo) + " must be less than HI = " + format_value(hi));
+      throw Error(head + "LO = " + format_value(lo) +
+                  " must be less than HI = " + format_value(hi));
     if (!to_double(parts[2], nd) || nd != std::floor(nd) || nd > 1e7)
       throw Error(head + "N = \"" + parts[2] + "\" must be a whole number of points");
-    if (nd < 2) throw Error(head + "N = " + parts[2] + " must be at least 2 (LO and HI are both included)");
+    if (nd < 2)
+      throw Error(head + "N = " + parts[2] + " must be at least 2 (LO and HI are both included)");
     return log_spaced(lo, hi, static_cast<int>(nd));
   }
 
@@ -91,19 +87,6 @@ std::vector<double> parse_frequency_spec(std::string_view text, const std::strin
     f.push_back(v);
   }
   return f;
-}
-
-std::string curve_csv(const GKModel& model, const std::vector<double>& freq_Hz) {
-  std::string out = std::string(kCurveHeader) + "\n";
-  for (double f : freq_Hz) {
-    require_positive_finite("freq_Hz", f);
-    const double w = omega_from_hz(f);
-    const std::complex<double> J = model.compliance(w);
-    const std::complex<double> G = model.modulus(w);
-    out += g17(f) + "," + g17(w) + "," + g17(std::abs(G)) + "," + g17(model.phase_deg(w)) + "," +
-           g17(G.real()) + "," + g17(G.imag()) + "," + g17(J.real()) + "," + g17(-J.imag()) + "\n";
-  }
-  return out;
 }
 
 }  // namespace vedem

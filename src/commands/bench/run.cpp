@@ -1,0 +1,130 @@
+// run_bench: `vedem bench` as a library function (commands/bench.hpp): the bench specimen and
+// system, then each section in turn, bench.json rewritten after each.
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+#include "commands/bench/context.hpp"
+#include "vedem/core/timing.hpp"
+#include "vedem/core/version.hpp"
+#include "vedem/run/option_error.hpp"
+#include "vedem/run/work_queue.hpp"
+
+namespace vedem {
+
+namespace {
+
+const std::vector<std::string> kSections{"frequency", "solvers", "cvode",       "explicit",
+                                         "creep",     "sweep",   "cvode_sweep", "scaling"};
+const std::set<std::string> kQuickSections{"frequency", "solvers", "cvode",
+                                           "explicit",  "creep",   "scaling"};
+
+}  // namespace
+
+void BenchOptions::validate() const {
+  if (out_dir.empty())
+    throw_option_error({"BenchOptions::out_dir", "--out"}, "\"\"", "name a directory");
+  for (const auto& name : sections)
+    if (std::find(kSections.begin(), kSections.end(), name) == kSections.end())
+      throw_option_error({"BenchOptions::sections", "--sections"}, "\"" + name + "\"",
+                         "be one of frequency, solvers, cvode, explicit, creep, sweep, "
+                         "cvode_sweep, scaling");
+  if (specimen_particles != 0 && specimen_particles < 50)
+    throw_option_error({"BenchOptions::specimen_particles", "--particles"},
+                       std::to_string(specimen_particles), "be at least 50 (or 0: the default)");
+  for (int n : scaling_particles)
+    if (n < 50)
+      throw_option_error({"BenchOptions::scaling_particles", "--scaling-particles"},
+                         std::to_string(n), "be at least 50 (each count)");
+  if (scaling_cvode_max_particles < -1)
+    throw_option_error({"BenchOptions::scaling_cvode_max_particles", "--scaling-cvode-max"},
+                       std::to_string(scaling_cvode_max_particles),
+                       "be at least -1 (-1: the default)");
+}
+
+BenchRun run_bench(const BenchOptions& options) {
+  options.validate();
+  const bool root = process_world().rank == 0;
+  if (root) std::filesystem::create_directories(options.out_dir);
+  const auto t0 = bench::Clock::now();
+  BenchRun run;
+  bench::json& rep = run.report;
+  rep["version"] = kVersion;
+  rep["machine"] = bench::machine_json();
+  rep["load_1min_start"] = bench::load1();
+  rep["quick"] = options.quick;
+  rep["status"] = "running";
+  bench::Context c(options, rep);
+  c.root = root;
+  c.particles =
+      options.specimen_particles > 0 ? options.specimen_particles : (options.quick ? 500 : 3642);
+  c.freqs = options.quick ? std::vector<double>{1.0, 100.0}
+                          : std::vector<double>{0.01, 0.1, 1.0, 10.0, 100.0};
+  auto ts = bench::Clock::now();
+  c.specimen = std::make_unique<Specimen>(bench::seed002_specimen(c.particles));
+  c.sys = std::make_unique<DemSystem>(*c.specimen, bench::seed002_bonds(), SystemOptions{});
+  rep["specimen"] = {
+      {"what", "seed 002 random Laguerre specimen (seed 1), cell diameters 0.35-0.40 mm"},
+      {"particles", c.specimen->particles.size()},
+      {"diameter_m", c.specimen->diameter_m},
+      {"height_m", c.specimen->height_m},
+      {"free_particles", c.sys->free_particles()},
+      {"contacts", c.sys->contacts().size()},
+      {"states", c.sys->state_size()},
+      {"jacobian_nonzeros", "not assembled (yet): set at the end if a section assembled it"},
+      {"law", "seed 002 M-0 at 30 C, 9-element GK, delta 1.91, alpha 1, rigid plates"},
+      {"strain", bench::kStrain},
+      {"build_s", seconds_since(ts)}};
+  c.say("vedem bench" + std::string(options.quick ? " --quick" : "") + ": " +
+        std::to_string(c.specimen->particles.size()) + " particles, " +
+        std::to_string(c.sys->state_size()) + " states" + bench::load_tag());
+  c.save();
+  for (const std::string& name : kSections) {
+    const bool wanted = options.sections.empty()
+                            ? (!options.quick || kQuickSections.count(name))
+                            : std::find(options.sections.begin(), options.sections.end(), name) !=
+                                  options.sections.end();
+    if (!wanted) continue;
+    // Under MPI the other ranks take part in the sections with work items (cvode, cvode_sweep)
+    // only.
+    if (!root && name != "cvode" && name != "cvode_sweep") continue;
+    c.say(name + ":");
+    const auto t1 = bench::Clock::now();
+    const double l0 = bench::load1();
+    bench::json s;
+    if (name == "frequency")
+      s = bench::section_frequency(c);
+    else if (name == "solvers")
+      s = bench::section_solvers(c);
+    else if (name == "cvode")
+      s = bench::section_cvode(c);
+    else if (name == "explicit")
+      s = bench::section_explicit(c);
+    else if (name == "creep")
+      s = bench::section_creep(c);
+    else if (name == "scaling")
+      s = bench::section_scaling(c);
+    else if (name == "sweep")
+      s = bench::section_sweep(c);
+    else if (name == "cvode_sweep")
+      s = bench::section_cvode_sweep(c);
+    s["section_wall_s"] = seconds_since(t1);
+    s["load_1min_start"] = l0;
+    s["load_1min_end"] = bench::load1();
+    rep["sections"][name] = s;
+    c.save();
+  }
+  if (c.sys->jacobian_assembled())
+    rep["specimen"]["jacobian_nonzeros"] = c.sys->jacobian().nnz();
+  else
+    rep["specimen"]["jacobian_nonzeros"] = "not assembled (no section ran on the full Jacobian)";
+  run.wall_s = seconds_since(t0);
+  rep["wall_s"] = run.wall_s;
+  rep["load_1min_end"] = bench::load1();
+  rep["ranks"] = process_world().size;
+  rep["status"] = "complete";
+  c.save();
+  return run;
+}
+
+}  // namespace vedem

@@ -1,0 +1,160 @@
+// One work item of a simulate study (study.hpp): a dsr / uniaxial point, or a creep / relaxation
+// run, on the system of its seed and temperature, its result as JSON text.
+#include <filesystem>
+#include <optional>
+
+#include "commands/simulate/study.hpp"
+#include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
+#include "vedem/core/timing.hpp"
+#include "vedem/rheology/prony.hpp"
+#include "vedem/run/checkpoint.hpp"
+#include "vedem/run/integrator_json.hpp"
+#include "vedem/run/thread_cpu.hpp"
+#include "vedem/specimen/specimen_stats.hpp"
+
+namespace vedem::simulate_command {
+
+// The progress line inside a long point, from whichever rank and thread runs it.
+void Study::point_progress(const WorkItem& w, CheckpointPolicy& pol) const {
+  pol.progress_every_s = opt_.point_progress_every_s;
+  const std::string what =
+      head() + (world_.size > 1 ? "rank " + std::to_string(world_.rank) + ", " : std::string()) +
+      w.id + " (" +
+      (dynamic_ ? format_significant(w.freq_Hz, 4) + " Hz"
+                : std::string(test_kind_name(sc_.test.kind))) +
+      (multi_T_ ? ", " + temp_text(w.temp_C) : std::string()) +
+      (ensemble_ ? ", seed " + std::to_string(w.seed) : std::string()) + "): ";
+  pol.progress = [this, what](const TestProgress& p) {
+    std::lock_guard<std::mutex> g(line_mutex());
+    opt_.progress(what + "simulated " + format_significant(p.t_s, 4) + " of " +
+                  format_significant(p.end_s, 4) + " s, " + std::to_string(p.steps) + " steps, " +
+                  format_significant(p.wall_s, 3) + " s, about " + format_significant(p.left_s, 3) +
+                  " s left in this point");
+  };
+}
+
+json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol,
+                            json& r) {
+  const DemSystem& sys = *S.sys;
+  const MaterialAtTemperature& macro = macros_[w.temp_k];
+  const double f = w.freq_Hz;
+  const FrequencyPoint p = time_domain_
+                               ? frequency_point_time(sys, f, dyn_, factories_[w.temp_k], pol)
+                               : frequency_point_exact(sys, f, sc_.integrator.inertia);
+  const double om = omega_from_hz(f);
+  const double mG = macro.model.modulus_abs_Pa(om), mphi = macro.model.phase_deg(om);
+  json e{{"freq_Hz", f},
+         {"temp_C", temp_json(macro.T_C)},
+         {mod_, p.modulus_Pa},
+         {"phase_deg", p.phase_deg},
+         {"macro_" + mod_, mG},
+         {"macro_phase_deg", mphi},
+         {"ratio_to_macro", p.modulus_Pa / mG},
+         {"phase_minus_macro_deg", p.phase_deg - mphi},
+         {"integrator", p.integrator},
+         {"steps", time_domain_ ? p.summary.steps : 0L},
+         {"wall_s", p.wall_s}};
+  if (ensemble_) e["seed"] = w.seed;
+  if (delta_scales_) e["delta_for_macro"] = delta_ * mG / p.modulus_Pa;
+  if (time_domain_) {
+    e["counters"] = integrator_summary_to_json(p.summary);
+    e["cycles_used"] = p.cycles_used;
+    e["cycle_amplitude_change"] = p.cycle_amplitude_change;
+    e["cycle_phase_change_deg"] = p.cycle_phase_change_deg;
+    e["steady"] = p.steady;
+    r["counters"] = integrator_summary_to_json(p.summary);
+  }
+  return json::array({e});
+}
+
+json Study::history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol,
+                            json& r) {
+  const DemSystem& sys = *S.sys;
+  const MaterialAtTemperature& macro = macros_[w.temp_k];
+  const IntegratorFactory no_factory;  // frequency kind: the test names the missing integrator
+  const IntegratorFactory& factory = time_domain_ ? factories_[w.temp_k] : no_factory;
+  const bool creep = sc_.test.kind == TestKind::creep;
+  IntegratorSummary s;
+  std::vector<HistoryPoint> h;
+  if (creep) {
+    CreepOptions c;
+    c.stress_Pa = *sc_.test.stress_Pa;
+    c.output_times_s = sc_.test.output_times_s;
+    h = creep_test(sys, c, factory, &s, pol);
+  } else {
+    RelaxationOptions rl;
+    rl.strain = sc_.test.strain;
+    rl.output_times_s = sc_.test.output_times_s;
+    h = relaxation_test(sys, rl, factory, &s, pol);
+  }
+  const PronySeries prony = creep ? PronySeries{} : to_prony(macro.model);
+  json entries = json::array();
+  for (const auto& p : h) {
+    const double m =
+        creep ? macro.model.creep_compliance(p.t_s) : prony.relaxation_modulus_Pa(p.t_s);
+    json e{{"t_s", p.t_s},
+           {"temp_C", temp_json(macro.T_C)},
+           {creep ? "J_1_Pa" : "G_Pa", p.value},
+           {creep ? "macro_J_1_Pa" : "macro_G_Pa", m},
+           {"ratio_to_macro", p.value / m},
+           {"strain", p.strain},
+           {"stress_Pa", p.stress_Pa},
+           {"integrator", s.integrator},
+           {"steps", s.steps},
+           {"wall_s", s.wall_s}};
+    if (ensemble_) e["seed"] = w.seed;
+    entries.push_back(e);
+  }
+  r["counters"] = integrator_summary_to_json(s);
+  return entries;
+}
+
+std::string Study::work(std::size_t idx) {
+  const WorkItem& w = items_[idx];
+  json r{{"id", w.id}, {"inputs", w.inputs}, {"rank", world_.rank}};
+  const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_s();
+  const std::string ck_path = (ck_dir_ / (w.id + ".ckpt")).string();
+  try {
+    const CaseSystem& S = systems_->get(w.seed_k, w.temp_k);
+    const SpecimenStats st = specimen_stats(S.built->specimen);
+    r["specimen"] = {{"seed", w.seed},
+                     {"particles", st.particles},
+                     {"bonds", st.bonds},
+                     {"state_size", S.sys->layout().state}};
+    std::optional<CheckpointFile> ck;
+    CheckpointPolicy pol;
+    pol.every_s = sc_.run.checkpoint_every_s;
+    if (std::filesystem::exists(ck_path)) {
+      ck = read_checkpoint_file(ck_path);
+      if (ck->item != w.id)
+        throw Error("checkpoint " + ck_path + " belongs to item " + ck->item + ", not " + w.id);
+      pol.resume = &ck->state;
+      r["resumed_from_t_s"] = ck->state.t_s;
+    }
+    pol.save = [&](const TestCheckpoint& c) {
+      write_checkpoint_file(ck_path, CheckpointFile{w.id, c});
+    };
+    // This process's own request (a signal), or rank 0's (MPI: the signal went to rank 0 only).
+    pol.stop_requested = [this] {
+      return (opt_.stop_requested && opt_.stop_requested()) || stop_requested_by_root();
+    };
+    if (opt_.progress) point_progress(w, pol);
+    r["entries"] = dynamic_ ? dynamic_entries(w, S, pol, r) : history_entries(w, S, pol, r);
+    r["status"] = "ok";
+    std::error_code ec;
+    std::filesystem::remove(ck_path, ec);
+  } catch (const TestStopped& e) {
+    r["status"] = "stopped";
+    r["error"] = e.what();
+  } catch (const std::exception& e) {
+    r["status"] = "failed";
+    r["error"] = e.what();
+  }
+  r["wall_s"] = seconds_since(t0);
+  r["cpu_s"] = thread_cpu_s() - cpu0;
+  return r.dump();
+}
+
+}  // namespace vedem::simulate_command

@@ -1,0 +1,40 @@
+// run_specimen: `vedem specimen` as a library function (commands/specimen.hpp).
+#include <chrono>
+
+#include "commands/specimen/write.hpp"
+#include "vedem/commands/specimen.hpp"
+#include "vedem/run/option_error.hpp"
+
+namespace vedem {
+
+void SpecimenOptions::validate() const {
+  if (scenario.empty())
+    throw_option_error({"SpecimenOptions::scenario", "scenario"}, "\"\"", "name a scenario file");
+  if (out_dir.empty())
+    throw_option_error({"SpecimenOptions::out_dir", "--out"}, "\"\"", "name an output directory");
+}
+
+SpecimenRun run_specimen(const SpecimenOptions& options) {
+  options.validate();
+  specimen_command::SpecimenResult r;
+  r.started = std::chrono::steady_clock::now();
+  r.scenario = read_scenario(options.scenario);
+  // Everything is built and measured before the output directory is touched: bad input leaves
+  // nothing behind.
+  r.built = build_specimen(r.scenario);
+  const Specimen& s = r.built.specimen;
+  r.stats = specimen_stats(s);
+  // The assembled DEM system of the scenario's material (contacts at the test temperature).
+  const BondMaterials materials = make_bond_materials(r.scenario, s);
+  r.system = measure_system(s, materials, make_system_options(r.scenario), 3, 5);
+  SpecimenRun run;
+  run.summary = specimen_command::write_specimen_outputs(r, options.out_dir);
+  run.lines = specimen_command::specimen_report(r, options.out_dir);
+  return run;
+}
+
+SpecimenRun run_specimen(const std::string& scenario_path, const std::string& out_dir) {
+  return run_specimen(SpecimenOptions{scenario_path, out_dir});
+}
+
+}  // namespace vedem
