@@ -1,18 +1,13 @@
 // vedem fit: fits a material (GK or Burgers law, shift functions) to measured frequency sweeps and
 // writes its material file, the fit report, the master curve and plots (commands/fit.hpp).
 #include <CLI/CLI.hpp>
-#include <chrono>
-#include <cstdio>
 #include <iostream>
 #include <memory>
-#include <sstream>
+#include <optional>
 #include <string>
 
 #include "commands.hpp"
 #include "vedem/commands/fit.hpp"
-#include "vedem/core/error.hpp"
-#include "vedem/core/format.hpp"
-#include "vedem/core/timing.hpp"
 
 namespace vedem::cli {
 
@@ -31,46 +26,10 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
   a.run.shift_given = shift_given;
   if (shift_given) a.run.fit.shift = a.shift;
   a.run.plots = !a.no_plots;
-  a.run.fit.validate();  // bad --model etc. before any work
-  const auto t0 = std::chrono::steady_clock::now();
   if (!global_options().quiet)
     a.run.progress = [](const std::string& line) { std::cerr << line << std::endl; };
-  const FitRun run = run_fit(a.run);
-  const double wall = seconds_since(t0);
-  const auto& r = run.result;
-  say("vedem fit: " + run.data_description);
-  say("  model " + r.model_choice + "; shift " + r.shift.kind_name() + ", Tref " +
-      format_value(r.shift.Tref_C()) + " C" + (r.vertical ? " + vertical shifts" : ""));
-  say("  overall: " + r.overall.text());
-  for (const auto& t : r.per_temperature)
-    say("  " + format_significant(t.T_C, 3) + " C (log10 aT " + format_significant(t.log10_aT, 3) +
-        "): " + t.errors.text());
-  {
-    std::istringstream lines(r.replicates.summary());
-    for (std::string line; std::getline(lines, line);)
-      say("  replicates: " + line.substr(line.find_first_not_of(' ')));
-  }
-  for (const auto& h : r.replicate_handling)
-    say("  replicate " + std::to_string(h.rep) + " at " + format_significant(h.T_C, 3) + " C " +
-        h.action + " (factor " + format_significant(h.factor, 3) + "): " + h.reason);
-  for (const auto& n : r.notes) say("  note: " + n);
-  if (run.delta)
-    say("  delta " + format_significant(run.delta->delta, 3) + " (alpha " +
-        format_significant(run.delta->alpha, 3) + ") on " + std::to_string(run.delta_particles) +
-        " particles of " + a.run.delta_scenario + "; spread over " +
-        format_significant(run.delta->freq_Hz.front(), 3) + "-" +
-        format_significant(run.delta->freq_Hz.back(), 3) + " Hz " +
-        format_significant(run.delta->spread, 3) +
-        ", DEM-macro phase <= " + format_significant(run.delta->max_phase_difference_deg, 3) +
-        " deg (" + format_significant(run.delta->wall_s, 3) + " s)");
-  say("  " + run.plot_note);
-  bool png = false;
-  for (const auto& f : run.files)
-    png = png || (f.size() > 4 && f.compare(f.size() - 4, 4, ".png") == 0);
-  say("  wrote " + a.run.out_dir +
-      "/{material.toml, fit.json, summary.json, fit_points.csv, master_curve.csv, "
-      "master_model.csv" +
-      (png ? ", *.png}" : "}") + " in " + format_significant(wall, 3) + " s");
+  const FitRun run = run_fit(a.run);  // validates the options (--model etc.) before any work
+  for (const auto& line : run.lines) say(line);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 
 namespace vedem {
 
@@ -340,19 +341,13 @@ Specimen read_specimen(const std::string& path) {
   return spec;
 }
 
-std::string vtk_number(double value, int digits) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, value);
-  return buf;
-}
-
 void append_vtk_points(std::string& out, const Specimen& spec, const std::string& title,
                        std::size_t extra_points, int digits) {
   out += "# vtk DataFile Version 3.0\n" + title + "\nASCII\nDATASET POLYDATA\nPOINTS " +
          std::to_string(spec.particles.size() + extra_points) + " double\n";
   for (const Particle& p : spec.particles)
-    out += vtk_number(p.x_m[0], digits) + ' ' + vtk_number(p.x_m[1], digits) + ' ' +
-           vtk_number(p.x_m[2], digits) + '\n';
+    out += format_significant(p.x_m[0], digits) + ' ' + format_significant(p.x_m[1], digits) + ' ' +
+           format_significant(p.x_m[2], digits) + '\n';
 }
 
 void append_vtk_vertices(std::string& out, const Specimen& spec) {
@@ -382,7 +377,7 @@ void append_vtk_phase(std::string& out, const Specimen& spec, VtkArrayStyle styl
 
 void append_vtk_radius(std::string& out, const Specimen& spec, VtkArrayStyle style, int digits) {
   append_array_head(out, "radius_m", "double", spec.particles.size(), style);
-  for (const Particle& p : spec.particles) out += vtk_number(p.radius_m, digits) + '\n';
+  for (const Particle& p : spec.particles) out += format_significant(p.radius_m, digits) + '\n';
 }
 
 void write_specimen_vtk(const Specimen& spec, const std::string& path) {
@@ -393,7 +388,7 @@ void write_specimen_vtk(const Specimen& spec, const std::string& path) {
       throw Error("bonds[" + std::to_string(k) + "] refers to a particle outside [0, " +
                   std::to_string(n) + ")");
   constexpr int digits = 10;
-  auto num = [](double v) { return vtk_number(v, digits); };
+  auto num = [](double v) { return format_significant(v, digits); };
   std::string o;
   append_vtk_points(o, spec,
                     "vedem specimen " + (spec.kind.empty() ? std::string("-") : spec.kind) + ": " +

@@ -45,7 +45,7 @@ struct FitRunOptions {
   // Called once the data are read and checked, before the fit (may be empty).
   std::function<void(const std::string&)> progress;
   // Throws vedem::Error (run/option_error.hpp form) for an empty data path or out_dir, or an
-  // alpha that is not positive and finite. The fit options are checked by the fit itself.
+  // alpha that is not positive and finite; then checks `fit` (calibrate::FitOptions::validate).
   void validate() const;
 };
 
@@ -57,6 +57,7 @@ struct FitRun {
   // Set when delta was calibrated (FitRunOptions::delta_scenario).
   std::optional<DeltaCalibration> delta;
   std::size_t delta_particles = 0;
+  std::vector<std::string> lines;  // the report the command prints
 };
 
 // True when the CSV has the columns of data/seed002_gk_params.csv (mastic, Tref_C, element,

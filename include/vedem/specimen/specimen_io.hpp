@@ -47,12 +47,11 @@ void write_specimen_vtk(const Specimen& spec, const std::string& path);
 
 // The legacy-VTK text every particle view of vedem shares: the VTK view above and `vedem
 // simulate`'s particles.vtk and contacts.vtk are built from these pieces. Doubles are written with
-// `digits` significant digits (printf "%.*g"), integers as they are.
+// `digits` significant digits (format_significant: printf "%.*g"), integers as they are.
 enum class VtkArrayStyle {
   field,    // "<name> 1 <n> <type>" inside a FIELD block (the view above)
   scalars,  // "SCALARS <name> <type> 1" and "LOOKUP_TABLE default"
 };
-std::string vtk_number(double value, int digits);
 // "# vtk DataFile Version 3.0", `title`, "ASCII", "DATASET POLYDATA", "POINTS <n + extra_points>
 // double" and the n particle reference points x_m [m], one per line; the caller appends its
 // extra_points points after them.

@@ -8,6 +8,7 @@
 #include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
+#include "vedem/core/timing.hpp"
 #include "vedem/run/option_error.hpp"
 #include "vedem/scenario/build.hpp"
 
@@ -99,6 +100,7 @@ void FitRunOptions::validate() const {
   if (alpha && !(*alpha > 0.0 && std::isfinite(*alpha)))
     throw_option_error({"FitRunOptions::alpha", "--alpha"}, format_value(*alpha),
                        "be a positive number");
+  fit.validate();  // the fit's own options (model, shift, ...), named by calibrate
 }
 
 FitRun run_fit(const FitRunOptions& opt) {
@@ -131,6 +133,7 @@ FitRun run_fit(const FitRunOptions& opt) {
   if (!opt.delta_scenario.empty()) calibrate_fit_delta(opt, wlo, whi, run, material);
 
   fit_command::write_fit_outputs(run, out, material);
+  run.lines = fit_command::fit_report(run, opt, seconds_since(out.started));
   return run;
 }
 

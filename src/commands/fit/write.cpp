@@ -4,11 +4,13 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "vedem/commands/curve.hpp"
 #include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 #include "vedem/core/timing.hpp"
 #include "vedem/core/version.hpp"
 #include "vedem/io/atomic_file.hpp"
@@ -159,6 +161,46 @@ void write_fit_outputs(FitRun& run, const FitOutputInputs& in, const io::Materia
   results["details"] = fit_json_path;
   write_run_summary(opt.out_dir, "fit", head["inputs"], results, seconds_since(in.started),
                     run.files);
+}
+
+std::vector<std::string> fit_report(const FitRun& run, const FitRunOptions& opt, double wall_s) {
+  std::vector<std::string> lines;
+  const auto& r = run.result;
+  lines.push_back("vedem fit: " + run.data_description);
+  lines.push_back("  model " + r.model_choice + "; shift " + r.shift.kind_name() + ", Tref " +
+                  format_value(r.shift.Tref_C()) + " C" + (r.vertical ? " + vertical shifts" : ""));
+  lines.push_back("  overall: " + r.overall.text());
+  for (const auto& t : r.per_temperature)
+    lines.push_back("  " + format_significant(t.T_C, 3) + " C (log10 aT " +
+                    format_significant(t.log10_aT, 3) + "): " + t.errors.text());
+  {
+    std::istringstream summary(r.replicates.summary());
+    for (std::string line; std::getline(summary, line);)
+      lines.push_back("  replicates: " + line.substr(line.find_first_not_of(' ')));
+  }
+  for (const auto& h : r.replicate_handling)
+    lines.push_back("  replicate " + std::to_string(h.rep) + " at " + format_significant(h.T_C, 3) +
+                    " C " + h.action + " (factor " + format_significant(h.factor, 3) +
+                    "): " + h.reason);
+  for (const auto& n : r.notes) lines.push_back("  note: " + n);
+  if (run.delta)
+    lines.push_back("  delta " + format_significant(run.delta->delta, 3) + " (alpha " +
+                    format_significant(run.delta->alpha, 3) + ") on " +
+                    std::to_string(run.delta_particles) + " particles of " + opt.delta_scenario +
+                    "; spread over " + format_significant(run.delta->freq_Hz.front(), 3) + "-" +
+                    format_significant(run.delta->freq_Hz.back(), 3) + " Hz " +
+                    format_significant(run.delta->spread, 3) + ", DEM-macro phase <= " +
+                    format_significant(run.delta->max_phase_difference_deg, 3) + " deg (" +
+                    format_significant(run.delta->wall_s, 3) + " s)");
+  lines.push_back("  " + run.plot_note);
+  bool png = false;
+  for (const auto& f : run.files)
+    png = png || (f.size() > 4 && f.compare(f.size() - 4, 4, ".png") == 0);
+  lines.push_back("  wrote " + opt.out_dir +
+                  "/{material.toml, fit.json, summary.json, fit_points.csv, master_curve.csv, "
+                  "master_model.csv" +
+                  (png ? ", *.png}" : "}") + " in " + format_significant(wall_s, 3) + " s");
+  return lines;
 }
 
 }  // namespace fit_command

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <chrono>
+#include <string>
+#include <vector>
 
 #include "vedem/calibrate/fit_material.hpp"
 #include "vedem/commands/fit.hpp"
@@ -23,5 +25,9 @@ struct FitOutputInputs {
 // Writes every output into options->out_dir, material.toml from `material` ([dem] delta and
 // alpha when calibrated); sets run.files and run.plot_note.
 void write_fit_outputs(FitRun& run, const FitOutputInputs& in, const io::MaterialFile& material);
+
+// The report the command prints: the data, the model and shift, the errors overall and per
+// temperature, the replicates, notes, delta, the plots and the files written in wall_s [s].
+std::vector<std::string> fit_report(const FitRun& run, const FitRunOptions& options, double wall_s);
 
 }  // namespace vedem::fit_command

@@ -110,7 +110,7 @@ json ensemble_json(const EnsembleTable& t) {
 
 std::string particles_vtk(const ParticleView& v) {
   const Specimen& sp = *v.specimen;
-  auto num = [](double x) { return vtk_number(x, kVtkDigits); };
+  auto num = [](double x) { return format_significant(x, kVtkDigits); };
   std::string o;
   append_vtk_points(o, sp, v.title, 0, kVtkDigits);
   append_vtk_vertices(o, sp);
@@ -128,7 +128,7 @@ std::string particles_vtk(const ParticleView& v) {
 
 std::string contacts_vtk(const ContactView& v) {
   const Specimen& sp = *v.specimen;
-  auto num = [](double x) { return vtk_number(x, kVtkDigits); };
+  auto num = [](double x) { return format_significant(x, kVtkDigits); };
   const std::size_t nc = v.lines.size();
   std::string o;
   append_vtk_points(o, sp, v.title, v.wall_points_m.size(), kVtkDigits);

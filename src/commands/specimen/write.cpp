@@ -1,10 +1,10 @@
 // The outputs of `vedem specimen` (write.hpp).
 #include "commands/specimen/write.hpp"
 
-#include <cstdio>
 #include <filesystem>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 #include "vedem/core/timing.hpp"
 #include "vedem/core/version.hpp"
 #include "vedem/io/atomic_file.hpp"
@@ -15,12 +15,6 @@ namespace vedem::specimen_command {
 namespace {
 
 using json = nlohmann::json;
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 
 // summary.json "specimen": the specimen's figures, its phases and the packing report.
 json specimen_json(const SpecimenResult& r) {
@@ -103,19 +97,20 @@ std::vector<std::string> specimen_report(const SpecimenResult& r, const std::str
   const Paths p = paths_in(out_dir);
   std::vector<std::string> lines;
   lines.push_back("vedem specimen: " + std::string(built.from_file ? "read " : "built ") +
-                  built.specimen.kind + " specimen in " + fixed(built.wall_s, 3) + " s: " +
-                  std::to_string(st.particles) + " particles, " + std::to_string(st.bonds) +
-                  " bonds (" + fixed(st.bonds_per_particle, 4) + " per particle)");
+                  built.specimen.kind + " specimen in " + format_significant(built.wall_s, 3) +
+                  " s: " + std::to_string(st.particles) + " particles, " +
+                  std::to_string(st.bonds) + " bonds (" +
+                  format_significant(st.bonds_per_particle, 4) + " per particle)");
   lines.push_back("  plate contacts: " + std::to_string(st.plate_contacts_bottom) + " bottom, " +
                   std::to_string(st.plate_contacts_top) + " top");
   if (built.packing)
-    lines.push_back("  sphere porosity " + fixed(built.packing->sphere_porosity, 4) +
-                    ", packing wall time " + fixed(built.packing->wall_s, 3) + " s");
+    lines.push_back("  sphere porosity " + format_significant(built.packing->sphere_porosity, 4) +
+                    ", packing wall time " + format_significant(built.packing->wall_s, 3) + " s");
   if (st.phase_names.size() > 1) {
     std::string line = "  phases:";
     for (std::size_t k = 0; k < st.phase_names.size(); ++k)
       line += " " + st.phase_names[k] + " " + std::to_string(st.phase_particles[k]) + " (" +
-              fixed(100.0 * built.phase_volume_fraction[k], 3) + " %)";
+              format_significant(100.0 * built.phase_volume_fraction[k], 3) + " %)";
     lines.push_back(line);
   }
   lines.push_back("  system: " + std::to_string(sr.layout.free_particles) +
@@ -123,18 +118,20 @@ std::vector<std::string> specimen_report(const SpecimenResult& r, const std::str
                   " bottom (fixed) / " + std::to_string(sr.layout.plate_particles) +
                   " top (moving), " + std::to_string(sr.layout.active_contacts) +
                   " active contacts (" + std::to_string(sr.kelvin_per_chain) +
-                  " Kelvin elements per chain), sphere porosity " + fixed(sr.sphere_porosity, 4));
+                  " Kelvin elements per chain), sphere porosity " +
+                  format_significant(sr.sphere_porosity, 4));
   lines.push_back("  state size " + std::to_string(sr.state) + " = " +
                   std::to_string(sr.positions) + " positions + " + std::to_string(sr.velocities) +
                   " velocities + " + std::to_string(sr.internal) +
                   " internal variables; Jacobian nonzeros " + std::to_string(sr.jacobian_nnz));
-  lines.push_back("  system construction (contacts, laws, first Jacobian) best " +
-                  fixed(sr.assembly_best_s, 3) + " s, mean " + fixed(sr.assembly_mean_s, 3) +
-                  " s of " + std::to_string(sr.assembly_s.size()) + "; Jacobian assembly best " +
-                  fixed(sr.jacobian_assembly_best_s, 3) + " s, mean " +
-                  fixed(sr.jacobian_assembly_mean_s, 3) + " s; one RHS evaluation best " +
-                  fixed(sr.rhs_best_s, 3) + " s, mean " + fixed(sr.rhs_mean_s, 3) + " s of " +
-                  std::to_string(sr.rhs_evaluations));
+  lines.push_back(
+      "  system construction (contacts, laws, first Jacobian) best " +
+      format_significant(sr.assembly_best_s, 3) + " s, mean " +
+      format_significant(sr.assembly_mean_s, 3) + " s of " + std::to_string(sr.assembly_s.size()) +
+      "; Jacobian assembly best " + format_significant(sr.jacobian_assembly_best_s, 3) +
+      " s, mean " + format_significant(sr.jacobian_assembly_mean_s, 3) +
+      " s; one RHS evaluation best " + format_significant(sr.rhs_best_s, 3) + " s, mean " +
+      format_significant(sr.rhs_mean_s, 3) + " s of " + std::to_string(sr.rhs_evaluations));
   lines.push_back("  wrote " + p.txt + ", " + p.vtk + ", " + p.summary);
   return lines;
 }
