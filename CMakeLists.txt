@@ -3,7 +3,7 @@ project(vedem VERSION 0.1.0 LANGUAGES C CXX)
 
 # vedem: implicit viscoelastic DEM for asphalt mastics and mixtures.
 # Every module under src/<module>/ is its own static library that links only the modules to its
-# left in the data flow (DESIGN.md section 3): a module that reaches back fails to link.
+# left in the data flow (docs/DESIGN.md section 3): a module that reaches back fails to link.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

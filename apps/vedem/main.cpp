@@ -1,4 +1,4 @@
-// vedem: the command-line program (DESIGN.md section 4). One subcommand per file (commands.hpp).
+// vedem: the command-line program (docs/DESIGN.md section 4). One subcommand per file (commands.hpp).
 // Exit status: 0 on success (and for --help, --version), 1 on any failure, with one line
 // "vedem <cmd>: error: <reason>" on stderr.
 #include <unistd.h>

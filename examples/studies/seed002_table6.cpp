@@ -9,7 +9,7 @@
 // the sweep is the exact steady state with inertia (frequency-domain solver) at `per_decade`
 // frequencies per decade over the master curve's range. The "measured" data are seed 002's GK
 // master curve itself (the laboratory points are not published), so the GK column measures only
-// what the DEM adds (inertia; delta is exact by the identity of DESIGN.md section 1) and the
+// what the DEM adds (inertia; delta is exact by the identity of docs/DESIGN.md section 1) and the
 // Burgers columns measure the model form. Errors: seed 002's definitions (mean relative error of
 // |G*| and of phase, %), over f > 2 Hz (Table 6's range) and over the whole master curve.
 //   example_seed002_table6 [--data DIR] [--out DIR] [--per-decade N] [--quick] [--tref C]

@@ -557,7 +557,7 @@ PlatesSpec read_plates(const Reader& r, const Table& t) {
 IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& test) {
   IntegratorSpec s;
   // Creep and relaxation start with a step load that leaves the lightly damped inertial modes
-  // ringing; BDF above order 2 is unstable for them (DESIGN.md section 2; measured: order 5 takes
+  // ringing; BDF above order 2 is unstable for them (docs/DESIGN.md section 2; measured: order 5 takes
   // steps of 4e-8 s after the ramp, order 2 finishes the 1e4 s creep case in ~2000 steps).
   if (test.kind == TestKind::creep || test.kind == TestKind::relaxation) s.max_order = 2;
   if (!t.node) return s;

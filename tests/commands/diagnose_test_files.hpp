@@ -1,6 +1,6 @@
 // Files for the `vedem diagnose` tests (test_diagnose_run.cpp, test_diagnose_dem_*.cpp): a
 // temporary directory removed at the end of the test, text files, generated data as the CSV of
-// DESIGN.md section 4, DEM scenarios around a [specimen] table (frequency-domain or other
+// docs/DESIGN.md section 4, DEM scenarios around a [specimen] table (frequency-domain or other
 // integrator, rigidly bonded plates, a 5e-5 strain at 1 Hz; their [material] file is named but
 // not read by diagnose, which puts the diagnosed law in the bonds), and the options of a run on
 // the directory's data.csv.
@@ -39,7 +39,7 @@ struct TempDir {
 
 inline void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-// The data as a DESIGN.md section 4 CSV (values written so they read back exactly).
+// The data as a docs/DESIGN.md section 4 CSV (values written so they read back exactly).
 inline std::string to_csv(const calibrate::Dataset& d) {
   std::string csv = "material,rep,T_C,omega_rad_s,Gstar_Pa,Estar_Pa,phase_deg\n";
   for (const auto& m : d.points) {

@@ -26,6 +26,17 @@ using json = nlohmann::json;
 
 namespace {
 
+// The integer counters of two runs of the same point (steps, RHS evaluations, factorizations,
+// Newton iterations and failures, the last order) and the solver names: equal. wall_s differs by
+// nature, and last_step_s, a floating-point step size, is left out.
+bool same_counts(const json& a, const json& b) {
+  for (const char* key : {"integrator", "linear_solver", "steps", "rhs_evals", "jac_evals",
+                          "factorizations", "newton_iters", "newton_conv_fails",
+                          "error_test_fails", "last_order"})
+    if (a.at(key) != b.at(key)) return false;
+  return true;
+}
+
 using vedem::testing::sh;
 using vedem::testing::vedem_program;
 
@@ -69,7 +80,7 @@ TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results",
   for (std::size_t k = 0; k < pa.size(); ++k) {
     INFO("point " << k);
     CHECK(pa[k]["freq_Hz"] == pb[k]["freq_Hz"]);
-    CHECK(pa[k]["counters"] == pb[k]["counters"]);  // steps, RHS evaluations, factorizations, ...
+    CHECK(same_counts(pa[k]["counters"], pb[k]["counters"]));
     CHECK(pa[k]["steady"] == pb[k]["steady"]);
     for (const char* key : {"Gstar_Pa", "phase_deg"})
       CHECK(close(pa[k][key].get<double>(), pb[k][key].get<double>()));
@@ -87,7 +98,7 @@ TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results",
   // rank 0 alone ran the rest of the section: the KLU comparison is there and the same.
   const json &ka = a["sections"]["cvode"]["klu_full_500_particles_1Hz"],
              &kb = b["sections"]["cvode"]["klu_full_500_particles_1Hz"];
-  CHECK(ka["klu"]["counters"] == kb["klu"]["counters"]);
+  CHECK(same_counts(ka["klu"]["counters"], kb["klu"]["counters"]));
   CHECK(close(ka["klu"]["Gstar_Pa"].get<double>(), kb["klu"]["Gstar_Pa"].get<double>()));
   fs::remove_all(dir);
 }

@@ -259,7 +259,7 @@ TEST_CASE(
   o.alpha = 0.5;
   const FitRun run = run_fit(o);
   REQUIRE(run.delta);
-  // Rigid plates, one law: delta is frequency independent (the identity, DESIGN.md section 1) to
+  // Rigid plates, one law: delta is frequency independent (the identity, docs/DESIGN.md section 1) to
   // the round-off of two sparse solves.
   CHECK(run.delta->spread < 1e-9);
   CHECK(run.delta->alpha == 0.5);
@@ -367,7 +367,7 @@ TEST_CASE("run_simulation, frequency domain without inertia: the DEM identity, f
   CHECK(j["inputs"]["test"]["kind"] == "dsr");
   REQUIRE(j["results"].size() == 3);
   // One law everywhere, rigid plates, no inertia: the phase is the macro phase and |G*| the macro
-  // |G*| times one constant (DESIGN.md section 1).
+  // |G*| times one constant (docs/DESIGN.md section 1).
   const double ratio0 = j["results"][0]["ratio_to_macro"].get<double>();
   for (const auto& e : j["results"]) {
     CHECK(e["integrator"] == "frequency");

@@ -137,7 +137,7 @@ TEST_CASE(
   CHECK(dem["budget"]["model_form"]["Gstar_pct"].get<double>() == mf.Gstar_pct);
 
   // DEM homogenisation: one law in every bond and rigid plates make the quasi-static DEM the law
-  // itself once delta is calibrated (the identity, DESIGN.md section 1); the one departure is the
+  // itself once delta is calibrated (the identity, docs/DESIGN.md section 1); the one departure is the
   // specimen's inertia, of relative size at most about rho w^2 H^2 / |G*|. Largest here: rho = 2000
   // kg/m^3, w = 2 pi 100 Hz, H = 0.6 mm, |G*| >= 1e5 Pa (the softest point is ~3e5 Pa): 2.8e-6.
   // The largest point error must stay below it, in |G*| (as %) and in phase (as deg of a relative

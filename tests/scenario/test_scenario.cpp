@@ -285,7 +285,7 @@ TEST_CASE("creep and relaxation: required keys and default output times", "[scen
              Contains("case.toml:8: [test] output_times_s[1] = 0.2 must be greater than output_times_s[0] = 0.5"));
 }
 
-TEST_CASE("random specimens: radii instead of diameters (DESIGN.md), not both", "[scenario]") {
+TEST_CASE("random specimens: radii instead of diameters (docs/DESIGN.md), not both", "[scenario]") {
   const Scenario s = parse("[specimen]\nkind = \"random\"\nradius_min_m = 1.5e-4\nradius_max_m = 2e-4\n"
                            "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
   CHECK(s.specimen.random.diameter_min_m == 3e-4);

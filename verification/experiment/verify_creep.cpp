@@ -1,6 +1,6 @@
 // Verification: creep and relaxation of the bonded assembly against the closed-form laws.
 // Every contact carries the same Burgers law (E_m 3e8 Pa, C_m 1e7 Pa s, Kelvin 1e6 Pa / 1e6 Pa s),
-// the plates are rigidly bonded, so by the identity (DESIGN.md section 1) the quasi-static assembly
+// the plates are rigidly bonded, so by the identity (docs/DESIGN.md section 1) the quasi-static assembly
 // is the macroscopic law times one real geometric constant c = |G*|_DEM / |G*|_macro (read from the
 // frequency-domain solution with inertia off, and checked to be frequency independent). Then
 //   creep (loaded top plate, stress tau0 r(t)):     J_DEM(t) = J_ramp(t) / c,
@@ -16,7 +16,7 @@
 //    5e-8 s by t = 1 ms, minutes per run); over 1e-3 s the residual is ~840 / (w T_r)^4 ~ 1e-7.
 //  - BDF order <= 2 (A-stable). With order 5 the steps collapse right after the ramp (17,000 steps
 //    of 4e-8 s by 2 ms, stability limit detection on): the lightly damped inertial modes sit in the
-//    unstable region of BDF3-5 near the imaginary axis (DESIGN.md section 2). rtol 1e-6.
+//    unstable region of BDF3-5 near the imaginary axis (docs/DESIGN.md section 2). rtol 1e-6.
 //  - A 2.4 mm wide five-layer cubic specimen (105 particles, 63 free, 1838 states), a quarter of
 //    small_cubic()'s states; the identity does not care about the size.
 //   expected: |J_DEM / (J_ramp / c) - 1| <= 5e-3 at 29 log-spaced times 1e-3 .. 1e4 s, torsion and

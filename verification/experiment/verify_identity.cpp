@@ -1,4 +1,4 @@
-// Verification: the identity of DESIGN.md section 1. With every contact carrying the same GK time
+// Verification: the identity of docs/DESIGN.md section 1. With every contact carrying the same GK time
 // function and rigidly bonded plates, the quasi-static assembly response is the contact law times a
 // real geometric constant:
 //   expected: phase_DEM(f) = phase_macro(f) within 1e-5 deg and |G*|_DEM / |G*|_macro constant

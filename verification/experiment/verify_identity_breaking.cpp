@@ -1,4 +1,4 @@
-// Verification: cases where the identity of DESIGN.md section 1 must break, and breaks by the
+// Verification: cases where the identity of docs/DESIGN.md section 1 must break, and breaks by the
 // amount the physics predicts (frequency domain, inertia off, 1e-3 .. 1e3 Hz; M-0 at 30 C law with
 // delta 1.9, alpha 0.5; a five-layer cubic specimen 2.4 mm across, 105 particles).
 //
@@ -75,7 +75,6 @@ using cd = std::complex<double>;
 
 namespace {
 
-constexpr double kDeg = 180.0 / kPi;
 
 Specimen specimen() { return small_cubic(2.4e-3, 2e-3); }
 GKModel spring(double E) { return GKModel(E, std::nullopt, {}); }
@@ -100,7 +99,7 @@ double static_modulus(const DemSystem& s) { return std::real(sweep(s, {1.0})[0])
 
 std::vector<double> drops(const GKModel& law, const std::vector<double>& f, const std::vector<cd>& G) {
   std::vector<double> d;
-  for (std::size_t k = 0; k < f.size(); ++k) d.push_back(law.phase_deg(omega_from_hz(f[k])) - std::arg(G[k]) * kDeg);
+  for (std::size_t k = 0; k < f.size(); ++k) d.push_back(law.phase_deg(omega_from_hz(f[k])) - std::arg(G[k]) * kDegPerRad);
   return d;
 }
 
@@ -139,8 +138,8 @@ PredictionCheck check_prediction(const GKModel& law, double E, const Continuatio
     const double w = omega_from_hz(f[k]);
     const cd g = law.modulus(w), u = g / E;
     const double macro = law.phase_deg(w);
-    const double pred = macro - std::arg(g * F(u)) * kDeg;
-    const double pred_less = macro - std::arg(g * F(u, static_cast<int>(F.u.size()) - 1)) * kDeg;
+    const double pred = macro - std::arg(g * F(u)) * kDegPerRad;
+    const double pred_less = macro - std::arg(g * F(u, static_cast<int>(F.u.size()) - 1)) * kDegPerRad;
     const double err = std::abs(pred - drop[k]), est = std::abs(pred_less - pred);
     INFO(what << " at " << f[k] << " Hz: macro phase " << macro << " deg, drop " << drop[k] << ", predicted " << pred
               << " (estimate of its error " << est << ")");
@@ -149,7 +148,7 @@ PredictionCheck check_prediction(const GKModel& law, double E, const Continuatio
     CHECK(err <= 2e-3 * drop[k] + 2e-6);
     r.worst_error = std::max(r.worst_error, err / drop[k]);
     r.worst_abs_error = std::max(r.worst_abs_error, err);
-    if (drop[k] > r.max_drop) r.off10 = std::abs(macro - std::arg(g * F(u / 1.1)) * kDeg - drop[k]) / drop[k];
+    if (drop[k] > r.max_drop) r.off10 = std::abs(macro - std::arg(g * F(u / 1.1)) * kDegPerRad - drop[k]) / drop[k];
     r.worst_estimate = std::max(r.worst_estimate, est / drop[k]);
     r.min_drop = std::min(r.min_drop, drop[k]);
     r.max_drop = std::max(r.max_drop, drop[k]);
@@ -211,7 +210,7 @@ TEST_CASE("identity breaking: elastic wall contacts lower the phase by the predi
     for (std::size_t k = 0; k < kAll.size(); ++k) {
       const double w = omega_from_hz(kAll[k]);
       const cd g = law.modulus(w);
-      const double pred = law.phase_deg(w) - std::arg(1.0 / (1.0 / (c * g) + kappa / E3)) * kDeg;
+      const double pred = law.phase_deg(w) - std::arg(1.0 / (1.0 / (c * g) + kappa / E3)) * kDegPerRad;
       series_worst = std::max(series_worst, std::abs(pred - d3[k]) / d3[k]);
       if (mode == PlateMode::axial) {
         INFO("axial series model at " << kAll[k] << " Hz: drop " << d3[k] << ", series " << pred);
@@ -260,7 +259,7 @@ TEST_CASE("identity breaking: an elastic aggregate phase lowers the phase by the
     double dm = 0.0, dp = 0.0;
     for (std::size_t k = 0; k < kAll.size(); ++k) {
       dm = std::max(dm, std::abs(std::abs(G1[k]) / std::abs(G0[k]) - 1.0));
-      dp = std::max(dp, std::abs(std::arg(G1[k]) - std::arg(G0[k])) * kDeg);
+      dp = std::max(dp, std::abs(std::arg(G1[k]) - std::arg(G0[k])) * kDegPerRad);
     }
     INFO("aggregate law = mastic law: modulus change " << dm << ", phase change " << dp << " deg");
     CHECK(dm <= 1e-9);

@@ -1,5 +1,5 @@
 // vedem::calibrate::Dataset: measured oscillatory data (frequency sweeps at several temperatures)
-// read from the CSV contract of DESIGN.md section 4.
+// read from the CSV contract of docs/DESIGN.md section 4.
 //   required columns: T_C [C]; freq_Hz [Hz] or omega_rad_s [rad/s] (w = 2 pi f); Gstar_Pa (shear)
 //   and/or Estar_Pa (axial) [Pa], exactly one filled per row; phase_deg [deg]
 //   optional: material, rep (replicate, positive integer, default 1), strain_pct, stress_Pa,

@@ -1,4 +1,4 @@
-// vedem::run_simulation: what `vedem simulate SCENARIO --out DIR` does (DESIGN.md section 4).
+// vedem::run_simulation: what `vedem simulate SCENARIO --out DIR` does (docs/DESIGN.md section 4).
 // Builds the scenario's specimen and DEM system, then runs its test:
 //   dsr / uniaxial: one point per [test] freq_Hz, by [integrator] kind: "frequency" -> the exact
 //     steady state (experiment/plate_tests.hpp frequency_point_exact, inertia per [integrator]),
@@ -6,7 +6,7 @@
 //   creep / relaxation: creep_test / relaxation_test (time domain) at the output times.
 // Each result sits beside the macroscopic law (the [material] law at the test temperature): its
 // |G*| (or |E*|) and phase at that frequency, or J(t) / G(t) at that time. With bonded plates and
-// one law everywhere the DEM/macro modulus ratio is one constant and the phases agree (DESIGN.md
+// one law everywhere the DEM/macro modulus ratio is one constant and the phases agree (docs/DESIGN.md
 // section 1, "the identity that verifies everything").
 // Outputs in DIR, every file written atomically and rewritten after each finished point, so a run
 // that is killed keeps every point it finished:

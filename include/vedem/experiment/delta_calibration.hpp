@@ -6,7 +6,7 @@
 // delta |G*|_DEM(delta = 1): one frequency-domain solve (inertia off) at delta = 1 gives
 //   delta = |G*|_macro(w) / |G*|_DEM,delta=1(w).
 // With one GK law in every bond and rigidly bonded plates this is frequency independent (the
-// identity of DESIGN.md section 1); `spread` measures how far it is from that over the given
+// identity of docs/DESIGN.md section 1); `spread` measures how far it is from that over the given
 // frequencies, so a specimen with elastic walls or several phases shows a frequency-dependent delta.
 #pragma once
 

@@ -1,5 +1,5 @@
 // vedem::io material file: the TOML file that `vedem fit` writes and every other command reads
-// (DESIGN.md section 4). SI units throughout: Pa, Pa s, degrees Celsius, J/mol.
+// (docs/DESIGN.md section 4). SI units throughout: Pa, Pa s, degrees Celsius, J/mol.
 //   [model]       kind = "gk" | "burgers" | "maxwell" | "kelvin" | "solid_gk"; Em_Pa, Cm_Pa_s,
 //                 kelvin = [ { E_Pa, C_Pa_s }, ... ]       J*(w) = 1/Em + 1/(i w Cm) + sum 1/(Ei + i w Ci)
 //   [shift]       optional; kind = "wlf" (Tref_C, C1, C2) | "arrhenius" (Tref_C, Ea_J_mol) |

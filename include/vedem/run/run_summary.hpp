@@ -1,4 +1,4 @@
-// vedem run summary: the summary.json that every command's output directory holds (DESIGN.md
+// vedem run summary: the summary.json that every command's output directory holds (docs/DESIGN.md
 // section 4 pins its stable core for `vedem simulate`; fit and diagnose write one as well, beside
 // their detailed fit.json / diagnosis.json):
 //   {"vedem_version", "command", "status": "complete", "inputs": {...}, "results": {...},

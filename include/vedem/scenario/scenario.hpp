@@ -1,5 +1,5 @@
 // vedem::Scenario: the scenario file (TOML) that `vedem specimen` and `vedem simulate` read
-// (DESIGN.md section 4), as a plain struct with the defaults filled in. SI units throughout
+// (docs/DESIGN.md section 4), as a plain struct with the defaults filled in. SI units throughout
 // (m, kg/m^3, Pa, Pa s, s, Hz, degrees C).
 //
 //   [specimen]  kind = "cubic" | "random"; diameter_m, height_m, density_kg_m3 (both kinds);

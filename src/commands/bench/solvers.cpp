@@ -148,7 +148,7 @@ json section_solvers(Context& c) {
   c.klu_full_factor_s = kf["factor_s"];
   s["full"]["klu"] = json::array({kf});
   s["full"]["klu_colamd"] =
-      "not run: COLAMD filled 6x more than AMD on this graph (../shared/DESIGN.md section 2), "
+      "not run: COLAMD filled 6x more than AMD on this graph (docs/DESIGN.md section 2.4), "
       "beyond this machine's memory at the seed 002 size";
   c.say("  solvers: KLU (AMD) on the full Newton matrix (" + std::to_string(J.rows) +
         " states): factor " + fmt("%.2f", kf["factor_s"].get<double>()) + " s, fill " +
