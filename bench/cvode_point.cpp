@@ -1,6 +1,7 @@
 // Benchmark: one time-domain DSR point with CVODE on seed 002's Laguerre specimen (M-0 at 30 C,
 // GK9, delta 1.91, alpha 1, rigid plates; 2 ramp + 3 steady cycles), for profiling (perf record).
-// Prints wall and CPU time (the process), counters and the error against the frequency-domain answer.
+// Prints wall and CPU time (the process), counters and the error against the frequency-domain
+// answer.
 //   bench_cvode_point [--particles N] [--freq f] [--klu] [--rtol r]
 #include <cmath>
 #include <cstdio>
@@ -20,12 +21,17 @@ int main(int argc, char** argv) {
   double f = 1.0, rtol = 1e-6;
   LinearSolver ls = LinearSolver::condensed;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--particles") && i + 1 < argc) po.particles = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--freq") && i + 1 < argc) f = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--rtol") && i + 1 < argc) rtol = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--klu")) ls = LinearSolver::klu;
+    if (!std::strcmp(argv[i], "--particles") && i + 1 < argc)
+      po.particles = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--freq") && i + 1 < argc)
+      f = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--rtol") && i + 1 < argc)
+      rtol = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--klu"))
+      ls = LinearSolver::klu;
     else {
-      std::fprintf(stderr, "usage: bench_cvode_point [--particles N] [--freq f] [--klu] [--rtol r]\n");
+      std::fprintf(stderr,
+                   "usage: bench_cvode_point [--particles N] [--freq f] [--klu] [--rtol r]\n");
       return 2;
     }
   }
@@ -45,16 +51,22 @@ int main(int argc, char** argv) {
   // when other jobs share the cores.
   timespec c0{}, c1{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
-  const FrequencyPoint p = frequency_point_time(sys, f, dyn, [&](const DemSystem& s, PlateInput in) {
-    return std::make_unique<CvodeIntegrator>(s, std::move(in), scales_for_plate_test(s, dyn.strain, base));
-  });
+  const FrequencyPoint p =
+      frequency_point_time(sys, f, dyn, [&](const DemSystem& s, PlateInput in) {
+        return std::make_unique<CvodeIntegrator>(s, std::move(in),
+                                                 scales_for_plate_test(s, dyn.strain, base));
+      });
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
-  const double cpu_s = static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
+  const double cpu_s = static_cast<double>(c1.tv_sec - c0.tv_sec) +
+                       1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
   double load[1] = {-1.0};
   getloadavg(load, 1);
-  std::printf("%zu particles, %lld states, %g Hz, %s: %.2f s wall, %.2f s CPU (load %.2f), %s; phase error %.3e deg, "
-              "|G*| error %.3e\n",
-              sp.particles.size(), (long long)sys.state_size(), f, ls == LinearSolver::klu ? "klu" : "condensed",
-              p.wall_s, cpu_s, load[0], p.summary.one_line().c_str(), p.phase_deg - ex.phase_deg, p.modulus_Pa / ex.modulus_Pa - 1.0);
+  std::printf(
+      "%zu particles, %lld states, %g Hz, %s: %.2f s wall, %.2f s CPU (load %.2f), %s; phase error "
+      "%.3e deg, "
+      "|G*| error %.3e\n",
+      sp.particles.size(), (long long)sys.state_size(), f,
+      ls == LinearSolver::klu ? "klu" : "condensed", p.wall_s, cpu_s, load[0],
+      p.summary.one_line().c_str(), p.phase_deg - ex.phase_deg, p.modulus_Pa / ex.modulus_Pa - 1.0);
   return 0;
 }

@@ -10,8 +10,8 @@
 #include <sstream>
 #include <string>
 
-#include "vedem/core/error.hpp"
 #include "vedem/commands/bench.hpp"
+#include "vedem/core/error.hpp"
 
 int main(int argc, char** argv) {
   vedem::BenchOptions o;
@@ -23,13 +23,18 @@ int main(int argc, char** argv) {
     return v;
   };
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--quick")) o.quick = true;
-    else if (!std::strcmp(argv[i], "--sections") && i + 1 < argc) o.sections = split(argv[++i]);
+    if (!std::strcmp(argv[i], "--quick"))
+      o.quick = true;
+    else if (!std::strcmp(argv[i], "--sections") && i + 1 < argc)
+      o.sections = split(argv[++i]);
     else if (!std::strcmp(argv[i], "--scaling-particles") && i + 1 < argc)
       for (const auto& t : split(argv[++i])) o.scaling_particles.push_back(std::atoi(t.c_str()));
-    else if (argv[i][0] != '-') o.out_dir = argv[i];
+    else if (argv[i][0] != '-')
+      o.out_dir = argv[i];
     else {
-      std::fprintf(stderr, "usage: bench_seed002_bench [OUT] [--quick] [--sections a,b] [--scaling-particles n1,n2]\n");
+      std::fprintf(stderr,
+                   "usage: bench_seed002_bench [OUT] [--quick] [--sections a,b] "
+                   "[--scaling-particles n1,n2]\n");
       return 2;
     }
   }

@@ -15,6 +15,10 @@
 //   T_P = B + max over ranks of the sum of its items' costs,
 // plus the measured 1-rank overhead (T1 - B - sum c_i: reading, writing, starting). With fewer
 // items than ranks T_P is B + the costliest item: more ranks do not help a 31-point sweep past 31.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,14 +27,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <nlohmann/json.hpp>
 
 #include "vedem/io/atomic_file.hpp"
 
@@ -50,7 +50,8 @@ std::string loadavg() {
 double children_cpu_s() {
   rusage u{};
   getrusage(RUSAGE_CHILDREN, &u);
-  return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec + 1e-6 * u.ru_stime.tv_usec;
+  return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec +
+         1e-6 * u.ru_stime.tv_usec;
 }
 
 double last_cpu_s = 0.0;  // CPU time of the last run_timed command (all its processes)
@@ -92,26 +93,37 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--particles") particles = std::stoi(next());
-    else if (a == "--points") points = std::stoi(next());
-    else if (a == "--ranks") ranks = std::stoi(next());
-    else if (a == "--integrator") integrator = next();
-    else if (a == "--cycles") cycles = std::stoi(next());
-    else if (a == "--repeats") repeats = std::max(1, std::stoi(next()));
-    else if (a == "--json") out_json = next();
-    else if (a == "--material") material = next();
+    if (a == "--particles")
+      particles = std::stoi(next());
+    else if (a == "--points")
+      points = std::stoi(next());
+    else if (a == "--ranks")
+      ranks = std::stoi(next());
+    else if (a == "--integrator")
+      integrator = next();
+    else if (a == "--cycles")
+      cycles = std::stoi(next());
+    else if (a == "--repeats")
+      repeats = std::max(1, std::stoi(next()));
+    else if (a == "--json")
+      out_json = next();
+    else if (a == "--material")
+      material = next();
     else {
-      std::cerr << "usage: bench_sweep_ranks [--particles N] [--points N] [--ranks R] [--integrator frequency|cvode]"
+      std::cerr << "usage: bench_sweep_ranks [--particles N] [--points N] [--ranks R] "
+                   "[--integrator frequency|cvode]"
                    " [--cycles N] [--repeats N] [--json FILE] [--material FILE]\n";
       return 2;
     }
   }
   const fs::path vedem = fs::read_symlink("/proc/self/exe").parent_path() / "vedem";
   if (!fs::exists(vedem) || !fs::exists(material)) {
-    std::cerr << "bench_sweep_ranks: needs " << vedem << " and " << material << " (run from the repository root)\n";
+    std::cerr << "bench_sweep_ranks: needs " << vedem << " and " << material
+              << " (run from the repository root)\n";
     return 2;
   }
-  const fs::path dir = fs::temp_directory_path() / ("vedem_bench_sweep_ranks_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("vedem_bench_sweep_ranks_" + std::to_string(::getpid()));
   fs::create_directories(dir);
 
   // The seed 002 specimen: 8 mm x 2 mm, 3642 particles of 0.35-0.40 mm; a smaller one keeps the
@@ -125,19 +137,23 @@ int main(int argc, char** argv) {
   f << "]";
   std::ostringstream sc;
   sc.precision(9);
-  sc << "[specimen]\nkind = \"random\"\ndiameter_m = " << diameter_m << "\nheight_m = 2e-3\nparticles = " << particles
+  sc << "[specimen]\nkind = \"random\"\ndiameter_m = " << diameter_m
+     << "\nheight_m = 2e-3\nparticles = " << particles
      << "\ndiameter_min_m = 0.35e-3\ndiameter_max_m = 0.40e-3\nseed = 1\ndensity_kg_m3 = 2000.0\n"
-     << "[material]\nfile = \"" << fs::absolute(material).string() << "\"\ndelta = 1.91\nalpha = 1.0\n"
+     << "[material]\nfile = \"" << fs::absolute(material).string()
+     << "\"\ndelta = 1.91\nalpha = 1.0\n"
      << "[test]\nkind = \"dsr\"\nfreq_Hz = " << f.str() << "\nstrain = 5e-5\ntemp_C = 30.0\n"
-     << (integrator == "cvode" ? "cycles = " + std::to_string(cycles) + "\nramp_cycles = 2\n" : std::string())
+     << (integrator == "cvode" ? "cycles = " + std::to_string(cycles) + "\nramp_cycles = 2\n"
+                               : std::string())
      << "[integrator]\nkind = \"" << integrator << "\"\n"
      << (integrator == "cvode" ? "linear_solver = \"condensed\"\n" : "");
   const fs::path scenario = dir / "sweep.toml";
   vedem::io::write_file_atomic(scenario.string(), sc.str());
 
   json r;
-  r["what"] = "wall time of a " + std::to_string(points) + "-point DSR sweep (" + integrator + "), " +
-              std::to_string(particles) + "-particle random specimen, 1 process vs mpirun -n " + std::to_string(ranks);
+  r["what"] = "wall time of a " + std::to_string(points) + "-point DSR sweep (" + integrator +
+              "), " + std::to_string(particles) +
+              "-particle random specimen, 1 process vs mpirun -n " + std::to_string(ranks);
   r["scenario"] = sc.str();
   // --repeats N: 1 process and R ranks alternate N times (the machine's other load changes over
   // minutes); the figures use the shortest time of each (the least disturbed run), all are kept.
@@ -150,19 +166,25 @@ int main(int argc, char** argv) {
     fs::remove_all(dir / "rR");
     const std::string l0 = loadavg();
     std::cerr << "bench_sweep_ranks: 1 process ... (load " << l0 << ")\n";
-    const double a = run_timed(vedem.string() + " simulate " + scenario.string() + " --out " + (dir / "r1").string() + quiet);
+    const double a = run_timed(vedem.string() + " simulate " + scenario.string() + " --out " +
+                               (dir / "r1").string() + quiet);
     cpu1s.push_back(last_cpu_s);
     const std::string l1 = loadavg();
-    std::cerr << "bench_sweep_ranks: " << a << " s; " << ranks << " ranks ... (load " << l1 << ")\n";
-    const double b = run_timed("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
-                               "--allow-run-as-root -n " + std::to_string(ranks) + " " + vedem.string() + " simulate " +
-                               scenario.string() + " --out " + (dir / "rR").string() + quiet);
+    std::cerr << "bench_sweep_ranks: " << a << " s; " << ranks << " ranks ... (load " << l1
+              << ")\n";
+    const double b = run_timed(
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
+        "--allow-run-as-root -n " +
+        std::to_string(ranks) + " " + vedem.string() + " simulate " + scenario.string() +
+        " --out " + (dir / "rR").string() + quiet);
     cpurs.push_back(last_cpu_s);
     std::cerr << "bench_sweep_ranks: " << b << " s; mpirun -n 1 ... (load " << loadavg() << ")\n";
     fs::remove_all(dir / "m1");
-    const double m = run_timed("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
-                               "--allow-run-as-root -n 1 " + vedem.string() + " simulate " + scenario.string() +
-                               " --out " + (dir / "m1").string() + quiet);
+    const double m = run_timed(
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
+        "--allow-run-as-root -n 1 " +
+        vedem.string() + " simulate " + scenario.string() + " --out " + (dir / "m1").string() +
+        quiet);
     std::cerr << "bench_sweep_ranks: " << m << " s (load " << loadavg() << ")\n";
     t1s.push_back(a);
     trs.push_back(b);
@@ -191,7 +213,8 @@ int main(int argc, char** argv) {
   r["speedup_vs_mpirun_1"] = m1 / tr;
   r["efficiency_vs_mpirun_1"] = m1 / tr / ranks;
   r["load_per_repeat"] = loads;
-  const json s1 = read_json(dir / "r1" / "summary.json"), sr = read_json(dir / "rR" / "summary.json");
+  const json s1 = read_json(dir / "r1" / "summary.json"),
+             sr = read_json(dir / "rR" / "summary.json");
   double worst = 0.0;
   for (std::size_t i = 0; i < s1["results"].size(); ++i) {
     const double a = s1["results"][i]["Gstar_Pa"], b = sr["results"][i]["Gstar_Pa"];
@@ -215,13 +238,18 @@ int main(int argc, char** argv) {
     sum += c;
     per_item.push_back({{"freq_Hz", fr}, {"wall_s", c}});
   }
-  for (std::size_t k = 0; k < cpu_items.size() && k < per_item.size(); ++k) per_item[k]["cpu_s"] = cpu_items[k].second;
-  const double build = s1["specimen"]["build_wall_s"].get<double>() + s1["system"]["assembly_wall_s"].get<double>();
+  for (std::size_t k = 0; k < cpu_items.size() && k < per_item.size(); ++k)
+    per_item[k]["cpu_s"] = cpu_items[k].second;
+  const double build =
+      s1["specimen"]["build_wall_s"].get<double>() + s1["system"]["assembly_wall_s"].get<double>();
   const double overhead = std::max(0.0, t1 - build - sum);
   json proj = json::array();
   for (int p : {1, 2, 4, 8, 16, 32, 64}) {
     const double tp = build + list_schedule(costs, p) + overhead;
-    proj.push_back({{"ranks", p}, {"projected_wall_s", tp}, {"speedup", t1 / tp}, {"efficiency", t1 / tp / p}});
+    proj.push_back({{"ranks", p},
+                    {"projected_wall_s", tp},
+                    {"speedup", t1 / tp},
+                    {"efficiency", t1 / tp / p}});
   }
   // On dedicated cores an item takes about its CPU time: the same projection from the CPU costs
   // (build counted as wall time, as measured).
@@ -233,8 +261,9 @@ int main(int argc, char** argv) {
   for (int p : {1, 2, 4, 8, 16, 32, 64})
     proj_cpu.push_back({{"ranks", p}, {"projected_wall_s", build + list_schedule(cpu_costs, p)}});
   r["items_cpu_sum_s"] = cpu_sum;
-  r["projection_dedicated_cores"] = {{"how", "as projection, with each item's CPU time as its cost (a core to itself)"},
-                                     {"points", proj_cpu}};
+  r["projection_dedicated_cores"] = {
+      {"how", "as projection, with each item's CPU time as its cost (a core to itself)"},
+      {"points", proj_cpu}};
   r["particles"] = particles;
   r["points"] = points;
   r["integrator"] = integrator;
@@ -249,17 +278,23 @@ int main(int argc, char** argv) {
   r["items_sum_s"] = sum;
   r["overhead_1_process_s"] = overhead;
   r["per_item"] = per_item;
-  r["projection"] = {{"how", "T_P = build + list schedule of the measured item costs on P ranks (lowest "
-                             "frequency first) + the 1-process overhead"},
+  r["projection"] = {{"how",
+                      "T_P = build + list schedule of the measured item costs on P ranks (lowest "
+                      "frequency first) + the 1-process overhead"},
                      {"points", proj}};
-  r["note"] = "measured on a 2-core machine shared with other jobs (see load_*): not reference timings";
-  fs::create_directories(fs::path(out_json).parent_path().empty() ? "." : fs::path(out_json).parent_path());
+  r["note"] =
+      "measured on a 2-core machine shared with other jobs (see load_*): not reference timings";
+  fs::create_directories(
+      fs::path(out_json).parent_path().empty() ? "." : fs::path(out_json).parent_path());
   vedem::io::write_file_atomic(out_json, r.dump(2) + "\n");
-  std::printf("sweep %d points x %d particles (%s): 1 process %.2f s, %d ranks %.2f s, speedup %.2f, efficiency %.2f, "
-              "max rel diff %.2g; projected 64 ranks %.2f s; mpirun -n 1 %.2f s (speedup %.2f); load %s -> %s\n",
-              points, particles, integrator.c_str(), t1, ranks, tr, t1 / tr, t1 / tr / ranks, worst,
-              proj.back()["projected_wall_s"].get<double>(), m1, m1 / tr, r["load_before"].get<std::string>().c_str(),
-              r["load_after"].get<std::string>().c_str());
+  std::printf(
+      "sweep %d points x %d particles (%s): 1 process %.2f s, %d ranks %.2f s, speedup %.2f, "
+      "efficiency %.2f, "
+      "max rel diff %.2g; projected 64 ranks %.2f s; mpirun -n 1 %.2f s (speedup %.2f); load %s -> "
+      "%s\n",
+      points, particles, integrator.c_str(), t1, ranks, tr, t1 / tr, t1 / tr / ranks, worst,
+      proj.back()["projected_wall_s"].get<double>(), m1, m1 / tr,
+      r["load_before"].get<std::string>().c_str(), r["load_after"].get<std::string>().c_str());
   fs::remove_all(dir);
   return 0;
 }

@@ -3,7 +3,7 @@
 # does nothing when everything is present.
 set -euo pipefail
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config clang-format
   libsundials-dev libsuitesparse-dev libeigen3-dev libopenblas0-pthread
   catch2 voro++-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libnlopt-cxx-dev
   gnuplot-nox

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The whole test suite: installs what is missing, builds (Release) and runs every test and
-# verification case with ctest, then does the same in a build with AddressSanitizer and UBSan.
+# The whole test suite: installs what is missing, checks the formatting (clang-format on every C++
+# file), builds (Release) and runs every test and verification case with ctest, then does the same
+# in a build with AddressSanitizer and UBSan (float-cast-overflow included).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+bash scripts/check-format.sh
 jobs=$(nproc)
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$jobs"

@@ -98,7 +98,8 @@ void register_diagnose(CLI::App& app) {
                                      "names the cause, extends the law and "
                                      "measures the gain");
   sub->footer(
-      "Data: the measured-data CSV of docs/DESIGN.md section 4. The named law (burgers, gk with N by "
+      "Data: the measured-data CSV of docs/DESIGN.md section 4. The named law (burgers, gk with N "
+      "by "
       "BIC, or\n"
       "gk:N) is fitted with free shift factors; its residuals are judged against the replicate "
       "scatter (or\n"

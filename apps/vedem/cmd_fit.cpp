@@ -39,7 +39,8 @@ void register_fit(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "fit", "Fits a GK or Burgers material (with TTS shifts) to measured frequency sweeps");
   sub->footer(
-      "Data: the measured-data CSV of docs/DESIGN.md section 4, or data/seed002_gk_params.csv (seed "
+      "Data: the measured-data CSV of docs/DESIGN.md section 4, or data/seed002_gk_params.csv "
+      "(seed "
       "002's\n"
       "GK table; --material M-0 and --tref 30|50 pick a master curve, used as data at 10 points "
       "per\n"

@@ -1,17 +1,16 @@
 // vedem simulate: runs the test a scenario file describes on its DEM specimen
 // (commands/simulate.hpp) and writes summary.json, results.csv, a plot and a particle VTK.
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "commands.hpp"
-#include "vedem/scenario/scenario.hpp"
 #include "vedem/commands/simulate.hpp"
 #include "vedem/run/work_queue.hpp"
+#include "vedem/scenario/scenario.hpp"
 
 namespace vedem::cli {
 
@@ -33,33 +32,47 @@ extern "C" void on_stop_signal(int) { g_stop = 1; }
 
 void register_simulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
-  CLI::App* sub = app.add_subcommand("simulate", "Runs the scenario's DSR, uniaxial, creep or relaxation test on its DEM specimen");
+  CLI::App* sub = app.add_subcommand(
+      "simulate",
+      "Runs the scenario's DSR, uniaxial, creep or relaxation test on its DEM specimen");
   sub->footer(
-      "[test] kind dsr/uniaxial: one point per freq_Hz with [integrator] kind frequency (exact steady\n"
-      "state), cvode (implicit BDF + KLU) or explicit (velocity Verlet); creep/relaxation: time domain.\n"
-      "Writes DIR/summary.json (inputs, version, per point freq_Hz, Gstar_Pa or Estar_Pa, phase_deg,\n"
-      "the macroscopic law's value, integrator, steps, wall_s and counters), DIR/results.csv, with\n"
+      "[test] kind dsr/uniaxial: one point per freq_Hz with [integrator] kind frequency (exact "
+      "steady\n"
+      "state), cvode (implicit BDF + KLU) or explicit (velocity Verlet); creep/relaxation: time "
+      "domain.\n"
+      "Writes DIR/summary.json (inputs, version, per point freq_Hz, Gstar_Pa or Estar_Pa, "
+      "phase_deg,\n"
+      "the macroscopic law's value, integrator, steps, wall_s and counters), DIR/results.csv, "
+      "with\n"
       "[output] plots DIR/results.png (DEM vs macro), with [output] vtk DIR/particles.vtk (phase,\n"
-      "displacement, stress tensor). Both files are rewritten after every finished point, so a killed\n"
+      "displacement, stress tensor). Both files are rewritten after every finished point, so a "
+      "killed\n"
       "run keeps what it finished. One progress line per point on stderr unless --quiet.\n"
       "Work items (frequency points x [specimen] seeds, or one creep/relaxation run per seed) are\n"
-      "independent: --threads N runs N at a time; `mpirun -n R vedem simulate ...` spreads them over\n"
+      "independent: --threads N runs N at a time; `mpirun -n R vedem simulate ...` spreads them "
+      "over\n"
       "R ranks (rank 0 hands them out and writes the files). Each finished item goes to\n"
-      "DIR/items/<id>.json; [run] checkpoint_every_s (simulated s) checkpoints time-domain runs in\n"
-      "DIR/checkpoints; SIGINT/SIGTERM write a checkpoint and stop; --resume continues (the scenario\n"
+      "DIR/items/<id>.json; [run] checkpoint_every_s (simulated s) checkpoints time-domain runs "
+      "in\n"
+      "DIR/checkpoints; SIGINT/SIGTERM write a checkpoint and stop; --resume continues (the "
+      "scenario\n"
       "must be unchanged). [specimen] seeds = [...] adds ensemble statistics (DIR/ensemble.csv);\n"
       "[test] temperatures_C = [...] runs the test at each temperature (items per temperature).\n"
       "Inside a time-domain point a progress line every 5 s (simulated time, steps, time left).\n"
-      "Several scenarios (a batch): all their items in one queue; scenario S.toml writes its usual\n"
+      "Several scenarios (a batch): all their items in one queue; scenario S.toml writes its "
+      "usual\n"
       "files into DIR/S/ and DIR/summary.json lists the scenarios, their items and failures.\n"
       "Example: vedem simulate examples/cubic_small_dsr.toml --out out/cubic_sim\n");
-  sub->add_option("scenario", args->scenarios, "Scenario file(s) (TOML); several: a batch, one directory each in --out")
+  sub->add_option("scenario", args->scenarios,
+                  "Scenario file(s) (TOML); several: a batch, one directory each in --out")
       ->required();
   sub->add_option("--out", args->out, "Output directory (created if missing)")->required();
-  sub->add_flag("--resume", args->resume,
-                "Continue the run in --out: skip finished items, restart the others from their checkpoints "
-                "(a fresh run when --out holds no summary.json)");
-  sub->add_option("--threads", args->threads, "Work items run at the same time in this process (default 1)")
+  sub->add_flag(
+      "--resume", args->resume,
+      "Continue the run in --out: skip finished items, restart the others from their checkpoints "
+      "(a fresh run when --out holds no summary.json)");
+  sub->add_option("--threads", args->threads,
+                  "Work items run at the same time in this process (default 1)")
       ->check(CLI::Range(1, 4096));
   sub->callback([args] {
     SimulateOptions o;
@@ -70,7 +83,8 @@ void register_simulate(CLI::App& app) {
     std::signal(SIGINT, on_stop_signal);
     std::signal(SIGTERM, on_stop_signal);
     o.stop_requested = [] { return g_stop != 0; };
-    if (!global_options().quiet) o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+    if (!global_options().quiet)
+      o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
     SimulationRun run;
     try {
       if (args->scenarios.size() == 1) {
@@ -85,7 +99,8 @@ void register_simulate(CLI::App& app) {
     } catch (const std::exception& e) {
       // With MPI, the other ranks may wait for this one: say why, then end them all.
       if (process_world().mpi) {
-        std::cerr << "vedem simulate: error (rank " << process_world().rank << "): " << e.what() << std::endl;
+        std::cerr << "vedem simulate: error (rank " << process_world().rank << "): " << e.what()
+                  << std::endl;
         abort_world(1);
       }
       throw;

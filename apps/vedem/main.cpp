@@ -1,14 +1,13 @@
-// vedem: the command-line program (docs/DESIGN.md section 4). One subcommand per file (commands.hpp).
-// Exit status: 0 on success (and for --help, --version), 1 on any failure, with one line
-// "vedem <cmd>: error: <reason>" on stderr.
+// vedem: the command-line program (docs/DESIGN.md section 4). One subcommand per file
+// (commands.hpp). Exit status: 0 on success (and for --help, --version), 1 on any failure, with one
+// line "vedem <cmd>: error: <reason>" on stderr.
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "commands.hpp"
 #include "vedem/core/error.hpp"
@@ -68,7 +67,8 @@ int main(int argc, char** argv) {
   limit_openmp_threads(argv);
   CLI::App app{"vedem: implicit viscoelastic DEM of asphalt mastics and mixtures", "vedem"};
   app.set_version_flag("--version", std::string("vedem ") + vedem::kVersion);
-  app.add_flag("-q,--quiet", vedem::cli::global_options().quiet, "Print nothing on success (errors still go to stderr)");
+  app.add_flag("-q,--quiet", vedem::cli::global_options().quiet,
+               "Print nothing on success (errors still go to stderr)");
   app.require_subcommand(1);
   app.fallthrough();  // --quiet may come after the subcommand too
 

@@ -4,7 +4,8 @@
 //  2. sensitivity of |E*| and phase to each of the 8 Burgers parameters of Model I
 //     (normal Em, Cm, E1, C1 and shear Em, Cm, E1, C1): d ln|E*| / d ln p and d phase / d ln p
 //     (deg per unit ln p), by central differences of +/- 5 % in p;
-//  3. friction: |E*| and phase against the Coulomb coefficient mu of the bonds (Model I sets), mu in
+//  3. friction: |E*| and phase against the Coulomb coefficient mu of the bonds (Model I sets), mu
+//  in
 //     {0, 0.1, 0.3, 1, 3} and bonded (no friction). A frictional bond's tangential force is capped
 //     at mu max(0, -f_n): none in tension, mu |f_n| in compression (DemSystem with friction_mu; the
 //     bonds carry no pre-stress, so every normal force comes from the test itself). Friction makes
@@ -34,11 +35,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/integrate/explicit_integrator.hpp"
@@ -60,7 +60,8 @@ struct Point {
   double E_Pa, phase_deg;
 };
 
-std::vector<Point> sweep(const Specimen& sp, const Burgers& normal, const std::optional<Burgers>& shear, double delta) {
+std::vector<Point> sweep(const Specimen& sp, const Burgers& normal,
+                         const std::optional<Burgers>& shear, double delta) {
   SystemOptions so;
   so.mode = PlateMode::axial;
   const BondMaterial m = shear ? BondMaterial{normal.model(), shear->model(), delta, 1.0}
@@ -89,32 +90,43 @@ void friction_study(const Specimen& sp, const Burgers& normal, const Burgers& sh
   so.mass_scale = mass_scale;
   DynamicTestOptions dt;
   dt.strain = 1e-4;
-  const IntegratorFactory explicit_factory = [](const DemSystem& s, PlateInput in) -> std::unique_ptr<Integrator> {
+  const IntegratorFactory explicit_factory = [](const DemSystem& s,
+                                                PlateInput in) -> std::unique_ptr<Integrator> {
     return std::make_unique<ExplicitIntegrator>(s, std::move(in), ExplicitOptions{});
   };
   nlohmann::ordered_json j;
   j["study"] = "seed 000: sensitivity of |E*| and phase to the bonds' Coulomb friction coefficient";
   j["specimen"] = {{"particles", sp.particles.size()}, {"bonds", sp.bonds.size()}};
-  j["test"] = {{"kind", "uniaxial"}, {"freq_Hz", f_Hz}, {"strain", dt.strain}, {"ramp_cycles", dt.ramp_cycles},
-               {"steady_cycles", dt.steady_cycles}, {"fit_cycles", dt.fit_cycles}};
-  j["integrator"] = {{"kind", "explicit (velocity Verlet, Coulomb return mapping)"}, {"mass_scale", mass_scale}};
+  j["test"] = {{"kind", "uniaxial"},
+               {"freq_Hz", f_Hz},
+               {"strain", dt.strain},
+               {"ramp_cycles", dt.ramp_cycles},
+               {"steady_cycles", dt.steady_cycles},
+               {"fit_cycles", dt.fit_cycles}};
+  j["integrator"] = {{"kind", "explicit (velocity Verlet, Coulomb return mapping)"},
+                     {"mass_scale", mass_scale}};
   const BondMaterial bonded{normal.model(), shear.model(), delta, 1.0};
   const DemSystem lin(sp, BondMaterials(bonded), so);
   const FrequencyPoint exact = frequency_point_exact(lin, f_Hz, true);
   const FrequencyPoint exact_qs = frequency_point_exact(lin, f_Hz, false);
-  j["bonded_exact"] = {{"Estar_Pa", exact.modulus_Pa}, {"phase_deg", exact.phase_deg},
-                       {"quasi_static_Estar_Pa", exact_qs.modulus_Pa}, {"quasi_static_phase_deg", exact_qs.phase_deg}};
-  std::cerr << "seed000_models: friction: bonded exact |E*| " << exact.modulus_Pa / 1e6 << " MPa, phase "
-            << exact.phase_deg << " deg\n";
+  j["bonded_exact"] = {{"Estar_Pa", exact.modulus_Pa},
+                       {"phase_deg", exact.phase_deg},
+                       {"quasi_static_Estar_Pa", exact_qs.modulus_Pa},
+                       {"quasi_static_phase_deg", exact_qs.phase_deg}};
+  std::cerr << "seed000_models: friction: bonded exact |E*| " << exact.modulus_Pa / 1e6
+            << " MPa, phase " << exact.phase_deg << " deg\n";
   std::ostringstream md;
   md << "## Sensitivity to the friction coefficient (uniaxial, " << f_Hz << " Hz, Model I sets)\n\n"
-     << "Specimen: " << sp.particles.size() << " particles, " << sp.bonds.size() << " bonds. Explicit "
-     << "integrator (Coulomb return mapping), masses x" << mass_scale << ", strain " << dt.strain << ", "
-     << dt.ramp_cycles << " ramped + " << dt.steady_cycles << " steady cycles, the last " << dt.fit_cycles
-     << " read. Bonded, exact (frequency domain, same masses): |E*| = " << fmt("%.3f", exact.modulus_Pa / 1e6)
-     << " MPa, phase " << fmt("%.3f", exact.phase_deg) << " deg (quasi-static: " << fmt("%.3f", exact_qs.modulus_Pa / 1e6)
-     << " MPa, " << fmt("%.3f", exact_qs.phase_deg) << " deg).\n\n"
-     << "| mu | |E*| (MPa) | |E*| / bonded | phase (deg) | phase - bonded (deg) | last-cycle change (amplitude, phase deg) | "
+     << "Specimen: " << sp.particles.size() << " particles, " << sp.bonds.size()
+     << " bonds. Explicit "
+     << "integrator (Coulomb return mapping), masses x" << mass_scale << ", strain " << dt.strain
+     << ", " << dt.ramp_cycles << " ramped + " << dt.steady_cycles << " steady cycles, the last "
+     << dt.fit_cycles << " read. Bonded, exact (frequency domain, same masses): |E*| = "
+     << fmt("%.3f", exact.modulus_Pa / 1e6) << " MPa, phase " << fmt("%.3f", exact.phase_deg)
+     << " deg (quasi-static: " << fmt("%.3f", exact_qs.modulus_Pa / 1e6) << " MPa, "
+     << fmt("%.3f", exact_qs.phase_deg) << " deg).\n\n"
+     << "| mu | |E*| (MPa) | |E*| / bonded | phase (deg) | phase - bonded (deg) | last-cycle "
+        "change (amplitude, phase deg) | "
         "steps | wall (s) |\n|---|---|---|---|---|---|---|---|\n";
   auto run = [&](const std::optional<double>& mu) {
     BondMaterial m = bonded;
@@ -122,18 +134,25 @@ void friction_study(const Specimen& sp, const Burgers& normal, const Burgers& sh
     const DemSystem sys(sp, BondMaterials(m), so);
     const FrequencyPoint p = frequency_point_time(sys, f_Hz, dt, explicit_factory);
     const std::string label = mu ? fmt("%g", *mu) : std::string("bonded");
-    md << "| " << label << " | " << fmt("%.3f", p.modulus_Pa / 1e6) << " | " << fmt("%.4f", p.modulus_Pa / exact.modulus_Pa)
-       << " | " << fmt("%.3f", p.phase_deg) << " | " << fmt("%+.3f", p.phase_deg - exact.phase_deg) << " | "
-       << fmt("%.1e", p.cycle_amplitude_change) << ", " << fmt("%.1e", p.cycle_phase_change_deg) << " | "
-       << p.summary.steps << " | " << fmt("%.0f", p.wall_s) << " |\n";
-    j["points"].push_back({{"friction_mu", mu ? nlohmann::ordered_json(*mu) : nlohmann::ordered_json("bonded")},
-                           {"Estar_Pa", p.modulus_Pa}, {"phase_deg", p.phase_deg},
-                           {"ratio_to_bonded_exact", p.modulus_Pa / exact.modulus_Pa},
-                           {"cycle_amplitude_change", p.cycle_amplitude_change},
-                           {"cycle_phase_change_deg", p.cycle_phase_change_deg}, {"steady", p.steady},
-                           {"steps", p.summary.steps}, {"dt_s", p.summary.dt_s}, {"wall_s", p.wall_s}});
-    std::cerr << "seed000_models: friction " << label << ": |E*| " << p.modulus_Pa / 1e6 << " MPa, phase "
-              << p.phase_deg << " deg, " << p.summary.steps << " steps, " << p.wall_s << " s\n";
+    md << "| " << label << " | " << fmt("%.3f", p.modulus_Pa / 1e6) << " | "
+       << fmt("%.4f", p.modulus_Pa / exact.modulus_Pa) << " | " << fmt("%.3f", p.phase_deg) << " | "
+       << fmt("%+.3f", p.phase_deg - exact.phase_deg) << " | "
+       << fmt("%.1e", p.cycle_amplitude_change) << ", " << fmt("%.1e", p.cycle_phase_change_deg)
+       << " | " << p.summary.steps << " | " << fmt("%.0f", p.wall_s) << " |\n";
+    j["points"].push_back(
+        {{"friction_mu", mu ? nlohmann::ordered_json(*mu) : nlohmann::ordered_json("bonded")},
+         {"Estar_Pa", p.modulus_Pa},
+         {"phase_deg", p.phase_deg},
+         {"ratio_to_bonded_exact", p.modulus_Pa / exact.modulus_Pa},
+         {"cycle_amplitude_change", p.cycle_amplitude_change},
+         {"cycle_phase_change_deg", p.cycle_phase_change_deg},
+         {"steady", p.steady},
+         {"steps", p.summary.steps},
+         {"dt_s", p.summary.dt_s},
+         {"wall_s", p.wall_s}});
+    std::cerr << "seed000_models: friction " << label << ": |E*| " << p.modulus_Pa / 1e6
+              << " MPa, phase " << p.phase_deg << " deg, " << p.summary.steps << " steps, "
+              << p.wall_s << " s\n";
     std::filesystem::create_directories(out);
     io::write_file_atomic(out + "/seed000_friction.json", j.dump(1) + "\n");
     io::write_file_atomic(out + "/seed000_friction.md", md.str());
@@ -152,16 +171,20 @@ int main(int argc, char** argv) {
   std::vector<double> mus{0.0, 0.1, 0.3, 1.0, 3.0};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a == "--friction-only") friction_only = true;
-    else if (a == "--friction-particles" && i + 1 < argc) friction_particles = std::stoi(argv[++i]);
+    if (a == "--out" && i + 1 < argc)
+      out = argv[++i];
+    else if (a == "--friction-only")
+      friction_only = true;
+    else if (a == "--friction-particles" && i + 1 < argc)
+      friction_particles = std::stoi(argv[++i]);
     else if (a == "--mu" && i + 1 < argc) {
       mus.clear();
       std::stringstream ss(argv[++i]);
       for (std::string item; std::getline(ss, item, ',');) mus.push_back(std::stod(item));
     } else {
-      std::cerr << "example_seed000_models: unknown argument '" << a
-                << "' (usage: [--out DIR] [--friction-only] [--friction-particles N] [--mu M1,M2,...])\n";
+      std::cerr
+          << "example_seed000_models: unknown argument '" << a
+          << "' (usage: [--out DIR] [--friction-only] [--friction-particles N] [--mu M1,M2,...])\n";
       return 1;
     }
   }
@@ -176,7 +199,8 @@ int main(int argc, char** argv) {
     const Burgers shear{7.47e7, 2.53e6, 1.87e6, 1.87e6};  // seed 002 Table 4, M-0 at 30 C (SI)
     const Burgers normal{3 * shear.Em, 3 * shear.Cm, 3 * shear.E1, 3 * shear.C1};
     const double delta = 1.0;
-    std::cerr << "seed000_models: " << sp.particles.size() << " particles, " << sp.bonds.size() << " bonds\n";
+    std::cerr << "seed000_models: " << sp.particles.size() << " particles, " << sp.bonds.size()
+              << " bonds\n";
     // Part 3 on the same cylinder packed with fewer, larger particles when asked (a cheaper
     // explicit run: fewer contacts and a longer critical step).
     auto friction_specimen = [&]() {
@@ -194,26 +218,33 @@ int main(int argc, char** argv) {
     }
     nlohmann::ordered_json j;
     j["study"] = "seed 000: Model I vs Model II, sensitivity to the 8 Burgers parameters";
-    j["specimen"] = {{"kind", "random (Laguerre)"}, {"diameter_m", co.diameter_m}, {"height_m", co.height_m},
-                     {"seed", co.seed}, {"particles", sp.particles.size()}, {"bonds", sp.bonds.size()}};
+    j["specimen"] = {{"kind", "random (Laguerre)"},      {"diameter_m", co.diameter_m},
+                     {"height_m", co.height_m},          {"seed", co.seed},
+                     {"particles", sp.particles.size()}, {"bonds", sp.bonds.size()}};
     j["freq_Hz"] = kFreq_Hz;
     const auto m1 = sweep(sp, normal, shear, delta);
     const auto m2 = sweep(sp, normal, std::nullopt, delta);
     std::ostringstream md;
     md << "## Model I (separate normal and shear sets) vs Model II (shear = normal)\n\n"
-          "| f (Hz) | |E*| Model I (MPa) | |E*| Model II (MPa) | ratio II/I | phase I (deg) | phase II (deg) | "
+          "| f (Hz) | |E*| Model I (MPa) | |E*| Model II (MPa) | ratio II/I | phase I (deg) | "
+          "phase II (deg) | "
           "macro phase, normal set (deg) |\n|---|---|---|---|---|---|---|\n";
     for (std::size_t k = 0; k < kFreq_Hz.size(); ++k) {
       const double w = omega_from_hz(kFreq_Hz[k]);
-      md << "| " << kFreq_Hz[k] << " | " << fmt("%.2f", m1[k].E_Pa / 1e6) << " | " << fmt("%.2f", m2[k].E_Pa / 1e6)
-         << " | " << fmt("%.3f", m2[k].E_Pa / m1[k].E_Pa) << " | " << fmt("%.2f", m1[k].phase_deg) << " | "
-         << fmt("%.2f", m2[k].phase_deg) << " | " << fmt("%.2f", normal.model().phase_deg(w)) << " |\n";
-      j["model_I"].push_back({{"freq_Hz", kFreq_Hz[k]}, {"Estar_Pa", m1[k].E_Pa}, {"phase_deg", m1[k].phase_deg}});
-      j["model_II"].push_back({{"freq_Hz", kFreq_Hz[k]}, {"Estar_Pa", m2[k].E_Pa}, {"phase_deg", m2[k].phase_deg}});
+      md << "| " << kFreq_Hz[k] << " | " << fmt("%.2f", m1[k].E_Pa / 1e6) << " | "
+         << fmt("%.2f", m2[k].E_Pa / 1e6) << " | " << fmt("%.3f", m2[k].E_Pa / m1[k].E_Pa) << " | "
+         << fmt("%.2f", m1[k].phase_deg) << " | " << fmt("%.2f", m2[k].phase_deg) << " | "
+         << fmt("%.2f", normal.model().phase_deg(w)) << " |\n";
+      j["model_I"].push_back(
+          {{"freq_Hz", kFreq_Hz[k]}, {"Estar_Pa", m1[k].E_Pa}, {"phase_deg", m1[k].phase_deg}});
+      j["model_II"].push_back(
+          {{"freq_Hz", kFreq_Hz[k]}, {"Estar_Pa", m2[k].E_Pa}, {"phase_deg", m2[k].phase_deg}});
     }
     // Sensitivity of Model I.
-    const char* names[8] = {"normal Em", "normal Cm", "normal E1", "normal C1", "shear Em", "shear Cm", "shear E1", "shear C1"};
-    md << "\n## Sensitivity of Model I: d ln|E*| / d ln p (and d phase / d ln p, deg)\n\n| parameter |";
+    const char* names[8] = {"normal Em", "normal Cm", "normal E1", "normal C1",
+                            "shear Em",  "shear Cm",  "shear E1",  "shear C1"};
+    md << "\n## Sensitivity of Model I: d ln|E*| / d ln p (and d phase / d ln p, deg)\n\n| "
+          "parameter |";
     for (double f : kFreq_Hz) md << " " << f << " Hz |";
     md << "\n|---|";
     for (std::size_t k = 0; k < kFreq_Hz.size(); ++k) md << "---|";
@@ -242,7 +273,8 @@ int main(int argc, char** argv) {
       j["sensitivity"].push_back(jp);
       std::cerr << "seed000_models: sensitivity to " << names[p] << " done\n";
     }
-    md << "| friction | see seed000_friction.md (a time-domain study: friction makes the system nonlinear) |\n";
+    md << "| friction | see seed000_friction.md (a time-domain study: friction makes the system "
+          "nonlinear) |\n";
     j["friction"] = "see seed000_friction.json";
     std::filesystem::create_directories(out);
     io::write_file_atomic(out + "/seed000_models.json", j.dump(1) + "\n");

@@ -22,9 +22,10 @@
 // (GKModel::time_scaled: every dashpot times aT; delta is unchanged, being static). Without
 // inertia this equals the run at f_r exactly (time-temperature superposition); with inertia it
 // puts the particle masses at the frequency the rheometer applied. Without the option every point
-// runs at its reduced frequency, as a DEM at the reference temperature would. Writes OUT/seed002_table6.json (every frequency) and
-// OUT/seed002_table6.md (the Table 6 layout with the paper's values beside), both rewritten
-// atomically after every finished case; a progress line per sweep on stderr.
+// runs at its reduced frequency, as a DEM at the reference temperature would. Writes
+// OUT/seed002_table6.json (every frequency) and OUT/seed002_table6.md (the Table 6 layout with the
+// paper's values beside), both rewritten atomically after every finished case; a progress line per
+// sweep on stderr.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -34,12 +35,11 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "vedem/calibrate/fit_material.hpp"
 #include "vedem/calibrate/seed002.hpp"
@@ -67,7 +67,8 @@ struct Sweep {
 std::vector<double> grid(double lo, double hi, int per_decade) {
   std::vector<double> f;
   const double step = 1.0 / per_decade;
-  for (double l = std::ceil(std::log10(lo) * per_decade - 1e-9) / per_decade; l < std::log10(hi) - 1e-9; l += step)
+  for (double l = std::ceil(std::log10(lo) * per_decade - 1e-9) / per_decade;
+       l < std::log10(hi) - 1e-9; l += step)
     f.push_back(std::pow(10.0, l));
   if (f.empty() || f.front() > lo * (1 + 1e-12)) f.insert(f.begin(), lo);
   f.push_back(hi);
@@ -111,30 +112,39 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--data") data_dir = value("--data");
-    else if (a == "--out") out = value("--out");
-    else if (a == "--per-decade") per_decade = std::atoi(value("--per-decade").c_str());
-    else if (a == "--quick") quick = true;
-    else if (a == "--tref") only_T = std::atof(value("--tref").c_str());
-    else if (a == "--physical-max-hz") physical_max_hz = std::atof(value("--physical-max-hz").c_str());
+    if (a == "--data")
+      data_dir = value("--data");
+    else if (a == "--out")
+      out = value("--out");
+    else if (a == "--per-decade")
+      per_decade = std::atoi(value("--per-decade").c_str());
+    else if (a == "--quick")
+      quick = true;
+    else if (a == "--tref")
+      only_T = std::atof(value("--tref").c_str());
+    else if (a == "--physical-max-hz")
+      physical_max_hz = std::atof(value("--physical-max-hz").c_str());
     else if (a == "--laws") {
       std::stringstream ls(value("--laws"));
       for (std::string w; std::getline(ls, w, ',');) {
         if (w != "GK" && w != "Burgers" && w != "vedem") {
-          std::cerr << "example_seed002_table6: --laws entry '" << w << "' must be GK, Burgers or vedem\n";
+          std::cerr << "example_seed002_table6: --laws entry '" << w
+                    << "' must be GK, Burgers or vedem\n";
           return 1;
         }
         only_laws.push_back(w == "vedem" ? "Burgers (vedem)" : w);
       }
     } else {
       std::cerr << "example_seed002_table6: unknown argument '" << a
-                << "' (usage: [--data DIR] [--out DIR] [--per-decade N] [--quick] [--tref C] [--laws LIST] "
+                << "' (usage: [--data DIR] [--out DIR] [--per-decade N] [--quick] [--tref C] "
+                   "[--laws LIST] "
                    "[--physical-max-hz F])\n";
       return 1;
     }
   }
   if (!(physical_max_hz >= 0.0) || !std::isfinite(physical_max_hz)) {
-    std::cerr << "example_seed002_table6: --physical-max-hz = " << physical_max_hz << " must be >= 0 (0: off)\n";
+    std::cerr << "example_seed002_table6: --physical-max-hz = " << physical_max_hz
+              << " must be >= 0 (0: off)\n";
     return 1;
   }
   if (per_decade < 1 || per_decade > 20) {
@@ -151,16 +161,21 @@ int main(int argc, char** argv) {
     const SystemOptions so;  // DSR torsion, prescribed rigid plates
     nlohmann::ordered_json j;
     j["study"] = "seed 002 Table 6: DEM DSR sweeps, GK vs Burgers contacts";
-    j["specimen"] = {{"particles", specimen.particles.size()}, {"bonds", specimen.bonds.size()}, {"plates", "rigid"}};
+    j["specimen"] = {{"particles", specimen.particles.size()},
+                     {"bonds", specimen.bonds.size()},
+                     {"plates", "rigid"}};
     j["data"] = "seed 002 GK master curves (Tables 2-3) as the measured data";
     j["per_decade"] = per_decade;
-    j["frequencies"] = physical_max_hz > 0.0
-                           ? "physical: points above " + io::csv_number(physical_max_hz) +
-                                 " Hz run at that frequency with the law time-scaled by aT = f_r / f"
-                           : std::string("reduced: every point runs at its reduced frequency with the law at Tref");
+    j["frequencies"] =
+        physical_max_hz > 0.0
+            ? "physical: points above " + io::csv_number(physical_max_hz) +
+                  " Hz run at that frequency with the law time-scaled by aT = f_r / f"
+            : std::string(
+                  "reduced: every point runs at its reduced frequency with the law at Tref");
     j["cases"] = nlohmann::ordered_json::array();
     std::ostringstream md;
-    md << "| mastic | T (C) | law | delta | |G*| % f>2 Hz | paper | phase % f>2 Hz | paper | |G*| % all | phase % all "
+    md << "| mastic | T (C) | law | delta | |G*| % f>2 Hz | paper | phase % f>2 Hz | paper | |G*| "
+          "% all | phase % all "
           "| phase deg all | n all |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& c : cases) {
       if (quick && !(c.mastic == "M-0" && c.Tref_C == 30.0)) continue;
@@ -184,20 +199,27 @@ int main(int argc, char** argv) {
       jc["f_hi_Hz"] = c.f_hi_Hz;
       const std::vector<double> freqs = grid(c.f_lo_Hz, c.f_hi_Hz, per_decade);
       for (const auto& [name, law] : laws) {
-        if (!only_laws.empty() && std::find(only_laws.begin(), only_laws.end(), name) == only_laws.end()) continue;
+        if (!only_laws.empty() &&
+            std::find(only_laws.begin(), only_laws.end(), name) == only_laws.end())
+          continue;
         Sweep s;
         s.law = name;
         const auto t0 = std::chrono::steady_clock::now();
         const DeltaCalibration dc = calibrate_delta(specimen, law, 1.0, so, {10.0});
         s.delta = dc.delta;
-        const DemSystem sys(specimen, BondMaterials(BondMaterial{law, std::nullopt, dc.delta, 1.0}), so);
+        const DemSystem sys(specimen, BondMaterials(BondMaterial{law, std::nullopt, dc.delta, 1.0}),
+                            so);
         ErrorAccumulator above, all;
         for (double f : freqs) {
           const bool shifted = physical_max_hz > 0.0 && f > physical_max_hz;
           const double aT = shifted ? f / physical_max_hz : 1.0, f_run = f / aT;
           std::optional<DemSystem> colder;
-          if (shifted) colder.emplace(specimen, BondMaterials(BondMaterial{law.time_scaled(aT), std::nullopt, dc.delta, 1.0}), so);
-          const FrequencyPoint p = frequency_point_exact(shifted ? *colder : sys, f_run, /*inertia=*/true);
+          if (shifted)
+            colder.emplace(
+                specimen,
+                BondMaterials(BondMaterial{law.time_scaled(aT), std::nullopt, dc.delta, 1.0}), so);
+          const FrequencyPoint p =
+              frequency_point_exact(shifted ? *colder : sys, f_run, /*inertia=*/true);
           const double w = omega_from_hz(f);
           const double G_data = c.gk.modulus_abs_Pa(w), ph_data = c.gk.phase_deg(w);
           all.add(G_data, p.modulus_Pa, ph_data, p.phase_deg);
@@ -216,19 +238,22 @@ int main(int argc, char** argv) {
         s.above_2Hz = above.summary();
         s.all = all.summary();
         s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::cerr << "seed002_table6: " << c.mastic << " " << T << " C " << name << ": delta " << s.delta << ", f > 2 Hz "
-                  << s.above_2Hz.text() << "; all " << s.all.text() << " (" << freqs.size() << " frequencies, "
-                  << s.wall_s << " s)\n";
+        std::cerr << "seed002_table6: " << c.mastic << " " << T << " C " << name << ": delta "
+                  << s.delta << ", f > 2 Hz " << s.above_2Hz.text() << "; all " << s.all.text()
+                  << " (" << freqs.size() << " frequencies, " << s.wall_s << " s)\n";
         const std::string key = c.mastic + "/" + T + "/";
         const std::string q = name == "GK" ? "GK" : "Burgers";
         auto paper = [&](const std::string& what) {
           const auto it = table6.find(key + what + "_" + q);
-          return name == "Burgers (vedem)" || it == table6.end() ? std::string("") : pct(it->second);
+          return name == "Burgers (vedem)" || it == table6.end() ? std::string("")
+                                                                 : pct(it->second);
         };
-        md << "| " << c.mastic << " | " << T << " | " << name << " | " << io::csv_number(std::round(s.delta * 1000) / 1000) << " | "
-           << pct(s.above_2Hz.Gstar_pct) << " | " << paper("err_Gstar_pct") << " | " << pct(s.above_2Hz.phase_pct)
-           << " | " << paper("err_phase_pct") << " | " << pct(s.all.Gstar_pct) << " | " << pct(s.all.phase_pct) << " | "
-           << pct(s.all.phase_deg) << " | " << s.all.n << " |\n";
+        md << "| " << c.mastic << " | " << T << " | " << name << " | "
+           << io::csv_number(std::round(s.delta * 1000) / 1000) << " | "
+           << pct(s.above_2Hz.Gstar_pct) << " | " << paper("err_Gstar_pct") << " | "
+           << pct(s.above_2Hz.phase_pct) << " | " << paper("err_phase_pct") << " | "
+           << pct(s.all.Gstar_pct) << " | " << pct(s.all.phase_pct) << " | " << pct(s.all.phase_deg)
+           << " | " << s.all.n << " |\n";
         auto summary_json = [](const ErrorSummary& e) {
           return nlohmann::ordered_json{{"n", e.n},
                                         {"Gstar_pct", e.Gstar_pct},
@@ -245,7 +270,8 @@ int main(int argc, char** argv) {
                                 {"points", s.points}});
       }
       j["cases"].push_back(jc);
-      j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      j["wall_s"] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       io::write_file_atomic(out + "/seed002_table6.json", j.dump(1) + "\n");
       io::write_file_atomic(out + "/seed002_table6.md", md.str());
     }

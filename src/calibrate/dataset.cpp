@@ -24,10 +24,9 @@ struct Columns {
   std::optional<std::size_t> T, f, w, G, E, phase, material, rep, Gp, Gpp, strain, stress, torque;
 };
 
-const std::set<std::string> kKnown{"T_C",       "freq_Hz",    "omega_rad_s", "Gstar_Pa",
-                                   "Estar_Pa",  "phase_deg",  "material",    "rep",
-                                   "strain_pct", "stress_Pa", "torque_mNm",  "Gp_Pa",
-                                   "Gpp_Pa"};
+const std::set<std::string> kKnown{
+    "T_C", "freq_Hz",    "omega_rad_s", "Gstar_Pa",   "Estar_Pa", "phase_deg", "material",
+    "rep", "strain_pct", "stress_Pa",   "torque_mNm", "Gp_Pa",    "Gpp_Pa"};
 
 }  // namespace
 
@@ -47,11 +46,12 @@ void warn_if_radians(Dataset& ds) {
   }
   for (const auto& [key, r] : range)
     if (r.second >= 3 && r.first <= kHalfPi)
-      ds.warnings.push_back(ds.source + ": every phase_deg of " +
-                            (key.first.empty() ? std::string("the data") : "material '" + key.first + "'") +
-                            " (" + modulus_kind_name(static_cast<ModulusKind>(key.second)) + ", " +
-                            std::to_string(r.second) + " points) is at most " + format_value(r.first) +
-                            " <= pi/2: the phases look like radians, but phase_deg is in degrees");
+      ds.warnings.push_back(
+          ds.source + ": every phase_deg of " +
+          (key.first.empty() ? std::string("the data") : "material '" + key.first + "'") + " (" +
+          modulus_kind_name(static_cast<ModulusKind>(key.second)) + ", " +
+          std::to_string(r.second) + " points) is at most " + format_value(r.first) +
+          " <= pi/2: the phases look like radians, but phase_deg is in degrees");
 }
 
 }  // namespace
@@ -138,7 +138,8 @@ Dataset parse_dataset(std::string_view text, const std::string& source) {
       throw Error(source + ":" + std::to_string(row.line) +
                   ": fills both Gstar_Pa and Estar_Pa; a row is shear or axial, not both");
     if (!G && !E)
-      throw Error(source + ":" + std::to_string(row.line) + ": needs Gstar_Pa (shear) or Estar_Pa "
+      throw Error(source + ":" + std::to_string(row.line) +
+                  ": needs Gstar_Pa (shear) or Estar_Pa "
                   "(axial); both are empty");
     m.kind = G ? ModulusKind::shear : ModulusKind::axial;
     m.modulus_Pa = G ? *G : *E;
@@ -152,8 +153,8 @@ Dataset parse_dataset(std::string_view text, const std::string& source) {
                   " must be in (0, 90] (or up to 180 for an inertia-affected point)");
     if (m.phase_deg > 90.0) {
       m.inertia_affected = true;
-      ds.warnings.push_back(source + ":" + std::to_string(row.line) + ": phase_deg = " +
-                            format_value(m.phase_deg) +
+      ds.warnings.push_back(source + ":" + std::to_string(row.line) +
+                            ": phase_deg = " + format_value(m.phase_deg) +
                             " exceeds 90: instrument inertia dominates this point; it is kept, "
                             "flagged inertia_affected and left out of fits");
     }
@@ -171,7 +172,8 @@ Dataset parse_dataset(std::string_view text, const std::string& source) {
     non_negative(c.stress, m.stress_Pa);
     non_negative(c.torque, m.torque_mNm);
 
-    const auto key = std::make_tuple(m.material, m.rep, static_cast<int>(m.kind), m.T_C, m.omega_rad_s);
+    const auto key =
+        std::make_tuple(m.material, m.rep, static_cast<int>(m.kind), m.T_C, m.omega_rad_s);
     const auto [it, fresh] = seen.emplace(key, row.line);
     if (!fresh)
       throw Error(source + ":" + std::to_string(row.line) + ": duplicates line " +
@@ -234,7 +236,8 @@ Dataset Dataset::select(const std::string& material, const std::vector<int>& rep
   out.source = source;
   out.warnings = warnings;
   for (const auto& p : points)
-    if (p.material == mat && (reps.empty() || std::find(reps.begin(), reps.end(), p.rep) != reps.end()))
+    if (p.material == mat &&
+        (reps.empty() || std::find(reps.begin(), reps.end(), p.rep) != reps.end()))
       out.points.push_back(p);
   return out;
 }

@@ -29,7 +29,8 @@ NnlsResult nnls(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double tol, 
     for (Eigen::Index j = 0; j < n; ++j)
       if (passive[static_cast<std::size_t>(j)]) idx.push_back(j);
     Eigen::MatrixXd Ap(m, static_cast<Eigen::Index>(idx.size()));
-    for (std::size_t k = 0; k < idx.size(); ++k) Ap.col(static_cast<Eigen::Index>(k)) = A.col(idx[k]);
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      Ap.col(static_cast<Eigen::Index>(k)) = A.col(idx[k]);
     const Eigen::VectorXd zp = Ap.colPivHouseholderQr().solve(b);
     Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
     for (std::size_t k = 0; k < idx.size(); ++k) z[idx[k]] = zp[static_cast<Eigen::Index>(k)];

@@ -2,10 +2,9 @@
 // the model-free shifting (master_curve.cpp) and the van Gurp-Palmen check.
 #pragma once
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <vector>
-
-#include <Eigen/Dense>
 
 namespace vedem::calibrate::detail {
 

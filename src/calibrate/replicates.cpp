@@ -13,7 +13,7 @@ namespace vedem::calibrate {
 
 namespace {
 
-struct Curve {  // one replicate at one temperature, sorted by frequency
+struct Curve {                  // one replicate at one temperature, sorted by frequency
   std::vector<double> x, g, p;  // log10 w, log10 |G*|, phase
 };
 
@@ -26,7 +26,8 @@ std::optional<std::pair<double, double>> interp(const Curve& c, double x) {
   if (k < c.x.size() && std::abs(c.x[k] - x) <= tol) return std::make_pair(c.g[k], c.p[k]);
   if (k == 0 || k >= c.x.size()) return std::nullopt;
   const double w = (x - c.x[k - 1]) / (c.x[k] - c.x[k - 1]);
-  return std::make_pair(c.g[k - 1] + w * (c.g[k] - c.g[k - 1]), c.p[k - 1] + w * (c.p[k] - c.p[k - 1]));
+  return std::make_pair(c.g[k - 1] + w * (c.g[k] - c.g[k - 1]),
+                        c.p[k - 1] + w * (c.p[k] - c.p[k - 1]));
 }
 
 struct Diff {
@@ -99,12 +100,14 @@ ReplicateReport analyse_replicates(const Dataset& data, const ReplicateOptions& 
     temps_of_rep[m.rep].insert(m.T_C);
   }
   if (kinds.size() > 1)
-    throw Error("replicate analysis takes one modulus kind; the selection mixes shear and axial rows");
+    throw Error(
+        "replicate analysis takes one modulus kind; the selection mixes shear and axial rows");
   for (auto& [T, reps] : by_T)
     for (auto& [r, c] : reps) {
       std::vector<std::size_t> idx(c.x.size());
       for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-      std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return c.x[a] < c.x[b]; });
+      std::sort(idx.begin(), idx.end(),
+                [&](std::size_t a, std::size_t b) { return c.x[a] < c.x[b]; });
       Curve s;
       for (auto i : idx) {
         s.x.push_back(c.x[i]);
@@ -142,8 +145,9 @@ ReplicateReport analyse_replicates(const Dataset& data, const ReplicateOptions& 
   if (dof > 0) {
     rep.sigma_log10G = std::sqrt(ss_d / (2.0 * dof));
     rep.sigma_phase_deg = std::sqrt(ss_e / (2.0 * dof));
-    rep.scatter_exceeds_tolerance = rep.sigma_log10G > std::log10(1.0 + opt.tolerance_pct / 100.0) ||
-                                    rep.sigma_phase_deg > opt.phase_tolerance_deg;
+    rep.scatter_exceeds_tolerance =
+        rep.sigma_log10G > std::log10(1.0 + opt.tolerance_pct / 100.0) ||
+        rep.sigma_phase_deg > opt.phase_tolerance_deg;
   }
 
   // Comparisons with the reference (or, where it is absent, the lowest replicate present).
@@ -168,7 +172,8 @@ ReplicateReport analyse_replicates(const Dataset& data, const ReplicateOptions& 
       cmp.phase_offset_max_deg = d.emax;
       const double se_d = rep.sigma_log10G * std::sqrt(2.0 / d.n);
       const double se_e = rep.sigma_phase_deg * std::sqrt(2.0 / d.n);
-      cmp.modulus_disagrees = std::abs(d.mean_d) > opt.z_critical * se_d && std::abs(d.mean_d) > tol_d;
+      cmp.modulus_disagrees =
+          std::abs(d.mean_d) > opt.z_critical * se_d && std::abs(d.mean_d) > tol_d;
       cmp.phase_disagrees = std::abs(d.mean_e) > opt.z_critical * se_e &&
                             std::abs(d.mean_e) > opt.phase_tolerance_deg;
       rep.comparisons.push_back(cmp);
@@ -204,11 +209,13 @@ ReplicateReport analyse_replicates(const Dataset& data, const ReplicateOptions& 
     o << "'" << x.material << "' replicate " << x.rep << " disagrees with replicate "
       << x.reference_rep << " at T =";
     for (std::size_t i = 0; i < x.T_C.size(); ++i) o << (i ? ", " : " ") << fmt(x.T_C[i]);
-    o << " C: |G*| factor " << fmt(x.factor_min) << (x.factor_max != x.factor_min ? "-" + fmt(x.factor_max) : "")
-      << " (point by point " << fmt(x.point_factor_min) << "-" << fmt(x.point_factor_max)
-      << "), phase offset " << fmt(x.phase_offset_min_deg, 2) << " to " << fmt(x.phase_offset_max_deg, 2)
-      << " deg; the scatter between replicates is " << fmt(100.0 * (std::pow(10.0, rep.sigma_log10G) - 1.0), 2)
-      << " % in |G*| and " << fmt(rep.sigma_phase_deg, 2) << " deg";
+    o << " C: |G*| factor " << fmt(x.factor_min)
+      << (x.factor_max != x.factor_min ? "-" + fmt(x.factor_max) : "") << " (point by point "
+      << fmt(x.point_factor_min) << "-" << fmt(x.point_factor_max) << "), phase offset "
+      << fmt(x.phase_offset_min_deg, 2) << " to " << fmt(x.phase_offset_max_deg, 2)
+      << " deg; the scatter between replicates is "
+      << fmt(100.0 * (std::pow(10.0, rep.sigma_log10G) - 1.0), 2) << " % in |G*| and "
+      << fmt(rep.sigma_phase_deg, 2) << " deg";
     x.text = o.str();
     rep.findings.push_back(x);
   }

@@ -9,15 +9,16 @@
 
 namespace vedem::calibrate {
 
-VgpCheck van_gurp_palmen(const std::vector<Isotherm>& isotherms, const std::vector<double>& log10_bT,
-                         double tolerance_deg) {
+VgpCheck van_gurp_palmen(const std::vector<Isotherm>& isotherms,
+                         const std::vector<double>& log10_bT, double tolerance_deg) {
   require_positive_finite("van Gurp-Palmen tolerance_deg", tolerance_deg);
   if (!log10_bT.empty() && log10_bT.size() != isotherms.size())
     throw Error("van Gurp-Palmen: " + std::to_string(log10_bT.size()) + " vertical shifts for " +
                 std::to_string(isotherms.size()) + " isotherms");
   std::vector<std::size_t> order(isotherms.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return isotherms[a].T_C < isotherms[b].T_C; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return isotherms[a].T_C < isotherms[b].T_C; });
   std::vector<detail::Curve> q;
   for (std::size_t i : order) {
     std::vector<double> y, p;
@@ -56,11 +57,12 @@ VgpCheck van_gurp_palmen(const std::vector<Isotherm>& isotherms, const std::vect
   for (const auto& p : c.pairs) gaps += p.overlap ? 0 : 1;
   c.acceptable = c.worst_rms_deg <= tolerance_deg;
   char buf[300];
-  std::snprintf(buf, sizeof buf,
-                "van Gurp-Palmen: adjacent isotherms disagree in phase at equal |G*| by at most %.3g deg "
-                "rms (tolerance %.3g deg): TTS %s%s",
-                c.worst_rms_deg, tolerance_deg, c.acceptable ? "acceptable" : "NOT acceptable",
-                gaps ? " (some pairs share no |G*| range and were not compared)" : "");
+  std::snprintf(
+      buf, sizeof buf,
+      "van Gurp-Palmen: adjacent isotherms disagree in phase at equal |G*| by at most %.3g deg "
+      "rms (tolerance %.3g deg): TTS %s%s",
+      c.worst_rms_deg, tolerance_deg, c.acceptable ? "acceptable" : "NOT acceptable",
+      gaps ? " (some pairs share no |G*| range and were not compared)" : "");
   c.verdict = buf;
   return c;
 }

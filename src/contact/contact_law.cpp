@@ -34,7 +34,8 @@ ContactLaw::ContactLaw(GKChain normal, GKChain tangential, const ContactOptions&
                                             : tangential_.k_m() * kDefaultSlipTime_s;
 }
 
-ContactLaw ContactLaw::model_II(const GKChain& normal, double alpha, const ContactOptions& options) {
+ContactLaw ContactLaw::model_II(const GKChain& normal, double alpha,
+                                const ContactOptions& options) {
   require_positive_finite("alpha", alpha);
   return ContactLaw(normal, normal.scaled(alpha), options);
 }
@@ -47,14 +48,16 @@ ContactLaw ContactLaw::model_I(const GKChain& normal, const GKChain& tangential,
 ContactLaw ContactLaw::linear_elastic(double k_n, double k_s, const ContactOptions& options) {
   require_positive_finite("k_n_N_m", k_n);
   require_positive_finite("k_s_N_m", k_s);
-  return ContactLaw(GKChain(GKModel(k_n, std::nullopt, {})), GKChain(GKModel(k_s, std::nullopt, {})),
-                    options);
+  return ContactLaw(GKChain(GKModel(k_n, std::nullopt, {})),
+                    GKChain(GKModel(k_s, std::nullopt, {})), options);
 }
 
 int ContactLaw::offset(int direction) const {
   if (direction < 0 || direction > 2)
-    throw Error("ContactLaw::offset: direction = " + std::to_string(direction) + " must be 0, 1 or 2");
-  return direction == 0 ? 0 : normal_.internal_count() + (direction - 1) * tangential_.internal_count();
+    throw Error("ContactLaw::offset: direction = " + std::to_string(direction) +
+                " must be 0, 1 or 2");
+  return direction == 0 ? 0
+                        : normal_.internal_count() + (direction - 1) * tangential_.internal_count();
 }
 
 ContactState ContactLaw::initial_state() const {
@@ -76,8 +79,7 @@ Vec3 ContactLaw::force(const Vec3& u, const double* z, bool broken) const {
   f[0] = normal_chain_force(u[0], z);
   if (broken && f[0] > 0.0) f[0] = 0.0;  // open: a broken bond carries no tension
   const double* s = has_friction() ? z + slip_offset() : nullptr;
-  for (int k = 1; k <= 2; ++k)
-    f[k] = tangential_.force(u[k] - (s ? s[k - 1] : 0.0), z + offset(k));
+  for (int k = 1; k <= 2; ++k) f[k] = tangential_.force(u[k] - (s ? s[k - 1] : 0.0), z + offset(k));
   return f;
 }
 
@@ -104,7 +106,9 @@ void ContactLaw::jacobian(const Vec3& u, const double* z, bool broken, ContactJa
   const Vec3 f = force(u, z, broken);
   // Force gradients: row d of (df_du | df_dz).
   auto Fu = [&](int d, int col) -> double& { return J.df_du[3 * d + col]; };
-  auto Fz = [&](int d, int col) -> double& { return J.df_dz[static_cast<std::size_t>(d) * m + col]; };
+  auto Fz = [&](int d, int col) -> double& {
+    return J.df_dz[static_cast<std::size_t>(d) * m + col];
+  };
   const bool open = broken && normal_chain_force(u[0], z) > 0.0;
   if (!open) {
     Fu(0, 0) = normal_.k_m();
@@ -112,13 +116,16 @@ void ContactLaw::jacobian(const Vec3& u, const double* z, bool broken, ContactJa
   }
   for (int k = 1; k <= 2; ++k) {
     Fu(k, k) = tangential_.k_m();
-    for (int j = 0; j < tangential_.internal_count(); ++j) Fz(k, offset(k) + j) = -tangential_.k_m();
+    for (int j = 0; j < tangential_.internal_count(); ++j)
+      Fz(k, offset(k) + j) = -tangential_.k_m();
     if (has_friction()) Fz(k, slip_offset() + k - 1) = -tangential_.k_m();
   }
   // Rate rows as combinations of force rows: row r += a * (force row d), plus diagonal terms.
   auto add_force_row = [&](int r, int d, double a) {
-    for (int col = 0; col < 3; ++col) J.dz_du[static_cast<std::size_t>(r) * 3 + col] += a * Fu(d, col);
-    for (int col = 0; col < m; ++col) J.dz_dz[static_cast<std::size_t>(r) * m + col] += a * Fz(d, col);
+    for (int col = 0; col < 3; ++col)
+      J.dz_du[static_cast<std::size_t>(r) * 3 + col] += a * Fu(d, col);
+    for (int col = 0; col < m; ++col)
+      J.dz_dz[static_cast<std::size_t>(r) * m + col] += a * Fz(d, col);
   };
   for (int d = 0; d < 3; ++d) {
     const GKChain& ch = d == 0 ? normal_ : tangential_;
@@ -141,7 +148,8 @@ void ContactLaw::jacobian(const Vec3& u, const double* z, bool broken, ContactJa
       const int so = slip_offset();
       for (int a = 0; a < 2; ++a) {
         for (int b = 0; b < 2; ++b) {
-          const double D = ((a == b ? 1.0 : 0.0) - cap / ft * ((a == b ? 1.0 : 0.0) - e[a] * e[b])) / eta_slip_;
+          const double D =
+              ((a == b ? 1.0 : 0.0) - cap / ft * ((a == b ? 1.0 : 0.0) - e[a] * e[b])) / eta_slip_;
           add_force_row(so + a, 1 + b, D);
         }
         if (f[0] < 0.0) add_force_row(so + a, 0, mu / eta_slip_ * e[a]);
@@ -156,15 +164,18 @@ void ContactLaw::jacobian_pattern(ContactJacobian& P) const {
   auto mark_force = [&](int d) {  // force of direction d depends on u_d, its chain and its slip
     P.df_du[3 * d + d] = 1.0;
     const GKChain& ch = d == 0 ? normal_ : tangential_;
-    for (int j = 0; j < ch.internal_count(); ++j) P.df_dz[static_cast<std::size_t>(d) * m + offset(d) + j] = 1.0;
-    if (d > 0 && has_friction()) P.df_dz[static_cast<std::size_t>(d) * m + slip_offset() + d - 1] = 1.0;
+    for (int j = 0; j < ch.internal_count(); ++j)
+      P.df_dz[static_cast<std::size_t>(d) * m + offset(d) + j] = 1.0;
+    if (d > 0 && has_friction())
+      P.df_dz[static_cast<std::size_t>(d) * m + slip_offset() + d - 1] = 1.0;
   };
   for (int d = 0; d < 3; ++d) mark_force(d);
   auto mark_row = [&](int r, int d) {
     for (int col = 0; col < 3; ++col)
       if (P.df_du[3 * d + col] != 0.0) P.dz_du[static_cast<std::size_t>(r) * 3 + col] = 1.0;
     for (int col = 0; col < m; ++col)
-      if (P.df_dz[static_cast<std::size_t>(d) * m + col] != 0.0) P.dz_dz[static_cast<std::size_t>(r) * m + col] = 1.0;
+      if (P.df_dz[static_cast<std::size_t>(d) * m + col] != 0.0)
+        P.dz_dz[static_cast<std::size_t>(r) * m + col] = 1.0;
   };
   for (int d = 0; d < 3; ++d) {
     const GKChain& ch = d == 0 ? normal_ : tangential_;
@@ -204,10 +215,11 @@ Vec3 ContactLaw::step(const Vec3& u0, const Vec3& u1, double dt, ContactState& s
   return step(u0, u1, step_coefficients(dt), s);
 }
 
-Vec3 ContactLaw::step(const Vec3& u0, const Vec3& u1, const StepCoefficients& c, ContactState& s) const {
+Vec3 ContactLaw::step(const Vec3& u0, const Vec3& u1, const StepCoefficients& c,
+                      ContactState& s) const {
   if (static_cast<int>(s.z.size()) != internal_count())
-    throw Error("ContactLaw::step: state size " + std::to_string(s.z.size()) + " must be internal_count() = " +
-                std::to_string(internal_count()));
+    throw Error("ContactLaw::step: state size " + std::to_string(s.z.size()) +
+                " must be internal_count() = " + std::to_string(internal_count()));
   return step(u0, u1, c.normal, c.tangential, s.z.data(), s.broken);
 }
 

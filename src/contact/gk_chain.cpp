@@ -15,8 +15,10 @@ namespace {
 // 2 h^6 / 9! ~ 4e-16 relative.
 double end_weight(double h) {
   if (h < 0.02)
-    return h * (1.0 / 2 - h * (1.0 / 6 - h * (1.0 / 24 - h * (1.0 / 120 - h * (1.0 / 720 -
-           h * (1.0 / 5040 - h / 40320))))));
+    return h *
+           (1.0 / 2 -
+            h * (1.0 / 6 - h * (1.0 / 24 -
+                                h * (1.0 / 120 - h * (1.0 / 720 - h * (1.0 / 5040 - h / 40320))))));
   return 1.0 + std::expm1(-h) / h;
 }
 
@@ -57,7 +59,8 @@ GKModel GKChain::as_model() const {
   std::vector<KelvinElement> kelvin;
   kelvin.reserve(k_.size());
   for (std::size_t i = 0; i < k_.size(); ++i) kelvin.push_back({k_[i], c_[i]});
-  return GKModel(k_m_, has_dashpot() ? std::optional<double>(c_m_) : std::nullopt, std::move(kelvin));
+  return GKModel(k_m_, has_dashpot() ? std::optional<double>(c_m_) : std::nullopt,
+                 std::move(kelvin));
 }
 
 double GKChain::force(double u, const double* z) const {
@@ -138,7 +141,8 @@ double GKChain::step_stiffness(double dt) const {
 // With z_j(dt) = a_j + b_j f1 for every internal displacement (a_j from z and f0, b_j = w1_j or
 // dt/(2 c_m)), the end force f1 = k_m (u1 - sum_j z_j(dt)) is linear in itself:
 //   f1 = (u1 - sum_j a_j) / (1/k_m + sum_j b_j) = stiffness (u1 - sum_j a_j).
-double GKChain::trial_force(double f0, double u1, const StepCoefficients& s, const double* z) const {
+double GKChain::trial_force(double f0, double u1, const StepCoefficients& s,
+                            const double* z) const {
   const int n = kelvin_count();
   double a = 0.0;
   for (int i = 0; i < n; ++i) a += s.e[i] * z[i] + s.w0[i] * f0;

@@ -4,7 +4,8 @@
 
 namespace vedem {
 
-PhaseLawTable::PhaseLawTable(std::vector<std::string> phase_names) : names_(std::move(phase_names)) {}
+PhaseLawTable::PhaseLawTable(std::vector<std::string> phase_names)
+    : names_(std::move(phase_names)) {}
 
 std::string PhaseLawTable::phase_label(int phase) const {
   std::string s = "phase " + std::to_string(phase);
@@ -15,7 +16,9 @@ std::string PhaseLawTable::phase_label(int phase) const {
 
 void PhaseLawTable::set(int a, int b, ContactLaw law) {
   for (int p : {a, b})
-    if (p < 0) throw Error("PhaseLawTable::set: phase index = " + std::to_string(p) + " must be non-negative");
+    if (p < 0)
+      throw Error("PhaseLawTable::set: phase index = " + std::to_string(p) +
+                  " must be non-negative");
   laws_.insert_or_assign(key(a, b), std::move(law));
 }
 

@@ -10,11 +10,14 @@ namespace vedem {
 
 HarmonicFit fit_harmonic(const std::vector<double>& t, const std::vector<double>& x, double omega) {
   if (t.size() != x.size())
-    throw Error("fit_harmonic: " + std::to_string(t.size()) + " times but " + std::to_string(x.size()) + " values");
-  if (t.size() < 5) throw Error("fit_harmonic: needs at least 5 samples, has " + std::to_string(t.size()));
+    throw Error("fit_harmonic: " + std::to_string(t.size()) + " times but " +
+                std::to_string(x.size()) + " values");
+  if (t.size() < 5)
+    throw Error("fit_harmonic: needs at least 5 samples, has " + std::to_string(t.size()));
   const Eigen::Index n = static_cast<Eigen::Index>(t.size());
   // Centre and scale time so the drift column is as well conditioned as the others.
-  const double tm = 0.5 * (t.front() + t.back()), ts = std::max(0.5 * (t.back() - t.front()), 1e-300);
+  const double tm = 0.5 * (t.front() + t.back()),
+               ts = std::max(0.5 * (t.back() - t.front()), 1e-300);
   Eigen::MatrixXd A(n, 4);
   Eigen::VectorXd b(n);
   for (Eigen::Index i = 0; i < n; ++i) {

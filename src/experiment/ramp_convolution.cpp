@@ -13,7 +13,8 @@ namespace {
 
 constexpr int kNodes = 24;
 
-// Gauss-Legendre nodes and weights on [0, 1], by Newton's method on P_n from the usual cosine guess.
+// Gauss-Legendre nodes and weights on [0, 1], by Newton's method on P_n from the usual cosine
+// guess.
 struct GaussLegendre01 {
   std::vector<double> x, w;
   GaussLegendre01() : x(kNodes), w(kNodes) {
@@ -42,9 +43,11 @@ struct GaussLegendre01 {
 
 double ramp_convolution(const std::function<double(double)>& X, double t_s, double ramp_s) {
   if (!(ramp_s > 0.0) || !std::isfinite(ramp_s))
-    throw Error("ramp convolution: ramp_s = " + format_value(ramp_s) + " must be positive and finite");
+    throw Error("ramp convolution: ramp_s = " + format_value(ramp_s) +
+                " must be positive and finite");
   if (!(t_s >= ramp_s))
-    throw Error("ramp convolution: t_s = " + format_value(t_s) + " must be at least ramp_s = " + format_value(ramp_s));
+    throw Error("ramp convolution: t_s = " + format_value(t_s) +
+                " must be at least ramp_s = " + format_value(ramp_s));
   static const GaussLegendre01 q;
   double sum = 0.0;
   for (int k = 0; k < kNodes; ++k) {

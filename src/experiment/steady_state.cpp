@@ -5,7 +5,8 @@
 
 namespace vedem {
 
-SteadyStateSnapshot steady_state_snapshot(const DemSystem& sys, double omega, bool inertia, double s0) {
+SteadyStateSnapshot steady_state_snapshot(const DemSystem& sys, double omega, bool inertia,
+                                          double s0) {
   using cplx = std::complex<double>;
   require_positive_finite("omega_rad_s", omega);
   FrequencySolver solver(sys, inertia);
@@ -32,7 +33,8 @@ SteadyStateSnapshot steady_state_snapshot(const DemSystem& sys, double omega, bo
       const GKChain& ch = d == 0 ? law.normal : law.tangential;
       const cplx u(ure[d], uim[d]);
       const cplx f = ch.stiffness(omega) * u;
-      for (int i = 0; i < ch.kelvin_count(); ++i) y[off + i] = (f / cplx(ch.k()[i], omega * ch.c()[i])).real();
+      for (int i = 0; i < ch.kelvin_count(); ++i)
+        y[off + i] = (f / cplx(ch.k()[i], omega * ch.c()[i])).real();
       if (ch.has_dashpot()) y[off + ch.kelvin_count()] = (f / (cplx(0.0, omega) * ch.c_m())).real();
       off += ch.internal_count();
     }

@@ -17,9 +17,9 @@ struct CondensedSolver::Shape {
   Eigen::MatrixXd A;  // dz/dz [1/s]
   std::string law;    // the first law with this shape, for messages ("3 tangential")
   // For the current gamma:
-  Eigen::MatrixXd Dinv;     // (I - gamma A)^-1
-  Eigen::VectorXd h;        // gamma D^-1 a
-  Eigen::RowVectorXd ones;  // 1^T D^-1 (w = k_m ones)
+  Eigen::MatrixXd Dinv;        // (I - gamma A)^-1
+  Eigen::VectorXd h;           // gamma D^-1 a
+  Eigen::RowVectorXd ones;     // 1^T D^-1 (w = k_m ones)
   double kappa_per_k_m = 0.0;  // 1 - 1^T h (kappa = k_m kappa_per_k_m)
   std::vector<int> members;    // indices into blocks_
   // Scratch of solve(): the members' b_z side by side (n x members), then D^-1 times it.
@@ -41,7 +41,8 @@ struct CondensedSolver::Cholmod {
   }
 };
 
-CondensedSolver::CondensedSolver(const DemSystem& system) : sys_(system), chol_(std::make_unique<Cholmod>()) {
+CondensedSolver::CondensedSolver(const DemSystem& system)
+    : sys_(system), chol_(std::make_unique<Cholmod>()) {
   system.require_linear("the condensed linear solver");
   n_ = system.dof();
   if (n_ < 1) throw Error("condensed solver: the system has no degrees of freedom");
@@ -55,12 +56,15 @@ CondensedSolver::CondensedSolver(const DemSystem& system) : sys_(system), chol_(
     std::vector<double> du(n), dz(static_cast<std::size_t>(n) * n);
     g.rate_jacobian(du.data(), dz.data());
     Eigen::VectorXd a = Eigen::Map<const Eigen::VectorXd>(du.data(), n);
-    Eigen::MatrixXd A = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(dz.data(), n, n);
+    Eigen::MatrixXd A =
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            dz.data(), n, n);
     for (std::size_t s = 0; s < shapes_.size(); ++s) {
       const Shape& sh = shapes_[s];
       if (sh.n != n) continue;
       const double scale = std::max(sh.A.cwiseAbs().maxCoeff(), sh.a.cwiseAbs().maxCoeff());
-      if ((sh.A - A).cwiseAbs().maxCoeff() <= 1e-12 * scale && (sh.a - a).cwiseAbs().maxCoeff() <= 1e-12 * scale)
+      if ((sh.A - A).cwiseAbs().maxCoeff() <= 1e-12 * scale &&
+          (sh.a - a).cwiseAbs().maxCoeff() <= 1e-12 * scale)
         return static_cast<int>(s);
     }
     Shape sh;
@@ -93,7 +97,8 @@ CondensedSolver::CondensedSolver(const DemSystem& system) : sys_(system), chol_(
       b.k_m = law_k_m_[d][static_cast<std::size_t>(ct.law)];
       b.shape = law_shape_[d][static_cast<std::size_t>(ct.law)];
       if (b.shape >= 0) {
-        shapes_[static_cast<std::size_t>(b.shape)].members.push_back(static_cast<int>(blocks_.size()));
+        shapes_[static_cast<std::size_t>(b.shape)].members.push_back(
+            static_cast<int>(blocks_.size()));
         z += shapes_[static_cast<std::size_t>(b.shape)].n;
       }
       blocks_.push_back(b);
@@ -110,7 +115,8 @@ CondensedSolver::CondensedSolver(const DemSystem& system) : sys_(system), chol_(
 CondensedSolver::~CondensedSolver() = default;
 
 std::int64_t CondensedSolver::condensed_nonzeros() const {
-  return chol_->S ? static_cast<std::int64_t>(static_cast<const std::int64_t*>(chol_->S->p)[n_]) : 0;
+  return chol_->S ? static_cast<std::int64_t>(static_cast<const std::int64_t*>(chol_->S->p)[n_])
+                  : 0;
 }
 
 CscMatrix CondensedSolver::condensed_lower() const {
@@ -128,9 +134,7 @@ CscMatrix CondensedSolver::condensed_lower() const {
 
 int CondensedSolver::chain_shapes() const { return static_cast<int>(shapes_.size()); }
 
-double CondensedSolver::factor_nonzeros() const {
-  return chol_->common.lnz;
-}
+double CondensedSolver::factor_nonzeros() const { return chol_->common.lnz; }
 
 void CondensedSolver::factor(double gamma) {
   require_positive_finite("gamma", gamma);
@@ -142,8 +146,9 @@ void CondensedSolver::factor(double gamma) {
     sh.ones = sh.Dinv.colwise().sum();
     sh.kappa_per_k_m = 1.0 - sh.h.sum();
     if (!(sh.kappa_per_k_m > 0.0))
-      throw Error("condensed solver: law " + sh.law + " has step stiffness " + format_value(sh.kappa_per_k_m) +
-                  " k_m at gamma " + format_value(gamma) + " s; it must be positive");
+      throw Error("condensed solver: law " + sh.law + " has step stiffness " +
+                  format_value(sh.kappa_per_k_m) + " k_m at gamma " + format_value(gamma) +
+                  " s; it must be positive");
   }
   auto kappa = [&](int law, int d) {
     const int s = law_shape_[d][static_cast<std::size_t>(law)];
@@ -158,7 +163,8 @@ void CondensedSolver::factor(double gamma) {
       const int d = sys_.node_dof(node);
       const std::int64_t o = sys_.node_offset(node);
       for (int r = 0; r < d; ++r)
-        for (int cc = 0; cc <= r; ++cc) emit(o + r, o + cc, M[static_cast<std::size_t>(r) * d + cc] / gamma);
+        for (int cc = 0; cc <= r; ++cc)
+          emit(o + r, o + cc, M[static_cast<std::size_t>(r) * d + cc] / gamma);
     }
     for (const auto& ct : sys_.contacts()) {
       const double kap[3] = {kappa(ct.law, 0), kappa(ct.law, 1), kappa(ct.law, 1)};
@@ -191,8 +197,10 @@ void CondensedSolver::factor(double gamma) {
     S.makeCompressed();
     chol_->S = cholmod_l_allocate_sparse(n_, n_, S.nonZeros(), 1, 1, -1, CHOLMOD_REAL, cm);
     if (!chol_->S) throw Error("condensed solver: CHOLMOD could not allocate S");
-    std::copy(S.outerIndexPtr(), S.outerIndexPtr() + n_ + 1, static_cast<std::int64_t*>(chol_->S->p));
-    std::copy(S.innerIndexPtr(), S.innerIndexPtr() + S.nonZeros(), static_cast<std::int64_t*>(chol_->S->i));
+    std::copy(S.outerIndexPtr(), S.outerIndexPtr() + n_ + 1,
+              static_cast<std::int64_t*>(chol_->S->p));
+    std::copy(S.innerIndexPtr(), S.innerIndexPtr() + S.nonZeros(),
+              static_cast<std::int64_t*>(chol_->S->i));
     std::copy(S.valuePtr(), S.valuePtr() + S.nonZeros(), static_cast<double*>(chol_->S->x));
     const std::int64_t* cp = S.outerIndexPtr();
     const std::int64_t* ri = S.innerIndexPtr();
@@ -210,13 +218,17 @@ void CondensedSolver::factor(double gamma) {
   }
   if (!chol_->L) {
     chol_->L = cholmod_l_analyze(chol_->S, cm);
-    if (!chol_->L) throw Error("condensed solver: CHOLMOD analysis failed (status " + std::to_string(cm->status) + ")");
+    if (!chol_->L)
+      throw Error("condensed solver: CHOLMOD analysis failed (status " +
+                  std::to_string(cm->status) + ")");
   }
   cholmod_l_factorize(chol_->S, chol_->L, cm);
   if (cm->status == CHOLMOD_NOT_POSDEF)
-    throw Error("condensed solver: S is not positive definite at gamma " + format_value(gamma) + " s (column " +
-                std::to_string(chol_->L->minor) + ")");
-  if (cm->status < 0) throw Error("condensed solver: CHOLMOD factorization failed (status " + std::to_string(cm->status) + ")");
+    throw Error("condensed solver: S is not positive definite at gamma " + format_value(gamma) +
+                " s (column " + std::to_string(chol_->L->minor) + ")");
+  if (cm->status < 0)
+    throw Error("condensed solver: CHOLMOD factorization failed (status " +
+                std::to_string(cm->status) + ")");
   ++factorizations_;
 }
 
@@ -236,15 +248,16 @@ void CondensedSolver::solve(const double* b, double* x) const {
     const int d = sys_.node_dof(node);
     const std::int64_t o = sys_.node_offset(node);
     for (int i = 0; i < d; ++i)
-      for (int j = 0; j < d; ++j) r[o + i] += M[static_cast<std::size_t>(i) * d + j] * (bv[o + j] + bq[o + j] / g);
+      for (int j = 0; j < d; ++j)
+        r[o + i] += M[static_cast<std::size_t>(i) * d + j] * (bv[o + j] + bq[o + j] / g);
   }
   // g of every chain: k_m 1^T D^-1 b_z, from the members' b_z gathered per shape (kept for the
   // back-substitution below; they are also the copy of b_z that lets x alias b).
   std::vector<double>& g_block = g_block_;  // blocks without internal states keep g = 0
   for (const Shape& sh : shapes_) {
     for (std::size_t m = 0; m < sh.members.size(); ++m)
-      sh.Z.col(static_cast<Eigen::Index>(m)) =
-          Eigen::Map<const Eigen::VectorXd>(bz + blocks_[static_cast<std::size_t>(sh.members[m])].z, sh.n);
+      sh.Z.col(static_cast<Eigen::Index>(m)) = Eigen::Map<const Eigen::VectorXd>(
+          bz + blocks_[static_cast<std::size_t>(sh.members[m])].z, sh.n);
     const Eigen::RowVectorXd g1 = sh.ones * sh.Z;
     for (std::size_t m = 0; m < sh.members.size(); ++m) {
       const std::size_t b = static_cast<std::size_t>(sh.members[m]);
@@ -264,7 +277,9 @@ void CondensedSolver::solve(const double* b, double* x) const {
   }
   cholmod_dense* xq = cholmod_l_solve(CHOLMOD_A, chol_->L, rhs, cm);
   cholmod_l_free_dense(&rhs, cm);
-  if (!xq) throw Error("condensed solver: CHOLMOD solve failed (status " + std::to_string(cm->status) + ")");
+  if (!xq)
+    throw Error("condensed solver: CHOLMOD solve failed (status " + std::to_string(cm->status) +
+                ")");
   const double* q = static_cast<const double*>(xq->x);
   // Internal states first (b_z is gathered in the shapes' Z, so x may alias b), then velocities,
   // then q: x_z = D^-1 b_z + h u, u = B x_q, one product per shape.
@@ -285,7 +300,8 @@ void CondensedSolver::solve(const double* b, double* x) const {
     sh.X.noalias() = sh.Dinv * sh.Z;
     for (std::size_t m = 0; m < sh.members.size(); ++m) {
       const std::size_t b = static_cast<std::size_t>(sh.members[m]);
-      Eigen::Map<Eigen::VectorXd>(xz_all + blocks_[b].z, sh.n) = sh.X.col(static_cast<Eigen::Index>(m)) + sh.h * u_block[b];
+      Eigen::Map<Eigen::VectorXd>(xz_all + blocks_[b].z, sh.n) =
+          sh.X.col(static_cast<Eigen::Index>(m)) + sh.h * u_block[b];
     }
   }
   for (std::int64_t i = 0; i < nd; ++i) {

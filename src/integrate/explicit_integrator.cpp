@@ -124,7 +124,9 @@ void ExplicitIntegrator::advance(double tout, std::vector<double>& y) {
 }
 
 void ExplicitIntegrator::set_interrupt(std::function<bool()> poll, double every_wall_s) {
-  if (!(every_wall_s >= 0.0)) throw Error("explicit integrator: every_wall_s = " + format_value(every_wall_s) + " must be >= 0");
+  if (!(every_wall_s >= 0.0))
+    throw Error("explicit integrator: every_wall_s = " + format_value(every_wall_s) +
+                " must be >= 0");
   poll_ = std::move(poll);
   poll_every_s_ = every_wall_s;
 }

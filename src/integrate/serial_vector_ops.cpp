@@ -159,8 +159,10 @@ booleantype inv_test(N_Vector x, N_Vector z) {
   const Index n = length(x);
   booleantype none_zero = SUNTRUE;
   for (Index i = 0; i < n; ++i) {
-    if (xd[i] == 0.0) none_zero = SUNFALSE;
-    else zd[i] = 1.0 / xd[i];
+    if (xd[i] == 0.0)
+      none_zero = SUNFALSE;
+    else
+      zd[i] = 1.0 / xd[i];
   }
   return none_zero;
 }
@@ -175,7 +177,8 @@ booleantype constr_mask(N_Vector c, N_Vector x, N_Vector m) {
   for (Index i = 0; i < n; ++i) {
     md[i] = 0.0;
     if (cd[i] == 0.0) continue;
-    const bool violated = (std::abs(cd[i]) > 1.5 && xd[i] * cd[i] <= 0.0) || (std::abs(cd[i]) > 0.5 && xd[i] * cd[i] < 0.0);
+    const bool violated = (std::abs(cd[i]) > 1.5 && xd[i] * cd[i] <= 0.0) ||
+                          (std::abs(cd[i]) > 0.5 && xd[i] * cd[i] < 0.0);
     if (violated) {
       md[i] = 1.0;
       all_met = SUNFALSE;
@@ -262,7 +265,9 @@ int wrms_norm_mask_array(int nvec, N_Vector* X, N_Vector* W, N_Vector id, realty
   return 0;
 }
 
-int dot_multi_local(int nvec, N_Vector x, N_Vector* Y, realtype* d) { return dot_multi(nvec, x, Y, d); }
+int dot_multi_local(int nvec, N_Vector x, N_Vector* Y, realtype* d) {
+  return dot_multi(nvec, x, Y, d);
+}
 
 }  // namespace
 

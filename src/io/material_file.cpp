@@ -1,12 +1,12 @@
 #include "vedem/io/material_file.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <cstdio>
 #include <set>
 #include <sstream>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
@@ -57,8 +57,8 @@ class Reader {
     return *v;
   }
 
-  double required_number(const toml::table& tbl, const std::string& key,
-                         const std::string& name, const std::string& why) const {
+  double required_number(const toml::table& tbl, const std::string& key, const std::string& name,
+                         const std::string& why) const {
     const auto v = number(tbl, key, name);
     if (!v) throw Error(at(tbl) + name + " needs " + key + " (" + why + ")");
     return *v;
@@ -66,25 +66,28 @@ class Reader {
 
   double positive(const toml::table& tbl, const std::string& key, const std::string& name,
                   double v) const {
-    require_in(tbl, key, name, v, [](double x) { return x > 0.0 && std::isfinite(x); },
-               "positive and finite");
+    require_in(
+        tbl, key, name, v, [](double x) { return x > 0.0 && std::isfinite(x); },
+        "positive and finite");
     return v;
   }
   double finite(const toml::table& tbl, const std::string& key, const std::string& name,
                 double v) const {
-    require_in(tbl, key, name, v, [](double x) { return std::isfinite(x); }, "finite");
+    require_in(
+        tbl, key, name, v, [](double x) { return std::isfinite(x); }, "finite");
     return v;
   }
   double non_negative(const toml::table& tbl, const std::string& key, const std::string& name,
                       double v) const {
-    require_in(tbl, key, name, v, [](double x) { return x >= 0.0 && std::isfinite(x); },
-               "non-negative and finite");
+    require_in(
+        tbl, key, name, v, [](double x) { return x >= 0.0 && std::isfinite(x); },
+        "non-negative and finite");
     return v;
   }
 
   template <class Pred>
-  void require_in(const toml::table& tbl, const std::string& key, const std::string& name,
-                  double v, Pred ok, const char* rule) const {
+  void require_in(const toml::table& tbl, const std::string& key, const std::string& name, double v,
+                  Pred ok, const char* rule) const {
     if (!ok(v)) {
       const toml::node* n = tbl.get(key);
       throw Error((n ? at(*n) : at(tbl)) + name + " " + key + " = " + format_value(v) +
@@ -112,7 +115,8 @@ class Reader {
       const std::string item = name + " " + key + "[" + std::to_string(i) + "]";
       if (!e.is_number()) throw Error(at(e) + item + " must be a number");
       const double v = *e.value<double>();
-      if (!std::isfinite(v)) throw Error(at(e) + item + " = " + format_value(v) + " must be finite");
+      if (!std::isfinite(v))
+        throw Error(at(e) + item + " = " + format_value(v) + " must be finite");
       out.push_back(v);
     }
     return out;
@@ -128,7 +132,8 @@ GKModel read_model(const Reader& r, const toml::table& m) {
   const std::string name = "[model]";
   r.only_keys(m, name, {"kind", "Em_Pa", "Cm_Pa_s", "kelvin"});
   const auto kind = r.string(m, "kind", name);
-  if (!kind) throw Error(r.at(m) + name + " needs kind (gk | burgers | maxwell | kelvin | solid_gk)");
+  if (!kind)
+    throw Error(r.at(m) + name + " needs kind (gk | burgers | maxwell | kelvin | solid_gk)");
   const std::set<std::string> kinds{"gk", "burgers", "maxwell", "kelvin", "solid_gk"};
   if (!kinds.count(*kind))
     throw Error(r.at(*m.get("kind")) + name + " kind = \"" + *kind +
@@ -151,7 +156,8 @@ GKModel read_model(const Reader& r, const toml::table& m) {
       r.only_keys(t, item, {"E_Pa", "C_Pa_s"});
       KelvinElement k;
       k.E_Pa = r.positive(t, "E_Pa", item, r.required_number(t, "E_Pa", item, "spring, Pa"));
-      k.C_Pa_s = r.positive(t, "C_Pa_s", item, r.required_number(t, "C_Pa_s", item, "dashpot, Pa s"));
+      k.C_Pa_s =
+          r.positive(t, "C_Pa_s", item, r.required_number(t, "C_Pa_s", item, "dashpot, Pa s"));
       kelvin.push_back(k);
     }
   }
@@ -165,7 +171,8 @@ GKModel read_model(const Reader& r, const toml::table& m) {
     if (!Em) throw Error(where + "needs Em_Pa (the free spring, Pa)");
   }
   if (*kind == "gk" || *kind == "burgers" || *kind == "maxwell") {
-    if (!Cm) throw Error(where + "needs Cm_Pa_s (the free dashpot, Pa s; a solid is kind = \"solid_gk\")");
+    if (!Cm)
+      throw Error(where + "needs Cm_Pa_s (the free dashpot, Pa s; a solid is kind = \"solid_gk\")");
   }
   if (*kind == "solid_gk") {
     if (Cm) throw Error(where + "has no free dashpot: remove Cm_Pa_s (or use kind = \"gk\")");
@@ -174,7 +181,8 @@ GKModel read_model(const Reader& r, const toml::table& m) {
   if (*kind == "burgers" && n != 1)
     throw Error(where + "needs exactly 1 kelvin element, has " + std::to_string(n));
   if (*kind == "maxwell" && n != 0)
-    throw Error(where + "has no kelvin elements, has " + std::to_string(n) + " (use kind = \"gk\")");
+    throw Error(where + "has no kelvin elements, has " + std::to_string(n) +
+                " (use kind = \"gk\")");
   return GKModel(Em, Cm, std::move(kelvin));
 }
 
@@ -183,10 +191,14 @@ ShiftFunction read_shift(const Reader& r, const toml::table& s) {
   const auto kind = r.string(s, "kind", name);
   if (!kind) throw Error(r.at(s) + name + " needs kind (wlf | arrhenius | table | none)");
   std::set<std::string> keys{"kind", "vertical"};
-  if (*kind == "wlf") keys.insert({"Tref_C", "C1", "C2"});
-  else if (*kind == "arrhenius") keys.insert({"Tref_C", "Ea_J_mol"});
-  else if (*kind == "table") keys.insert({"Tref_C", "T_C", "log10_aT"});
-  else if (*kind == "none") keys.insert({"Tref_C"});
+  if (*kind == "wlf")
+    keys.insert({"Tref_C", "C1", "C2"});
+  else if (*kind == "arrhenius")
+    keys.insert({"Tref_C", "Ea_J_mol"});
+  else if (*kind == "table")
+    keys.insert({"Tref_C", "T_C", "log10_aT"});
+  else if (*kind == "none")
+    keys.insert({"Tref_C"});
   else
     throw Error(r.at(*s.get("kind")) + name + " kind = \"" + *kind +
                 "\" must be one of wlf, arrhenius, table, none");
@@ -195,18 +207,24 @@ ShiftFunction read_shift(const Reader& r, const toml::table& s) {
   const std::string where = r.at(*s.get("kind")) + name + " ";
   try {
     if (*kind == "wlf") {
-      const double Tref = r.finite(s, "Tref_C", name, r.required_number(s, "Tref_C", name, "reference temperature, C"));
+      const double Tref = r.finite(
+          s, "Tref_C", name, r.required_number(s, "Tref_C", name, "reference temperature, C"));
       const double C1 = r.positive(s, "C1", name, r.required_number(s, "C1", name, "WLF constant"));
-      const double C2 = r.positive(s, "C2", name, r.required_number(s, "C2", name, "WLF constant, C"));
+      const double C2 =
+          r.positive(s, "C2", name, r.required_number(s, "C2", name, "WLF constant, C"));
       return ShiftFunction::wlf(Tref, C1, C2);
     }
     if (*kind == "arrhenius") {
-      const double Tref = r.finite(s, "Tref_C", name, r.required_number(s, "Tref_C", name, "reference temperature, C"));
-      const double Ea = r.positive(s, "Ea_J_mol", name, r.required_number(s, "Ea_J_mol", name, "activation energy, J/mol"));
+      const double Tref = r.finite(
+          s, "Tref_C", name, r.required_number(s, "Tref_C", name, "reference temperature, C"));
+      const double Ea = r.positive(
+          s, "Ea_J_mol", name, r.required_number(s, "Ea_J_mol", name, "activation energy, J/mol"));
       return ShiftFunction::arrhenius(Tref, Ea);
     }
     if (*kind == "none") {
-      const double Tref = r.finite(s, "Tref_C", name, r.required_number(s, "Tref_C", name, "the temperature the model holds at, C"));
+      const double Tref =
+          r.finite(s, "Tref_C", name,
+                   r.required_number(s, "Tref_C", name, "the temperature the model holds at, C"));
       return ShiftFunction::none(Tref);
     }
     // table
@@ -253,9 +271,9 @@ DemFactors read_dem(const Reader& r, const toml::table& d) {
 
 Provenance read_provenance(const Reader& r, const toml::table& p) {
   const std::string name = "[provenance]";
-  r.only_keys(p, name, {"source_file", "material", "modulus", "model", "shift", "objective",
-                        "replicates", "created_by", "note", "err_Gstar_pct", "err_phase_pct",
-                        "err_phase_deg"});
+  r.only_keys(p, name,
+              {"source_file", "material", "modulus", "model", "shift", "objective", "replicates",
+               "created_by", "note", "err_Gstar_pct", "err_phase_pct", "err_phase_deg"});
   Provenance out;
   auto str = [&](const char* key, std::string& dst) {
     if (auto s = r.string(p, key, name)) dst = *s;
@@ -293,11 +311,21 @@ std::string quoted(std::string_view s) {
   std::string out = "\"";
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -325,8 +353,8 @@ MaterialFile parse_material_toml(std::string_view text, const std::string& sourc
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     throw Error(source + ":" + std::to_string(e.source().begin.line) + ":" +
-                std::to_string(e.source().begin.column) + ": TOML syntax: " +
-                std::string(e.description()));
+                std::to_string(e.source().begin.column) +
+                ": TOML syntax: " + std::string(e.description()));
   }
   const Reader r(source);
   r.only_keys(root, "top level:", {"model", "shift", "dem", "provenance"});
@@ -360,8 +388,8 @@ std::string material_toml(const MaterialFile& mf) {
   if (!g.kelvin().empty()) {
     o << "kelvin = [\n";
     for (const auto& k : g.kelvin())
-      o << "  { E_Pa = " << num(k.E_Pa) << ", C_Pa_s = " << num(k.C_Pa_s) << " },  # tau = "
-        << format_value(k.tau_s()) << " s\n";
+      o << "  { E_Pa = " << num(k.E_Pa) << ", C_Pa_s = " << num(k.C_Pa_s)
+        << " },  # tau = " << format_value(k.tau_s()) << " s\n";
     o << "]\n";
   }
   if (mf.vertical && !mf.shift)
@@ -377,7 +405,8 @@ std::string material_toml(const MaterialFile& mf) {
         o << "Ea_J_mol = " << num(s.Ea_J_mol()) << "\n";
         break;
       case ShiftFunction::Kind::table:
-        o << "T_C = " << array(s.table_T_C()) << "\nlog10_aT = " << array(s.table_log10_aT()) << "\n";
+        o << "T_C = " << array(s.table_T_C()) << "\nlog10_aT = " << array(s.table_log10_aT())
+          << "\n";
         break;
       case ShiftFunction::Kind::none:
         break;

@@ -18,8 +18,8 @@ void VerticalShift::validate(const char* what) const {
     require_finite(w + " log10_bT[" + std::to_string(i) + "]", log10_bT[i]);
     if (i > 0 && !(T_C[i] > T_C[i - 1]))
       throw Error(w + ": T_C[" + std::to_string(i) + "] = " + format_value(T_C[i]) +
-                  " must be greater than T_C[" + std::to_string(i - 1) + "] = " +
-                  format_value(T_C[i - 1]));
+                  " must be greater than T_C[" + std::to_string(i - 1) +
+                  "] = " + format_value(T_C[i - 1]));
   }
 }
 

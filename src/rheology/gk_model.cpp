@@ -18,7 +18,8 @@ GKModel::GKModel(std::optional<double> Em_Pa, std::optional<double> Cm_Pa_s,
     require_positive_finite(k + "C_Pa_s", kelvin_[i].C_Pa_s);
   }
   if (!Em_ && !Cm_ && kelvin_.empty())
-    throw Error("a GK model needs at least one element (free spring, free dashpot or Kelvin element)");
+    throw Error(
+        "a GK model needs at least one element (free spring, free dashpot or Kelvin element)");
   if (!Em_ && kelvin_.empty())
     throw Error("a GK model without a free spring needs at least one Kelvin element");
 }
@@ -108,7 +109,10 @@ GKModel GKModel::scaled(double factor) const {
   if (Em) *Em *= factor;
   if (Cm) *Cm *= factor;
   auto k = kelvin_;
-  for (auto& e : k) { e.E_Pa *= factor; e.C_Pa_s *= factor; }
+  for (auto& e : k) {
+    e.E_Pa *= factor;
+    e.C_Pa_s *= factor;
+  }
   return GKModel(Em, Cm, std::move(k));
 }
 

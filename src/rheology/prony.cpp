@@ -35,7 +35,7 @@ namespace {
 // with p between its poles (p = 0 with a free dashpot, p = r_i).
 struct RealAxisCompliance {
   double inv_Em = 0.0;
-  double inv_Cm = 0.0;  // 0 for a solid
+  double inv_Cm = 0.0;        // 0 for a solid
   std::vector<double> rate;   // r_i, ascending, distinct
   std::vector<double> inv_E;  // 1/E_i of the elements merged at that rate
 
@@ -61,7 +61,10 @@ double find_zero(const RealAxisCompliance& f, double lo, double hi) {
   for (int it = 0; it < 400; ++it) {
     const double mid = (lo > 0.0) ? std::sqrt(lo * hi) : 0.5 * hi;
     if (!(mid > lo && mid < hi)) break;
-    if (f.value(mid) < 0.0) lo = mid; else hi = mid;
+    if (f.value(mid) < 0.0)
+      lo = mid;
+    else
+      hi = mid;
   }
   return 0.5 * (lo + hi);
 }

@@ -3,7 +3,6 @@
 
 #include <cstdint>
 #include <cstring>
-
 #include <nlohmann/json.hpp>
 
 #include "vedem/core/error.hpp"
@@ -29,13 +28,21 @@ bool little_endian() {
 }  // namespace
 
 void write_checkpoint_file(const std::string& path, const CheckpointFile& c) {
-  if (!little_endian()) throw Error("checkpoint " + path + ": only little-endian machines are supported");
+  if (!little_endian())
+    throw Error("checkpoint " + path + ": only little-endian machines are supported");
   const TestCheckpoint& s = c.state;
   json h = json::array();
   for (const auto& p : s.history) h.push_back({p.t_s, p.value, p.strain, p.stress_Pa});
-  const json j{{"item", c.item},   {"test", s.test},         {"t_s", s.t_s},     {"next", s.next},
-               {"scheduled", s.scheduled}, {"history", h},  {"ts", s.ts},       {"reaction", s.reaction},
-               {"drive", s.drive}, {"counters", integrator_summary_to_json(s.counters)}};
+  const json j{{"item", c.item},
+               {"test", s.test},
+               {"t_s", s.t_s},
+               {"next", s.next},
+               {"scheduled", s.scheduled},
+               {"history", h},
+               {"ts", s.ts},
+               {"reaction", s.reaction},
+               {"drive", s.drive},
+               {"counters", integrator_summary_to_json(s.counters)}};
   std::string out = std::string(kMagic) + "\n" + j.dump() + "\n";
   const std::uint64_t n = s.y.size();
   const std::size_t head = out.size();
@@ -49,9 +56,11 @@ CheckpointFile read_checkpoint_file(const std::string& path) {
   const std::string text = io::read_text_file(path);
   const std::string magic = std::string(kMagic) + "\n";
   if (text.compare(0, magic.size(), magic) != 0)
-    throw Error("checkpoint " + path + ": not a vedem checkpoint (first line is not \"" + kMagic + "\")");
+    throw Error("checkpoint " + path + ": not a vedem checkpoint (first line is not \"" + kMagic +
+                "\")");
   const std::size_t eol = text.find('\n', magic.size());
-  if (eol == std::string::npos) throw Error("checkpoint " + path + ": truncated (no end to its JSON line)");
+  if (eol == std::string::npos)
+    throw Error("checkpoint " + path + ": truncated (no end to its JSON line)");
   CheckpointFile c;
   try {
     const json j = json::parse(text.substr(magic.size(), eol - magic.size()));
@@ -61,7 +70,9 @@ CheckpointFile read_checkpoint_file(const std::string& path) {
     s.t_s = j.at("t_s").get<double>();
     s.next = j.at("next").get<long>();
     s.scheduled = j.at("scheduled").get<bool>();
-    for (const auto& p : j.at("history")) s.history.push_back({p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>(), p.at(3).get<double>()});
+    for (const auto& p : j.at("history"))
+      s.history.push_back({p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>(),
+                           p.at(3).get<double>()});
     s.ts = j.at("ts").get<std::vector<double>>();
     s.reaction = j.at("reaction").get<std::vector<double>>();
     s.drive = j.at("drive").get<std::vector<double>>();
@@ -74,8 +85,9 @@ CheckpointFile read_checkpoint_file(const std::string& path) {
   if (text.size() < head + 8) throw Error("checkpoint " + path + ": truncated (no state size)");
   std::memcpy(&n, &text[head], 8);
   if (text.size() != head + 8 + 8 * n)
-    throw Error("checkpoint " + path + ": holds " + std::to_string(text.size() - head - 8) + " state bytes, " +
-                std::to_string(8 * n) + " expected for " + std::to_string(n) + " doubles");
+    throw Error("checkpoint " + path + ": holds " + std::to_string(text.size() - head - 8) +
+                " state bytes, " + std::to_string(8 * n) + " expected for " + std::to_string(n) +
+                " doubles");
   c.state.y.resize(n);
   if (n) std::memcpy(c.state.y.data(), &text[head + 8], 8 * n);
   return c;

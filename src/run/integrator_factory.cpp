@@ -15,7 +15,8 @@ IntegratorFactory cvode_factory(const CvodeOptions& options) {
 
 IntegratorFactory cvode_factory(const CvodeOptions& options, double strain) {
   return [options, strain](const DemSystem& s, PlateInput in) {
-    return std::make_unique<CvodeIntegrator>(s, std::move(in), scales_for_plate_test(s, strain, options));
+    return std::make_unique<CvodeIntegrator>(s, std::move(in),
+                                             scales_for_plate_test(s, strain, options));
   };
 }
 
@@ -31,7 +32,8 @@ IntegratorFactory integrator_factory(const IntegratorSpec& spec, double strain) 
       CvodeOptions o;
       o.rtol = spec.rtol;
       o.max_order = spec.max_order;
-      o.linear_solver = spec.linear_solver == LinearSolverKind::klu ? LinearSolver::klu : LinearSolver::condensed;
+      o.linear_solver =
+          spec.linear_solver == LinearSolverKind::klu ? LinearSolver::klu : LinearSolver::condensed;
       o.validate();
       return cvode_factory(o, strain);
     }
@@ -44,8 +46,10 @@ IntegratorFactory integrator_factory(const IntegratorSpec& spec, double strain) 
     case IntegratorKind::frequency:
       break;
   }
-  throw Error("integrator_factory: [integrator] kind = \"frequency\" has no time integrator (the steady state is "
-              "solved for); use kind = \"cvode\" or \"explicit\" for a time-domain run");
+  throw Error(
+      "integrator_factory: [integrator] kind = \"frequency\" has no time integrator (the steady "
+      "state is "
+      "solved for); use kind = \"cvode\" or \"explicit\" for a time-domain run");
 }
 
 }  // namespace vedem

@@ -44,13 +44,16 @@ std::string gnuplot_quote(const std::string& text) {
   return q + "'";
 }
 
-PlotOutcome draw_plots(const std::string& dir, const std::string& script_name, const std::vector<PlotRequest>& plots) {
+PlotOutcome draw_plots(const std::string& dir, const std::string& script_name,
+                       const std::vector<PlotRequest>& plots) {
   const std::filesystem::path d(dir);
   const std::string script_path = (d / script_name).string();
   PlotOutcome out;
   const auto terminal = gnuplot_png_terminal();
   if (!terminal) {
-    out.note = "plots skipped: gnuplot with a png or pngcairo terminal is not installed (apt-get install gnuplot-nox)";
+    out.note =
+        "plots skipped: gnuplot with a png or pngcairo terminal is not installed (apt-get install "
+        "gnuplot-nox)";
     return out;
   }
   std::ostringstream s;
@@ -58,8 +61,8 @@ PlotOutcome draw_plots(const std::string& dir, const std::string& script_name, c
     << "\n# (it draws to <name>.png.tmp; vedem renames each finished plot to <name>.png)\n";
   for (const PlotRequest& p : plots) {
     s << "reset\n"
-      << "set terminal " << *terminal << " size 900,650" << (*terminal == "pngcairo" ? " enhanced font 'sans,11'" : "")
-      << "\n"
+      << "set terminal " << *terminal << " size 900,650"
+      << (*terminal == "pngcairo" ? " enhanced font 'sans,11'" : "") << "\n"
       << "set output " << gnuplot_quote(p.file + ".tmp") << "\n"
       << "set grid\nset key top left box opaque\nset datafile separator ','\n"
       << p.script << "\n"
@@ -72,8 +75,8 @@ PlotOutcome draw_plots(const std::string& dir, const std::string& script_name, c
     return out;
   }
   const std::string log = script_path + ".log";
-  const std::string cmd = "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(script_name) + " >" +
-                          shell_quote(script_name + ".log") + " 2>&1";
+  const std::string cmd = "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(script_name) +
+                          " >" + shell_quote(script_name + ".log") + " 2>&1";
   const int rc = std::system(cmd.c_str());
   std::error_code ec;
   std::string failed;
@@ -94,7 +97,8 @@ PlotOutcome draw_plots(const std::string& dir, const std::string& script_name, c
     std::filesystem::remove(log, ec);
     out.note = std::to_string(out.files.size()) + " plots drawn with gnuplot (" + *terminal + ")";
   } else {
-    out.note = "gnuplot failed for " + failed + " (exit status " + std::to_string(rc) + "; see " + log + ")";
+    out.note = "gnuplot failed for " + failed + " (exit status " + std::to_string(rc) + "; see " +
+               log + ")";
   }
   return out;
 }

@@ -2,13 +2,14 @@
 
 #include <filesystem>
 
-#include "vedem/io/atomic_file.hpp"
 #include "vedem/core/version.hpp"
+#include "vedem/io/atomic_file.hpp"
 
 namespace vedem {
 
-void write_run_summary(const std::string& dir, const std::string& command, const nlohmann::ordered_json& inputs,
-                       const nlohmann::ordered_json& results, double wall_s, const std::vector<std::string>& files) {
+void write_run_summary(const std::string& dir, const std::string& command,
+                       const nlohmann::ordered_json& inputs, const nlohmann::ordered_json& results,
+                       double wall_s, const std::vector<std::string>& files) {
   nlohmann::ordered_json j;
   j["vedem_version"] = kVersion;
   j["command"] = command;

@@ -3,9 +3,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <condition_variable>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <exception>
 #include <mutex>
@@ -61,7 +61,8 @@ ProcessWorld make_world() {
 #else
   if (launched > 1)
     throw Error("vedem was built without MPI but started with " + std::to_string(launched) +
-                " ranks (every rank would run the whole job); rebuild with MPI (libopenmpi-dev) or run one process");
+                " ranks (every rank would run the whole job); rebuild with MPI (libopenmpi-dev) or "
+                "run one process");
 #endif
   return w;
 }
@@ -118,11 +119,14 @@ bool stop_requested_by_root() {
 }
 
 void WorkQueueOptions::validate() const {
-  if (threads < 1 || threads > 4096) throw Error("threads = " + std::to_string(threads) + " must be in [1, 4096]");
+  if (threads < 1 || threads > 4096)
+    throw Error("threads = " + std::to_string(threads) + " must be in [1, 4096]");
 }
 
-void run_work_items(const std::vector<std::size_t>& order, const std::function<std::string(std::size_t)>& work,
-                    const std::function<void(std::size_t, const std::string&)>& done, const WorkQueueOptions& opt) {
+void run_work_items(const std::vector<std::size_t>& order,
+                    const std::function<std::string(std::size_t)>& work,
+                    const std::function<void(std::size_t, const std::string&)>& done,
+                    const WorkQueueOptions& opt) {
   opt.validate();
   const ProcessWorld& world = process_world();
   auto stopping = [&] { return opt.stop_requested && opt.stop_requested(); };
@@ -159,7 +163,8 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
   // Rank 0: hand-out under one lock, shared by the local threads and the other ranks.
   std::mutex hand_m;
   std::size_t next = 0;
-  std::exception_ptr failure;  // from done(): no more hand-outs, the running items end, then rethrown
+  std::exception_ptr
+      failure;  // from done(): no more hand-outs, the running items end, then rethrown
   auto hand_out = [&](std::size_t* item) {
     std::lock_guard<std::mutex> g(hand_m);
     if (next >= order.size() || stopping() || failure) return false;
@@ -216,7 +221,8 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
       // Stop requested here: ask the items running on the other ranks to stop too (they may not
       // have seen the signal: it was sent to this process only).
       for (int r = 1; r < world.size; ++r)
-        if (!told_stop[static_cast<std::size_t>(r)]) MPI_Send(nullptr, 0, MPI_CHAR, r, kHalt, MPI_COMM_WORLD);
+        if (!told_stop[static_cast<std::size_t>(r)])
+          MPI_Send(nullptr, 0, MPI_CHAR, r, kHalt, MPI_COMM_WORLD);
       halt_sent = true;
     }
     if (world.mpi && remote_running > 0) {
@@ -228,8 +234,8 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
         int bytes = 0;
         MPI_Get_count(&st, MPI_CHAR, &bytes);
         std::string msg(static_cast<std::size_t>(bytes), '\0');
-        MPI_Recv(bytes ? &msg[0] : nullptr, bytes, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD,
-                 MPI_STATUS_IGNORE);
+        MPI_Recv(bytes ? &msg[0] : nullptr, bytes, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG,
+                 MPI_COMM_WORLD, MPI_STATUS_IGNORE);
         if (st.MPI_TAG == kResult) {
           long long index = 0;
           std::memcpy(&index, msg.data(), 8);
@@ -250,8 +256,9 @@ void run_work_items(const std::vector<std::size_t>& order, const std::function<s
 #endif
     if (!busy) {
       std::unique_lock<std::mutex> g(pool.m);
-      pool.cv.wait_for(g, std::chrono::milliseconds(world.mpi ? 1 : 50),
-                       [&] { return !pool.results.empty() || (!world.mpi && running_threads == 0); });
+      pool.cv.wait_for(g, std::chrono::milliseconds(world.mpi ? 1 : 50), [&] {
+        return !pool.results.empty() || (!world.mpi && running_threads == 0);
+      });
     }
   }
   for (auto& t : threads) t.join();

@@ -12,11 +12,12 @@ namespace vedem {
 
 namespace {
 
-BondMaterial bond_material(const ContactLawSpec& law, std::optional<double> T_C, const std::string& what) {
+BondMaterial bond_material(const ContactLawSpec& law, std::optional<double> T_C,
+                           const std::string& what) {
   if (!law.normal.data)
     throw Error(what + ": material file \"" + law.normal.file + "\" was not loaded");
-  BondMaterial b{material_at_temperature(*law.normal.data, T_C, "[test] temp_C").model, std::nullopt,
-                 law.delta, law.alpha};
+  BondMaterial b{material_at_temperature(*law.normal.data, T_C, "[test] temp_C").model,
+                 std::nullopt, law.delta, law.alpha};
   b.friction_mu = law.friction_mu;
   b.slip_time_s = law.slip_time_s;
   if (law.tangential) {
@@ -36,7 +37,8 @@ std::string joined(const std::vector<std::string>& v) {
 }  // namespace
 
 double specimen_density(const SpecimenSpec& spec) {
-  return spec.kind == SpecimenSpec::Kind::cubic ? spec.cubic.density_kg_m3 : spec.random.density_kg_m3;
+  return spec.kind == SpecimenSpec::Kind::cubic ? spec.cubic.density_kg_m3
+                                                : spec.random.density_kg_m3;
 }
 
 void assign_scenario_phases(Specimen& specimen, const std::vector<PhaseSpec>& phases) {
@@ -104,12 +106,13 @@ BondMaterials make_bond_materials(const Scenario& s, const Specimen& specimen) {
   auto index = [&](const std::string& name) {
     for (std::size_t i = 0; i < names.size(); ++i)
       if (names[i] == name) return static_cast<int>(i);
-    throw Error(s.source + ": [[material.pairs]] phase \"" + name + "\" is not a phase of the specimen (" +
-                joined(names) + ")");
+    throw Error(s.source + ": [[material.pairs]] phase \"" + name +
+                "\" is not a phase of the specimen (" + joined(names) + ")");
   };
   for (const auto& p : s.material.pairs)
     m.set(index(p.phase_a), index(p.phase_b),
-          bond_material(p.law, s.test.temp_C, s.source + ": [[material.pairs]] " + p.phase_a + "-" + p.phase_b));
+          bond_material(p.law, s.test.temp_C,
+                        s.source + ": [[material.pairs]] " + p.phase_a + "-" + p.phase_b));
   return m;
 }
 
@@ -118,7 +121,8 @@ SystemOptions make_system_options(const Scenario& s) {
   o.mode = s.test.mode;
   o.drive = s.test.kind == TestKind::creep ? PlateDrive::loaded : PlateDrive::prescribed;
   o.plates = s.plates.contact;
-  if (o.plates == PlateBonding::elastic) o.wall = WallLaw{s.plates.wall_E_Pa, s.plates.wall_delta, s.plates.wall_alpha};
+  if (o.plates == PlateBonding::elastic)
+    o.wall = WallLaw{s.plates.wall_E_Pa, s.plates.wall_delta, s.plates.wall_alpha};
   o.mass_scale = s.integrator.mass_scale;
   o.density_kg_m3 = specimen_density(s.specimen);
   return o;

@@ -15,7 +15,8 @@ MaterialAtTemperature material_at_temperature(const io::MaterialFile& material,
   if (!std::isfinite(T) || !(T > -kZeroCelsius_K))
     throw Error(head + "must be a finite temperature above absolute zero (-273.15 C)");
   if (!material.shift)
-    throw Error(head + "cannot be used: the material has no [shift] table, so its model holds only "
+    throw Error(head +
+                "cannot be used: the material has no [shift] table, so its model holds only "
                 "at the temperature it was fitted at (add [shift] kind = \"none\", Tref_C = <that "
                 "temperature>, or a wlf/arrhenius/table shift)");
   const ShiftFunction& shift = *material.shift;
@@ -31,7 +32,8 @@ MaterialAtTemperature material_at_temperature(const io::MaterialFile& material,
     throw Error(head + "is outside the material's shift function: " + e.what());
   }
   if (!(aT > 0.0) || !std::isfinite(aT))
-    throw Error(head + "gives a shift factor aT = " + format_value(aT) + "; it must be positive and finite");
+    throw Error(head + "gives a shift factor aT = " + format_value(aT) +
+                "; it must be positive and finite");
   if (!(bT > 0.0) || !std::isfinite(bT))
     throw Error(head + "gives a vertical shift factor bT = " + format_value(bT) +
                 "; it must be positive and finite");
@@ -41,9 +43,10 @@ MaterialAtTemperature material_at_temperature(const io::MaterialFile& material,
   if (shift.kind() == ShiftFunction::Kind::table && !shift.table_T_C().empty()) {
     const double lo = shift.table_T_C().front(), hi = shift.table_T_C().back();
     if (T < lo || T > hi)
-      out.warnings.push_back(head + "lies outside the temperatures of the material's table shift (" +
-                             format_value(lo) + " to " + format_value(hi) + " C): log10 aT = " +
-                             format_value(std::log10(aT)) +
+      out.warnings.push_back(head +
+                             "lies outside the temperatures of the material's table shift (" +
+                             format_value(lo) + " to " + format_value(hi) +
+                             " C): log10 aT = " + format_value(std::log10(aT)) +
                              " is extrapolated linearly from the end segment, and the law there is "
                              "a guess");
   }

@@ -5,14 +5,14 @@
 // make every message start with "<file>:<line>: " and name the table, the key and the value.
 #include "vedem/scenario/scenario.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <set>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
@@ -118,8 +118,9 @@ class Reader {
   }
 
   double positive(const Table& t, const std::string& key, double fallback) const {
-    return number(t, key, fallback, [](double x) { return x > 0.0 && std::isfinite(x); },
-                  "positive and finite");
+    return number(
+        t, key, fallback, [](double x) { return x > 0.0 && std::isfinite(x); },
+        "positive and finite");
   }
 
   std::optional<std::int64_t> integer(const Table& t, const std::string& key) const {
@@ -134,8 +135,9 @@ class Reader {
     const auto v = integer(t, key);
     if (!v) return fallback;
     if (*v < lo || *v > hi)
-      fail(t, key, key + " = " + std::to_string(*v) + " must be an integer in [" +
-                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      fail(t, key,
+           key + " = " + std::to_string(*v) + " must be an integer in [" + std::to_string(lo) +
+               ", " + std::to_string(hi) + "]");
     return *v;
   }
 
@@ -160,8 +162,9 @@ class Reader {
   }
 
   // One of `choices` (the first is the default when absent, unless `required`).
-  std::string choice(const Table& t, const std::string& key, const std::vector<std::string>& choices,
-                     bool required, const std::string& what) const {
+  std::string choice(const Table& t, const std::string& key,
+                     const std::vector<std::string>& choices, bool required,
+                     const std::string& what) const {
     const auto s = string(t, key);
     if (!s) {
       if (required)
@@ -191,7 +194,8 @@ class Reader {
     for (std::size_t i = 0; i < a.size(); ++i) {
       const toml::node& e = *a.get(i);
       const std::string item = t.name + " " + key + "[" + std::to_string(i) + "] = ";
-      if (!e.is_number() || !e.value<double>()) throw Error(at(&e) + item + show(e) + " must be a number");
+      if (!e.is_number() || !e.value<double>())
+        throw Error(at(&e) + item + show(e) + " must be a number");
       const double v = *e.value<double>();
       if (!ok(v)) throw Error(at(&e) + item + format_value(v) + " must be " + rule);
       out.push_back(v);
@@ -200,13 +204,14 @@ class Reader {
   }
 
   // The array of tables `key` ([[parent.key]]); empty when absent.
-  std::vector<Table> tables(const Table& parent, const std::string& key, const std::string& name) const {
+  std::vector<Table> tables(const Table& parent, const std::string& key,
+                            const std::string& name) const {
     std::vector<Table> out;
     const toml::node* n = parent.node->get(key);
     if (!n) return out;
     if (!n->is_array_of_tables())
-      throw Error(at(n) + parent.name + " " + key + " = " + show(*n) + " must be an array of tables ([[" +
-                  name + "]])");
+      throw Error(at(n) + parent.name + " " + key + " = " + show(*n) +
+                  " must be an array of tables ([[" + name + "]])");
     const toml::array& a = *n->as_array();
     for (std::size_t i = 0; i < a.size(); ++i)
       out.push_back(Table{a.get(i)->as_table(), "[[" + name + "]] #" + std::to_string(i + 1)});
@@ -230,16 +235,25 @@ std::string resolve(const std::string& base_dir, const std::string& file) {
 
 SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& base_dir) {
   SpecimenSpec s;
-  if (!t.node) throw Error(r.source() + ": [specimen] table is required (kind = \"cubic\" | \"random\")");
+  if (!t.node)
+    throw Error(r.source() + ": [specimen] table is required (kind = \"cubic\" | \"random\")");
   const std::string kind = r.choice(t, "kind", {"cubic", "random"}, true, "the specimen generator");
   s.kind = kind == "cubic" ? SpecimenSpec::Kind::cubic : SpecimenSpec::Kind::random;
 
-  const std::vector<std::string> common{"kind", "file", "diameter_m", "height_m", "density_kg_m3", "phases"};
+  const std::vector<std::string> common{"kind",     "file",          "diameter_m",
+                                        "height_m", "density_kg_m3", "phases"};
   const std::vector<std::string> cubic_keys{"radius_m", "area", "mass_basis"};
-  const std::vector<std::string> random_keys{"particles",        "diameter_min_m",       "diameter_max_m",
-                                             "radius_min_m",     "radius_max_m",         "seed",
-                                             "seeds",            "packing_fraction",     "max_overlap_fraction",
-                                             "expansion_stages", "max_relaxation_iterations",
+  const std::vector<std::string> random_keys{"particles",
+                                             "diameter_min_m",
+                                             "diameter_max_m",
+                                             "radius_min_m",
+                                             "radius_max_m",
+                                             "seed",
+                                             "seeds",
+                                             "packing_fraction",
+                                             "max_overlap_fraction",
+                                             "expansion_stages",
+                                             "max_relaxation_iterations",
                                              "max_placement_attempts"};
   std::vector<std::string> known = common, used = common;
   known.insert(known.end(), cubic_keys.begin(), cubic_keys.end());
@@ -264,12 +278,13 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
                        ? CubicArrayOptions::MassBasis::sphere
                        : CubicArrayOptions::MassBasis::cell;
     if (c.height_m < 2.0 * c.radius_m)
-      r.fail(t, "height_m", "height_m = " + format_value(c.height_m) +
-                                " must be at least 2 radius_m = " + format_value(2.0 * c.radius_m) +
-                                " (one layer of spheres)");
+      r.fail(t, "height_m",
+             "height_m = " + format_value(c.height_m) + " must be at least 2 radius_m = " +
+                 format_value(2.0 * c.radius_m) + " (one layer of spheres)");
     if (c.diameter_m < 2.0 * c.radius_m)
-      r.fail(t, "diameter_m", "diameter_m = " + format_value(c.diameter_m) +
-                                  " must be at least 2 radius_m = " + format_value(2.0 * c.radius_m));
+      r.fail(t, "diameter_m",
+             "diameter_m = " + format_value(c.diameter_m) +
+                 " must be at least 2 radius_m = " + format_value(2.0 * c.radius_m));
     try {
       c.validate();
     } catch (const Error& e) {
@@ -298,19 +313,24 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
       p.diameter_max_m = r.positive(t, hi_key, p.diameter_max_m);
     }
     if (p.diameter_min_m > p.diameter_max_m)
-      r.fail(t, lo_key, lo_key + " = " + format_value(by_radius ? p.diameter_min_m / 2 : p.diameter_min_m) +
-                            " must not exceed " + hi_key + " = " +
-                            format_value(by_radius ? p.diameter_max_m / 2 : p.diameter_max_m));
-    p.seed = static_cast<unsigned>(r.integer(t, "seed", p.seed, 0, std::numeric_limits<unsigned>::max()));
+      r.fail(t, lo_key,
+             lo_key + " = " + format_value(by_radius ? p.diameter_min_m / 2 : p.diameter_min_m) +
+                 " must not exceed " + hi_key + " = " +
+                 format_value(by_radius ? p.diameter_max_m / 2 : p.diameter_max_m));
+    p.seed = static_cast<unsigned>(
+        r.integer(t, "seed", p.seed, 0, std::numeric_limits<unsigned>::max()));
     if (const toml::node* n = t.node->get("seeds")) {
       // An ensemble: the same test on one specimen per seed (scenario.hpp).
       if (t.node->get("seed"))
-        r.fail(t, "seeds", "gives both seed and seeds = " + Reader::show(*n) + "; give one of them");
+        r.fail(t, "seeds",
+               "gives both seed and seeds = " + Reader::show(*n) + "; give one of them");
       if (!s.file.empty())
-        r.fail(t, "seeds", "seeds = " + Reader::show(*n) + " is not used with file = \"" + s.file +
-                               "\" (a specimen read from a file has no seed); remove one of them");
+        r.fail(t, "seeds",
+               "seeds = " + Reader::show(*n) + " is not used with file = \"" + s.file +
+                   "\" (a specimen read from a file has no seed); remove one of them");
       if (!n->is_array() || n->as_array()->empty())
-        r.fail(t, "seeds", "seeds = " + Reader::show(*n) + " must be a non-empty array of integers");
+        r.fail(t, "seeds",
+               "seeds = " + Reader::show(*n) + " must be a non-empty array of integers");
       const toml::array& a = *n->as_array();
       for (std::size_t i = 0; i < a.size(); ++i) {
         const toml::node& e = *a.get(i);
@@ -321,16 +341,20 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
           throw Error(r.at(&e) + item + " must be an integer in [0, " +
                       std::to_string(std::numeric_limits<unsigned>::max()) + "]");
         if (std::find(s.seeds.begin(), s.seeds.end(), static_cast<unsigned>(v)) != s.seeds.end())
-          throw Error(r.at(&e) + item + " repeats an earlier seed; each specimen seed may be given once");
+          throw Error(r.at(&e) + item +
+                      " repeats an earlier seed; each specimen seed may be given once");
         s.seeds.push_back(static_cast<unsigned>(v));
       }
       p.seed = s.seeds.front();
     }
-    p.packing_fraction = r.number(t, "packing_fraction", p.packing_fraction,
-                                  [](double x) { return x > 0.0 && x <= 0.64; }, "in (0, 0.64]");
-    p.max_overlap_fraction = r.number(t, "max_overlap_fraction", p.max_overlap_fraction,
-                                      [](double x) { return x > 0.0 && x < 0.5; }, "in (0, 0.5)");
-    p.expansion_stages = static_cast<int>(r.integer(t, "expansion_stages", p.expansion_stages, 1, 1000));
+    p.packing_fraction = r.number(
+        t, "packing_fraction", p.packing_fraction, [](double x) { return x > 0.0 && x <= 0.64; },
+        "in (0, 0.64]");
+    p.max_overlap_fraction = r.number(
+        t, "max_overlap_fraction", p.max_overlap_fraction,
+        [](double x) { return x > 0.0 && x < 0.5; }, "in (0, 0.5)");
+    p.expansion_stages =
+        static_cast<int>(r.integer(t, "expansion_stages", p.expansion_stages, 1, 1000));
     // The packing's iteration caps, which its failure messages advise raising.
     p.max_relaxation_iterations = static_cast<int>(
         r.integer(t, "max_relaxation_iterations", p.max_relaxation_iterations, 1, 1000000000));
@@ -353,28 +377,35 @@ SpecimenSpec read_specimen(const Reader& r, const Table& t, const std::string& b
     ph.name = r.nonempty_string(pt, "name");
     if (ph.name.empty()) r.missing(pt, "name", "the phase's name, used by [[material.pairs]]");
     if (ph.name == "mastic")
-      r.fail(pt, "name", "name = \"mastic\" is the matrix phase (phase 0, the particles no phase takes); "
-                         "give the other phases other names");
+      r.fail(pt, "name",
+             "name = \"mastic\" is the matrix phase (phase 0, the particles no phase takes); "
+             "give the other phases other names");
     for (const auto& other : s.phases)
       if (other.name == ph.name)
-        r.fail(pt, "name", "name = \"" + ph.name + "\" is used by an earlier phase; names must be unique");
+        r.fail(pt, "name",
+               "name = \"" + ph.name + "\" is used by an earlier phase; names must be unique");
     if (!pt.node->get("volume_fraction"))
       r.missing(pt, "volume_fraction", "the phase's share of the specimen volume, in (0, 1)");
-    ph.volume_fraction = r.number(pt, "volume_fraction", 0.0, [](double x) { return x > 0.0 && x < 1.0; },
-                                  "in (0, 1)");
+    ph.volume_fraction = r.number(
+        pt, "volume_fraction", 0.0, [](double x) { return x > 0.0 && x < 1.0; }, "in (0, 1)");
     if (ph.name.find_first_of(" \t\r\n") != std::string::npos)
-      r.fail(pt, "name", "name = \"" + ph.name + "\" must not contain whitespace (specimen files store it as one word)");
+      r.fail(pt, "name",
+             "name = \"" + ph.name +
+                 "\" must not contain whitespace (specimen files store it as one word)");
     // One shuffled particle list serves every phase, so the phases share one seed.
     const unsigned first = s.phases.empty() ? 1u : s.phases.front().seed;
-    ph.seed = static_cast<unsigned>(r.integer(pt, "seed", first, 0, std::numeric_limits<unsigned>::max()));
+    ph.seed = static_cast<unsigned>(
+        r.integer(pt, "seed", first, 0, std::numeric_limits<unsigned>::max()));
     if (!s.phases.empty() && ph.seed != first)
-      r.fail(pt, "seed", "seed = " + std::to_string(ph.seed) + " must equal the first phase's seed = " +
-                             std::to_string(first) + " (the phases are drawn from one shuffled particle list)");
+      r.fail(pt, "seed",
+             "seed = " + std::to_string(ph.seed) + " must equal the first phase's seed = " +
+                 std::to_string(first) + " (the phases are drawn from one shuffled particle list)");
     total += ph.volume_fraction;
     if (!(total < 1.0))
-      r.fail(pt, "volume_fraction", "volume_fraction = " + format_value(ph.volume_fraction) +
-                                        " brings the phases' total to " + format_value(total) +
-                                        "; it must stay below 1 (the rest is \"mastic\")");
+      r.fail(pt, "volume_fraction",
+             "volume_fraction = " + format_value(ph.volume_fraction) +
+                 " brings the phases' total to " + format_value(total) +
+                 "; it must stay below 1 (the rest is \"mastic\")");
     s.phases.push_back(ph);
   }
   return s;
@@ -388,15 +419,17 @@ ContactLawSpec read_law(const Reader& r, const Table& t, const std::string& base
                         const ContactLawSpec* inherit) {
   ContactLawSpec law;
   law.normal.file = r.nonempty_string(t, "file");
-  if (law.normal.file.empty()) r.missing(t, "file", "a material file, relative to the scenario's directory");
+  if (law.normal.file.empty())
+    r.missing(t, "file", "a material file, relative to the scenario's directory");
   law.normal.path = resolve(base_dir, law.normal.file);
   const std::string tf = r.nonempty_string(t, "tangential_file");
   if (!tf.empty()) {
     law.tangential = MaterialRef{tf, resolve(base_dir, tf), std::nullopt};
     if (t.node->get("alpha"))
-      r.fail(t, "alpha", "alpha = " + Reader::show(*t.node->get("alpha")) +
-                             " is not used with tangential_file (Model I: the tangential law is its own); "
-                             "remove one of them");
+      r.fail(t, "alpha",
+             "alpha = " + Reader::show(*t.node->get("alpha")) +
+                 " is not used with tangential_file (Model I: the tangential law is its own); "
+                 "remove one of them");
   }
   if (t.node->get("delta")) {
     law.delta = r.positive(t, "delta", 1.0);
@@ -412,14 +445,17 @@ ContactLawSpec read_law(const Reader& r, const Table& t, const std::string& base
     law.alpha = inherit->alpha;
     law.alpha_source = "inherited";
   }
-  // Coulomb friction of these bonds: each table its own (not inherited, so a pair can be frictionless).
+  // Coulomb friction of these bonds: each table its own (not inherited, so a pair can be
+  // frictionless).
   if (t.node->get("friction_mu"))
-    law.friction_mu = r.number(t, "friction_mu", 0.0, [](double x) { return x >= 0.0 && std::isfinite(x); },
-                               "non-negative and finite (a Coulomb coefficient)");
+    law.friction_mu = r.number(
+        t, "friction_mu", 0.0, [](double x) { return x >= 0.0 && std::isfinite(x); },
+        "non-negative and finite (a Coulomb coefficient)");
   if (t.node->get("slip_time_s")) {
     if (!law.friction_mu)
-      r.fail(t, "slip_time_s", "slip_time_s = " + Reader::show(*t.node->get("slip_time_s")) +
-                                   " is set but friction_mu is not: the slip time only acts with friction");
+      r.fail(t, "slip_time_s",
+             "slip_time_s = " + Reader::show(*t.node->get("slip_time_s")) +
+                 " is set but friction_mu is not: the slip time only acts with friction");
     law.slip_time_s = r.positive(t, "slip_time_s", 0.0);
   }
   return law;
@@ -427,26 +463,32 @@ ContactLawSpec read_law(const Reader& r, const Table& t, const std::string& base
 
 MaterialSpec read_material(const Reader& r, const Table& t, const std::string& base_dir,
                            const std::vector<std::string>& phase_names) {
-  if (!t.node) throw Error(r.source() + ": [material] table is required (file = \"<material>.toml\")");
-  r.check_keys(t, {"file", "delta", "alpha", "tangential_file", "friction_mu", "slip_time_s", "pairs"});
+  if (!t.node)
+    throw Error(r.source() + ": [material] table is required (file = \"<material>.toml\")");
+  r.check_keys(
+      t, {"file", "delta", "alpha", "tangential_file", "friction_mu", "slip_time_s", "pairs"});
   MaterialSpec m;
   m.law = read_law(r, t, base_dir, nullptr);
   const auto pairs = r.tables(t, "pairs", "material.pairs");
   for (const Table& pt : pairs) {
-    r.check_keys(pt, {"phase_a", "phase_b", "file", "delta", "alpha", "tangential_file", "friction_mu", "slip_time_s"});
+    r.check_keys(pt, {"phase_a", "phase_b", "file", "delta", "alpha", "tangential_file",
+                      "friction_mu", "slip_time_s"});
     PairSpec p;
     for (const char* key : {"phase_a", "phase_b"}) {
       const std::string name = r.nonempty_string(pt, key);
       if (name.empty()) r.missing(pt, key, "a phase name: " + join(phase_names, " | "));
       if (std::find(phase_names.begin(), phase_names.end(), name) == phase_names.end())
-        r.fail(pt, key, std::string(key) + " = \"" + name + "\" must name a phase of the specimen (" +
-                            join(phase_names, ", ") + ")");
+        r.fail(pt, key,
+               std::string(key) + " = \"" + name + "\" must name a phase of the specimen (" +
+                   join(phase_names, ", ") + ")");
       (std::string(key) == "phase_a" ? p.phase_a : p.phase_b) = name;
     }
     for (const auto& q : m.pairs)
-      if ((q.phase_a == p.phase_a && q.phase_b == p.phase_b) || (q.phase_a == p.phase_b && q.phase_b == p.phase_a))
-        r.fail(pt, "phase_b", "phase_a = \"" + p.phase_a + "\", phase_b = \"" + p.phase_b +
-                                  "\" repeats an earlier pair; each phase pair may be given once");
+      if ((q.phase_a == p.phase_a && q.phase_b == p.phase_b) ||
+          (q.phase_a == p.phase_b && q.phase_b == p.phase_a))
+        r.fail(pt, "phase_b",
+               "phase_a = \"" + p.phase_a + "\", phase_b = \"" + p.phase_b +
+                   "\" repeats an earlier pair; each phase pair may be given once");
     p.law = read_law(r, pt, base_dir, &m.law);
     m.pairs.push_back(p);
   }
@@ -456,12 +498,25 @@ MaterialSpec read_material(const Reader& r, const Table& t, const std::string& b
 // ---------------------------------------------------------------- [test]
 
 TestSpec read_test(const Reader& r, const Table& t) {
-  if (!t.node) throw Error(r.source() + ": [test] table is required (kind = \"dsr\" | \"uniaxial\" | \"creep\" | \"relaxation\")");
+  if (!t.node)
+    throw Error(
+        r.source() +
+        ": [test] table is required (kind = \"dsr\" | \"uniaxial\" | \"creep\" | \"relaxation\")");
   TestSpec s;
-  const std::string kind = r.choice(t, "kind", {"dsr", "uniaxial", "creep", "relaxation"}, true, "the test");
-  const std::vector<std::string> known{"kind",     "temp_C",    "freq_Hz",    "strain",         "cycles",
-                                       "ramp_cycles", "samples_per_cycle", "stress_Pa", "duration_s",
-                                       "output_times_s", "mode", "temperatures_C"};
+  const std::string kind =
+      r.choice(t, "kind", {"dsr", "uniaxial", "creep", "relaxation"}, true, "the test");
+  const std::vector<std::string> known{"kind",
+                                       "temp_C",
+                                       "freq_Hz",
+                                       "strain",
+                                       "cycles",
+                                       "ramp_cycles",
+                                       "samples_per_cycle",
+                                       "stress_Pa",
+                                       "duration_s",
+                                       "output_times_s",
+                                       "mode",
+                                       "temperatures_C"};
   std::vector<std::string> used{"kind", "temp_C", "temperatures_C"};
   if (kind == "dsr" || kind == "uniaxial") {
     s.kind = kind == "dsr" ? TestKind::dsr : TestKind::uniaxial;
@@ -478,33 +533,39 @@ TestSpec read_test(const Reader& r, const Table& t) {
 
   if (const auto T = r.number(t, "temp_C")) {
     if (!std::isfinite(*T) || !(*T > -kZeroCelsius_K))
-      r.fail(t, "temp_C", "temp_C = " + format_value(*T) + " must be finite and above -273.15 (absolute zero)");
+      r.fail(t, "temp_C",
+             "temp_C = " + format_value(*T) + " must be finite and above -273.15 (absolute zero)");
     s.temp_C = *T;
   }
   // Several test temperatures: work items per temperature (instead of one temp_C).
   const auto above_zero = [](double x) { return std::isfinite(x) && x > -kZeroCelsius_K; };
-  if (auto Ts = r.numbers(t, "temperatures_C", above_zero, "finite and above -273.15 (absolute zero)")) {
+  if (auto Ts =
+          r.numbers(t, "temperatures_C", above_zero, "finite and above -273.15 (absolute zero)")) {
     if (s.temp_C)
-      r.fail(t, "temperatures_C", "gives both temp_C and temperatures_C: give one test temperature (temp_C) or a list "
-                                  "of them (temperatures_C), not both");
+      r.fail(t, "temperatures_C",
+             "gives both temp_C and temperatures_C: give one test temperature (temp_C) or a list "
+             "of them (temperatures_C), not both");
     const toml::array& a = *t.node->get("temperatures_C")->as_array();
     for (std::size_t i = 0; i < Ts->size(); ++i)
       for (std::size_t k = 0; k < i; ++k)
         if ((*Ts)[i] == (*Ts)[k])
-          throw Error(r.at(a.get(i)) + t.name + " temperatures_C[" + std::to_string(i) + "] = " +
-                      format_value((*Ts)[i]) + " repeats temperatures_C[" + std::to_string(k) + "]");
+          throw Error(r.at(a.get(i)) + t.name + " temperatures_C[" + std::to_string(i) +
+                      "] = " + format_value((*Ts)[i]) + " repeats temperatures_C[" +
+                      std::to_string(k) + "]");
     s.temperatures_C = *Ts;
     s.temp_C = Ts->front();
   }
-  s.strain = r.number(t, "strain", s.strain, [](double x) { return x > 0.0 && x <= 0.1; },
-                      "in (0, 0.1] (a small-strain model)");
+  s.strain = r.number(
+      t, "strain", s.strain, [](double x) { return x > 0.0 && x <= 0.1; },
+      "in (0, 0.1] (a small-strain model)");
   if (s.kind == TestKind::dsr || s.kind == TestKind::uniaxial) {
     auto f = r.numbers(t, "freq_Hz", positive_finite, "positive and finite (Hz)");
     if (!f) r.missing(t, "freq_Hz", "an array of frequencies in Hz, e.g. freq_Hz = [1.0, 10.0]");
     s.freq_Hz = *f;
     s.cycles = static_cast<int>(r.integer(t, "cycles", s.cycles, 1, 100000));
     s.ramp_cycles = static_cast<int>(r.integer(t, "ramp_cycles", s.ramp_cycles, 0, 100000));
-    s.samples_per_cycle = static_cast<int>(r.integer(t, "samples_per_cycle", s.samples_per_cycle, 8, 1000000));
+    s.samples_per_cycle =
+        static_cast<int>(r.integer(t, "samples_per_cycle", s.samples_per_cycle, 8, 1000000));
   } else {
     if (s.kind == TestKind::creep) {
       if (!t.node->get("stress_Pa")) r.missing(t, "stress_Pa", "the constant stress held, Pa");
@@ -512,17 +573,21 @@ TestSpec read_test(const Reader& r, const Table& t) {
     }
     if (!t.node->get("duration_s")) r.missing(t, "duration_s", "how long the load is held, s");
     s.duration_s = r.positive(t, "duration_s", 0.0);
-    s.mode = r.choice(t, "mode", {"torsion", "axial"}, false, "plate motion") == "torsion" ? PlateMode::torsion
-                                                                                          : PlateMode::axial;
+    s.mode = r.choice(t, "mode", {"torsion", "axial"}, false, "plate motion") == "torsion"
+                 ? PlateMode::torsion
+                 : PlateMode::axial;
     if (auto times = r.numbers(t, "output_times_s", positive_finite, "positive and finite (s)")) {
       const toml::array& a = *t.node->get("output_times_s")->as_array();
       for (std::size_t i = 0; i < times->size(); ++i) {
-        const std::string item = t.name + " output_times_s[" + std::to_string(i) + "] = " + format_value((*times)[i]);
+        const std::string item =
+            t.name + " output_times_s[" + std::to_string(i) + "] = " + format_value((*times)[i]);
         if (i > 0 && !((*times)[i] > (*times)[i - 1]))
-          throw Error(r.at(a.get(i)) + item + " must be greater than output_times_s[" + std::to_string(i - 1) +
-                      "] = " + format_value((*times)[i - 1]) + " (increasing times)");
+          throw Error(r.at(a.get(i)) + item + " must be greater than output_times_s[" +
+                      std::to_string(i - 1) + "] = " + format_value((*times)[i - 1]) +
+                      " (increasing times)");
         if ((*times)[i] > *s.duration_s)
-          throw Error(r.at(a.get(i)) + item + " must not exceed duration_s = " + format_value(*s.duration_s));
+          throw Error(r.at(a.get(i)) + item +
+                      " must not exceed duration_s = " + format_value(*s.duration_s));
       }
       s.output_times_s = *times;
       s.output_times_default = false;
@@ -538,7 +603,8 @@ TestSpec read_test(const Reader& r, const Table& t) {
 PlatesSpec read_plates(const Reader& r, const Table& t) {
   PlatesSpec p;
   if (!t.node) return p;
-  const std::string contact = r.choice(t, "contact", {"rigid", "elastic"}, false, "particle-plate contacts");
+  const std::string contact =
+      r.choice(t, "contact", {"rigid", "elastic"}, false, "particle-plate contacts");
   const std::vector<std::string> known{"contact", "wall_E_Pa", "wall_delta", "wall_alpha"};
   if (contact == "rigid") {
     r.check_keys(t, known, {"contact"}, "contact = \"rigid\"");
@@ -557,12 +623,14 @@ PlatesSpec read_plates(const Reader& r, const Table& t) {
 IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& test) {
   IntegratorSpec s;
   // Creep and relaxation start with a step load that leaves the lightly damped inertial modes
-  // ringing; BDF above order 2 is unstable for them (docs/DESIGN.md section 2; measured: order 5 takes
-  // steps of 4e-8 s after the ramp, order 2 finishes the 1e4 s creep case in ~2000 steps).
+  // ringing; BDF above order 2 is unstable for them (docs/DESIGN.md section 2; measured: order 5
+  // takes steps of 4e-8 s after the ramp, order 2 finishes the 1e4 s creep case in ~2000 steps).
   if (test.kind == TestKind::creep || test.kind == TestKind::relaxation) s.max_order = 2;
   if (!t.node) return s;
-  const std::string kind = r.choice(t, "kind", {"cvode", "explicit", "frequency"}, false, "the integrator");
-  const std::vector<std::string> known{"kind", "rtol", "inertia", "mass_scale", "linear_solver", "max_order", "safety"};
+  const std::string kind =
+      r.choice(t, "kind", {"cvode", "explicit", "frequency"}, false, "the integrator");
+  const std::vector<std::string> known{"kind",          "rtol",      "inertia", "mass_scale",
+                                       "linear_solver", "max_order", "safety"};
   std::vector<std::string> used{"kind", "inertia", "mass_scale"};
   if (kind == "cvode") {
     s.kind = IntegratorKind::cvode;
@@ -574,20 +642,27 @@ IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& 
     s.kind = IntegratorKind::frequency;
   }
   r.check_keys(t, known, used, "kind = \"" + kind + "\"");
-  s.rtol = r.number(t, "rtol", s.rtol, [](double x) { return x > 0.0 && x <= 1e-2; }, "in (0, 1e-2]");
+  s.rtol = r.number(
+      t, "rtol", s.rtol, [](double x) { return x > 0.0 && x <= 1e-2; }, "in (0, 1e-2]");
   s.inertia = r.boolean(t, "inertia", s.inertia);
   s.mass_scale = r.positive(t, "mass_scale", s.mass_scale);
-  s.linear_solver = r.choice(t, "linear_solver", {"klu", "condensed"}, false, "linear solver") == "klu"
-                        ? LinearSolverKind::klu
-                        : LinearSolverKind::condensed;
+  s.linear_solver =
+      r.choice(t, "linear_solver", {"klu", "condensed"}, false, "linear solver") == "klu"
+          ? LinearSolverKind::klu
+          : LinearSolverKind::condensed;
   s.max_order = static_cast<int>(r.integer(t, "max_order", s.max_order, 1, 5));
-  s.safety = r.number(t, "safety", s.safety, [](double x) { return x > 0.0 && x <= 1.0; }, "in (0, 1]");
+  s.safety = r.number(
+      t, "safety", s.safety, [](double x) { return x > 0.0 && x <= 1.0; }, "in (0, 1]");
   if (!s.inertia && s.kind != IntegratorKind::frequency)
-    r.fail(t, "inertia", "inertia = false needs kind = \"frequency\" (a time-domain integrator "
-                         "needs the particle masses), not kind = \"" + kind + "\"");
-  if (s.kind == IntegratorKind::frequency && (test.kind == TestKind::creep || test.kind == TestKind::relaxation))
-    r.fail(t, "kind", "kind = \"frequency\" gives steady oscillation only; it cannot run [test] kind = \"" +
-                          std::string(test_kind_name(test.kind)) + "\" (use \"cvode\" or \"explicit\")");
+    r.fail(t, "inertia",
+           "inertia = false needs kind = \"frequency\" (a time-domain integrator "
+           "needs the particle masses), not kind = \"" +
+               kind + "\"");
+  if (s.kind == IntegratorKind::frequency &&
+      (test.kind == TestKind::creep || test.kind == TestKind::relaxation))
+    r.fail(t, "kind",
+           "kind = \"frequency\" gives steady oscillation only; it cannot run [test] kind = \"" +
+               std::string(test_kind_name(test.kind)) + "\" (use \"cvode\" or \"explicit\")");
   return s;
 }
 
@@ -604,9 +679,10 @@ RunSpec read_run(const Reader& r, const Table& t) {
   RunSpec run;
   if (!t.node) return run;
   r.check_keys(t, {"checkpoint_every_s"});
-  run.checkpoint_every_s = r.number(t, "checkpoint_every_s", run.checkpoint_every_s,
-                                    [](double x) { return x >= 0.0 && std::isfinite(x); },
-                                    "0 (no checkpoints) or a positive, finite simulated time in s");
+  run.checkpoint_every_s = r.number(
+      t, "checkpoint_every_s", run.checkpoint_every_s,
+      [](double x) { return x >= 0.0 && std::isfinite(x); },
+      "0 (no checkpoints) or a positive, finite simulated time in s");
   return run;
 }
 
@@ -636,20 +712,28 @@ void check_friction(const Reader& r, const toml::table& root, const Scenario& s)
   std::string where;  // the first table with friction_mu
   if (s.material.law.friction_mu) where = "material.friction_mu";
   for (std::size_t i = 0; i < s.material.pairs.size() && where.empty(); ++i)
-    if (s.material.pairs[i].law.friction_mu) where = "material.pairs[" + std::to_string(i) + "].friction_mu";
+    if (s.material.pairs[i].law.friction_mu)
+      where = "material.pairs[" + std::to_string(i) + "].friction_mu";
   if (where.empty()) return;
-  const std::string head = r.at(root.at_path(where).node()) + "[material] " + where.substr(9) + " = " +
-                           Reader::show(*root.at_path(where).node()) + ": friction makes the system nonlinear, so ";
+  const std::string head = r.at(root.at_path(where).node()) + "[material] " + where.substr(9) +
+                           " = " + Reader::show(*root.at_path(where).node()) +
+                           ": friction makes the system nonlinear, so ";
   const bool dynamic = s.test.kind == TestKind::dsr || s.test.kind == TestKind::uniaxial;
   if (s.integrator.kind == IntegratorKind::frequency)
-    throw Error(head + "[integrator] kind = \"frequency\" (a linear steady state) cannot run it; use kind = "
-                       "\"cvode\" (linear_solver = \"klu\") or \"explicit\"");
-  if (s.integrator.kind == IntegratorKind::cvode && s.integrator.linear_solver == LinearSolverKind::condensed)
-    throw Error(head + "[integrator] linear_solver = \"condensed\" (built on constant chain blocks) cannot solve "
-                       "it; use linear_solver = \"klu\" or kind = \"explicit\"");
+    throw Error(
+        head +
+        "[integrator] kind = \"frequency\" (a linear steady state) cannot run it; use kind = "
+        "\"cvode\" (linear_solver = \"klu\") or \"explicit\"");
+  if (s.integrator.kind == IntegratorKind::cvode &&
+      s.integrator.linear_solver == LinearSolverKind::condensed)
+    throw Error(
+        head +
+        "[integrator] linear_solver = \"condensed\" (built on constant chain blocks) cannot solve "
+        "it; use linear_solver = \"klu\" or kind = \"explicit\"");
   if (dynamic && s.output.vtk)
-    throw Error(head + "[output] vtk = true cannot be written (the VTK snapshot is the frequency-domain "
-                       "steady state, which a frictional system does not have); set vtk = false");
+    throw Error(head +
+                "[output] vtk = true cannot be written (the VTK snapshot is the frequency-domain "
+                "steady state, which a frictional system does not have); set vtk = false");
 }
 
 // ---------------------------------------------------------------- materials
@@ -713,7 +797,8 @@ void load_materials(const Reader& r, const toml::table& root, Scenario& s) {
   for (const MaterialRef* ref : refs) {
     if (s.test.temperatures_C.empty()) check_temperature(r, root, *ref, s.test.temp_C);
     for (std::size_t i = 0; i < s.test.temperatures_C.size(); ++i)
-      check_temperature(r, root, *ref, s.test.temperatures_C[i], "temperatures_C[" + std::to_string(i) + "]");
+      check_temperature(r, root, *ref, s.test.temperatures_C[i],
+                        "temperatures_C[" + std::to_string(i) + "]");
   }
 }
 
@@ -738,36 +823,49 @@ const char* specimen_kind_name(SpecimenSpec::Kind k) {
 }
 const char* test_kind_name(TestKind k) {
   switch (k) {
-    case TestKind::dsr: return "dsr";
-    case TestKind::uniaxial: return "uniaxial";
-    case TestKind::creep: return "creep";
-    case TestKind::relaxation: return "relaxation";
+    case TestKind::dsr:
+      return "dsr";
+    case TestKind::uniaxial:
+      return "uniaxial";
+    case TestKind::creep:
+      return "creep";
+    case TestKind::relaxation:
+      return "relaxation";
   }
   return "?";
 }
 const char* plate_mode_name(PlateMode m) { return m == PlateMode::torsion ? "torsion" : "axial"; }
-const char* plate_bonding_name(PlateBonding b) { return b == PlateBonding::rigid ? "rigid" : "elastic"; }
+const char* plate_bonding_name(PlateBonding b) {
+  return b == PlateBonding::rigid ? "rigid" : "elastic";
+}
 const char* integrator_kind_name(IntegratorKind k) {
   switch (k) {
-    case IntegratorKind::cvode: return "cvode";
-    case IntegratorKind::explicit_verlet: return "explicit";
-    case IntegratorKind::frequency: return "frequency";
+    case IntegratorKind::cvode:
+      return "cvode";
+    case IntegratorKind::explicit_verlet:
+      return "explicit";
+    case IntegratorKind::frequency:
+      return "frequency";
   }
   return "?";
 }
-const char* linear_solver_name(LinearSolverKind k) { return k == LinearSolverKind::klu ? "klu" : "condensed"; }
+const char* linear_solver_name(LinearSolverKind k) {
+  return k == LinearSolverKind::klu ? "klu" : "condensed";
+}
 
-Scenario parse_scenario(std::string_view text, const std::string& source, const std::string& base_dir,
-                        const ScenarioReadOptions& options) {
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::string& base_dir, const ScenarioReadOptions& options) {
   toml::table root;
   try {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     throw Error(source + ":" + std::to_string(e.source().begin.line) + ":" +
-                std::to_string(e.source().begin.column) + ": TOML syntax: " + std::string(e.description()));
+                std::to_string(e.source().begin.column) +
+                ": TOML syntax: " + std::string(e.description()));
   }
   const Reader r(source);
-  const std::vector<std::string> tables{"specimen", "material", "test", "plates", "integrator", "output", "run"};
+  const std::vector<std::string> tables{"specimen",   "material", "test", "plates",
+                                        "integrator", "output",   "run"};
   for (auto&& [k, v] : root) {
     const std::string key(k.str());
     if (key == "description") {
@@ -776,7 +874,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source, const 
       continue;
     }
     if (std::find(tables.begin(), tables.end(), key) == tables.end())
-      throw Error(r.at(&v) + "unknown " + (v.is_table() ? "table [" + key + "]" : "top-level key '" + key + "'") +
+      throw Error(r.at(&v) + "unknown " +
+                  (v.is_table() ? "table [" + key + "]" : "top-level key '" + key + "'") +
                   " (allowed: [" + join(tables, "], [") + "], description)");
   }
   const Table top{&root, "top level:"};
@@ -785,7 +884,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source, const 
   s.source = source;
   s.base_dir = base_dir;
   s.specimen = read_specimen(r, r.table(top, "specimen", "[specimen]"), base_dir);
-  s.material = read_material(r, r.table(top, "material", "[material]"), base_dir, s.specimen.phase_names());
+  s.material =
+      read_material(r, r.table(top, "material", "[material]"), base_dir, s.specimen.phase_names());
   s.test = read_test(r, r.table(top, "test", "[test]"));
   s.plates = read_plates(r, r.table(top, "plates", "[plates]"));
   s.integrator = read_integrator(r, r.table(top, "integrator", "[integrator]"), s.test);

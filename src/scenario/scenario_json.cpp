@@ -35,7 +35,8 @@ json material_ref_to_json(const MaterialRef& m) {
     j["model"] = gk_model_to_json(m.data->model);
     j["shift"] = m.data->shift ? shift_to_json(*m.data->shift) : json(nullptr);
     if (m.data->vertical)
-      j["vertical_shift"] = json{{"T_C", m.data->vertical->T_C}, {"log10_bT", m.data->vertical->log10_bT}};
+      j["vertical_shift"] =
+          json{{"T_C", m.data->vertical->T_C}, {"log10_bT", m.data->vertical->log10_bT}};
   }
   return j;
 }
@@ -54,7 +55,8 @@ json law_to_json(const ContactLawSpec& l) {
   }
   if (l.friction_mu) {
     j["friction_mu"] = *l.friction_mu;
-    j["slip_time_s"] = l.slip_time_s ? json(*l.slip_time_s) : json("default (cvode 1e-6 s, explicit rate independent)");
+    j["slip_time_s"] = l.slip_time_s ? json(*l.slip_time_s)
+                                     : json("default (cvode 1e-6 s, explicit rate independent)");
   }
   return j;
 }
@@ -96,7 +98,8 @@ json specimen_to_json(const SpecimenSpec& s) {
   }
   json phases = json::array();
   for (const auto& ph : s.phases)
-    phases.push_back({{"name", ph.name}, {"volume_fraction", ph.volume_fraction}, {"seed", ph.seed}});
+    phases.push_back(
+        {{"name", ph.name}, {"volume_fraction", ph.volume_fraction}, {"seed", ph.seed}});
   j["phases"] = phases;
   return j;
 }
@@ -160,7 +163,9 @@ nlohmann::json scenario_to_json(const Scenario& s) {
   j["plates"] = plates;
 
   const IntegratorSpec& in = s.integrator;
-  json integ{{"kind", integrator_kind_name(in.kind)}, {"inertia", in.inertia}, {"mass_scale", in.mass_scale}};
+  json integ{{"kind", integrator_kind_name(in.kind)},
+             {"inertia", in.inertia},
+             {"mass_scale", in.mass_scale}};
   if (in.kind == IntegratorKind::cvode) {
     integ["rtol"] = in.rtol;
     integ["linear_solver"] = linear_solver_name(in.linear_solver);

@@ -18,13 +18,13 @@ constexpr int kFaceSide = -7;    // the cylinder clip
 
 struct CellFace {
   int neighbor = 0;
-  double area = 0.0;   // m^2
-  Vec3 centroid{};     // m
+  double area = 0.0;  // m^2
+  Vec3 centroid{};    // m
 };
 
 struct LaguerreCell {
-  double volume = 0.0;               // m^3
-  Vec3 centroid{};                   // m
+  double volume = 0.0;                    // m^3
+  Vec3 centroid{};                        // m
   std::array<double, 6> second_moment{};  // int (x - c)_i (x - c)_j dV, m^5 (see polyhedron.hpp)
   std::vector<CellFace> faces;
 };

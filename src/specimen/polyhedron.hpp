@@ -14,7 +14,8 @@ namespace vedem::specimen_detail {
 struct PolyhedronMass {
   double volume = 0.0;
   Vec3 centroid{};
-  // Second moment S about the centroid: {Sxx, Syy, Szz, Sxy, Sxz, Syz} = int (x_i - c_i)(x_j - c_j) dV.
+  // Second moment S about the centroid: {Sxx, Syy, Szz, Sxy, Sxz, Syz} = int (x_i - c_i)(x_j - c_j)
+  // dV.
   std::array<double, 6> second_moment{};
 };
 
@@ -28,9 +29,9 @@ PolyhedronMass polyhedron_mass(const std::vector<Vec3>& vertices,
 std::array<double, 6> inertia_from_second_moment(const std::array<double, 6>& s, double density);
 
 struct PolygonArea {
-  double area = 0.0;     // |sum of fan-triangle area vectors|
-  Vec3 centroid{};       // area-weighted centroid of the fan triangles
-  Vec3 unit_normal{};    // direction of the summed area vector (orientation of the vertex order)
+  double area = 0.0;   // |sum of fan-triangle area vectors|
+  Vec3 centroid{};     // area-weighted centroid of the fan triangles
+  Vec3 unit_normal{};  // direction of the summed area vector (orientation of the vertex order)
 };
 
 // Area, centroid and normal of a planar convex polygon (vertices in cyclic order).

@@ -16,8 +16,8 @@ inline double uniform01(std::mt19937_64& engine) {
 
 // Uniform integer on [0, n) for n >= 1 by rejection (no modulo bias).
 inline std::uint64_t uniform_index(std::mt19937_64& engine, std::uint64_t n) {
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
-                              std::numeric_limits<std::uint64_t>::max() % n;
+  const std::uint64_t limit =
+      std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % n;
   std::uint64_t value = engine();
   while (value >= limit) value = engine();
   return value % n;

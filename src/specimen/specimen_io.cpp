@@ -29,8 +29,7 @@ class TempFile {
  public:
   explicit TempFile(const std::string& path) : path_(path), temp_(path + ".tmp") {
     file_ = std::fopen(temp_.c_str(), "w");
-    if (!file_)
-      throw Error("cannot open '" + temp_ + "' for writing: " + std::strerror(errno));
+    if (!file_) throw Error("cannot open '" + temp_ + "' for writing: " + std::strerror(errno));
   }
   TempFile(const TempFile&) = delete;
   TempFile& operator=(const TempFile&) = delete;
@@ -290,12 +289,16 @@ Specimen read_specimen(const std::string& path) {
     in.expect_fields(12, particle_fields);
     Particle& p = spec.particles[k];
     double v[11];
-    for (int t = 0; t < 11; ++t) v[t] = in.parse_double(in.token(t), "a finite number in field " + std::to_string(t + 1) + " (" + particle_fields + ")");
+    for (int t = 0; t < 11; ++t)
+      v[t] = in.parse_double(in.token(t), "a finite number in field " + std::to_string(t + 1) +
+                                              " (" + particle_fields + ")");
     p.x_m = {v[0], v[1], v[2]};
     p.radius_m = v[3];
     p.mass_kg = v[4];
-    if (!(p.radius_m > 0.0)) in.fail("a radius_m > 0 in field 4 (particle " + std::to_string(k) + ")");
-    if (!(p.mass_kg > 0.0)) in.fail("a mass_kg > 0 in field 5 (particle " + std::to_string(k) + ")");
+    if (!(p.radius_m > 0.0))
+      in.fail("a radius_m > 0 in field 4 (particle " + std::to_string(k) + ")");
+    if (!(p.mass_kg > 0.0))
+      in.fail("a mass_kg > 0 in field 5 (particle " + std::to_string(k) + ")");
     for (int t = 0; t < 6; ++t) p.inertia_kg_m2[t] = v[5 + t];
     p.phase = in.parse_int(in.token(11), "an integer phase in field 12");
     if (p.phase < 0 || p.phase >= phases)
@@ -315,7 +318,9 @@ Specimen read_specimen(const std::string& path) {
     if (!(0 <= b.i && b.i < b.j && b.j < n))
       in.fail("particle indices with 0 <= i < j < " + std::to_string(n));
     double v[8];
-    for (int t = 0; t < 8; ++t) v[t] = in.parse_double(in.token(2 + t), "a finite number in field " + std::to_string(t + 3) + " (" + bond_fields + ")");
+    for (int t = 0; t < 8; ++t)
+      v[t] = in.parse_double(in.token(2 + t), "a finite number in field " + std::to_string(t + 3) +
+                                                  " (" + bond_fields + ")");
     b.point_m = {v[0], v[1], v[2]};
     b.normal = {v[3], v[4], v[5]};
     b.area_m2 = v[6];
@@ -332,11 +337,16 @@ Specimen read_specimen(const std::string& path) {
     c.particle = in.parse_int(in.token(0), "an integer particle index in field 1");
     if (c.particle < 0 || c.particle >= n)
       in.fail("a particle index in [0, " + std::to_string(n) + ")");
-    if (in.token(1) == "bottom") c.plate = Plate::bottom;
-    else if (in.token(1) == "top") c.plate = Plate::top;
-    else in.fail("plate 'bottom' or 'top' in field 2");
+    if (in.token(1) == "bottom")
+      c.plate = Plate::bottom;
+    else if (in.token(1) == "top")
+      c.plate = Plate::top;
+    else
+      in.fail("plate 'bottom' or 'top' in field 2");
     double v[5];
-    for (int t = 0; t < 5; ++t) v[t] = in.parse_double(in.token(2 + t), "a finite number in field " + std::to_string(t + 3) + " (" + contact_fields + ")");
+    for (int t = 0; t < 5; ++t)
+      v[t] = in.parse_double(in.token(2 + t), "a finite number in field " + std::to_string(t + 3) +
+                                                  " (" + contact_fields + ")");
     c.point_m = {v[0], v[1], v[2]};
     c.area_m2 = v[3];
     c.length_m = v[4];
@@ -390,7 +400,8 @@ void append_vtk_radius(std::string& out, const Specimen& spec, VtkArrayStyle sty
 void write_specimen_vtk(const Specimen& spec, const std::string& path) {
   const std::size_t n = spec.particles.size(), m = spec.bonds.size();
   for (std::size_t k = 0; k < m; ++k)
-    if (spec.bonds[k].i < 0 || spec.bonds[k].j < 0 || static_cast<std::size_t>(spec.bonds[k].i) >= n ||
+    if (spec.bonds[k].i < 0 || spec.bonds[k].j < 0 ||
+        static_cast<std::size_t>(spec.bonds[k].i) >= n ||
         static_cast<std::size_t>(spec.bonds[k].j) >= n)
       throw Error("bonds[" + std::to_string(k) + "] refers to a particle outside [0, " +
                   std::to_string(n) + ")");

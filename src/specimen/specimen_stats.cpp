@@ -12,8 +12,10 @@ SpecimenStats specimen_stats(const Specimen& spec) {
   s.bonds = static_cast<int>(spec.bonds.size());
   s.bonds_per_particle = s.particles > 0 ? static_cast<double>(s.bonds) / s.particles : 0.0;
   for (const PlateContact& c : spec.plate_contacts) {
-    if (c.plate == Plate::bottom) ++s.plate_contacts_bottom;
-    else if (c.plate == Plate::top) ++s.plate_contacts_top;
+    if (c.plate == Plate::bottom)
+      ++s.plate_contacts_bottom;
+    else if (c.plate == Plate::top)
+      ++s.plate_contacts_top;
   }
   s.phase_names = spec.phase_names;
   s.phase_particles.assign(spec.phase_names.size(), 0);

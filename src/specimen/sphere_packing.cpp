@@ -110,8 +110,12 @@ ForceResult compute_forces(const std::vector<Vec3>& x, const std::vector<double>
       out.max_overlap_fraction = std::max(out.max_overlap_fraction, delta / std::min(ri, r[j]));
       if (d <= 0.0) return;  // coincident centres: no direction; neighbours will separate them
       const double s = delta / d;
-      force[i][0] -= s * dx; force[i][1] -= s * dy; force[i][2] -= s * dz;
-      force[j][0] += s * dx; force[j][1] += s * dy; force[j][2] += s * dz;
+      force[i][0] -= s * dx;
+      force[i][1] -= s * dy;
+      force[i][2] -= s * dz;
+      force[j][0] += s * dx;
+      force[j][1] += s * dy;
+      force[j][2] += s * dz;
     });
   }
   return out;
@@ -229,8 +233,8 @@ SpherePackingResult pack_spheres_in_cylinder(const SpherePackingInput& input,
     const double factor = f0 + (1.0 - f0) * static_cast<double>(s) / stages;
     for (std::size_t i = 0; i < n; ++i) rs[i] = factor * r[i];
     const bool last = s == stages;
-    const double tolerance = last ? input.max_overlap_fraction
-                                  : std::max(input.max_overlap_fraction, 0.05);
+    const double tolerance =
+        last ? input.max_overlap_fraction : std::max(input.max_overlap_fraction, 0.05);
     overlap = relax(x, rs, radius, height, grid, tolerance, input.max_relaxation_iterations,
                     out.relaxation_iterations);
   }

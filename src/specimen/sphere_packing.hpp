@@ -11,9 +11,9 @@
 namespace vedem::specimen_detail {
 
 struct SpherePackingInput {
-  double cylinder_radius = 0.0;   // R: centres kept at sqrt(x^2 + y^2) <= R - r
-  double height = 0.0;            // H: centres kept at r <= z <= H - r
-  std::vector<double> radii;      // final radii, in placement order (largest first)
+  double cylinder_radius = 0.0;  // R: centres kept at sqrt(x^2 + y^2) <= R - r
+  double height = 0.0;           // H: centres kept at r <= z <= H - r
+  std::vector<double> radii;     // final radii, in placement order (largest first)
   double placement_radius_factor = 0.5;
   int expansion_stages = 4;
   double max_overlap_fraction = 0.005;

@@ -10,9 +10,11 @@ void BondMaterial::validate() const {
   require_positive_finite("delta", delta);
   require_positive_finite("alpha", alpha);
   if (!normal.has_free_spring())
-    throw Error("bond law kind '" + normal.kind() + "' has no free spring Em_Pa; a contact law needs one");
+    throw Error("bond law kind '" + normal.kind() +
+                "' has no free spring Em_Pa; a contact law needs one");
   if (tangential && !tangential->has_free_spring())
-    throw Error("tangential bond law kind '" + tangential->kind() + "' has no free spring Em_Pa; a contact law needs one");
+    throw Error("tangential bond law kind '" + tangential->kind() +
+                "' has no free spring Em_Pa; a contact law needs one");
   if (friction_mu) require_non_negative_finite("friction_mu", *friction_mu);
   if (slip_time_s) {
     require_positive_finite("slip_time_s", *slip_time_s);
@@ -28,7 +30,8 @@ void WallLaw::validate() const {
   require_positive_finite("wall alpha", alpha);
 }
 
-BondMaterials::BondMaterials(std::optional<BondMaterial> default_law) : default_(std::move(default_law)) {
+BondMaterials::BondMaterials(std::optional<BondMaterial> default_law)
+    : default_(std::move(default_law)) {
   if (default_) default_->validate();
 }
 

@@ -47,7 +47,8 @@ std::array<double, 9> inverse_spd3(const std::array<double, 6>& I, int particle)
   const double a = I[0], b = I[1], c = I[2], d = I[3], e = I[4], f = I[5];
   const double det = a * (b * c - f * f) - d * (d * c - f * e) + e * (d * f - b * e);
   if (!(a > 0.0 && a * b - d * d > 0.0 && det > 0.0))
-    throw Error("particle " + std::to_string(particle) + ": inertia tensor is not positive definite");
+    throw Error("particle " + std::to_string(particle) +
+                ": inertia tensor is not positive definite");
   return {(b * c - f * f) / det, (e * f - d * c) / det, (d * f - b * e) / det,
           (e * f - d * c) / det, (a * c - e * e) / det, (d * e - a * f) / det,
           (d * f - b * e) / det, (d * e - a * f) / det, (a * b - d * d) / det};
@@ -68,7 +69,8 @@ DemSystem::DemSystem(const Specimen& specimen, const BondMaterials& materials,
   build(specimen, materials);
 }
 
-void DemSystem::add_entry(Contact& c, const Specimen& s, int particle, double sign, const Vec3& point) {
+void DemSystem::add_entry(Contact& c, const Specimen& s, int particle, double sign,
+                          const Vec3& point) {
   // Local displacement of the material point `point` of the particle, component d:
   //   e_d . (u + theta x r) = e_d . u + theta . (r x e_d),  r = point - x_p.
   const Vec3 r = sub(point, s.particles[particle].x_m);
@@ -124,10 +126,13 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   if (rigid) {
     for (const auto& pc : s.plate_contacts) {
       if (pc.particle < 0 || pc.particle >= np)
-        throw Error("plate contact names particle " + std::to_string(pc.particle) + " of " + std::to_string(np));
+        throw Error("plate contact names particle " + std::to_string(pc.particle) + " of " +
+                    std::to_string(np));
       // A particle touching both plates is held by the bottom one.
-      if (pc.plate == Plate::bottom) plate_of_[pc.particle] = 0;
-      else if (pc.plate == Plate::top && plate_of_[pc.particle] != 0) plate_of_[pc.particle] = 1;
+      if (pc.plate == Plate::bottom)
+        plate_of_[pc.particle] = 0;
+      else if (pc.plate == Plate::top && plate_of_[pc.particle] != 0)
+        plate_of_[pc.particle] = 1;
     }
   }
   free_index_.assign(np, -1);
@@ -151,9 +156,10 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   for (int p = 0; p < np; ++p) {
     if (!on_top[p]) continue;
     const auto& q = s.particles[p];
-    plate_inertia_ += options_.mode == PlateMode::torsion
-                          ? q.inertia_kg_m2[2] + q.mass_kg * (q.x_m[0] * q.x_m[0] + q.x_m[1] * q.x_m[1])
-                          : q.mass_kg;
+    plate_inertia_ +=
+        options_.mode == PlateMode::torsion
+            ? q.inertia_kg_m2[2] + q.mass_kg * (q.x_m[0] * q.x_m[0] + q.x_m[1] * q.x_m[1])
+            : q.mass_kg;
   }
   plate_inertia_ *= options_.mass_scale;
   if (plate_node_ >= 0 && !(plate_inertia_ > 0.0))
@@ -163,12 +169,14 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   mass_.resize(nf);
   for (int f = 0; f < nf; ++f) {
     const auto& q = s.particles[free_particle_[f]];
-    require_positive_finite("particle " + std::to_string(free_particle_[f]) + " mass_kg", q.mass_kg);
+    require_positive_finite("particle " + std::to_string(free_particle_[f]) + " mass_kg",
+                            q.mass_kg);
     auto I = q.inertia_kg_m2;
     for (auto& v : I) v *= options_.mass_scale;
     const auto inv = inverse_spd3(I, free_particle_[f]);
     inv_mass_[f][0] = 1.0 / (q.mass_kg * options_.mass_scale);
-    mass_[f] = {q.mass_kg * options_.mass_scale, I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2]};
+    mass_[f] = {
+        q.mass_kg * options_.mass_scale, I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2]};
     std::copy(inv.begin(), inv.end(), inv_mass_[f].begin() + 1);
   }
 
@@ -202,14 +210,16 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   for (std::size_t b = 0; b < s.bonds.size(); ++b) {
     const Bond& bd = s.bonds[b];
     if (bd.i < 0 || bd.i >= np || bd.j < 0 || bd.j >= np || bd.i == bd.j)
-      throw Error("bond " + std::to_string(b) + " joins particles " + std::to_string(bd.i) + " and " +
-                  std::to_string(bd.j) + "; they must be two distinct particles of " + std::to_string(np));
+      throw Error("bond " + std::to_string(b) + " joins particles " + std::to_string(bd.i) +
+                  " and " + std::to_string(bd.j) + "; they must be two distinct particles of " +
+                  std::to_string(np));
     const std::string where = "bond " + std::to_string(b);
     require_positive_finite(where + " area_m2", bd.area_m2);
     require_positive_finite(where + " length_m", bd.length_m);
     const int pa = s.particles[bd.i].phase, pb = s.particles[bd.j].phase;
     const auto name = [&](int ph) {
-      return ph >= 0 && ph < static_cast<int>(s.phase_names.size()) ? s.phase_names[ph] : std::string();
+      return ph >= 0 && ph < static_cast<int>(s.phase_names.size()) ? s.phase_names[ph]
+                                                                    : std::string();
     };
     const BondMaterial& mat = materials.get(pa, pb, name(pa), name(pb));
     // Both ends held by the same plate: the bond moves rigidly and never deforms.
@@ -218,8 +228,9 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
       continue;
     }
     const GKChain n = GKChain::from_macro(mat.normal, bd.area_m2, bd.length_m, mat.delta);
-    const GKChain t = mat.tangential ? GKChain::from_macro(*mat.tangential, bd.area_m2, bd.length_m, mat.delta)
-                                     : n.scaled(mat.alpha);
+    const GKChain t = mat.tangential
+                          ? GKChain::from_macro(*mat.tangential, bd.area_m2, bd.length_m, mat.delta)
+                          : n.scaled(mat.alpha);
     Contact c;
     c.i = bd.i;
     c.j = bd.j;
@@ -290,7 +301,8 @@ void DemSystem::apply_inverse_mass(int node, double* q) const {
   const auto& iv = inv_mass_[node];
   for (int k = 0; k < 3; ++k) q[k] *= iv[0];
   const double r0 = q[3], r1 = q[4], r2 = q[5];
-  for (int r = 0; r < 3; ++r) q[3 + r] = iv[1 + 3 * r] * r0 + iv[2 + 3 * r] * r1 + iv[3 + 3 * r] * r2;
+  for (int r = 0; r < 3; ++r)
+    q[3 + r] = iv[1 + 3 * r] * r0 + iv[2 + 3 * r] * r1 + iv[3 + 3 * r] * r2;
 }
 
 std::array<double, 3> DemSystem::contact_displacement(int ci, const double* y, double s) const {
@@ -321,10 +333,13 @@ std::array<double, 3> DemSystem::contact_force(int ci, const double* y, double s
 
 void DemSystem::require_linear(const std::string& who) const {
   if (is_linear()) return;
-  throw Error(who + ": the system has " + std::to_string(layout_.frictional_contacts) +
-              " frictional contacts (friction_mu set); friction makes it nonlinear (state-dependent "
-              "Jacobian), and " + who + " assumes a linear system with constant per-law chain blocks; "
-              "use CVODE with the KLU linear solver (linear_solver = \"klu\") or the explicit integrator");
+  throw Error(
+      who + ": the system has " + std::to_string(layout_.frictional_contacts) +
+      " frictional contacts (friction_mu set); friction makes it nonlinear (state-dependent "
+      "Jacobian), and " +
+      who +
+      " assumes a linear system with constant per-law chain blocks; "
+      "use CVODE with the KLU linear solver (linear_solver = \"klu\") or the explicit integrator");
 }
 
 void DemSystem::accelerations(const double* f, double plate_input, double* Q) const {
@@ -336,7 +351,8 @@ void DemSystem::accelerations(const double* f, double plate_input, double* Q) co
       const NodeEntry& ne = c.entry[e];
       double* Qn = Q + node_offset(ne.node);
       const int ndof = node_dof(ne.node);
-      for (int k = 0; k < ndof; ++k) Qn[k] -= ne.blk[0][k] * fc[0] + ne.blk[1][k] * fc[1] + ne.blk[2][k] * fc[2];
+      for (int k = 0; k < ndof; ++k)
+        Qn[k] -= ne.blk[0][k] * fc[0] + ne.blk[1][k] * fc[1] + ne.blk[2][k] * fc[2];
     }
   }
   if (plate_node_ >= 0) Q[node_offset(plate_node_)] += plate_input;
@@ -381,7 +397,8 @@ double DemSystem::plate_reaction(const double* y, double s) const {
     if (plate_node_ >= 0) {
       w = {0, 0, 0};
       for (int e = 0; e < c.entries; ++e)
-        if (c.entry[e].node == plate_node_) w = {c.entry[e].blk[0][0], c.entry[e].blk[1][0], c.entry[e].blk[2][0]};
+        if (c.entry[e].node == plate_node_)
+          w = {c.entry[e].blk[0][0], c.entry[e].blk[1][0], c.entry[e].blk[2][0]};
     }
     if (w[0] == 0.0 && w[1] == 0.0 && w[2] == 0.0) continue;
     const auto f = contact_force(static_cast<int>(ci), y, s);

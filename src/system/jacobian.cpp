@@ -76,7 +76,8 @@ void DemSystem::assemble_jacobian(const double* y, double plate_input, CscMatrix
     return d == 0 ? laws_[c.law].normal : laws_[c.law].tangential;
   };
   auto dir_offset = [&](const Contact& c, int d) -> std::int64_t {
-    const int nn = laws_[c.law].normal.internal_count(), nt = laws_[c.law].tangential.internal_count();
+    const int nn = laws_[c.law].normal.internal_count(),
+              nt = laws_[c.law].tangential.internal_count();
     return c.z_offset + (d == 0 ? 0 : nn + (d - 1) * nt);
   };
   // Rate blocks of every law and direction, computed once: [law][0 normal, 1 tangential].
@@ -211,7 +212,8 @@ void DemSystem::assemble_jacobian(const double* y, double plate_input, CscMatrix
       const std::int64_t base = 2 * nd + c.z_offset;
       for (int j = 0; j < m; ++j) {
         bool force_depends = false;
-        for (int d = 0; d < 3; ++d) force_depends |= P.df_dz[static_cast<std::size_t>(d) * m + j] != 0.0;
+        for (int d = 0; d < 3; ++d)
+          force_depends |= P.df_dz[static_cast<std::size_t>(d) * m + j] != 0.0;
         if (force_depends) {  // dQ/dz_j = -B^T df/dz_j
           for (int e = 0; e < c.entries; ++e) {
             const NodeEntry& ne = c.entry[e];

@@ -18,7 +18,8 @@ inline GKModel binder_truth() {
   std::vector<KelvinElement> k;
   for (int j = 0; j < 20; ++j) {
     const double i = 0.5 * j;
-    const double tau = std::pow(10.0, -6.0 + i), J = 0.5e-9 * std::pow(10.0, 0.3 * i + 0.03 * i * i);
+    const double tau = std::pow(10.0, -6.0 + i),
+                 J = 0.5e-9 * std::pow(10.0, 0.3 * i + 0.03 * i * i);
     k.push_back(KelvinElement{1.0 / J, tau / J});
   }
   return GKModel::generalized_kelvin(1e9, 3e7, k);
@@ -41,7 +42,8 @@ inline calibrate::Dataset synthetic_sweeps(const GKModel& truth, const ShiftFunc
       m.T_C = T;
       m.omega_rad_s = std::pow(10.0, -1.0 + 0.1 * i);
       const double wr = shift.aT(T) * m.omega_rad_s;
-      m.modulus_Pa = factor * std::pow(10.0, vslope * (T - shift.Tref_C())) * truth.modulus_abs_Pa(wr);
+      m.modulus_Pa =
+          factor * std::pow(10.0, vslope * (T - shift.Tref_C())) * truth.modulus_abs_Pa(wr);
       m.phase_deg = truth.phase_deg(wr);
       m.line = line++;
       d.points.push_back(m);

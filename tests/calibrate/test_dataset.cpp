@@ -1,6 +1,5 @@
 // Tests of the measured-data reader: the shipped TFHRC file and small bad files.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
 
@@ -56,8 +55,8 @@ TEST_CASE("dataset: the shipped TFHRC binder file", "[dataset]") {
   CHECK(m.line == 2);
   CHECK_FALSE(m.inertia_affected);
 
-  CHECK_THROWS_WITH(d.select("ptf-lane-9"), Catch::Contains("no material 'ptf-lane-9'") &&
-                                                Catch::Contains("ptf-lane-1"));
+  CHECK_THROWS_WITH(d.select("ptf-lane-9"),
+                    Catch::Contains("no material 'ptf-lane-9'") && Catch::Contains("ptf-lane-1"));
   CHECK_THROWS_WITH(d.select("ptf-lane-1", {4}), Catch::Contains("has no replicate 4"));
   CHECK_THROWS_WITH(d.select(""), Catch::Contains("holds 5 materials"));
 }
@@ -81,23 +80,31 @@ TEST_CASE("dataset: any column order, freq_Hz, axial rows, comments", "[dataset]
 
 TEST_CASE("dataset: errors name file, line and column", "[dataset]") {
   const std::string hdr = "material,rep,T_C,omega_rad_s,Gstar_Pa,phase_deg\n";
-  CHECK_THAT(error_of("material,T_C,Gstar_Pa,phase_deg\nA,10,1e6,40\n"),
-             Catch::Contains("bad.csv:1:") && Catch::Contains("missing column freq_Hz or omega_rad_s"));
-  CHECK_THAT(error_of("omega_rad_s,Gstar_Pa,phase_deg\n1,1e6,40\n"), Catch::Contains("missing column T_C"));
-  CHECK_THAT(error_of("T_C,omega_rad_s,phase_deg\n10,1,40\n"), Catch::Contains("missing column Gstar_Pa"));
-  CHECK_THAT(error_of("T_C,omega_rad_s,Gstar_Pa\n10,1,1e6\n"), Catch::Contains("missing column phase_deg"));
+  CHECK_THAT(
+      error_of("material,T_C,Gstar_Pa,phase_deg\nA,10,1e6,40\n"),
+      Catch::Contains("bad.csv:1:") && Catch::Contains("missing column freq_Hz or omega_rad_s"));
+  CHECK_THAT(error_of("omega_rad_s,Gstar_Pa,phase_deg\n1,1e6,40\n"),
+             Catch::Contains("missing column T_C"));
+  CHECK_THAT(error_of("T_C,omega_rad_s,phase_deg\n10,1,40\n"),
+             Catch::Contains("missing column Gstar_Pa"));
+  CHECK_THAT(error_of("T_C,omega_rad_s,Gstar_Pa\n10,1,1e6\n"),
+             Catch::Contains("missing column phase_deg"));
   CHECK_THAT(error_of(hdr + "A,1,10,1,1e6,40\nA,1,10,2,abc,40\n"),
              Catch::Contains("bad.csv:3, column 5 (Gstar_Pa): 'abc' is not a finite number"));
-  CHECK_THAT(error_of(hdr + "A,1,10,1,-5e5,40\n"),
-             Catch::Contains("bad.csv:2, column 5 (Gstar_Pa): Gstar_Pa = -500000 must be positive"));
+  CHECK_THAT(
+      error_of(hdr + "A,1,10,1,-5e5,40\n"),
+      Catch::Contains("bad.csv:2, column 5 (Gstar_Pa): Gstar_Pa = -500000 must be positive"));
   CHECK_THAT(error_of(hdr + "A,1,10,1,1e6,0\n"),
              Catch::Contains("column 6 (phase_deg): phase_deg = 0 must be in (0, 90]"));
-  CHECK_THAT(error_of(hdr + "A,1,10,1,1e6,181\n"), Catch::Contains("phase_deg = 181 must be in (0, 90]"));
+  CHECK_THAT(error_of(hdr + "A,1,10,1,1e6,181\n"),
+             Catch::Contains("phase_deg = 181 must be in (0, 90]"));
   CHECK_THAT(error_of(hdr + "A,1,10,1,1e6,40\nA,1,10,1,1.1e6,41\n"),
              Catch::Contains("bad.csv:3: duplicates line 2") && Catch::Contains("rep 1"));
-  CHECK_THAT(error_of(hdr + "A,1.5,10,1,1e6,40\n"), Catch::Contains("rep = 1.5 must be a positive integer"));
+  CHECK_THAT(error_of(hdr + "A,1.5,10,1,1e6,40\n"),
+             Catch::Contains("rep = 1.5 must be a positive integer"));
   CHECK_THAT(error_of(hdr + "A,1,,1,1e6,40\n"), Catch::Contains("column 3 (T_C): empty"));
-  CHECK_THAT(error_of(hdr + "A,1,10,0,1e6,40\n"), Catch::Contains("omega_rad_s = 0 must be positive"));
+  CHECK_THAT(error_of(hdr + "A,1,10,0,1e6,40\n"),
+             Catch::Contains("omega_rad_s = 0 must be positive"));
   CHECK_THAT(error_of("T_C,omega_rad_s,Gstar_Pa,Estar_Pa,phase_deg\n10,1,1e6,2e6,40\n"),
              Catch::Contains("bad.csv:2: fills both Gstar_Pa and Estar_Pa"));
   CHECK_THAT(error_of("T_C,omega_rad_s,Gstar_Pa,Estar_Pa,phase_deg\n10,1,,,40\n"),
@@ -120,7 +127,8 @@ TEST_CASE("dataset: a phase above 90 deg is kept, flagged and warned about", "[d
   CHECK_THAT(d.warnings[0], Catch::Contains("inertia.csv:3") && Catch::Contains("93.5"));
 }
 
-TEST_CASE("dataset: phases that look like radians are warned about, per material and modulus kind", "[dataset]") {
+TEST_CASE("dataset: phases that look like radians are warned about, per material and modulus kind",
+          "[dataset]") {
   // Material a: phases 1.1-1.3 (radians of 63-74 deg) -> warned. Material b: 60-70 deg -> not.
   const Dataset d = parse_dataset(
       "material,T_C,freq_Hz,Gstar_Pa,phase_deg\n"
@@ -131,5 +139,6 @@ TEST_CASE("dataset: phases that look like radians are warned about, per material
   CHECK_THAT(d.warnings[0], Catch::Contains("rad.csv") && Catch::Contains("material 'a'") &&
                                 Catch::Contains("radians"));
   // Two points are too few to judge.
-  CHECK(parse_dataset("T_C,freq_Hz,Gstar_Pa,phase_deg\n46,1,1e4,1.3\n46,3,2e4,1.2\n", "two.csv").warnings.empty());
+  CHECK(parse_dataset("T_C,freq_Hz,Gstar_Pa,phase_deg\n46,1,1e4,1.3\n46,3,2e4,1.2\n", "two.csv")
+            .warnings.empty());
 }

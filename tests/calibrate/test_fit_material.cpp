@@ -1,12 +1,10 @@
 // Tests of fit_material and write_fit_outputs: synthetic truths, option errors, files, and the
 // measured targets on the shipped TFHRC binders (replicate 1, all 7 temperatures).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "synthetic.hpp"
@@ -28,7 +26,8 @@ const Dataset& tfhrc() {
   return d;
 }
 
-FitResult fit_lane(const std::string& lane, const std::string& model, bool vertical, bool refine = false) {
+FitResult fit_lane(const std::string& lane, const std::string& model, bool vertical,
+                   bool refine = false) {
   FitOptions o;
   o.material = lane;
   o.replicates = {1};
@@ -38,7 +37,8 @@ FitResult fit_lane(const std::string& lane, const std::string& model, bool verti
   return fit_material(tfhrc(), o);
 }
 
-double max_truth_error(const GKModel& fit, const GKModel& truth, double lo, double hi, double* phase) {
+double max_truth_error(const GKModel& fit, const GKModel& truth, double lo, double hi,
+                       double* phase) {
   double e = 0.0;
   *phase = 0.0;
   for (double lw = lo; lw <= hi; lw += 0.01) {
@@ -101,7 +101,8 @@ TEST_CASE("fit_material with vertical shifts recovers bT", "[fit_material]") {
     CHECK(r.overall.Gstar_pct < 0.02);
     CHECK(r.overall.phase_deg < 0.01);
     int flagged = 0;
-    for (const auto& n : r.notes) flagged += n.find("vertical shift factors reach") != std::string::npos;
+    for (const auto& n : r.notes)
+      flagged += n.find("vertical shift factors reach") != std::string::npos;
     CHECK(flagged == (rate > 0.003 ? 1 : 0));
   }
 }
@@ -137,7 +138,8 @@ TEST_CASE("fit_material handles a disagreeing replicate explicitly", "[fit_mater
   CHECK(excluded == 3 * 31);
 
   o.replicate_policy = "average";
-  CHECK_THROWS_WITH(fit_material(d, o), Catch::Contains("replicate_policy = 'average' must be scale or exclude"));
+  CHECK_THROWS_WITH(fit_material(d, o),
+                    Catch::Contains("replicate_policy = 'average' must be scale or exclude"));
 }
 
 TEST_CASE("fit_material: option and data errors", "[fit_material]") {
@@ -145,13 +147,15 @@ TEST_CASE("fit_material: option and data errors", "[fit_material]") {
   const ShiftFunction wlf = ShiftFunction::wlf(46, 10, 120);
   const Dataset one = testing::synthetic_sweeps(truth, wlf, {46});
   FitOptions o;
-  CHECK_THROWS_WITH(fit_material(one, o), Catch::Contains("single temperature (46 C) but shift = free"));
+  CHECK_THROWS_WITH(fit_material(one, o),
+                    Catch::Contains("single temperature (46 C) but shift = free"));
   o.shift = "none";
   const FitResult r = fit_material(one, o);  // a single isotherm without TTS is fine
   CHECK(r.shift.kind() == ShiftFunction::Kind::none);
   CHECK(r.overall.Gstar_pct < 0.05);
   const Dataset many = testing::synthetic_sweeps(truth, wlf, {34, 46});
-  CHECK_THROWS_WITH(fit_material(many, o), Catch::Contains("has 2 temperatures; shift = none fits one only"));
+  CHECK_THROWS_WITH(fit_material(many, o),
+                    Catch::Contains("has 2 temperatures; shift = none fits one only"));
 
   FitOptions b;
   b.model = "gk:0";
@@ -176,7 +180,8 @@ TEST_CASE("fit_material: option and data errors", "[fit_material]") {
 
 TEST_CASE("write_fit_outputs writes material.toml, fit.json and fit_points.csv", "[fit_material]") {
   const GKModel truth = testing::binder_truth();
-  const Dataset d = testing::synthetic_sweeps(truth, ShiftFunction::wlf(46, 10, 120), testing::tfhrc_temps(), 0.002);
+  const Dataset d = testing::synthetic_sweeps(truth, ShiftFunction::wlf(46, 10, 120),
+                                              testing::tfhrc_temps(), 0.002);
   FitOptions o;
   o.vertical = true;
   const FitResult r = fit_material(d, o);
@@ -221,7 +226,10 @@ TEST_CASE("refine_with_shifts recovers perturbed shifts with the model", "[fit_m
   const Dataset d = testing::synthetic_sweeps(truth, wlf, T, 0.003);
   std::vector<ShiftedPoint> pts;
   for (const auto& m : d.points)
-    pts.push_back(ShiftedPoint{m.omega_rad_s, m.modulus_Pa, m.phase_deg, m.T_C == 22 ? 0 : m.T_C == 46 ? 1 : 2});
+    pts.push_back(ShiftedPoint{m.omega_rad_s, m.modulus_Pa, m.phase_deg,
+                               m.T_C == 22   ? 0
+                               : m.T_C == 46 ? 1
+                                             : 2});
   std::vector<double> la, lb;
   for (double t : T) {
     la.push_back(wlf.log10_aT(t) + (t == 46 ? 0.0 : 0.05));  // 12 % off in aT
@@ -236,7 +244,8 @@ TEST_CASE("refine_with_shifts recovers perturbed shifts with the model", "[fit_m
   }
   CHECK(j.log10_aT[1] == 0.0);  // the reference group is held
   CHECK(j.fit.errors.Gstar_pct < 0.05);
-  CHECK_THROWS_WITH(refine_with_shifts(pts, truth, la, lb, 3, true), Catch::Contains("reference group 3"));
+  CHECK_THROWS_WITH(refine_with_shifts(pts, truth, la, lb, 3, true),
+                    Catch::Contains("reference group 3"));
 }
 
 // ---- measured targets on the shipped data -----------------------------------------------------
@@ -249,8 +258,9 @@ TEST_CASE("TFHRC lanes 1-5: GK, horizontal shifts only, Burgers beside", "[tfhrc
     const std::string name = "ptf-lane-" + std::to_string(lane);
     const FitResult g = fit_lane(name, "auto", false);
     const FitResult b = fit_lane(name, "burgers", false);
-    std::cout << name << " GK horizontal: N = " << g.model.kelvin_count() << ", " << g.overall.text()
-              << ", " << g.timings.total_s << " s; Burgers: " << b.overall.text() << "\n";
+    std::cout << name << " GK horizontal: N = " << g.model.kelvin_count() << ", "
+              << g.overall.text() << ", " << g.timings.total_s
+              << " s; Burgers: " << b.overall.text() << "\n";
     INFO(g.summary());
     CHECK(g.overall.n == 217);
     CHECK(g.overall.Gstar_pct <= 1.5);
@@ -271,8 +281,8 @@ TEST_CASE("TFHRC lanes 1, 2, 3, 5: GK with vertical shifts", "[tfhrc][targets]")
     const std::string name = "ptf-lane-" + std::to_string(lane);
     const FitResult g = fit_lane(name, "auto", true);
     const FitResult b = fit_lane(name, "burgers", true);
-    std::cout << name << " GK vertical: N = " << g.model.kelvin_count() << ", " << g.overall.text() << ", "
-              << g.timings.total_s << " s; Burgers: " << b.overall.text() << "\n";
+    std::cout << name << " GK vertical: N = " << g.model.kelvin_count() << ", " << g.overall.text()
+              << ", " << g.timings.total_s << " s; Burgers: " << b.overall.text() << "\n";
     INFO(g.summary());
     CHECK(g.overall.Gstar_pct <= 1.0);
     CHECK(g.overall.phase_deg <= 0.4);
@@ -290,7 +300,8 @@ TEST_CASE("TFHRC lanes 1-5: GK with vertical shifts refined jointly, N by BIC on
   for (int lane = 1; lane <= 5; ++lane) {
     const std::string name = "ptf-lane-" + std::to_string(lane);
     const FitResult g = fit_lane(name, "auto", true, true);
-    std::cout << name << " GK vertical, joint: N = " << g.model.kelvin_count() << " (model-free curve: N = "
+    std::cout << name << " GK vertical, joint: N = " << g.model.kelvin_count()
+              << " (model-free curve: N = "
               << g.selection.candidates[static_cast<std::size_t>(g.selection.chosen)].N << "), "
               << g.overall.text() << ", " << g.timings.total_s << " s\n";
     INFO(g.summary());
@@ -303,9 +314,12 @@ TEST_CASE("TFHRC lanes 1-5: GK with vertical shifts refined jointly, N by BIC on
     REQUIRE(js.chosen >= 0);
     CHECK(js.candidates.front().grid_size ==
           g.selection.candidates[static_cast<std::size_t>(g.selection.chosen)].grid_size);
-    for (const auto& c : js.candidates) CHECK(c.bic >= js.candidates[static_cast<std::size_t>(js.chosen)].bic);
-    CHECK(js.candidates[static_cast<std::size_t>(js.chosen)].N == static_cast<int>(g.model.kelvin_count()));
-    CHECK(js.candidates[static_cast<std::size_t>(js.chosen)].errors.phase_deg == Approx(g.overall.phase_deg));
+    for (const auto& c : js.candidates)
+      CHECK(c.bic >= js.candidates[static_cast<std::size_t>(js.chosen)].bic);
+    CHECK(js.candidates[static_cast<std::size_t>(js.chosen)].N ==
+          static_cast<int>(g.model.kelvin_count()));
+    CHECK(js.candidates[static_cast<std::size_t>(js.chosen)].errors.phase_deg ==
+          Approx(g.overall.phase_deg));
   }
 }
 

@@ -1,6 +1,5 @@
 // Tests of model-free shifting, the WLF/Arrhenius fits and the van Gurp-Palmen check.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <map>
 
@@ -28,7 +27,8 @@ std::vector<Isotherm> isotherms_of(const Dataset& d) {
 
 TEST_CASE("free shifts recover the WLF shifts the data were made with", "[master]") {
   const ShiftFunction wlf = ShiftFunction::wlf(46, 10, 120);
-  const auto iso = isotherms_of(testing::synthetic_sweeps(testing::binder_truth(), wlf, testing::tfhrc_temps()));
+  const auto iso =
+      isotherms_of(testing::synthetic_sweeps(testing::binder_truth(), wlf, testing::tfhrc_temps()));
   MasterCurveOptions o;
   o.Tref_C = 46;
   const MasterCurve mc = build_master_curve(iso, o);
@@ -49,7 +49,8 @@ TEST_CASE("free shifts recover the WLF shifts the data were made with", "[master
     CHECK(p.rms_phase_deg < 0.01);
   }
 
-  // WLF fitted to the free shifts gives back the constants; Arrhenius cannot follow WLF's curvature.
+  // WLF fitted to the free shifts gives back the constants; Arrhenius cannot follow WLF's
+  // curvature.
   const ShiftFit w = fit_wlf(mc.T_C, mc.log10_aT, mc.Tref_C);
   CHECK(w.function.C1() == Approx(10.0).epsilon(1e-4));
   CHECK(w.function.C2_C() == Approx(120.0).epsilon(1e-4));
@@ -62,7 +63,8 @@ TEST_CASE("free shifts recover the WLF shifts the data were made with", "[master
 TEST_CASE("vertical shifts are recovered with the horizontal ones", "[master]") {
   const ShiftFunction wlf = ShiftFunction::wlf(46, 10, 120);
   const double vslope = 0.004;  // log10 bT per C
-  const auto iso = isotherms_of(testing::synthetic_sweeps(testing::binder_truth(), wlf, testing::tfhrc_temps(), vslope));
+  const auto iso = isotherms_of(
+      testing::synthetic_sweeps(testing::binder_truth(), wlf, testing::tfhrc_temps(), vslope));
   MasterCurveOptions o;
   o.vertical = true;  // Tref defaults to the middle temperature, 46 C
   const MasterCurve mc = build_master_curve(iso, o);
@@ -82,22 +84,29 @@ TEST_CASE("vertical shifts are recovered with the horizontal ones", "[master]") 
 }
 
 TEST_CASE("shifting needs two temperatures and enough points", "[master]") {
-  const auto iso = isotherms_of(testing::synthetic_sweeps(testing::binder_truth(), ShiftFunction::wlf(46, 10, 120), {46}));
-  CHECK_THROWS_WITH(build_master_curve(iso), Catch::Contains("needs at least 2 temperatures; the data have 1 (T = 46 C)"));
-  std::vector<Isotherm> two{{10, {{1, 1e6, 40}, {2, 2e6, 39}}}, {22, {{1, 1e5, 50}, {2, 2e5, 49}, {3, 3e5, 48}}}};
-  CHECK_THROWS_WITH(build_master_curve(two), Catch::Contains("isotherm 10 C has 2 distinct frequencies"));
+  const auto iso = isotherms_of(
+      testing::synthetic_sweeps(testing::binder_truth(), ShiftFunction::wlf(46, 10, 120), {46}));
+  CHECK_THROWS_WITH(build_master_curve(iso),
+                    Catch::Contains("needs at least 2 temperatures; the data have 1 (T = 46 C)"));
+  std::vector<Isotherm> two{{10, {{1, 1e6, 40}, {2, 2e6, 39}}},
+                            {22, {{1, 1e5, 50}, {2, 2e5, 49}, {3, 3e5, 48}}}};
+  CHECK_THROWS_WITH(build_master_curve(two),
+                    Catch::Contains("isotherm 10 C has 2 distinct frequencies"));
   MasterCurveOptions bad;
   bad.min_overlap_fraction = 0;
   CHECK_THROWS_WITH(bad.validate(), Catch::Contains("min_overlap_fraction = 0 must be in (0, 1]"));
-  CHECK_THROWS_WITH(fit_wlf({10, 20, 30}, {-1, 0, 1}, 20), Catch::Contains("do not fall with temperature"));
-  CHECK_THROWS_WITH(fit_arrhenius({10, 20}, {-1, 1}, 20), Catch::Contains("do not fall with temperature"));
+  CHECK_THROWS_WITH(fit_wlf({10, 20, 30}, {-1, 0, 1}, 20),
+                    Catch::Contains("do not fall with temperature"));
+  CHECK_THROWS_WITH(fit_arrhenius({10, 20}, {-1, 1}, 20),
+                    Catch::Contains("do not fall with temperature"));
   CHECK_THROWS_WITH(fit_wlf({10}, {0}, 10), Catch::Contains("at least 2 temperatures"));
 }
 
 TEST_CASE("shift fits are exact on their own functions", "[master]") {
   const std::vector<double> T{0, 15, 30, 45, 60, 75};
   std::vector<double> yw, ya;
-  const ShiftFunction w = ShiftFunction::wlf(30, 17.44, 51.6), a = ShiftFunction::arrhenius(30, 2.1e5);
+  const ShiftFunction w = ShiftFunction::wlf(30, 17.44, 51.6),
+                      a = ShiftFunction::arrhenius(30, 2.1e5);
   for (double t : T) {
     yw.push_back(w.log10_aT(t));
     ya.push_back(a.log10_aT(t));

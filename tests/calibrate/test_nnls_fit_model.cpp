@@ -1,6 +1,5 @@
 // Tests of the NNLS solver and the GK/Burgers model fits (gradient, recovery of known laws).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <vector>
 
@@ -18,7 +17,8 @@ namespace {
 Eigen::MatrixXd test_matrix(int m, int n) {
   Eigen::MatrixXd A(m, n);
   for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) A(i, j) = std::sin(1.0 + 0.7 * i + 1.3 * j * j) + (i == j ? 2.0 : 0.0);
+    for (int j = 0; j < n; ++j)
+      A(i, j) = std::sin(1.0 + 0.7 * i + 1.3 * j * j) + (i == j ? 2.0 : 0.0);
   return A;
 }
 
@@ -55,8 +55,10 @@ TEST_CASE("nnls: the constrained optimum equals the best feasible subset (brute 
   // Kuhn-Tucker: gradient w = A^T (b - A x) is <= 0 on the zero set and 0 on the free set.
   const Eigen::VectorXd w = A.transpose() * (b - A * r.x);
   for (int j = 0; j < 5; ++j) {
-    if (r.x[j] > 0) CHECK(std::abs(w[j]) < 1e-10);
-    else CHECK(w[j] < 1e-10);
+    if (r.x[j] > 0)
+      CHECK(std::abs(w[j]) < 1e-10);
+    else
+      CHECK(w[j] < 1e-10);
   }
   double best = 1e300;
   for (int mask = 0; mask < 32; ++mask) {
@@ -66,7 +68,8 @@ TEST_CASE("nnls: the constrained optimum equals the best feasible subset (brute 
     Eigen::VectorXd x = Eigen::VectorXd::Zero(5);
     if (!cols.empty()) {
       Eigen::MatrixXd As(12, static_cast<Eigen::Index>(cols.size()));
-      for (std::size_t k = 0; k < cols.size(); ++k) As.col(static_cast<Eigen::Index>(k)) = A.col(cols[k]);
+      for (std::size_t k = 0; k < cols.size(); ++k)
+        As.col(static_cast<Eigen::Index>(k)) = A.col(cols[k]);
       const Eigen::VectorXd z = As.colPivHouseholderQr().solve(b);
       if (z.minCoeff() < 0) continue;
       for (std::size_t k = 0; k < cols.size(); ++k) x[cols[k]] = z[static_cast<Eigen::Index>(k)];
@@ -154,8 +157,11 @@ TEST_CASE("select_gk recovers a smooth 20-element spectrum over 9 decades", "[fi
 
 TEST_CASE("model fits reject bad input", "[fit]") {
   CHECK_THROWS_WITH(fit_gk({{1, 1e6, 40}, {2, 2e6, 41}}, 3), Catch::Contains("at least 3 points"));
-  CHECK_THROWS_WITH(fit_gk({{1, 1e6, 40}, {2, 2e6, 41}, {3, 3e6, 95}}, 1), Catch::Contains("must be in (0, 90]"));
-  CHECK_THROWS_WITH(fit_gk({{1, 1e6, 40}, {2, 2e6, 41}, {3, 3e6, 42}}, 0), Catch::Contains("at least 1"));
-  CHECK_THROWS_WITH(fit_gk({{1, 1e6, 40}, {2, 2e6, 41}, {3, 3e6, 42}}, 5), Catch::Contains("cannot determine"));
+  CHECK_THROWS_WITH(fit_gk({{1, 1e6, 40}, {2, 2e6, 41}, {3, 3e6, 95}}, 1),
+                    Catch::Contains("must be in (0, 90]"));
+  CHECK_THROWS_WITH(fit_gk({{1, 1e6, 40}, {2, 2e6, 41}, {3, 3e6, 42}}, 0),
+                    Catch::Contains("at least 1"));
+  CHECK_THROWS_WITH(fit_gk({{1, 1e6, 40}, {2, 2e6, 41}, {3, 3e6, 42}}, 5),
+                    Catch::Contains("cannot determine"));
   CHECK_THROWS_WITH(parse_objective("l2"), Catch::Contains("objective = 'l2'"));
 }

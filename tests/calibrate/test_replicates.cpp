@@ -1,7 +1,6 @@
 // Tests of the replicate analysis: synthetic replicates and the shipped TFHRC data.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 
 #include "synthetic.hpp"
@@ -14,7 +13,8 @@ namespace {
 const std::string kTfhrc = std::string(VEDEM_SOURCE_DIR) + "/data/tfhrc_ptf_binders_lanes1-5.csv";
 
 // Adds independent, uniformly distributed pseudo-random noise (a fixed-seed LCG, so the test is
-// deterministic): half-widths a in log10|G*| and p in degrees (standard deviations a/sqrt 3, p/sqrt 3).
+// deterministic): half-widths a in log10|G*| and p in degrees (standard deviations a/sqrt 3, p/sqrt
+// 3).
 void add_noise(Dataset& d, double a, double p, unsigned seed) {
   unsigned long long x = seed;
   auto uniform = [&x]() {  // in [-1, 1)
@@ -82,7 +82,8 @@ TEST_CASE("replicates: pure noise is not reported as agreement", "[replicates]")
   CHECK(rep.has_replicates);
   CHECK(rep.scatter_exceeds_tolerance);
   CHECK(std::pow(10.0, rep.sigma_log10G) - 1.0 > 1.0);  // over 100 %
-  CHECK_THAT(rep.summary(), Catch::Contains("do not agree") && !Catch::Contains("all replicates agree"));
+  CHECK_THAT(rep.summary(),
+             Catch::Contains("do not agree") && !Catch::Contains("all replicates agree"));
 
   // The same replicates with a scatter of 0.5 % / 0.05 deg agree, and say so.
   Dataset q = testing::synthetic_sweeps(truth, wlf, {58, 70, 82}, 0.0, "m", 1);
@@ -96,8 +97,10 @@ TEST_CASE("replicates: pure noise is not reported as agreement", "[replicates]")
   CHECK_THAT(ok.summary(), Catch::Contains("all replicates agree within 10 % and 1 deg"));
 }
 
-TEST_CASE("replicates: without replicates there is no scatter and nothing to report", "[replicates]") {
-  const Dataset d = testing::synthetic_sweeps(testing::binder_truth(), ShiftFunction::wlf(46, 10, 120), {10, 22});
+TEST_CASE("replicates: without replicates there is no scatter and nothing to report",
+          "[replicates]") {
+  const Dataset d =
+      testing::synthetic_sweeps(testing::binder_truth(), ShiftFunction::wlf(46, 10, 120), {10, 22});
   const ReplicateReport r = analyse_replicates(d);
   CHECK_FALSE(r.has_replicates);
   CHECK(r.sigma_log10G == 0.0);
@@ -105,7 +108,8 @@ TEST_CASE("replicates: without replicates there is no scatter and nothing to rep
   CHECK_THAT(r.summary(), Catch::Contains("no temperature has two or more replicates"));
 }
 
-TEST_CASE("replicates: the TFHRC replicates 2-3 at 58-82 C that disagree with replicate 1", "[replicates][tfhrc]") {
+TEST_CASE("replicates: the TFHRC replicates 2-3 at 58-82 C that disagree with replicate 1",
+          "[replicates][tfhrc]") {
   const Dataset all = read_dataset(kTfhrc);
   struct Expect {
     const char* lane;

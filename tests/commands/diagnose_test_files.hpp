@@ -14,8 +14,8 @@
 #include <system_error>
 
 #include "vedem/calibrate/dataset.hpp"
-#include "vedem/core/error.hpp"
 #include "vedem/commands/diagnose.hpp"
+#include "vedem/core/error.hpp"
 
 namespace vedem::testing {
 

@@ -30,9 +30,9 @@ namespace {
 // Newton iterations and failures, the last order) and the solver names: equal. wall_s differs by
 // nature, and last_step_s, a floating-point step size, is left out.
 bool same_counts(const json& a, const json& b) {
-  for (const char* key : {"integrator", "linear_solver", "steps", "rhs_evals", "jac_evals",
-                          "factorizations", "newton_iters", "newton_conv_fails",
-                          "error_test_fails", "last_order"})
+  for (const char* key :
+       {"integrator", "linear_solver", "steps", "rhs_evals", "jac_evals", "factorizations",
+        "newton_iters", "newton_conv_fails", "error_test_fails", "last_order"})
     if (a.at(key) != b.at(key)) return false;
   return true;
 }

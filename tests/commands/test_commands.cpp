@@ -259,8 +259,8 @@ TEST_CASE(
   o.alpha = 0.5;
   const FitRun run = run_fit(o);
   REQUIRE(run.delta);
-  // Rigid plates, one law: delta is frequency independent (the identity, docs/DESIGN.md section 1) to
-  // the round-off of two sparse solves.
+  // Rigid plates, one law: delta is frequency independent (the identity, docs/DESIGN.md section 1)
+  // to the round-off of two sparse solves.
   CHECK(run.delta->spread < 1e-9);
   CHECK(run.delta->alpha == 0.5);
   CHECK(run.delta->delta > 0.0);

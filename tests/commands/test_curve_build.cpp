@@ -1,18 +1,18 @@
 // The analytic curve (frequency lists, CSV), the material at a temperature, and building a
 // specimen with phases and its bond laws from a scenario.
-#include <catch2/catch.hpp>
+#include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <unistd.h>
 #include <sstream>
 #include <string>
 
+#include "vedem/commands/curve.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/csv.hpp"
 #include "vedem/io/material_file.hpp"
 #include "vedem/scenario/build.hpp"
-#include "vedem/commands/curve.hpp"
 #include "vedem/scenario/material_at.hpp"
 #include "vedem/specimen/specimen_io.hpp"
 
@@ -33,7 +33,8 @@ std::string error_of_spec(const std::string& text) {
 io::MaterialFile material(const std::string& extra = "") {
   return io::parse_material_toml(
       "[model]\nkind = \"burgers\"\nEm_Pa = 7.47e7\nCm_Pa_s = 2.53e6\n"
-      "kelvin = [ { E_Pa = 1.87e6, C_Pa_s = 1.87e6 } ]\n" + extra,
+      "kelvin = [ { E_Pa = 1.87e6, C_Pa_s = 1.87e6 } ]\n" +
+          extra,
       "m.toml");
 }
 
@@ -52,7 +53,8 @@ TEST_CASE("frequency lists: comma list and LO:HI:N", "[curve]") {
 }
 
 TEST_CASE("bad frequency lists name the option, the value and the rule", "[curve][errors]") {
-  CHECK_THAT(error_of_spec("1,abc"), Contains("--freq-hz = \"1,abc\": item 2 \"abc\" must be a positive finite frequency"));
+  CHECK_THAT(error_of_spec("1,abc"),
+             Contains("--freq-hz = \"1,abc\": item 2 \"abc\" must be a positive finite frequency"));
   CHECK_THAT(error_of_spec("1,-2"), Contains("item 2 \"-2\" must be a positive finite frequency"));
   CHECK_THAT(error_of_spec("1,,2"), Contains("item 2 \"\" must be a positive"));
   CHECK_THAT(error_of_spec("1:10:1"), Contains("--freq-hz = \"1:10:1\": N = 1 must be at least 2"));
@@ -69,8 +71,8 @@ TEST_CASE("curve CSV: columns and values of the model", "[curve]") {
   const GKModel m = material().model;
   const std::string text = curve_csv(m, {0.1, 10.0});
   const io::CsvTable t = io::parse_csv(text, "curve");
-  REQUIRE(t.header == std::vector<std::string>{"freq_Hz", "omega_rad_s", "Gstar_Pa", "phase_deg", "Gp_Pa",
-                                               "Gpp_Pa", "Jp_1_Pa", "Jpp_1_Pa"});
+  REQUIRE(t.header == std::vector<std::string>{"freq_Hz", "omega_rad_s", "Gstar_Pa", "phase_deg",
+                                               "Gp_Pa", "Gpp_Pa", "Jp_1_Pa", "Jpp_1_Pa"});
   REQUIRE(t.rows.size() == 2);
   const auto& r = t.rows[1].fields;
   const double w = 2.0 * kPi * 10.0;
@@ -86,18 +88,21 @@ TEST_CASE("curve CSV: columns and values of the model", "[curve]") {
 }
 
 TEST_CASE("material at a temperature: shift, vertical shift and the rules", "[curve]") {
-  const io::MaterialFile wlf = material("[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130.0\n");
+  const io::MaterialFile wlf =
+      material("[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130.0\n");
   const auto at = material_at_temperature(wlf, 40.0, "--temp");
   CHECK(at.aT == Approx(std::pow(10.0, -15.0 * 10.0 / 140.0)));
   const double w = 3.0;
   CHECK(at.model.modulus_abs_Pa(w) == Approx(wlf.model.modulus_abs_Pa(at.aT * w)).epsilon(1e-13));
   CHECK(material_at_temperature(wlf, std::nullopt, "--temp").aT == 1.0);
 
-  const io::MaterialFile vert = material("[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130.0\n"
-                                         "[shift.vertical]\nT_C = [30.0, 50.0]\nlog10_bT = [0.0, -0.2]\n");
+  const io::MaterialFile vert = material(
+      "[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130.0\n"
+      "[shift.vertical]\nT_C = [30.0, 50.0]\nlog10_bT = [0.0, -0.2]\n");
   const auto v = material_at_temperature(vert, 50.0, "--temp");
   CHECK(v.bT == Approx(std::pow(10.0, -0.2)));
-  CHECK(v.model.modulus_abs_Pa(w) == Approx(v.bT * vert.model.modulus_abs_Pa(v.aT * w)).epsilon(1e-13));
+  CHECK(v.model.modulus_abs_Pa(w) ==
+        Approx(v.bT * vert.model.modulus_abs_Pa(v.aT * w)).epsilon(1e-13));
 
   auto error_of = [](const io::MaterialFile& m, double T) {
     try {
@@ -107,14 +112,17 @@ TEST_CASE("material at a temperature: shift, vertical shift and the rules", "[cu
     }
     return std::string();
   };
-  CHECK_THAT(error_of(material(), 40.0), Contains("--temp = 40 cannot be used: the material has no [shift] table"));
+  CHECK_THAT(error_of(material(), 40.0),
+             Contains("--temp = 40 cannot be used: the material has no [shift] table"));
   CHECK_THAT(error_of(material("[shift]\nkind = \"none\"\nTref_C = 30.0\n"), 31.0),
              Contains("--temp = 31 must equal the material's Tref_C = 30"));
   CHECK(error_of(material("[shift]\nkind = \"none\"\nTref_C = 30.0\n"), 30.0).empty());
-  CHECK_THAT(error_of(wlf, -120.0), Contains("--temp = -120 is outside the material's shift function"));
+  CHECK_THAT(error_of(wlf, -120.0),
+             Contains("--temp = -120 is outside the material's shift function"));
 }
 
-TEST_CASE("scenario phases: assigned by volume through the specimen module, deterministic", "[build]") {
+TEST_CASE("scenario phases: assigned by volume through the specimen module, deterministic",
+          "[build]") {
   CubicArrayOptions o;
   o.diameter_m = 2.0e-3;
   o.height_m = 1.0e-3;
@@ -131,7 +139,8 @@ TEST_CASE("scenario phases: assigned by volume through the specimen module, dete
   CHECK(std::abs(fa[2] - 0.1) <= 0.5 * one + 1e-12);
   CHECK(fa[0] + fa[1] + fa[2] == Approx(1.0));
   bool same = true;
-  for (std::size_t i = 0; i < a.particles.size(); ++i) same = same && a.particles[i].phase == b.particles[i].phase;
+  for (std::size_t i = 0; i < a.particles.size(); ++i)
+    same = same && a.particles[i].phase == b.particles[i].phase;
   CHECK(same);
   assign_scenario_phases(a, {});
   CHECK(phase_volume_fractions(a) == std::vector<double>{1.0});
@@ -145,7 +154,9 @@ TEST_CASE("build_specimen and make_bond_materials from a scenario", "[build]") {
   s.specimen.cubic.height_m = 0.8e-3;
   s.specimen.cubic.radius_m = 1e-4;
   s.specimen.phases = {{"aggregate", 0.25, 3}};
-  s.material.law.normal = MaterialRef{"m.toml", "m.toml", material("[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130.0\n")};
+  s.material.law.normal =
+      MaterialRef{"m.toml", "m.toml",
+                  material("[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130.0\n")};
   s.material.law.delta = 1.9;
   PairSpec pair{"aggregate", "aggregate", {}};
   pair.law.normal = MaterialRef{"m.toml", "m.toml", material()};
@@ -160,7 +171,8 @@ TEST_CASE("build_specimen and make_bond_materials from a scenario", "[build]") {
   REQUIRE(b.phase_volume_fraction.size() == 2);
 
   // The pair's material has no shift: a temperature is refused, naming the rule.
-  CHECK_THROWS_WITH(make_bond_materials(s, b.specimen), Contains("cannot be used: the material has no [shift] table"));
+  CHECK_THROWS_WITH(make_bond_materials(s, b.specimen),
+                    Contains("cannot be used: the material has no [shift] table"));
   s.material.pairs[0].law.normal.data = s.material.law.normal.data;
   const BondMaterials m = make_bond_materials(s, b.specimen);
   const double aT = std::pow(10.0, -15.0 * 10.0 / 140.0);
@@ -177,7 +189,8 @@ TEST_CASE("build_specimen and make_bond_materials from a scenario", "[build]") {
 
 TEST_CASE("[specimen] file: the specimen is read, and must agree with kind and phases", "[build]") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("vedem_test_build_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("vedem_test_build_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   Scenario s;
   s.source = "case.toml";
@@ -197,10 +210,13 @@ TEST_CASE("[specimen] file: the specimen is read, and must agree with kind and p
   CHECK(read.phase_volume_fraction == built.phase_volume_fraction);
 
   s.specimen.phases = {{"sand", 0.25, 3}};
-  CHECK_THROWS_WITH(build_specimen(s), Contains("case.toml: [specimen] file = \"specimen.txt\": has phases (mastic, aggregate)"));
+  CHECK_THROWS_WITH(
+      build_specimen(s),
+      Contains("case.toml: [specimen] file = \"specimen.txt\": has phases (mastic, aggregate)"));
   s.specimen.phases.clear();
   s.specimen.kind = SpecimenSpec::Kind::random;
-  CHECK_THROWS_WITH(build_specimen(s), Contains("holds a \"cubic\" specimen but kind = \"random\""));
+  CHECK_THROWS_WITH(build_specimen(s),
+                    Contains("holds a \"cubic\" specimen but kind = \"random\""));
   std::error_code ec;
   fs::remove_all(dir, ec);
 }

@@ -14,9 +14,9 @@
 
 #include "../diagnose/cases.hpp"
 #include "diagnose_test_files.hpp"
+#include "vedem/commands/diagnose.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
-#include "vedem/commands/diagnose.hpp"
 
 using namespace vedem;
 using Catch::Matchers::Contains;

@@ -1,5 +1,5 @@
-// `vedem diagnose --dem` with a uniaxial scenario beside a dsr one (commands/diagnose.hpp): data with
-// shear and axial rows from different chains (normal_shear_mismatch hidden), the uniaxial DEM
+// `vedem diagnose --dem` with a uniaxial scenario beside a dsr one (commands/diagnose.hpp): data
+// with shear and axial rows from different chains (normal_shear_mismatch hidden), the uniaxial DEM
 // compared with the axial rows, Model II bonds for the baseline (c G* in every bond) and seed
 // 000's Model I bonds for the extended law (normal chains from its axial law, tangential from its
 // shear law); the rules on the scenarios (one per kind, a uniaxial scenario needs axial rows).
@@ -11,9 +11,9 @@
 
 #include "../diagnose/cases.hpp"
 #include "diagnose_test_files.hpp"
+#include "vedem/commands/diagnose.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
-#include "vedem/commands/diagnose.hpp"
 
 using namespace vedem;
 using Catch::Matchers::Contains;

@@ -10,10 +10,10 @@
 #include <string>
 
 #include "diagnose_test_files.hpp"
+#include "vedem/commands/diagnose.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/rheology/gk_model.hpp"
-#include "vedem/commands/diagnose.hpp"
 #include "vedem/run/plot.hpp"
 
 using namespace vedem;
@@ -137,12 +137,12 @@ TEST_CASE(
   CHECK(dem["budget"]["model_form"]["Gstar_pct"].get<double>() == mf.Gstar_pct);
 
   // DEM homogenisation: one law in every bond and rigid plates make the quasi-static DEM the law
-  // itself once delta is calibrated (the identity, docs/DESIGN.md section 1); the one departure is the
-  // specimen's inertia, of relative size at most about rho w^2 H^2 / |G*|. Largest here: rho = 2000
-  // kg/m^3, w = 2 pi 100 Hz, H = 0.6 mm, |G*| >= 1e5 Pa (the softest point is ~3e5 Pa): 2.8e-6.
-  // The largest point error must stay below it, in |G*| (as %) and in phase (as deg of a relative
-  // imaginary part); the round-off of the sparse solves and of delta is ~1e-12. Measured (27
-  // particles): max 9.3e-6 % in |G*| and 3.2e-6 deg in phase, against bounds of 2.8e-4 % and
+  // itself once delta is calibrated (the identity, docs/DESIGN.md section 1); the one departure is
+  // the specimen's inertia, of relative size at most about rho w^2 H^2 / |G*|. Largest here: rho =
+  // 2000 kg/m^3, w = 2 pi 100 Hz, H = 0.6 mm, |G*| >= 1e5 Pa (the softest point is ~3e5
+  // Pa): 2.8e-6. The largest point error must stay below it, in |G*| (as %) and in phase (as deg of
+  // a relative imaginary part); the round-off of the sparse solves and of delta is ~1e-12. Measured
+  // (27 particles): max 9.3e-6 % in |G*| and 3.2e-6 deg in phase, against bounds of 2.8e-4 % and
   // 1.6e-4 deg.
   const double rho = 2000.0, w = omega_from_hz(100.0), H = 0.6e-3, Gmin = 1e5;
   const double eps = rho * w * w * H * H / Gmin;

@@ -3,23 +3,22 @@
 // per item) and a batch of scenarios (run_simulation_batch: one queue, DIR/<stem>/ each, the batch
 // summary, duplicate stems refused, a failing item listed). Library calls on a 148-particle cubic
 // specimen in the frequency domain (exact steady state): well under a second per run.
-#include <catch2/catch.hpp>
-
-#include <algorithm>
-#include <cmath>
-#include <filesystem>
-#include <set>
-#include <string>
 #include <unistd.h>
 
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <string>
 
+#include "vedem/commands/simulate.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/material_file.hpp"
 #include "vedem/rheology/gk_model.hpp"
 #include "vedem/scenario/scenario.hpp"
-#include "vedem/commands/simulate.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -29,7 +28,8 @@ using namespace vedem;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("vedem_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("vedem_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -40,17 +40,21 @@ void write(const fs::path& p, const std::string& text) {
   io::write_file_atomic(p.string(), text);
 }
 
-json summary(const fs::path& out) { return json::parse(io::read_text_file((out / "summary.json").string())); }
+json summary(const fs::path& out) {
+  return json::parse(io::read_text_file((out / "summary.json").string()));
+}
 
 // A GK law with a WLF shift (Tref 30 C, C1 = 15, C2 = 130 C: defined above -100 C).
 constexpr double kC1 = 15.0, kC2 = 130.0, kTref = 30.0;
 std::string material_text() {
   return "[model]\nkind = \"gk\"\nEm_Pa = 3.4e8\nCm_Pa_s = 3.0e6\n"
-         "kelvin = [ { E_Pa = 2.3e8, C_Pa_s = 2.3e5 }, { E_Pa = 1.2e8, C_Pa_s = 1.2e6 }, { E_Pa = 5.9e6, C_Pa_s = 5.9e6 } ]\n"
+         "kelvin = [ { E_Pa = 2.3e8, C_Pa_s = 2.3e5 }, { E_Pa = 1.2e8, C_Pa_s = 1.2e6 }, { E_Pa = "
+         "5.9e6, C_Pa_s = 5.9e6 } ]\n"
          "[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130.0\n[dem]\ndelta = 1.91\n";
 }
 
-// The 148-particle cubic specimen, DSR in the frequency domain; `temps` is the [test] temperature line.
+// The 148-particle cubic specimen, DSR in the frequency domain; `temps` is the [test] temperature
+// line.
 std::string scenario_text(const fs::path& material, const std::string& temps) {
   return "[specimen]\nkind = \"cubic\"\ndiameter_m = 1.6e-3\nheight_m = 0.8e-3\nradius_m = 1e-4\n"
          "density_kg_m3 = 2000.0\n[material]\nfile = \"" +
@@ -70,7 +74,8 @@ void same(double a, double b) { CHECK(std::abs(b / a - 1.0) <= 1e-12); }
 
 }  // namespace
 
-TEST_CASE("scenario: [test] temperatures_C is read, checked and exclusive with temp_C", "[scenario][temperatures]") {
+TEST_CASE("scenario: [test] temperatures_C is read, checked and exclusive with temp_C",
+          "[scenario][temperatures]") {
   const fs::path dir = fresh_dir("temps_parse");
   write(dir / "m.toml", material_text());
   auto parse = [&](const std::string& temps) {
@@ -78,7 +83,8 @@ TEST_CASE("scenario: [test] temperatures_C is read, checked and exclusive with t
   };
   const Scenario s = parse("temperatures_C = [50.0, 30.0, 0]");
   CHECK(s.test.temperatures_C == std::vector<double>{50.0, 30.0, 0.0});
-  CHECK(s.test.temp_C == 50.0);  // the first (what a single-temperature reader of the scenario sees)
+  CHECK(s.test.temp_C ==
+        50.0);  // the first (what a single-temperature reader of the scenario sees)
   CHECK(scenario_to_json(s)["test"]["temperatures_C"] == json::array({50.0, 30.0, 0.0}));
   CHECK_FALSE(scenario_to_json(parse("temp_C = 40.0"))["test"].contains("temperatures_C"));
   CHECK(parse("").test.temperatures_C.empty());
@@ -86,7 +92,8 @@ TEST_CASE("scenario: [test] temperatures_C is read, checked and exclusive with t
                     Contains("s.toml:13: [test] gives both temp_C and temperatures_C"));
   CHECK_THROWS_WITH(parse("temperatures_C = [30.0, 50.0, 30.0]"),
                     Contains("[test] temperatures_C[2] = 30 repeats temperatures_C[0]"));
-  CHECK_THROWS_WITH(parse("temperatures_C = []"), Contains("temperatures_C = [] must not be empty"));
+  CHECK_THROWS_WITH(parse("temperatures_C = []"),
+                    Contains("temperatures_C = [] must not be empty"));
   CHECK_THROWS_WITH(parse("temperatures_C = [30.0, -300.0]"),
                     Contains("temperatures_C[1] = -300 must be finite and above -273.15"));
   // Every temperature is checked against the material's shift function (WLF: above Tref - C2).
@@ -133,15 +140,19 @@ TEST_CASE("vedem simulate: temperatures as work items, the macro law at each, re
       const double dT = temps[tk] - kTref, aT = std::pow(10.0, -kC1 * dT / (kC2 + dT));
       const double w = 2.0 * 3.141592653589793 * e["freq_Hz"].get<double>();
       // Two evaluations of one closed form at arguments equal to round-off (aT w vs w'): 1e-12.
-      CHECK(e["macro_Gstar_Pa"].get<double>() == Approx(mf.model.modulus_abs_Pa(aT * w)).epsilon(1e-12));
-      CHECK(e["macro_phase_deg"].get<double>() == Approx(mf.model.phase_deg(aT * w)).epsilon(1e-12));
+      CHECK(e["macro_Gstar_Pa"].get<double>() ==
+            Approx(mf.model.modulus_abs_Pa(aT * w)).epsilon(1e-12));
+      CHECK(e["macro_phase_deg"].get<double>() ==
+            Approx(mf.model.phase_deg(aT * w)).epsilon(1e-12));
     }
   // Temperature matters (else the checks above could pass with one temperature everywhere).
-  CHECK(m["results"][3]["Gstar_Pa"].get<double>() < 0.5 * m["results"][0]["Gstar_Pa"].get<double>());
+  CHECK(m["results"][3]["Gstar_Pa"].get<double>() <
+        0.5 * m["results"][0]["Gstar_Pa"].get<double>());
   const std::string csv = io::read_text_file((dir / "multi" / "results.csv").string());
   CHECK(csv.rfind("temp_C,freq_Hz,Gstar_Pa,", 0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 7);
-  CHECK(io::read_text_file((dir / "t30" / "results.csv").string()).rfind("freq_Hz,Gstar_Pa,", 0) == 0);
+  CHECK(io::read_text_file((dir / "t30" / "results.csv").string()).rfind("freq_Hz,Gstar_Pa,", 0) ==
+        0);
   for (const char* id : {"T30C_f000", "T30C_f002", "T50C_f001"})
     CHECK(fs::exists(dir / "multi" / "items" / (std::string(id) + ".json")));
 
@@ -157,7 +168,8 @@ TEST_CASE("vedem simulate: temperatures as work items, the macro law at each, re
   CHECK(r["work"]["resumed"] == true);
   CHECK(io::read_text_file((items / "T30C_f001.json").string()) == kept);
   REQUIRE(r["results"].size() == 6);
-  for (std::size_t i = 0; i < 6; ++i) same(m["results"][i]["Gstar_Pa"], r["results"][i]["Gstar_Pa"]);
+  for (std::size_t i = 0; i < 6; ++i)
+    same(m["results"][i]["Gstar_Pa"], r["results"][i]["Gstar_Pa"]);
   fs::remove_all(dir);
 }
 
@@ -216,8 +228,9 @@ TEST_CASE("vedem simulate: a batch of scenarios in one queue, DIR/<stem> each, t
   write(dir / "batch" / "B" / "checkpoints" / "T30C_f000.ckpt", "not a checkpoint\n");
   SimulateOptions again = options(dir / "batch");
   again.resume = true;
-  CHECK_THROWS_WITH(run_simulation_batch({A, B}, again),
-                    Contains("1 of 9 items failed") && Contains("B.toml T30C_f000") && Contains("not a vedem checkpoint"));
+  CHECK_THROWS_WITH(run_simulation_batch({A, B}, again), Contains("1 of 9 items failed") &&
+                                                             Contains("B.toml T30C_f000") &&
+                                                             Contains("not a vedem checkpoint"));
   const json fs2 = summary(dir / "batch");
   CHECK(fs2["status"] == "complete: 1 of 9 items failed");
   CHECK(fs2["work"]["failed"] == 1);
@@ -231,8 +244,8 @@ TEST_CASE("vedem simulate: a batch of scenarios in one queue, DIR/<stem> each, t
   write(dir / "c" / "A.toml", scenario_text(mat, "temp_C = 30.0"));
   const Scenario A2 = read_scenario((dir / "c" / "A.toml").string());
   CHECK_THROWS_WITH(run_simulation_batch({A, B, A2}, options(dir / "dup")),
-                    Contains((dir / "a" / "A.toml").string()) && Contains((dir / "c" / "A.toml").string()) &&
-                        Contains("same name \"A\""));
+                    Contains((dir / "a" / "A.toml").string()) &&
+                        Contains((dir / "c" / "A.toml").string()) && Contains("same name \"A\""));
   CHECK_FALSE(fs::exists(dir / "dup"));
   fs::remove_all(dir);
 }

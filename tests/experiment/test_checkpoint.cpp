@@ -2,7 +2,6 @@
 // checkpoint a run saved gives that run's results; a run with checkpoints stays within the
 // integrator tolerance of one without; a stop request saves a checkpoint and throws TestStopped.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -90,18 +89,21 @@ TEST_CASE("creep with checkpoints: every checkpoint resumes to the same results,
   cont.resume = &on_stop[0];
   const auto r = creep_test(sys, c, make, nullptr, cont);
   for (std::size_t i = 0; i < 3; ++i) CHECK(r[i].value == plain[i].value);  // read before the stop
-  for (std::size_t i = 3; i < r.size(); ++i) CHECK(std::abs(r[i].value / plain[i].value - 1.0) <= 100 * kRtol);
+  for (std::size_t i = 3; i < r.size(); ++i)
+    CHECK(std::abs(r[i].value / plain[i].value - 1.0) <= 100 * kRtol);
 
   CheckpointPolicy wrong;
   wrong.resume = &saved[0];
   RelaxationOptions rl;
   rl.output_times_s = c.output_times_s;
   const DemSystem presc = make_system(PlateDrive::prescribed);
-  CHECK_THROWS_WITH(relaxation_test(presc, rl, cvode(5e-5), nullptr, wrong),
-                    Catch::Matchers::Contains("checkpoint of a creep test cannot resume a relaxation test"));
+  CHECK_THROWS_WITH(
+      relaxation_test(presc, rl, cvode(5e-5), nullptr, wrong),
+      Catch::Matchers::Contains("checkpoint of a creep test cannot resume a relaxation test"));
 }
 
-TEST_CASE("dynamic point with checkpoints: a resumed point equals the uninterrupted one", "[experiment][checkpoint]") {
+TEST_CASE("dynamic point with checkpoints: a resumed point equals the uninterrupted one",
+          "[experiment][checkpoint]") {
   const DemSystem sys = make_system(PlateDrive::prescribed);
   DynamicTestOptions d;
   d.ramp_cycles = 1;

@@ -1,6 +1,5 @@
 // delta calibration: with the calibrated delta the DEM modulus equals the macroscopic one.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "../../verification/experiment/cases.hpp"
@@ -42,7 +41,8 @@ TEST_CASE("elastic walls make delta depend on frequency, and bad input is refuse
   const DeltaCalibration d = calibrate_delta(s, law, 1.0, o, {0.01, 1.0, 100.0});
   CHECK(d.spread > 1e-4);  // the identity is broken by the elastic layer
   CHECK_THROWS_WITH(calibrate_delta(s, law, 0.0, SystemOptions{}, {1.0}), Contains("alpha"));
-  CHECK_THROWS_WITH(calibrate_delta(s, law, 1.0, SystemOptions{}, {}), Contains("freq_Hz is empty"));
+  CHECK_THROWS_WITH(calibrate_delta(s, law, 1.0, SystemOptions{}, {}),
+                    Contains("freq_Hz is empty"));
   SystemOptions loaded;
   loaded.drive = PlateDrive::loaded;
   CHECK_THROWS_WITH(calibrate_delta(s, law, 1.0, loaded, {1.0}), Contains("prescribed plate"));

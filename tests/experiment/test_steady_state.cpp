@@ -1,7 +1,6 @@
 // The steady-state snapshot: the state built from the frequency-domain solution is the state of
 // the time-domain ODE at the peak of the drive.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "vedem/experiment/reference_cases.hpp"
@@ -9,7 +8,8 @@
 
 using namespace vedem;
 
-TEST_CASE("steady-state snapshot: reaction and internal rates agree with the frequency-domain solution") {
+TEST_CASE(
+    "steady-state snapshot: reaction and internal rates agree with the frequency-domain solution") {
   const DemSystem sys(small_cubic(1.6e-3, 1.2e-3), uniform_bonds(m0_30C()), SystemOptions{});
   const double s0 = 1e-4;
   for (double f : {0.1, 10.0, 1e3}) {
@@ -32,7 +32,8 @@ TEST_CASE("steady-state snapshot: reaction and internal rates agree with the fre
         std::vector<double> ydot(s.y.size());
         sys.rhs(s.y.data(), s0, ydot.data());
         double amax = 0.0;
-        for (std::int64_t k = 0; k < sys.dof(); ++k) amax = std::max(amax, std::abs(ydot[sys.dof() + k]));
+        for (std::int64_t k = 0; k < sys.dof(); ++k)
+          amax = std::max(amax, std::abs(ydot[sys.dof() + k]));
         // Scale: one contact force over a particle mass, ~ k_m u / m.
         double vmax = 0.0;
         for (std::int64_t k = 0; k < sys.dof(); ++k) vmax = std::max(vmax, std::abs(s.y[k]));

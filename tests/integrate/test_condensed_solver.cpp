@@ -1,8 +1,7 @@
 // The condensed Newton solve equals a direct sparse LU solve of (I - gamma J) x = b.
-#include <catch2/catch.hpp>
-
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
+#include <catch2/catch.hpp>
 #include <random>
 
 #include "../system/small_specimen.hpp"
@@ -47,13 +46,15 @@ TEST_CASE("condensed solve equals the full sparse LU solve for every plate optio
       cs.factor(gamma);
       Eigen::VectorXd x = b;
       cs.solve(x.data(), x.data());  // in place: x aliases b
-      INFO("mode " << int(mode) << " drive " << int(drive) << " bonding " << int(bonding) << " gamma " << gamma);
+      INFO("mode " << int(mode) << " drive " << int(drive) << " bonding " << int(bonding)
+                   << " gamma " << gamma);
       // Backward error (normwise, relative to |P| |x| + |b|) at round-off for every option.
       // The forward difference to the LU solution is bounded by the condition number of P,
       // which in these unscaled units (m, m/s, internal displacements; |J| ~ k/m ~ 1e12 1/s^2)
       // is small only for the rigid prescribed plate at moderate gamma: compared there.
       const double res = (P * x - b).norm() / ((P.cwiseAbs() * x.cwiseAbs()).norm() + b.norm());
-      const double res_lu = (P * x_lu - b).norm() / ((P.cwiseAbs() * x_lu.cwiseAbs()).norm() + b.norm());
+      const double res_lu =
+          (P * x_lu - b).norm() / ((P.cwiseAbs() * x_lu.cwiseAbs()).norm() + b.norm());
       INFO("backward error condensed " << res << ", LU " << res_lu << "; difference "
                                        << (x - x_lu).norm() / x_lu.norm());
       CHECK(res <= 1e-14);

@@ -1,7 +1,6 @@
 // CVODE failures become errors that name the flag, the time and the state kind with the largest
 // weighted error; bad options name the option, its value and the rule.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <limits>
 
@@ -17,7 +16,8 @@ TEST_CASE("a CVODE failure names the flag, the time and the worst state kind") {
   const DemSystem sys(small_specimen(3, 3, 3, true), two_phase_materials(), SystemOptions{});
   CvodeOptions o;
   o.max_steps = 3;  // far too few steps to reach the output time
-  CvodeIntegrator c(sys, [](double t) { return 1e-6 * std::sin(1e3 * t); }, o);
+  CvodeIntegrator c(
+      sys, [](double t) { return 1e-6 * std::sin(1e3 * t); }, o);
   std::vector<double> y(sys.state_size(), 0.0);
   c.reset(0.0, y);
   try {
@@ -33,10 +33,13 @@ TEST_CASE("a CVODE failure names the flag, the time and the worst state kind") {
 
 TEST_CASE("an exception in the plate input stops the run with its message") {
   const DemSystem sys(small_specimen(3, 3, 3, true), two_phase_materials(), SystemOptions{});
-  CvodeIntegrator c(sys, [](double t) -> double {
-    if (t > 1e-6) throw Error("plate input undefined after 1 us");
-    return 0.0;
-  }, CvodeOptions{});
+  CvodeIntegrator c(
+      sys,
+      [](double t) -> double {
+        if (t > 1e-6) throw Error("plate input undefined after 1 us");
+        return 0.0;
+      },
+      CvodeOptions{});
   std::vector<double> y(sys.state_size(), 0.0);
   c.reset(0.0, y);
   CHECK_THROWS_WITH(c.advance(1e-3, y), Contains("plate input undefined after 1 us"));
@@ -44,8 +47,9 @@ TEST_CASE("an exception in the plate input stops the run with its message") {
 
 TEST_CASE("a non-finite plate input is reported, not integrated") {
   const DemSystem sys(small_specimen(3, 3, 3, true), two_phase_materials(), SystemOptions{});
-  CvodeIntegrator c(sys, [](double t) { return t > 0.0 ? std::numeric_limits<double>::quiet_NaN() : 0.0; },
-                    CvodeOptions{});
+  CvodeIntegrator c(
+      sys, [](double t) { return t > 0.0 ? std::numeric_limits<double>::quiet_NaN() : 0.0; },
+      CvodeOptions{});
   std::vector<double> y(sys.state_size(), 0.0);
   c.reset(0.0, y);
   CHECK_THROWS_AS(c.advance(1e-3, y), Error);

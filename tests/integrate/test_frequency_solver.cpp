@@ -1,7 +1,6 @@
 // The preconditioned Krylov frequency-domain solve equals the direct complex LU, with its own
 // residual far below what the solver is used for.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "../system/small_specimen.hpp"
@@ -21,7 +20,9 @@ std::vector<SystemOptions> prescribed_plate_options() {
 }
 }  // namespace
 
-TEST_CASE("Krylov frequency solve equals the complex LU on mixed laws, elastic walls, with and without inertia") {
+TEST_CASE(
+    "Krylov frequency solve equals the complex LU on mixed laws, elastic walls, with and without "
+    "inertia") {
   // Three laws of different phase angles (GK9, Burgers + solid, Maxwell), so P^-1 K* is not a
   // scalar and GMRES has to work; both plate modes, rigid and elastic walls.
   const Specimen s = small_specimen(4, 4, 5, true);
@@ -42,12 +43,14 @@ TEST_CASE("Krylov frequency solve equals the complex LU on mixed laws, elastic w
           dq2 += std::norm(kry.displacement()[i] - lu.displacement()[i]);
           q2 += std::norm(lu.displacement()[i]);
         }
-        const double dR = std::abs(rk.plate_stiffness - rl.plate_stiffness) / std::abs(rl.plate_stiffness);
+        const double dR =
+            std::abs(rk.plate_stiffness - rl.plate_stiffness) / std::abs(rl.plate_stiffness);
         const double dQ = std::sqrt(std::abs(dq2) / q2);
-        INFO("mode " << int(o.mode) << " bonding " << int(o.plates) << " inertia " << inertia << " f " << f
-                     << " Hz: iterations " << rk.iterations << ", residual krylov " << rk.relative_residual
-                     << ", lu " << rl.relative_residual << " after " << rl.refinement_steps
-                     << " refinement steps; difference R " << dR << ", Q " << dQ);
+        INFO("mode " << int(o.mode) << " bonding " << int(o.plates) << " inertia " << inertia
+                     << " f " << f << " Hz: iterations " << rk.iterations << ", residual krylov "
+                     << rk.relative_residual << ", lu " << rl.relative_residual << " after "
+                     << rl.refinement_steps << " refinement steps; difference R " << dR << ", Q "
+                     << dQ);
         CHECK(rk.method == "krylov");
         CHECK(rk.krylov_converged);
         // The Krylov solve stops on the recomputed residual: it must be below its tolerance.
@@ -70,7 +73,8 @@ TEST_CASE("one law everywhere: the preconditioner is exact up to a complex scala
   // K* = k*(w) K_1 and P = |k*(w)| K_1 without inertia: the Krylov space of the scalar k*/|k*| is
   // exhausted after one iteration (a second may be taken to confirm the residual).
   const Specimen s = small_specimen(4, 4, 5, true);
-  const DemSystem sys(s, BondMaterials(BondMaterial{test_gk9(), std::nullopt, 1.9, 0.6}), SystemOptions{});
+  const DemSystem sys(s, BondMaterials(BondMaterial{test_gk9(), std::nullopt, 1.9, 0.6}),
+                      SystemOptions{});
   FrequencySolver kry(sys, false);
   for (double f : {1e-2, 1.0, 1e2}) {
     const FrequencyResult r = kry.solve(kTwoPi * f);
@@ -108,28 +112,35 @@ TEST_CASE("frequency solver options are checked") {
   CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("must be below 1"));
   o = {};
   o.max_iterations = 0;
-  CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("max_iterations = 0 must be at least 1"));
+  CHECK_THROWS_WITH(FrequencySolver(sys, true, o),
+                    Catch::Contains("max_iterations = 0 must be at least 1"));
   o = {};
   o.restart = 0;
   CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("restart = 0"));
   o = {};
   o.max_refinement_steps = -1;
-  CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("max_refinement_steps = -1 must not be negative"));
+  CHECK_THROWS_WITH(FrequencySolver(sys, true, o),
+                    Catch::Contains("max_refinement_steps = -1 must not be negative"));
   o = {};
   o.reuse_max_iterations = 0;
-  CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("reuse_max_iterations = 0 must be at least 1"));
+  CHECK_THROWS_WITH(FrequencySolver(sys, true, o),
+                    Catch::Contains("reuse_max_iterations = 0 must be at least 1"));
   o = {};
   o.max_refinement_steps = -1;
-  CHECK_THROWS_WITH(FrequencySolver(sys, true, o), Catch::Contains("max_refinement_steps = -1 must not be negative"));
+  CHECK_THROWS_WITH(FrequencySolver(sys, true, o),
+                    Catch::Contains("max_refinement_steps = -1 must not be negative"));
   FrequencySolver ok(sys, true);
   CHECK_THROWS_WITH(ok.solve(-1.0), Catch::Contains("omega_rad_s"));
 }
 
-TEST_CASE("reusing the preconditioner factor over a sweep gives the same answers with fewer factorizations") {
+TEST_CASE(
+    "reusing the preconditioner factor over a sweep gives the same answers with fewer "
+    "factorizations") {
   const Specimen s = small_specimen(4, 4, 5, true);
   for (bool mixed : {false, true}) {
     const BondMaterials mats =
-        mixed ? two_phase_materials() : BondMaterials(BondMaterial{test_gk9(), std::nullopt, 1.9, 0.6});
+        mixed ? two_phase_materials()
+              : BondMaterials(BondMaterial{test_gk9(), std::nullopt, 1.9, 0.6});
     const DemSystem sys(s, mats, SystemOptions{});
     FrequencySolverOptions ro;
     ro.reuse_factor = true;
@@ -139,17 +150,20 @@ TEST_CASE("reusing the preconditioner factor over a sweep gives the same answers
     for (double lf = -2.0; lf <= 2.0001; lf += 0.25, ++solves) {
       const double w = kTwoPi * std::pow(10.0, lf);
       const FrequencyResult a = reuse.solve(w), b = fresh.solve(w);
-      INFO("mixed " << mixed << " f " << std::pow(10.0, lf) << " Hz: reused " << a.factor_reused << ", iterations "
-                    << a.iterations << ", residual " << a.relative_residual);
+      INFO("mixed " << mixed << " f " << std::pow(10.0, lf) << " Hz: reused " << a.factor_reused
+                    << ", iterations " << a.iterations << ", residual " << a.relative_residual);
       CHECK(a.relative_residual <= ro.rtol);
       // Same system, both residuals <= 1e-12: as in the LU comparison above.
       CHECK(std::abs(a.plate_stiffness - b.plate_stiffness) <= 1e-9 * std::abs(b.plate_stiffness));
     }
     CHECK(fresh.factorizations() == solves);
-    INFO("mixed " << mixed << ": " << reuse.factorizations() << " factorizations for " << solves << " frequencies");
+    INFO("mixed " << mixed << ": " << reuse.factorizations() << " factorizations for " << solves
+                  << " frequencies");
     // One law: P(w) differs between frequencies only by scale and by w^2 M (~1e-10 of K here), so
     // the first factor serves the whole sweep.
-    if (!mixed) CHECK(reuse.factorizations() == 1);
-    else CHECK(reuse.factorizations() < solves);
+    if (!mixed)
+      CHECK(reuse.factorizations() == 1);
+    else
+      CHECK(reuse.factorizations() < solves);
   }
 }

@@ -1,7 +1,6 @@
 // vedem's compiled serial vector operations (serial_vector_ops.hpp) give SUNDIALS' own results:
 // element-wise ones exactly, reductions to round-off of the sum.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 #include <vector>
@@ -98,7 +97,8 @@ TEST_CASE("compiled serial vector operations equal SUNDIALS' element-wise operat
     const double v = (i % 3 == 0) ? 0.0 : (i % 3 == 1 ? 1.0 : -1.0);
     N_VGetArrayPointer(x.get())[i] = N_VGetArrayPointer(xm.get())[i] = v;
   }
-  CHECK(N_VConstrMask_Serial(c.get(), x.get(), zr.get()) == N_VConstrMask(cm.get(), xm.get(), zm.get()));
+  CHECK(N_VConstrMask_Serial(c.get(), x.get(), zr.get()) ==
+        N_VConstrMask(cm.get(), xm.get(), zm.get()));
   CHECK(same(zr.get(), zm.get()));
 }
 
@@ -117,10 +117,12 @@ TEST_CASE("compiled serial reductions equal SUNDIALS' to round-off, and clones i
   // Reordered sums of kN positive (or mixed, for the dot product) terms: relative differences of a
   // few ulp times the number of terms at most (1003 x 1.1e-16 ~ 1e-13 bounds them loosely).
   const double tol = 1e-13;
-  CHECK(N_VWrmsNorm(v.mine.get(), wm.get()) == Approx(N_VWrmsNorm_Serial(v.ref.get(), w.get())).epsilon(tol));
+  CHECK(N_VWrmsNorm(v.mine.get(), wm.get()) ==
+        Approx(N_VWrmsNorm_Serial(v.ref.get(), w.get())).epsilon(tol));
   CHECK(N_VWrmsNormMask(v.mine.get(), wm.get(), idm.get()) ==
         Approx(N_VWrmsNormMask_Serial(v.ref.get(), w.get(), id.get())).epsilon(tol));
-  CHECK(N_VWL2Norm(v.mine.get(), wm.get()) == Approx(N_VWL2Norm_Serial(v.ref.get(), w.get())).epsilon(tol));
+  CHECK(N_VWL2Norm(v.mine.get(), wm.get()) ==
+        Approx(N_VWL2Norm_Serial(v.ref.get(), w.get())).epsilon(tol));
   CHECK(N_VL1Norm(v.mine.get()) == Approx(N_VL1Norm_Serial(v.ref.get())).epsilon(tol));
   const double dr = N_VDotProd_Serial(v.ref.get(), w.get());
   CHECK(std::abs(N_VDotProd(v.mine.get(), wm.get()) - dr) <=
@@ -134,7 +136,8 @@ TEST_CASE("compiled serial reductions equal SUNDIALS' to round-off, and clones i
   N_VDestroy(clone);
 }
 
-TEST_CASE("compiled fused operations equal their definitions, also with the output among the inputs") {
+TEST_CASE(
+    "compiled fused operations equal their definitions, also with the output among the inputs") {
   vs::Context ctx;
   std::vector<vs::Vector> X;
   for (int j = 0; j < 6; ++j) {
@@ -163,13 +166,15 @@ TEST_CASE("compiled fused operations equal their definitions, also with the outp
   vs::use_compiled_serial_ops(xs.get());
   fill(xs.get(), 30);
   std::vector<std::vector<double>> before;
-  for (int j = 0; j < 3; ++j) before.emplace_back(N_VGetArrayPointer(V[j]), N_VGetArrayPointer(V[j]) + kN);
+  for (int j = 0; j < 3; ++j)
+    before.emplace_back(N_VGetArrayPointer(V[j]), N_VGetArrayPointer(V[j]) + kN);
   double a[3] = {1.0, -0.5, 4.0};
   REQUIRE(N_VScaleAddMulti(3, a, xs.get(), V.data(), V.data()) == 0);
   equal = true;
   for (int j = 0; j < 3; ++j)
     for (sunindextype i = 0; i < kN; ++i)
-      equal = equal && N_VGetArrayPointer(V[j])[i] == a[j] * N_VGetArrayPointer(xs.get())[i] + before[j][i];
+      equal = equal &&
+              N_VGetArrayPointer(V[j])[i] == a[j] * N_VGetArrayPointer(xs.get())[i] + before[j][i];
   CHECK(equal);
 
   double nrm[2] = {0.0, 0.0};

@@ -1,6 +1,5 @@
 // Tests of vedem_io: atomic writes, CSV tables, the material file (round trip and every error).
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -94,8 +93,8 @@ TEST_CASE("CSV: comments, quotes, line numbers and malformed rows", "[io]") {
 }
 
 TEST_CASE("material file: the DESIGN example reads with the right values", "[io]") {
-  const std::string text = std::string(kBase) +
-                           "[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130\n";
+  const std::string text =
+      std::string(kBase) + "[shift]\nkind = \"wlf\"\nTref_C = 30.0\nC1 = 15.0\nC2 = 130\n";
   const MaterialFile m = parse_material_toml(text, "m.toml");
   CHECK(m.model.kind() == "gk");
   CHECK(m.model.Em_Pa() == 3.4e8);
@@ -113,8 +112,8 @@ TEST_CASE("material file: round trip of every section is exact", "[io]") {
   const GKModel model = GKModel::generalized_kelvin(
       3.4e8, 3.0e6, {{2.3e8, 2.3e5}, {1.2e8, 1.2e6}, {1.0 / 3.0, 7.123456789012345e-3}});
   MaterialFile mf{model, ShiftFunction::table({10, 22, 34, 46}, {3.1, 1.7, 0.55, -0.4}),
-                  VerticalShift{{10, 22, 34, 46}, {0.01, -0.02, 0.0, 0.125}},
-                  DemFactors{1.91, 0.4}, Provenance{}};
+                  VerticalShift{{10, 22, 34, 46}, {0.01, -0.02, 0.0, 0.125}}, DemFactors{1.91, 0.4},
+                  Provenance{}};
   mf.provenance->source_file = "data/x \"quoted\".csv";
   mf.provenance->material = "ptf-lane-1";
   mf.provenance->modulus = "shear";
@@ -155,8 +154,8 @@ TEST_CASE("material file: round trip of every section is exact", "[io]") {
   // The other model kinds and shift kinds.
   for (const GKModel& g : {GKModel::burgers(1e8, 1e6, 2e7, 3e5), GKModel::maxwell(1e8, 1e6),
                            GKModel::kelvin_voigt(1e6, 1e4), GKModel::solid(1e8, {{1e7, 1e5}})}) {
-    for (const ShiftFunction& s : {ShiftFunction::wlf(30, 15, 130), ShiftFunction::arrhenius(50, 2e5),
-                                   ShiftFunction::none(20)}) {
+    for (const ShiftFunction& s : {ShiftFunction::wlf(30, 15, 130),
+                                   ShiftFunction::arrhenius(50, 2e5), ShiftFunction::none(20)}) {
       const MaterialFile x{g, s, std::nullopt, std::nullopt, std::nullopt};
       const MaterialFile y = parse_material_toml(material_toml(x), "x.toml");
       CHECK(y.model.kind() == g.kind());
@@ -168,19 +167,25 @@ TEST_CASE("material file: round trip of every section is exact", "[io]") {
   }
 }
 
-TEST_CASE("material file: unknown keys and bad values name file, line, key, value and rule", "[io]") {
+TEST_CASE("material file: unknown keys and bad values name file, line, key, value and rule",
+          "[io]") {
   const std::string base(kBase);
   // Unknown keys anywhere.
   CHECK_THAT(material_error(base + "colour = 3\n"),
              Catch::Contains("m.toml:6:") && Catch::Contains("unknown key 'colour'"));
   CHECK_THAT(material_error(base + "[extra]\nx = 1\n"), Catch::Contains("unknown key 'extra'"));
-  CHECK_THAT(material_error("[model]\nkind = \"burgers\"\nEm_Pa = 1e8\nCm_Pa_s = 1e6\n"
-                            "kelvin = [ { E_Pa = 1e7, C_Pa_s = 1e5, tau = 3 } ]\n"),
-             Catch::Contains("m.toml:5:") && Catch::Contains("[model] kelvin[0] unknown key 'tau'"));
-  CHECK_THAT(material_error(base + "[shift]\nkind = \"arrhenius\"\nTref_C = 30\nEa_J_mol = 2e5\nC1 = 3\n"),
-             Catch::Contains("m.toml:10:") && Catch::Contains("unknown key 'C1' for kind = \"arrhenius\""));
-  CHECK_THAT(material_error(base + "[dem]\ndelta = 1.9\nbeta = 2\n"), Catch::Contains("unknown key 'beta'"));
-  CHECK_THAT(material_error(base + "[provenance]\nauthor = \"x\"\n"), Catch::Contains("unknown key 'author'"));
+  CHECK_THAT(
+      material_error("[model]\nkind = \"burgers\"\nEm_Pa = 1e8\nCm_Pa_s = 1e6\n"
+                     "kelvin = [ { E_Pa = 1e7, C_Pa_s = 1e5, tau = 3 } ]\n"),
+      Catch::Contains("m.toml:5:") && Catch::Contains("[model] kelvin[0] unknown key 'tau'"));
+  CHECK_THAT(
+      material_error(base + "[shift]\nkind = \"arrhenius\"\nTref_C = 30\nEa_J_mol = 2e5\nC1 = 3\n"),
+      Catch::Contains("m.toml:10:") &&
+          Catch::Contains("unknown key 'C1' for kind = \"arrhenius\""));
+  CHECK_THAT(material_error(base + "[dem]\ndelta = 1.9\nbeta = 2\n"),
+             Catch::Contains("unknown key 'beta'"));
+  CHECK_THAT(material_error(base + "[provenance]\nauthor = \"x\"\n"),
+             Catch::Contains("unknown key 'author'"));
   CHECK_THAT(material_error(base + "[shift]\nkind = \"none\"\nTref_C = 30\n[shift.vertical]\n"
                                    "T_C = [30]\nlog10_bT = [0]\nb = 1\n"),
              Catch::Contains("[shift.vertical] unknown key 'b'"));
@@ -202,7 +207,8 @@ TEST_CASE("material file: unknown keys and bad values name file, line, key, valu
              Catch::Contains("m.toml:2: [model] kind = \"spring\" must be one of"));
   CHECK_THAT(material_error("[model]\nkind = \"burgers\"\nEm_Pa = 1e8\nCm_Pa_s = 1e6\n"),
              Catch::Contains("needs exactly 1 kelvin element, has 0"));
-  CHECK_THAT(material_error("[model]\nkind = \"gk\"\nEm_Pa = 1e8\n"), Catch::Contains("needs Cm_Pa_s"));
+  CHECK_THAT(material_error("[model]\nkind = \"gk\"\nEm_Pa = 1e8\n"),
+             Catch::Contains("needs Cm_Pa_s"));
   CHECK_THAT(material_error("[model]\nkind = \"solid_gk\"\nEm_Pa = 1e8\nCm_Pa_s = 1\n"
                             "kelvin = [ { E_Pa = 1e7, C_Pa_s = 1 } ]\n"),
              Catch::Contains("has no free dashpot"));
@@ -211,13 +217,15 @@ TEST_CASE("material file: unknown keys and bad values name file, line, key, valu
              Catch::Contains("[shift] needs C2"));
   CHECK_THAT(material_error(base + "[shift]\nkind = \"wlf\"\nTref_C = 30\nC1 = 15\nC2 = -1\n"),
              Catch::Contains("m.toml:10: [shift] C2 = -1 must be positive and finite"));
-  CHECK_THAT(material_error(base + "[shift]\nkind = \"table\"\nT_C = [10, 20]\nlog10_aT = [1, 2]\n"),
-             Catch::Contains("log10_aT[1] = 2 must be less than"));
+  CHECK_THAT(
+      material_error(base + "[shift]\nkind = \"table\"\nT_C = [10, 20]\nlog10_aT = [1, 2]\n"),
+      Catch::Contains("log10_aT[1] = 2 must be less than"));
   CHECK_THAT(material_error(base + "[shift]\nkind = \"table\"\nT_C = [10, 20]\nlog10_aT = [1, -1]\n"
                                    "Tref_C = 14\n"),
              Catch::Contains("Tref_C = 14 must equal") && Catch::Contains("(15)"));
-  CHECK_THAT(material_error(base + "[shift]\nkind = \"table\"\nT_C = [10, \"x\"]\nlog10_aT = [1, -1]\n"),
-             Catch::Contains("[shift] T_C[1] must be a number"));
+  CHECK_THAT(
+      material_error(base + "[shift]\nkind = \"table\"\nT_C = [10, \"x\"]\nlog10_aT = [1, -1]\n"),
+      Catch::Contains("[shift] T_C[1] must be a number"));
   CHECK_THAT(material_error(base + "[shift]\nkind = \"none\"\nTref_C = 30\n[shift.vertical]\n"
                                    "T_C = [30, 20]\nlog10_bT = [0, 1]\n"),
              Catch::Contains("T_C[1] = 20 must be greater than"));
@@ -227,20 +235,24 @@ TEST_CASE("material file: unknown keys and bad values name file, line, key, valu
              Catch::Contains("err_Gstar_pct = -1 must be non-negative"));
   CHECK_THAT(material_error(base + "[provenance]\nmodulus = \"torsion\"\n"),
              Catch::Contains("must be \"shear\" or \"axial\""));
-  CHECK_THAT(material_error("[model\nkind = 1\n"), Catch::Contains("m.toml:1:") && Catch::Contains("TOML syntax"));
+  CHECK_THAT(material_error("[model\nkind = 1\n"),
+             Catch::Contains("m.toml:1:") && Catch::Contains("TOML syntax"));
   CHECK(material_error(base).empty());
 }
 
-TEST_CASE("CSV: a UTF-8 byte-order mark keeps the first column name, Latin-1 is refused with file, line and column, hexadecimal is no number", "[io][encoding]") {
+TEST_CASE(
+    "CSV: a UTF-8 byte-order mark keeps the first column name, Latin-1 is refused with file, line "
+    "and column, hexadecimal is no number",
+    "[io][encoding]") {
   const CsvTable t = parse_csv("\xEF\xBB\xBFmaterial,T_C\nbinder,46\n", "bom.csv");
   REQUIRE(t.header.size() == 2);
   CHECK(t.header[0] == "material");  // not "\xEF\xBB\xBFmaterial"
   CHECK(t.column("material") == std::optional<std::size_t>(0));
 
   // "Caf\xE9" is Latin-1 for the UTF-8 "Caf\xC3\xA9": refused at line 2, column 4.
-  CHECK_THROWS_WITH(parse_csv("material,T_C\nCaf\xE9,46\n", "latin1.csv"),
-                    Catch::Contains("latin1.csv:2:4:") && Catch::Contains("0xE9") &&
-                        Catch::Contains("UTF-8"));
+  CHECK_THROWS_WITH(
+      parse_csv("material,T_C\nCaf\xE9,46\n", "latin1.csv"),
+      Catch::Contains("latin1.csv:2:4:") && Catch::Contains("0xE9") && Catch::Contains("UTF-8"));
   CHECK(parse_csv("material,T_C\nCaf\xC3\xA9,46\n", "utf8.csv").rows[0].fields[0] == "Caf\xC3\xA9");
 
   // The same rules for a file on disk (read_text_file decodes every text file vedem reads).

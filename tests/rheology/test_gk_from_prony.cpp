@@ -7,12 +7,12 @@
 #include <complex>
 
 #include "vedem/core/error.hpp"
-#include "wide_gk.hpp"
 #include "vedem/rheology/gk_from_prony.hpp"
+#include "wide_gk.hpp"
 
 using namespace vedem;
-using vedem::testing::wide_gk;
 using Catch::Matchers::Contains;
+using vedem::testing::wide_gk;
 
 namespace {
 

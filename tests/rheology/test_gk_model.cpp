@@ -1,6 +1,5 @@
 // Tests of the macroscopic GK family: closed forms, limits, validation, seed 002 Table 1.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "vedem/core/error.hpp"
@@ -12,11 +11,16 @@ namespace {
 // Seed 002 Table 3, M-0 at 50 C, converted from kPa and kPa s to SI.
 GKModel seed002_m0_50C() {
   const double k = 1e3;
-  return GKModel::generalized_kelvin(
-      8.9e5 * k, 94 * k,
-      {{2.4e5 * k, 2.4 * k}, {1.9e5 * k, 19 * k}, {4.7e4 * k, 47 * k}, {1.2e4 * k, 120 * k},
-       {2.3e3 * k, 230 * k}, {640 * k, 640 * k}, {170 * k, 1.7e3 * k}, {3.4e4 * k, 3.4e6 * k},
-       {0.52 * k, 520 * k}});
+  return GKModel::generalized_kelvin(8.9e5 * k, 94 * k,
+                                     {{2.4e5 * k, 2.4 * k},
+                                      {1.9e5 * k, 19 * k},
+                                      {4.7e4 * k, 47 * k},
+                                      {1.2e4 * k, 120 * k},
+                                      {2.3e3 * k, 230 * k},
+                                      {640 * k, 640 * k},
+                                      {170 * k, 1.7e3 * k},
+                                      {3.4e4 * k, 3.4e6 * k},
+                                      {0.52 * k, 520 * k}});
 }
 }  // namespace
 
@@ -25,8 +29,8 @@ TEST_CASE("Burgers compliance and creep agree with their closed forms") {
   const auto b = GKModel::burgers(Em, Cm, E1, C1);
   CHECK(b.kind() == "burgers");
   for (double w : {1e-3, 1.0, 1e3}) {
-    const std::complex<double> J = 1.0 / Em + 1.0 / std::complex<double>(0, w * Cm) +
-                                   1.0 / std::complex<double>(E1, w * C1);
+    const std::complex<double> J =
+        1.0 / Em + 1.0 / std::complex<double>(0, w * Cm) + 1.0 / std::complex<double>(E1, w * C1);
     CHECK(std::abs(b.compliance(w) - J) <= 1e-14 * std::abs(J));
     CHECK(std::abs(b.modulus(w) * b.compliance(w) - 1.0) < 1e-14);
     const double ph = b.phase_deg(w);
@@ -79,7 +83,8 @@ TEST_CASE("seed 002 GK parameters at 50 C reproduce Table 1 |G*| at 10 Hz within
 }
 
 TEST_CASE("invalid parameters are rejected with the parameter, value and rule") {
-  CHECK_THROWS_WITH(GKModel::burgers(-3.0, 1.0, 1.0, 1.0), "Em_Pa = -3 must be positive and finite");
+  CHECK_THROWS_WITH(GKModel::burgers(-3.0, 1.0, 1.0, 1.0),
+                    "Em_Pa = -3 must be positive and finite");
   CHECK_THROWS_WITH(GKModel::maxwell(1.0, std::nan("")), Catch::Contains("Cm_Pa_s = nan"));
   CHECK_THROWS_WITH(GKModel::generalized_kelvin(1.0, 1.0, {{1.0, 1.0}, {0.0, 1.0}}),
                     "kelvin[2].E_Pa = 0 must be positive and finite");

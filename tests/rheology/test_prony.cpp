@@ -1,11 +1,10 @@
 // The exact GK -> Prony (generalized Maxwell) interconversion.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "vedem/core/error.hpp"
-#include "wide_gk.hpp"
 #include "vedem/rheology/prony.hpp"
+#include "wide_gk.hpp"
 
 using namespace vedem;
 using vedem::testing::wide_gk;
@@ -15,11 +14,16 @@ namespace {
 // Seed 002 Table 2, M-0 at 30 C in SI: retardation times 1e-3 .. 1e5 s.
 GKModel seed002_m0_30C() {
   const double k = 1e3;
-  return GKModel::generalized_kelvin(
-      3.4e5 * k, 3e3 * k,
-      {{2.3e5 * k, 230 * k}, {1.2e5 * k, 1.2e3 * k}, {2.7e4 * k, 2.7e3 * k}, {5.9e3 * k, 5.9e3 * k},
-       {1.3e3 * k, 1.3e4 * k}, {350 * k, 3.5e4 * k}, {190 * k, 1.9e5 * k}, {5.2 * k, 5.2e4 * k},
-       {4.5e3 * k, 4.5e8 * k}});
+  return GKModel::generalized_kelvin(3.4e5 * k, 3e3 * k,
+                                     {{2.3e5 * k, 230 * k},
+                                      {1.2e5 * k, 1.2e3 * k},
+                                      {2.7e4 * k, 2.7e3 * k},
+                                      {5.9e3 * k, 5.9e3 * k},
+                                      {1.3e3 * k, 1.3e4 * k},
+                                      {350 * k, 3.5e4 * k},
+                                      {190 * k, 1.9e5 * k},
+                                      {5.2 * k, 5.2e4 * k},
+                                      {4.5e3 * k, 4.5e8 * k}});
 }
 
 // int_0^t G(t - s) J(s) ds in closed form (long double): every term is a product of exponentials.

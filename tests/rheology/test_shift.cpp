@@ -1,6 +1,5 @@
 // Shift functions for time-temperature superposition and their inverses.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "vedem/core/error.hpp"
@@ -33,7 +32,8 @@ TEST_CASE("shift functions reject values outside their domain") {
   CHECK_THROWS_WITH(ShiftFunction::wlf(30.0, 15.0, 100.0).log10_aT(-80.0),
                     Catch::Contains("must be above Tref - C2 = -70 C"));
   CHECK_THROWS_AS(ShiftFunction::table({10, 10}, {1, 0}), Error);
-  CHECK_THROWS_WITH(ShiftFunction::table({10, 20}, {0, 1}), Catch::Contains("aT falls as temperature rises"));
+  CHECK_THROWS_WITH(ShiftFunction::table({10, 20}, {0, 1}),
+                    Catch::Contains("aT falls as temperature rises"));
   CHECK_THROWS_AS(ShiftFunction::none(30.0).log10_aT(40.0), Error);
   CHECK(ShiftFunction::none(30.0).log10_aT(30.0) == 0.0);
 }

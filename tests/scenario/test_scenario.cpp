@@ -1,11 +1,11 @@
 // Scenario file reading: a full file, the defaults, and every kind of error with its message
 // (file, line, table, key and value named).
-#include <catch2/catch.hpp>
+#include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "vedem/core/error.hpp"
 #include "vedem/scenario/build.hpp"
@@ -280,21 +280,27 @@ TEST_CASE("creep and relaxation: required keys and default output times", "[scen
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
                       "[test]\nkind = \"creep\"\nduration_s = 10.0\n"),
              Contains("case.toml:5: [test] stress_Pa is required"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
-                      "[test]\nkind = \"relaxation\"\nduration_s = 1.0\noutput_times_s = [0.5, 0.2]\n"),
-             Contains("case.toml:8: [test] output_times_s[1] = 0.2 must be greater than output_times_s[0] = 0.5"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
+               "[test]\nkind = \"relaxation\"\nduration_s = 1.0\noutput_times_s = [0.5, 0.2]\n"),
+      Contains("case.toml:8: [test] output_times_s[1] = 0.2 must be greater than output_times_s[0] "
+               "= 0.5"));
 }
 
 TEST_CASE("random specimens: radii instead of diameters (docs/DESIGN.md), not both", "[scenario]") {
-  const Scenario s = parse("[specimen]\nkind = \"random\"\nradius_min_m = 1.5e-4\nradius_max_m = 2e-4\n"
-                           "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
+  const Scenario s = parse(
+      "[specimen]\nkind = \"random\"\nradius_min_m = 1.5e-4\nradius_max_m = 2e-4\n"
+      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
   CHECK(s.specimen.random.diameter_min_m == 3e-4);
   CHECK(s.specimen.random.diameter_max_m == 4e-4);
   CHECK(s.specimen.random.particles == 3642);  // default
-  CHECK_THAT(error_of("[specimen]\nkind = \"random\"\ndiameter_min_m = 3e-4\nradius_max_m = 2e-4\n"),
-             Contains("case.toml:4: [specimen] gives both diameters"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"random\"\nradius_min_m = 3e-4\nradius_max_m = 2e-4\n"),
-             Contains("case.toml:3: [specimen] radius_min_m = 0.0003 must not exceed radius_max_m = 0.0002"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"random\"\ndiameter_min_m = 3e-4\nradius_max_m = 2e-4\n"),
+      Contains("case.toml:4: [specimen] gives both diameters"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"random\"\nradius_min_m = 3e-4\nradius_max_m = 2e-4\n"),
+      Contains(
+          "case.toml:3: [specimen] radius_min_m = 0.0003 must not exceed radius_max_m = 0.0002"));
 }
 
 TEST_CASE("read_scenario resolves paths against the scenario's directory", "[scenario]") {
@@ -303,14 +309,16 @@ TEST_CASE("read_scenario resolves paths against the scenario's directory", "[sce
   CHECK(s.source == scratch().path("s.toml"));
   CHECK(s.material.law.normal.file == "mat/gk.toml");
   CHECK(s.material.law.normal.path == scratch().path("mat/gk.toml"));
-  CHECK_THAT([] {
-    try {
-      read_scenario(scratch().path("absent.toml"));
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  }(), Contains("absent.toml"));
+  CHECK_THAT(
+      [] {
+        try {
+          read_scenario(scratch().path("absent.toml"));
+        } catch (const Error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      Contains("absent.toml"));
 }
 
 TEST_CASE("unknown keys and tables are errors naming them", "[scenario][errors]") {
@@ -318,21 +326,26 @@ TEST_CASE("unknown keys and tables are errors naming them", "[scenario][errors]"
              Contains("case.toml:8: [test] unknown key 'freqs' (allowed: kind, temp_C, freq_Hz"));
   CHECK_THAT(error_of(kMinimal + "[solver]\nkind = \"x\"\n"),
              Contains("case.toml:8: unknown table [solver] (allowed: [specimen], [material]"));
-  CHECK_THAT(error_of("colour = 3\n" + kMinimal), Contains("case.toml:1: unknown top-level key 'colour'"));
+  CHECK_THAT(error_of("colour = 3\n" + kMinimal),
+             Contains("case.toml:1: unknown top-level key 'colour'"));
   CHECK_THAT(error_of(kMinimal + "[output]\nvtk = true\nhtml = true\n"),
              Contains("case.toml:10: [output] unknown key 'html'"));
-  CHECK_THAT(error_of(kMinimal + "[[specimen.phases]]\nname = \"agg\"\nvolume_fraction = 0.2\nsize = 1\n"),
-             Contains("case.toml:11: [[specimen.phases]] #1 unknown key 'size'"));
+  CHECK_THAT(
+      error_of(kMinimal + "[[specimen.phases]]\nname = \"agg\"\nvolume_fraction = 0.2\nsize = 1\n"),
+      Contains("case.toml:11: [[specimen.phases]] #1 unknown key 'size'"));
   // A known key that the chosen kind does not use.
   CHECK_THAT(error_of(kMinimal + "stress_Pa = 10.0\n"),
              Contains("case.toml:8: [test] stress_Pa = 10.0 is not used with kind = \"dsr\""));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\nparticles = 10\n[material]\nfile = \"mat/gk.toml\"\n"
-                      "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"),
-             Contains("case.toml:3: [specimen] particles = 10 is not used with kind = \"cubic\""));
-  CHECK_THAT(error_of(kMinimal + "[plates]\ncontact = \"rigid\"\nwall_E_Pa = 1e9\n"),
-             Contains("case.toml:10: [plates] wall_E_Pa = 1e+09 is not used with contact = \"rigid\""));
-  CHECK_THAT(error_of(kMinimal + "[integrator]\nkind = \"explicit\"\nrtol = 1e-6\n"),
-             Contains("case.toml:10: [integrator] rtol = 1e-06 is not used with kind = \"explicit\""));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"cubic\"\nparticles = 10\n[material]\nfile = \"mat/gk.toml\"\n"
+               "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"),
+      Contains("case.toml:3: [specimen] particles = 10 is not used with kind = \"cubic\""));
+  CHECK_THAT(
+      error_of(kMinimal + "[plates]\ncontact = \"rigid\"\nwall_E_Pa = 1e9\n"),
+      Contains("case.toml:10: [plates] wall_E_Pa = 1e+09 is not used with contact = \"rigid\""));
+  CHECK_THAT(
+      error_of(kMinimal + "[integrator]\nkind = \"explicit\"\nrtol = 1e-6\n"),
+      Contains("case.toml:10: [integrator] rtol = 1e-06 is not used with kind = \"explicit\""));
 }
 
 TEST_CASE("wrong types are errors naming key and value", "[scenario][errors]") {
@@ -342,7 +355,8 @@ TEST_CASE("wrong types are errors naming key and value", "[scenario][errors]") {
              Contains("case.toml:8: [test] cycles = 2.5 must be an integer"));
   CHECK_THAT(error_of(kMinimal + "[output]\nvtk = \"yes\"\n"),
              Contains("case.toml:9: [output] vtk = \"yes\" must be true or false"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = 3\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"),
+  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = 3\n[test]\nkind = "
+                      "\"dsr\"\nfreq_Hz = [1.0]\n"),
              Contains("case.toml:4: [material] file = 3 must be a string"));
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
                       "[test]\nkind = \"dsr\"\nfreq_Hz = 10.0\n"),
@@ -354,8 +368,10 @@ TEST_CASE("wrong types are errors naming key and value", "[scenario][errors]") {
              Contains("case.toml:1: [material] must be a table, not material = \"gk.toml\""));
   CHECK_THAT(error_of("specimen = 3\n[material]\nfile = \"mat/gk.toml\"\n"),
              Contains("case.toml:1: [specimen] must be a table, not specimen = 3"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\nphases = 1\n[material]\nfile = \"mat/gk.toml\"\n"),
-             Contains("case.toml:3: [specimen] phases = 1 must be an array of tables ([[specimen.phases]])"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"cubic\"\nphases = 1\n[material]\nfile = \"mat/gk.toml\"\n"),
+      Contains(
+          "case.toml:3: [specimen] phases = 1 must be an array of tables ([[specimen.phases]])"));
 }
 
 TEST_CASE("values out of range are errors naming key, value and rule", "[scenario][errors]") {
@@ -370,67 +386,100 @@ TEST_CASE("values out of range are errors naming key, value and rule", "[scenari
              Contains("case.toml:9: [integrator] rtol = 0.5 must be in (0, 1e-2]"));
   CHECK_THAT(error_of(kMinimal + "[integrator]\nmax_order = 6\n"),
              Contains("case.toml:9: [integrator] max_order = 6 must be an integer in [1, 5]"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\nradius_m = -1e-4\n[material]\nfile = \"mat/gk.toml\"\n"),
-             Contains("case.toml:3: [specimen] radius_m = -0.0001 must be positive and finite"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\nradius_m = 2e-3\nheight_m = 1e-3\n"),
-             Contains("case.toml:4: [specimen] height_m = 0.001 must be at least 2 radius_m = 0.004"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"random\"\ndiameter_min_m = 5e-4\ndiameter_max_m = 4e-4\n"),
-             Contains("case.toml:3: [specimen] diameter_min_m = 0.0005 must not exceed diameter_max_m = 0.0004"));
+  CHECK_THAT(
+      error_of(
+          "[specimen]\nkind = \"cubic\"\nradius_m = -1e-4\n[material]\nfile = \"mat/gk.toml\"\n"),
+      Contains("case.toml:3: [specimen] radius_m = -0.0001 must be positive and finite"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"cubic\"\nradius_m = 2e-3\nheight_m = 1e-3\n"),
+      Contains("case.toml:4: [specimen] height_m = 0.001 must be at least 2 radius_m = 0.004"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"random\"\ndiameter_min_m = 5e-4\ndiameter_max_m = 4e-4\n"),
+      Contains("case.toml:3: [specimen] diameter_min_m = 0.0005 must not exceed diameter_max_m = "
+               "0.0004"));
   CHECK_THAT(error_of("[specimen]\nkind = \"random\"\nparticles = 0\n"),
              Contains("case.toml:3: [specimen] particles = 0 must be an integer in [1, 10000000]"));
   CHECK_THAT(error_of("[specimen]\nkind = \"random\"\nseed = -1\n"),
              Contains("case.toml:3: [specimen] seed = -1 must be an integer in [0, 4294967295]"));
-  CHECK_THAT(error_of(kMinimal + "[material]\n"), Contains("case.toml"));  // duplicate table: TOML syntax
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"a\"\nvolume_fraction = 0.6\n"
-                      "[[specimen.phases]]\nname = \"b\"\nvolume_fraction = 0.5\n"),
-             Contains("case.toml:8: [[specimen.phases]] #2 volume_fraction = 0.5 brings the phases' total to 1.1"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"a\"\nvolume_fraction = 0.1\nseed = 3\n"
-                      "[[specimen.phases]]\nname = \"b\"\nvolume_fraction = 0.1\nseed = 4\n"),
-             Contains("case.toml:10: [[specimen.phases]] #2 seed = 4 must equal the first phase's seed = 3"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"coarse agg\"\nvolume_fraction = 0.2\n"),
-             Contains("case.toml:4: [[specimen.phases]] #1 name = \"coarse agg\" must not contain whitespace"));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"mastic\"\nvolume_fraction = 0.2\n"),
+  CHECK_THAT(error_of(kMinimal + "[material]\n"),
+             Contains("case.toml"));  // duplicate table: TOML syntax
+  CHECK_THAT(
+      error_of(
+          "[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"a\"\nvolume_fraction = 0.6\n"
+          "[[specimen.phases]]\nname = \"b\"\nvolume_fraction = 0.5\n"),
+      Contains("case.toml:8: [[specimen.phases]] #2 volume_fraction = 0.5 brings the phases' total "
+               "to 1.1"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"a\"\nvolume_fraction = "
+               "0.1\nseed = 3\n"
+               "[[specimen.phases]]\nname = \"b\"\nvolume_fraction = 0.1\nseed = 4\n"),
+      Contains(
+          "case.toml:10: [[specimen.phases]] #2 seed = 4 must equal the first phase's seed = 3"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"coarse "
+               "agg\"\nvolume_fraction = 0.2\n"),
+      Contains(
+          "case.toml:4: [[specimen.phases]] #1 name = \"coarse agg\" must not contain whitespace"));
+  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = "
+                      "\"mastic\"\nvolume_fraction = 0.2\n"),
              Contains("case.toml:4: [[specimen.phases]] #1 name = \"mastic\" is the matrix phase"));
   CHECK_THAT(error_of(kMinimal + "[integrator]\nkind = \"cvode\"\ninertia = false\n"),
              Contains("case.toml:10: [integrator] inertia = false needs kind = \"frequency\""));
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
-                      "[test]\nkind = \"creep\"\nstress_Pa = 1.0\nduration_s = 1.0\n[integrator]\nkind = \"frequency\"\n"),
-             Contains("case.toml:10: [integrator] kind = \"frequency\" gives steady oscillation only"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
+               "[test]\nkind = \"creep\"\nstress_Pa = 1.0\nduration_s = 1.0\n[integrator]\nkind = "
+               "\"frequency\"\n"),
+      Contains("case.toml:10: [integrator] kind = \"frequency\" gives steady oscillation only"));
 }
 
 TEST_CASE("missing required keys and tables are errors naming them", "[scenario][errors]") {
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\n"),
+  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = "
+                      "\"mat/gk.toml\"\n[test]\nkind = \"dsr\"\n"),
              Contains("case.toml:5: [test] freq_Hz is required (an array of frequencies in Hz"));
-  CHECK_THAT(error_of("[specimen]\ndiameter_m = 8e-3\n"),
-             Contains("case.toml:1: [specimen] kind is required (the specimen generator: cubic | random)"));
+  CHECK_THAT(
+      error_of("[specimen]\ndiameter_m = 8e-3\n"),
+      Contains(
+          "case.toml:1: [specimen] kind is required (the specimen generator: cubic | random)"));
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\ndelta = 1.0\n"),
              Contains("case.toml:3: [material] file is required"));
-  CHECK_THAT(error_of("[material]\nfile = \"mat/gk.toml\"\n"), Contains("case.toml: [specimen] table is required"));
+  CHECK_THAT(error_of("[material]\nfile = \"mat/gk.toml\"\n"),
+             Contains("case.toml: [specimen] table is required"));
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"),
              Contains("case.toml: [test] table is required"));
   CHECK_THAT(error_of(kMinimal + "[plates]\ncontact = \"elastic\"\n"),
              Contains("case.toml:8: [plates] wall_E_Pa is required"));
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[[specimen.phases]]\nname = \"a\"\n"),
              Contains("case.toml:3: [[specimen.phases]] #1 volume_fraction is required"));
-  CHECK_THAT(error_of(kMinimal + "[[material.pairs]]\nphase_a = \"mastic\"\nfile = \"mat/gk.toml\"\n"),
-             Contains("case.toml:8: [[material.pairs]] #1 phase_b is required"));
+  CHECK_THAT(
+      error_of(kMinimal + "[[material.pairs]]\nphase_a = \"mastic\"\nfile = \"mat/gk.toml\"\n"),
+      Contains("case.toml:8: [[material.pairs]] #1 phase_b is required"));
 }
 
 TEST_CASE("bad enum values are errors naming key, value and choices", "[scenario][errors]") {
-  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsx\"\n"),
-             Contains("case.toml:6: [test] kind = \"dsx\" must be one of dsr, uniaxial, creep, relaxation"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = "
+               "\"dsx\"\n"),
+      Contains(
+          "case.toml:6: [test] kind = \"dsx\" must be one of dsr, uniaxial, creep, relaxation"));
   CHECK_THAT(error_of("[specimen]\nkind = \"hexagonal\"\n"),
              Contains("case.toml:2: [specimen] kind = \"hexagonal\" must be one of cubic, random"));
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\narea = \"oval\"\n"),
              Contains("case.toml:3: [specimen] area = \"oval\" must be one of circle, square"));
   CHECK_THAT(error_of(kMinimal + "[plates]\ncontact = \"glued\"\n"),
              Contains("case.toml:9: [plates] contact = \"glued\" must be one of rigid, elastic"));
-  CHECK_THAT(error_of(kMinimal + "[integrator]\nkind = \"rk4\"\n"),
-             Contains("case.toml:9: [integrator] kind = \"rk4\" must be one of cvode, explicit, frequency"));
-  CHECK_THAT(error_of(kMinimal + "[integrator]\nlinear_solver = \"lu\"\n"),
-             Contains("case.toml:9: [integrator] linear_solver = \"lu\" must be one of klu, condensed"));
-  CHECK_THAT(error_of(kMinimal + "[[material.pairs]]\nphase_a = \"mastic\"\nphase_b = \"sand\"\nfile = \"mat/gk.toml\"\n"),
-             Contains("case.toml:10: [[material.pairs]] #1 phase_b = \"sand\" must name a phase of the specimen (mastic)"));
+  CHECK_THAT(
+      error_of(kMinimal + "[integrator]\nkind = \"rk4\"\n"),
+      Contains(
+          "case.toml:9: [integrator] kind = \"rk4\" must be one of cvode, explicit, frequency"));
+  CHECK_THAT(
+      error_of(kMinimal + "[integrator]\nlinear_solver = \"lu\"\n"),
+      Contains("case.toml:9: [integrator] linear_solver = \"lu\" must be one of klu, condensed"));
+  CHECK_THAT(
+      error_of(
+          kMinimal +
+          "[[material.pairs]]\nphase_a = \"mastic\"\nphase_b = \"sand\"\nfile = \"mat/gk.toml\"\n"),
+      Contains("case.toml:10: [[material.pairs]] #1 phase_b = \"sand\" must name a phase of the "
+               "specimen (mastic)"));
 }
 
 TEST_CASE("material files: read, missing, and the test temperature checked", "[scenario][errors]") {
@@ -443,16 +492,19 @@ TEST_CASE("material files: read, missing, and the test temperature checked", "[s
                  false) == "");
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/burgers.toml\"\n"
                       "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\ntemp_C = 50.0\n"),
-             Contains("case.toml:8: material file \"mat/burgers.toml\": [test] temp_C = 50 must equal the material's Tref_C = 30"));
+             Contains("case.toml:8: material file \"mat/burgers.toml\": [test] temp_C = 50 must "
+                      "equal the material's Tref_C = 30"));
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/noshift.toml\"\n"
                       "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\ntemp_C = 20.0\n"),
              Contains("[test] temp_C = 20 cannot be used: the material has no [shift] table"));
   // WLF: another temperature is fine; without temp_C a material without shift is used as is.
   CHECK_NOTHROW(parse(kMinimal + "temp_C = 40.0\n"));
-  CHECK_NOTHROW(parse("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/noshift.toml\"\n"
-                      "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"));
+  CHECK_NOTHROW(
+      parse("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/noshift.toml\"\n"
+            "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"));
   CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"mat/gk.toml\"\n"
-                      "tangential_file = \"mat/burgers.toml\"\nalpha = 0.5\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"),
+                      "tangential_file = \"mat/burgers.toml\"\nalpha = 0.5\n[test]\nkind = "
+                      "\"dsr\"\nfreq_Hz = [1.0]\n"),
              Contains("case.toml:6: [material] alpha = 0.5 is not used with tangential_file"));
 }
 
@@ -461,12 +513,16 @@ TEST_CASE("TOML syntax errors name file, line and column", "[scenario][errors]")
   CHECK_THAT(error_of("[specimen]\nkind = \n"), Contains("TOML syntax"));
 }
 
-TEST_CASE("scenario: a specimen or a run that cannot be made is refused at read time with the key, the value and the estimate", "[scenario][size_guard]") {
+TEST_CASE(
+    "scenario: a specimen or a run that cannot be made is refused at read time with the key, the "
+    "value and the estimate",
+    "[scenario][size_guard]") {
   // Cubic lattice index overflow (diameter_m = 1e10 built 4 particles at x = -429496.7 m before).
   const std::string huge = error_of(
       "[specimen]\nkind = \"cubic\"\ndiameter_m = 1e10\n"
       "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
-  CHECK_THAT(huge, Contains("case.toml:") && Contains("diameter_m = 1e+10") && Contains("particles"));
+  CHECK_THAT(huge,
+             Contains("case.toml:") && Contains("diameter_m = 1e+10") && Contains("particles"));
   const std::string thin = error_of(
       "[specimen]\nkind = \"cubic\"\ndiameter_m = 2.0\nradius_m = 1e-7\nheight_m = 2e-3\n"
       "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
@@ -479,31 +535,37 @@ TEST_CASE("scenario: a specimen or a run that cannot be made is refused at read 
   CHECK(error_of(kMinimal + "[run]\ncheckpoint_every_s = 1e-4\n").empty());
 }
 
-TEST_CASE("material_at_temperature warns when a table shift is extrapolated", "[scenario][material_at]") {
-  io::MaterialFile m{GKModel::burgers(1e8, 1e6, 1e7, 1e5), std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+TEST_CASE("material_at_temperature warns when a table shift is extrapolated",
+          "[scenario][material_at]") {
+  io::MaterialFile m{GKModel::burgers(1e8, 1e6, 1e7, 1e5), std::nullopt, std::nullopt, std::nullopt,
+                     std::nullopt};
   m.shift = ShiftFunction::table({10.0, 46.0, 82.0}, {4.0, 0.0, -2.6});
   CHECK(material_at_temperature(m, 46.0, "[test] temp_C").warnings.empty());
   CHECK(material_at_temperature(m, 82.0, "[test] temp_C").warnings.empty());  // the end itself
   const auto hot = material_at_temperature(m, 200.0, "[test] temp_C");
   REQUIRE(hot.warnings.size() == 1);
-  CHECK_THAT(hot.warnings[0], Contains("[test] temp_C = 200") && Contains("10 to 82 C") &&
-                                  Contains("extrapolated"));
+  CHECK_THAT(hot.warnings[0],
+             Contains("[test] temp_C = 200") && Contains("10 to 82 C") && Contains("extrapolated"));
   CHECK(material_at_temperature(m, 0.0, "--temp").warnings.size() == 1);
   // A WLF shift is a law, not a table: no warning from here.
   m.shift = ShiftFunction::wlf(46.0, 10.0, 120.0);
   CHECK(material_at_temperature(m, 100.0, "--temp").warnings.empty());
 }
 
-TEST_CASE("scenario: the packing caps its failure messages advise are keys; a directory is not a scenario", "[scenario]") {
+TEST_CASE(
+    "scenario: the packing caps its failure messages advise are keys; a directory is not a "
+    "scenario",
+    "[scenario]") {
   const Scenario s = parse(
       "[specimen]\nkind = \"random\"\nparticles = 50\nmax_relaxation_iterations = 1234\n"
       "max_placement_attempts = 99\n"
       "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n");
   CHECK(s.specimen.random.max_relaxation_iterations == 1234);
   CHECK(s.specimen.random.max_placement_attempts == 99);
-  CHECK_THAT(error_of("[specimen]\nkind = \"random\"\nmax_relaxation_iterations = 0\n"
-                      "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"),
-             Contains("max_relaxation_iterations"));
+  CHECK_THAT(
+      error_of("[specimen]\nkind = \"random\"\nmax_relaxation_iterations = 0\n"
+               "[material]\nfile = \"mat/gk.toml\"\n[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n"),
+      Contains("max_relaxation_iterations"));
   try {
     read_scenario(scratch().dir.string());
     FAIL("a directory was read as a scenario");

@@ -1,7 +1,6 @@
 // Tests of the private polyhedron and tessellation helpers against closed forms: a box and a
 // tetrahedron, and the Laguerre cells of a cubic lattice of equal spheres (cubes of side a).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "../../src/specimen/laguerre_cells.hpp"

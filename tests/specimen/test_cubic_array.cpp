@@ -1,7 +1,6 @@
 // Tests of make_cubic_array: counts against lattice arithmetic done here independently, geometry,
 // masses and option validation.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
 
@@ -24,7 +23,8 @@ LatticeCounts lattice_counts(double d, double h, double r) {
   const long long imax = static_cast<long long>(std::floor(R + 1e-9));
   long long n_layer = 0, sum_m = 0;
   for (long long i = -imax; i <= imax; ++i) {
-    const long long m = static_cast<long long>(std::floor(std::sqrt(std::max(0.0, R * R - double(i * i))) + 1e-9));
+    const long long m =
+        static_cast<long long>(std::floor(std::sqrt(std::max(0.0, R * R - double(i * i))) + 1e-9));
     n_layer += 2 * m + 1;
     sum_m += m;
   }
@@ -35,7 +35,9 @@ LatticeCounts lattice_counts(double d, double h, double r) {
 }  // namespace
 
 TEST_CASE("cubic array counts equal the lattice arithmetic", "[cubic]") {
-  struct Case { double d, h, r; };
+  struct Case {
+    double d, h, r;
+  };
   const Case cases[] = {
       {8e-3, 2e-3, 2e-4},      // seed 001-like: R = 9.5, nz = 5
       {8e-3, 2e-3, 1.5e-4},    // R = 12.83, nz = 6 (H not a multiple of 2r)
@@ -67,7 +69,8 @@ TEST_CASE("cubic array geometry, areas and masses", "[cubic]") {
   o.height_m = 2e-3;
   o.radius_m = 2e-4;
   const double r = o.radius_m, pi = 3.14159265358979323846;
-  for (auto area : {CubicArrayOptions::ContactArea::circle, CubicArrayOptions::ContactArea::square}) {
+  for (auto area :
+       {CubicArrayOptions::ContactArea::circle, CubicArrayOptions::ContactArea::square}) {
     for (auto basis : {CubicArrayOptions::MassBasis::sphere, CubicArrayOptions::MassBasis::cell}) {
       o.area = area;
       o.mass_basis = basis;
@@ -76,8 +79,8 @@ TEST_CASE("cubic array geometry, areas and masses", "[cubic]") {
       const double m = basis == CubicArrayOptions::MassBasis::sphere
                            ? o.density_kg_m3 * 4.0 / 3.0 * pi * r * r * r
                            : o.density_kg_m3 * 8 * r * r * r;
-      const double inertia = basis == CubicArrayOptions::MassBasis::sphere ? 0.4 * m * r * r
-                                                                           : m * 4 * r * r / 6;
+      const double inertia =
+          basis == CubicArrayOptions::MassBasis::sphere ? 0.4 * m * r * r : m * 4 * r * r / 6;
       for (const Particle& p : s.particles) {
         REQUIRE(std::hypot(p.x_m[0], p.x_m[1]) + r <= o.diameter_m / 2 * (1 + 1e-12));
         REQUIRE(p.x_m[2] - r >= -1e-18);
@@ -90,7 +93,8 @@ TEST_CASE("cubic array geometry, areas and masses", "[cubic]") {
       for (std::size_t k = 0; k < s.bonds.size(); ++k) {
         const Bond& b = s.bonds[k];
         REQUIRE(b.i < b.j);
-        if (k > 0) REQUIRE((s.bonds[k - 1].i < b.i || (s.bonds[k - 1].i == b.i && s.bonds[k - 1].j < b.j)));
+        if (k > 0)
+          REQUIRE((s.bonds[k - 1].i < b.i || (s.bonds[k - 1].i == b.i && s.bonds[k - 1].j < b.j)));
         const Vec3& xi = s.particles[b.i].x_m;
         const Vec3& xj = s.particles[b.j].x_m;
         double dist2 = 0, nn = 0, axes = 0;
@@ -135,16 +139,21 @@ TEST_CASE("cubic array options are validated with named messages", "[cubic]") {
   CHECK_THROWS_WITH(make_cubic_array(o), "radius_m = -0.0001 must be positive and finite");
   o = CubicArrayOptions{};
   o.height_m = 3e-4;
-  CHECK_THROWS_WITH(make_cubic_array(o), Catch::Contains("height_m = 0.0003 must be >= 2 radius_m = 0.0004"));
+  CHECK_THROWS_WITH(make_cubic_array(o),
+                    Catch::Contains("height_m = 0.0003 must be >= 2 radius_m = 0.0004"));
   o = CubicArrayOptions{};
   o.diameter_m = 3e-4;
-  CHECK_THROWS_WITH(make_cubic_array(o), Catch::Contains("diameter_m = 0.0003 must be >= 2 radius_m"));
+  CHECK_THROWS_WITH(make_cubic_array(o),
+                    Catch::Contains("diameter_m = 0.0003 must be >= 2 radius_m"));
   o = CubicArrayOptions{};
   o.density_kg_m3 = std::nan("");
   CHECK_THROWS_AS(make_cubic_array(o), vedem::Error);
 }
 
-TEST_CASE("cubic array: sizes that overflow or exceed the limit are refused before allocation, naming the keys and the estimate", "[cubic][size_guard]") {
+TEST_CASE(
+    "cubic array: sizes that overflow or exceed the limit are refused before allocation, naming "
+    "the keys and the estimate",
+    "[cubic][size_guard]") {
   // The estimate bounds the true count from above and stays within a few per cent of it.
   for (double r : {2e-4, 1.5e-4, 1e-4}) {
     CubicArrayOptions o;
@@ -163,8 +172,8 @@ TEST_CASE("cubic array: sizes that overflow or exceed the limit are refused befo
   o = CubicArrayOptions{};
   o.diameter_m = 2.0;
   o.radius_m = 1e-7;
-  CHECK_THROWS_WITH(make_cubic_array(o), Catch::Contains("radius_m = 1e-07") &&
-                                             Catch::Contains("particle index"));
+  CHECK_THROWS_WITH(make_cubic_array(o),
+                    Catch::Contains("radius_m = 1e-07") && Catch::Contains("particle index"));
   // height_m = 1e308: nz alone overflows.
   o = CubicArrayOptions{};
   o.height_m = 1e308;

@@ -1,6 +1,5 @@
 // Tests of assign_phases_random and assign_phase_inclusions.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "vedem/core/error.hpp"
@@ -63,8 +62,7 @@ TEST_CASE("random phase input is validated", "[phases]") {
                     "sum of volume_fractions = 1.1 must be 1 (within 1e-9)");
   CHECK_THROWS_WITH(assign_phases_random(s, {"a", "b"}, {1.5, -0.5}, 1),
                     "volume_fractions[0] = 1.5 must be in [0, 1]");
-  CHECK_THROWS_WITH(assign_phases_random(s, {"a", "a"}, {0.5, 0.5}, 1),
-                    Catch::Contains("repeats"));
+  CHECK_THROWS_WITH(assign_phases_random(s, {"a", "a"}, {0.5, 0.5}, 1), Catch::Contains("repeats"));
   CHECK_THROWS_WITH(assign_phases_random(s, {"a", "b c"}, {0.5, 0.5}, 1),
                     Catch::Contains("whitespace"));
 }

@@ -1,6 +1,5 @@
 // Tests of the specimen text format (exact round trip, located errors) and the VTK writer.
 #include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -128,7 +127,8 @@ TEST_CASE("corrupted specimen files give errors naming file and line", "[io]") {
     t = "abc" + t.substr(t.find(' '));
     write_lines(bad, l);
     CHECK_THROWS_WITH(read_specimen(bad),
-                      Catch::StartsWith(bad + ":" + std::to_string(target) + ": expected a finite number in field 1"));
+                      Catch::StartsWith(bad + ":" + std::to_string(target) +
+                                        ": expected a finite number in field 1"));
   }
   // A negative radius, a zero mass and a hexadecimal number in particle lines: each refused.
   {
@@ -145,14 +145,16 @@ TEST_CASE("corrupted specimen files give errors naming file and line", "[io]") {
       write_lines(bad, l);
     };
     field_replaced(first + 2, 4, "-1e-4");
-    CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(first + 2) +
-                                                            ": expected a radius_m > 0 in field 4"));
+    CHECK_THROWS_WITH(read_specimen(bad),
+                      Catch::StartsWith(bad + ":" + std::to_string(first + 2) +
+                                        ": expected a radius_m > 0 in field 4"));
     field_replaced(first, 5, "0");
     CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(first) +
                                                             ": expected a mass_kg > 0 in field 5"));
     field_replaced(first + 1, 1, "0x10");
-    CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(first + 1) +
-                                                            ": expected a finite number in field 1"));
+    CHECK_THROWS_WITH(read_specimen(bad),
+                      Catch::StartsWith(bad + ":" + std::to_string(first + 1) +
+                                        ": expected a finite number in field 1"));
   }
   // A byte-order mark is read over; a Latin-1 byte is refused at its line.
   {
@@ -169,10 +171,12 @@ TEST_CASE("corrupted specimen files give errors naming file and line", "[io]") {
   {
     std::vector<std::string> l = lines;
     const int target = line_of(l, "bonds ") + 2;
-    l[target - 1] = "5 5" + l[target - 1].substr(l[target - 1].find(' ', l[target - 1].find(' ') + 1));
+    l[target - 1] =
+        "5 5" + l[target - 1].substr(l[target - 1].find(' ', l[target - 1].find(' ') + 1));
     write_lines(bad, l);
     CHECK_THROWS_WITH(read_specimen(bad),
-                      Catch::StartsWith(bad + ":" + std::to_string(target) + ": expected particle indices with 0 <= i < j <"));
+                      Catch::StartsWith(bad + ":" + std::to_string(target) +
+                                        ": expected particle indices with 0 <= i < j <"));
   }
   // A missing field in a plate contact.
   {
@@ -180,8 +184,8 @@ TEST_CASE("corrupted specimen files give errors naming file and line", "[io]") {
     const int target = line_of(l, "plate_contacts ") + 2;
     l[target - 1] = l[target - 1].substr(0, l[target - 1].rfind(' '));
     write_lines(bad, l);
-    CHECK_THROWS_WITH(read_specimen(bad),
-                      Catch::StartsWith(bad + ":" + std::to_string(target) + ": expected 7 fields"));
+    CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(target) +
+                                                            ": expected 7 fields"));
   }
   // Truncated file.
   {
@@ -206,16 +210,19 @@ TEST_CASE("corrupted specimen files give errors naming file and line", "[io]") {
     const int target = line_of(l, "particles ");
     l[target - 1] = "particles " + std::to_string(s.particles.size() + 1);
     write_lines(bad, l);
-    CHECK_THROWS_WITH(read_specimen(bad), Catch::Contains("expected 12 fields") || Catch::Contains("expected particle"));
+    CHECK_THROWS_WITH(read_specimen(bad), Catch::Contains("expected 12 fields") ||
+                                              Catch::Contains("expected particle"));
   }
   // Trailing garbage after end.
   {
     std::vector<std::string> l = lines;
     l.push_back("surprise");
     write_lines(bad, l);
-    CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(l.size()) + ": expected end of file after 'end'"));
+    CHECK_THROWS_WITH(read_specimen(bad), Catch::StartsWith(bad + ":" + std::to_string(l.size()) +
+                                                            ": expected end of file after 'end'"));
   }
-  CHECK_THROWS_WITH(read_specimen(temp_path("does_not_exist.txt")), Catch::StartsWith("cannot open"));
+  CHECK_THROWS_WITH(read_specimen(temp_path("does_not_exist.txt")),
+                    Catch::StartsWith("cannot open"));
 }
 
 TEST_CASE("a failed write leaves no file behind", "[io]") {

@@ -25,13 +25,14 @@ inline Specimen small_specimen(int nx, int ny, int nz, bool with_plates, unsigne
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         Particle p;
-        p.x_m = {(i - 0.5 * (nx - 1)) * a + 0.1 * a * U(rng), (j - 0.5 * (ny - 1)) * a + 0.1 * a * U(rng),
+        p.x_m = {(i - 0.5 * (nx - 1)) * a + 0.1 * a * U(rng),
+                 (j - 0.5 * (ny - 1)) * a + 0.1 * a * U(rng),
                  (k + 0.5) * a + (with_plates && (k == 0 || k == nz - 1) ? 0.0 : 0.1 * a * U(rng))};
         p.radius_m = 0.5 * a;
         p.mass_kg = 2000.0 * a * a * a * (1.0 + 0.2 * U(rng));
         const double I = p.mass_kg * a * a / 6.0;
         p.inertia_kg_m2 = {I * (1 + 0.1 * U(rng)), I * (1 + 0.1 * U(rng)), I * (1 + 0.1 * U(rng)),
-                           0.05 * I * U(rng), 0.05 * I * U(rng), 0.05 * I * U(rng)};
+                           0.05 * I * U(rng),      0.05 * I * U(rng),      0.05 * I * U(rng)};
         p.phase = (U(rng) > 0.5) ? 1 : 0;
         s.particles.push_back(p);
       }
@@ -51,7 +52,8 @@ inline Specimen small_specimen(int nx, int ny, int nz, bool with_plates, unsigne
       Vec3 nrm{d[0] / L + 0.1 * U(rng), d[1] / L + 0.1 * U(rng), d[2] / L + 0.1 * U(rng)};
       const double ln = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
       b.normal = {nrm[0] / ln, nrm[1] / ln, nrm[2] / ln};
-      b.point_m = {0.5 * (xi[0] + xj[0]) + 0.1 * a * U(rng), 0.5 * (xi[1] + xj[1]) + 0.1 * a * U(rng),
+      b.point_m = {0.5 * (xi[0] + xj[0]) + 0.1 * a * U(rng),
+                   0.5 * (xi[1] + xj[1]) + 0.1 * a * U(rng),
                    0.5 * (xi[2] + xj[2]) + 0.1 * a * U(rng)};
       b.area_m2 = a * a * (0.5 + 0.4 * U(rng));
       s.bonds.push_back(b);
@@ -59,7 +61,7 @@ inline Specimen small_specimen(int nx, int ny, int nz, bool with_plates, unsigne
   if (with_plates) {
     for (int i = 0; i < n; ++i) {
       const auto& x = s.particles[i].x_m;
-      const bool bottom = x[2] < 0.6 * a, top = x[2] > (nz - 0.6) * a;
+      const bool bottom = x[2]<0.6 * a, top = x[2]>(nz - 0.6) * a;
       if (!bottom && !top) continue;
       PlateContact pc;
       pc.particle = i;
@@ -86,7 +88,8 @@ inline GKModel test_gk9() {
 
 inline BondMaterials two_phase_materials() {
   BondMaterial mastic{test_gk9(), std::nullopt, 1.9, 0.6};
-  BondMaterial agg{GKModel::burgers(1e9, 1e8, 5e8, 1e6), GKModel::solid(4e8, {{2e8, 2e3}}), 1.5, 1.0};
+  BondMaterial agg{GKModel::burgers(1e9, 1e8, 5e8, 1e6), GKModel::solid(4e8, {{2e8, 2e3}}), 1.5,
+                   1.0};
   BondMaterials m(mastic);
   m.set(1, 1, agg);
   m.set(0, 1, BondMaterial{GKModel::maxwell(5e8, 1e7), std::nullopt, 1.2, 0.3});

@@ -29,9 +29,9 @@ struct CvodeCounters {
        error_test_fails = 0;
   std::string line() const {
     return "steps " + std::to_string(steps) + ", rhs " + std::to_string(rhs_evals) + ", jac " +
-           std::to_string(jac_evals) + ", factorizations " + std::to_string(lin_setups) + ", newton " +
-           std::to_string(newton_iters) + " (" + std::to_string(newton_fails) + " conv. fails), err. test fails " +
-           std::to_string(error_test_fails);
+           std::to_string(jac_evals) + ", factorizations " + std::to_string(lin_setups) +
+           ", newton " + std::to_string(newton_iters) + " (" + std::to_string(newton_fails) +
+           " conv. fails), err. test fails " + std::to_string(error_test_fails);
   }
 };
 
@@ -93,7 +93,8 @@ class CvodeRun {
       return -1;
     }
   }
-  static int jac_cb(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+  static int jac_cb(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector,
+                    N_Vector) {
     auto* self = static_cast<CvodeRun*>(user);
     try {
       const int n = self->p_.n;
@@ -105,7 +106,8 @@ class CvodeRun {
         colptr[j] = static_cast<sunindextype>(j) * n;
         for (int i = 0; i < n; ++i) {
           rows[static_cast<std::size_t>(j) * n + i] = i;
-          data[static_cast<std::size_t>(j) * n + i] = self->dense_[static_cast<std::size_t>(i) * n + j];
+          data[static_cast<std::size_t>(j) * n + i] =
+              self->dense_[static_cast<std::size_t>(i) * n + j];
         }
       }
       colptr[n] = static_cast<sunindextype>(n) * n;

@@ -12,7 +12,6 @@
 //    |k*_d| within 1e-4 relative and the phase within 0.01 deg of k*_d(w) = 1/J*_d(w), at 1e-3, 1
 //    and 1e3 Hz.
 #include <catch2/catch.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -35,11 +34,14 @@ struct NamedLaw {
 };
 
 std::vector<NamedLaw> laws() {
-  return {{"Burgers (seed 002 M-0, 30 C)", ContactLaw::model_II(vedem::testing::burgers_chain(), 0.5)},
-          {"9-element GK, tau 1e-5..1e3 s", ContactLaw::model_II(vedem::testing::gk9_chain(), 0.5)}};
+  return {
+      {"Burgers (seed 002 M-0, 30 C)", ContactLaw::model_II(vedem::testing::burgers_chain(), 0.5)},
+      {"9-element GK, tau 1e-5..1e3 s", ContactLaw::model_II(vedem::testing::gk9_chain(), 0.5)}};
 }
 
-const GKChain& chain_of(const ContactLaw& law, int d) { return d == 0 ? law.normal() : law.tangential(); }
+const GKChain& chain_of(const ContactLaw& law, int d) {
+  return d == 0 ? law.normal() : law.tangential();
+}
 
 std::vector<double> output_times() {  // 10 per decade, 1e-4..1e4 s
   std::vector<double> t;
@@ -70,7 +72,8 @@ Vec3 displacement_at_force(const ContactLaw& law, const double* z, const Contact
 
 }  // namespace
 
-TEST_CASE("verify contact: creep under constant force, ODE form (CVODE) and incremental form", "[verify][contact]") {
+TEST_CASE("verify contact: creep under constant force, ODE form (CVODE) and incremental form",
+          "[verify][contact]") {
   for (const auto& [name, law] : laws()) {
     const int m = law.internal_count();
     ContactJacobian J0;
@@ -106,7 +109,8 @@ TEST_CASE("verify contact: creep under constant force, ODE form (CVODE) and incr
       const double* z = run.advance(t);
       worst_ode = std::max(worst_ode, creep_error(law, displacement_at_force(law, z, J0), t));
     }
-    const double wall_ode = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    const double wall_ode =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
     // (b) Incremental form. Force control per step: the step is affine in u1 with slope
     //     S_d = step stiffness of direction d's chain, so from a trial with u1 = u0,
@@ -127,7 +131,8 @@ TEST_CASE("verify contact: creep under constant force, ODE form (CVODE) and incr
         u1[d] = u[d] + (kCreepForce[d] - f_trial[d]) /
                            (d == 0 ? coeffs.normal.stiffness : coeffs.tangential.stiffness);
       const Vec3 f = law.step(u, u1, coeffs, s);
-      for (int d = 0; d < 3; ++d) REQUIRE(std::abs(f[d] - kCreepForce[d]) <= 1e-12 * std::abs(kCreepForce[d]));
+      for (int d = 0; d < 3; ++d)
+        REQUIRE(std::abs(f[d] - kCreepForce[d]) <= 1e-12 * std::abs(kCreepForce[d]));
       u = u1;
     };
     force_step(0.0);
@@ -144,9 +149,10 @@ TEST_CASE("verify contact: creep under constant force, ODE form (CVODE) and incr
       worst_inc = std::max(worst_inc, creep_error(law, u, t_out));
     }
 
-    std::printf("[verify_contact] creep, %s: max relative error ODE/CVODE %.3e (%s, %.3f s), "
-                "incremental %.3e (%d steps)\n",
-                name, worst_ode, run.counters().line().c_str(), wall_ode, worst_inc, steps);
+    std::printf(
+        "[verify_contact] creep, %s: max relative error ODE/CVODE %.3e (%s, %.3f s), "
+        "incremental %.3e (%d steps)\n",
+        name, worst_ode, run.counters().line().c_str(), wall_ode, worst_inc, steps);
     INFO(name);
     CHECK(worst_ode < 1e-6);
     CHECK(worst_inc < 1e-6);
@@ -157,7 +163,8 @@ namespace {
 
 // Least-squares fit of a + b t + c sin wt + d cos wt to (t_k, f_k): normal equations in the
 // basis 1, (t - t_mid)/T, sin, cos (well conditioned over whole cycles), Gaussian elimination.
-std::complex<double> fit_sine(const std::vector<double>& t, const std::vector<double>& f, double w) {
+std::complex<double> fit_sine(const std::vector<double>& t, const std::vector<double>& f,
+                              double w) {
   const double t_mid = 0.5 * (t.front() + t.back()), T = 2.0 * kPi / w;
   double A[4][5] = {};
   for (std::size_t k = 0; k < t.size(); ++k) {
@@ -190,7 +197,8 @@ double phase_deg(std::complex<double> k) { return std::atan2(k.imag(), k.real())
 
 }  // namespace
 
-TEST_CASE("verify contact: steady sinusoidal response gives the complex stiffness (CVODE)", "[verify][contact]") {
+TEST_CASE("verify contact: steady sinusoidal response gives the complex stiffness (CVODE)",
+          "[verify][contact]") {
   const Vec3 u0{1e-6, 5e-7, -8e-7};  // m, per direction
   constexpr int kCycles = 4, kSamplesPerCycle = 200;
   for (const auto& [name, law] : laws()) {
@@ -207,9 +215,13 @@ TEST_CASE("verify contact: steady sinusoidal response gives the complex stiffnes
         const std::complex<double> F = ch.stiffness(w) * u0[d];
         for (int i = 0; i < ch.kelvin_count(); ++i)
           z0[law.offset(d) + i] = std::imag(F / std::complex<double>(ch.k()[i], w * ch.c()[i]));
-        if (ch.has_dashpot()) z0[law.offset(d) + ch.kelvin_count()] = std::imag(F / std::complex<double>(0.0, w * ch.c_m()));
+        if (ch.has_dashpot())
+          z0[law.offset(d) + ch.kelvin_count()] =
+              std::imag(F / std::complex<double>(0.0, w * ch.c_m()));
       }
-      auto u_at = [&](double t) { return Vec3{u0[0] * std::sin(w * t), u0[1] * std::sin(w * t), u0[2] * std::sin(w * t)}; };
+      auto u_at = [&](double t) {
+        return Vec3{u0[0] * std::sin(w * t), u0[1] * std::sin(w * t), u0[2] * std::sin(w * t)};
+      };
       OdeProblem p;
       p.n = m;
       p.rhs = [&](double t, const double* z, double* dz) { law.rates(u_at(t), z, false, dz); };
@@ -221,7 +233,8 @@ TEST_CASE("verify contact: steady sinusoidal response gives the complex stiffnes
       // Absolute tolerance 1e-12 of the direction's amplitude: far below any state that matters.
       std::vector<double> atol(m);
       for (int d = 0; d < 3; ++d)
-        for (int j = 0; j < chain_of(law, d).internal_count(); ++j) atol[law.offset(d) + j] = 1e-12 * std::abs(u0[d]);
+        for (int j = 0; j < chain_of(law, d).internal_count(); ++j)
+          atol[law.offset(d) + j] = 1e-12 * std::abs(u0[d]);
       const auto t_start = std::chrono::steady_clock::now();
       CvodeRun run(p, z0, 0.0, 1e-8, atol);
       std::vector<double> ts;
@@ -235,7 +248,8 @@ TEST_CASE("verify contact: steady sinusoidal response gives the complex stiffnes
           for (int d = 0; d < 3; ++d) fs[d].push_back(f[d]);
         }
       }
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       double worst_abs = 0.0, worst_phase = 0.0, worst_cycle = 0.0;
       for (int d = 0; d < 3; ++d) {
         const std::complex<double> exact = chain_of(law, d).stiffness(w);
@@ -244,14 +258,17 @@ TEST_CASE("verify contact: steady sinusoidal response gives the complex stiffnes
         worst_phase = std::max(worst_phase, std::abs(phase_deg(k_fit) - phase_deg(exact)));
         // Successive cycles agree (no transient left): fit each of the two cycles alone.
         const std::size_t half = ts.size() / 2;
-        const std::vector<double> t1(ts.begin(), ts.begin() + half), t2(ts.begin() + half, ts.end());
-        const std::vector<double> f1(fs[d].begin(), fs[d].begin() + half), f2(fs[d].begin() + half, fs[d].end());
+        const std::vector<double> t1(ts.begin(), ts.begin() + half),
+            t2(ts.begin() + half, ts.end());
+        const std::vector<double> f1(fs[d].begin(), fs[d].begin() + half),
+            f2(fs[d].begin() + half, fs[d].end());
         const auto c1 = fit_sine(t1, f1, w), c2 = fit_sine(t2, f2, w);
         worst_cycle = std::max(worst_cycle, std::abs(c1 - c2) / std::abs(c2));
       }
-      std::printf("[verify_contact] sine %g Hz, %s: |k*| rel. error %.3e, phase error %.3e deg, "
-                  "cycle-to-cycle %.1e (%s, %.3f s)\n",
-                  f_Hz, name, worst_abs, worst_phase, worst_cycle, run.counters().line().c_str(), wall);
+      std::printf(
+          "[verify_contact] sine %g Hz, %s: |k*| rel. error %.3e, phase error %.3e deg, "
+          "cycle-to-cycle %.1e (%s, %.3f s)\n",
+          f_Hz, name, worst_abs, worst_phase, worst_cycle, run.counters().line().c_str(), wall);
       INFO(name << " at " << f_Hz << " Hz");
       CHECK(worst_abs < 1e-4);
       CHECK(worst_phase < 0.01);

@@ -23,7 +23,9 @@ inline BondMaterials uniform(const GKModel& law, double delta = 1.9, double alph
 
 // An integrator factory for the plate tests: CVODE with these options.
 inline IntegratorFactory cvode_factory(const CvodeOptions& o) {
-  return [o](const DemSystem& s, PlateInput in) { return std::make_unique<CvodeIntegrator>(s, std::move(in), o); };
+  return [o](const DemSystem& s, PlateInput in) {
+    return std::make_unique<CvodeIntegrator>(s, std::move(in), o);
+  };
 }
 
 }  // namespace vedem::verification

@@ -1,11 +1,10 @@
-// Verification: the identity of docs/DESIGN.md section 1. With every contact carrying the same GK time
-// function and rigidly bonded plates, the quasi-static assembly response is the contact law times a
-// real geometric constant:
+// Verification: the identity of docs/DESIGN.md section 1. With every contact carrying the same GK
+// time function and rigidly bonded plates, the quasi-static assembly response is the contact law
+// times a real geometric constant:
 //   expected: phase_DEM(f) = phase_macro(f) within 1e-5 deg and |G*|_DEM / |G*|_macro constant
 //   within 1e-7 relative over 1e-4 .. 1e4 Hz (frequency domain, inertia off);
 //   with inertia, the departure |R*_inertia / R*_qs - 1| grows like (f / f1)^2.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "cases.hpp"
@@ -15,7 +14,8 @@
 using namespace vedem;
 using namespace vedem::verification;
 
-TEST_CASE("identity: DEM phase equals macro phase and the modulus ratio is constant (frequency domain)") {
+TEST_CASE(
+    "identity: DEM phase equals macro phase and the modulus ratio is constant (frequency domain)") {
   const GKModel law = m0_30C();
   for (auto mode : {PlateMode::torsion, PlateMode::axial}) {
     SystemOptions o;
@@ -31,8 +31,9 @@ TEST_CASE("identity: DEM phase equals macro phase and the modulus ratio is const
       worst_ratio = std::max(worst_ratio, std::abs(ratio / ratio0 - 1.0));
       worst_phase = std::max(worst_phase, std::abs(p.phase_deg - law.phase_deg(w)));
     }
-    INFO("mode " << (mode == PlateMode::torsion ? "torsion" : "axial") << ": geometric constant " << ratio0
-                 << ", worst ratio change " << worst_ratio << ", worst phase difference " << worst_phase << " deg");
+    INFO("mode " << (mode == PlateMode::torsion ? "torsion" : "axial") << ": geometric constant "
+                 << ratio0 << ", worst ratio change " << worst_ratio << ", worst phase difference "
+                 << worst_phase << " deg");
     CHECK(worst_phase <= 1e-5);
     CHECK(worst_ratio <= 1e-7);
     CHECK(ratio0 > 0.1);

@@ -25,9 +25,9 @@
 //   [9, 11], drop(3 E_m) / drop(30 E_m) in [7, 11] (second-order terms at 3 E_m), at 0.1 .. 1e3 Hz.
 //   Axial: the plate layers translate rigidly, so the walls are exactly a spring in series,
 //   1 / G* = 1 / (c g) + kappa / E_wall, c the rigid-plate constant, kappa from one elastic solve:
-//   checked to 1e-5 of the drop. (In torsion that series model misses by up to 8 times the drop: a particle
-//   on a point wall contact can roll about x and y, which a rigidly bonded plate layer cannot, so
-//   the bulk is softer than c g. The continuation makes no such assumption.)
+//   checked to 1e-5 of the drop. (In torsion that series model misses by up to 8 times the drop: a
+//   particle on a point wall contact can roll about x and y, which a rigidly bonded plate layer
+//   cannot, so the bulk is softer than c g. The continuation makes no such assumption.)
 // (b) An aggregate phase: a set of particles of the middle layer carries an elastic law
 //   (E_agg = 3 E_m) on aggregate-aggregate and aggregate-mastic bonds. Middle layer, so that the
 //   elastic bonds never connect the plates: drawn at random through the height, the elastic bonds
@@ -39,11 +39,11 @@
 //   specimen's to 1e-9; with the elastic aggregate the phase is lower at every frequency, by
 //   drop_pred within the tolerance; the drop grows with the aggregate fraction (nested sets of 25,
 //   50, 100 % of the middle layer); above the mastic's glassy modulus it *falls* as the aggregate
-//   stiffens, like 1 / E_agg (drop(3 E_m) / drop(30 E_m) in [7, 11], drop(30 E_m) / drop(300 E_m) in
-//   [9, 11]): rigid aggregates store
-//   nothing, the compliance left is all the mastic's and the identity holds again with the
-//   stiff-limit constant F(0): |G*_DEM(300 E_m)| / (F(0) |g|) within 1e-2 of 1. So the drop is not
-//   monotonic in the aggregate stiffness over all stiffnesses; it vanishes for E_agg -> infinity.
+//   stiffens, like 1 / E_agg (drop(3 E_m) / drop(30 E_m) in [7, 11], drop(30 E_m) / drop(300 E_m)
+//   in [9, 11]): rigid aggregates store nothing, the compliance left is all the mastic's and the
+//   identity holds again with the stiff-limit constant F(0): |G*_DEM(300 E_m)| / (F(0) |g|) within
+//   1e-2 of 1. So the drop is not monotonic in the aggregate stiffness over all stiffnesses; it
+//   vanishes for E_agg -> infinity.
 // The comparisons can fail: a prediction with E 10 % off misses the largest drop by 7-9 %.
 // Measured (1 s for both cases):
 //   walls, torsion: drop 1.2e-4 (1e-3 Hz) .. 0.60 deg, prediction error <= 1.5e-7 deg (1.3e-3 of
@@ -51,14 +51,14 @@
 //     30/300 E_m 9.89-10.01; the series model with the rigid-plate c is off by up to 8x the drop.
 //   walls, axial: drop 2.4e-4 .. 1.24 deg, prediction error <= 2e-6 of the drop (5e-10 deg); the
 //     series model likewise 2e-6; ratios 9.39-10.0 and 9.93-10.0.
-//   aggregate: law = mastic law: modulus and phase bit-identical to the uniform specimen (0 change);
+//   aggregate: law = mastic law: modulus and phase bit-identical to the uniform specimen (0
+//   change);
 //     half the middle layer at 3 E_m: drop 5.1e-4 .. 2.20 deg, prediction error <= 8.7e-6 of the
 //     drop (6e-6 deg); 25 % 2.6e-4 .. 1.16 deg, 100 % 7.1e-4 .. 3.15 deg; ratios 3/30 E_m 8.0-10.0,
 //     30/300 E_m 9.75-10.0; F(0) = 0.3219 vs the uniform c 0.2215, |G*(300 E_m)| / (F(0) |g|) - 1
 //     <= 1.5e-3.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <complex>
 #include <functional>
@@ -75,14 +75,14 @@ using cd = std::complex<double>;
 
 namespace {
 
-
 Specimen specimen() { return small_cubic(2.4e-3, 2e-3); }
 GKModel spring(double E) { return GKModel(E, std::nullopt, {}); }
 BondMaterial bond(const GKModel& law) { return BondMaterial{law, std::nullopt, 1.9, 0.5}; }
 
 std::vector<double> decades(double lo, double hi) {
   std::vector<double> f;
-  for (double l = std::log10(lo); l <= std::log10(hi) + 1e-9; l += 1.0) f.push_back(std::pow(10.0, l));
+  for (double l = std::log10(lo); l <= std::log10(hi) + 1e-9; l += 1.0)
+    f.push_back(std::pow(10.0, l));
   return f;
 }
 const std::vector<double> kAll = decades(1e-3, 1e3);   // every check of "at every frequency"
@@ -92,14 +92,17 @@ const std::vector<double> kHigh = decades(1e-1, 1e3);  // ratios: drops well abo
 std::vector<cd> sweep(const DemSystem& s, const std::vector<double>& f) {
   FrequencySolver solver(s, false);
   std::vector<cd> G;
-  for (double x : f) G.push_back(solver.solve(omega_from_hz(x)).plate_stiffness * modulus_factor(s));
+  for (double x : f)
+    G.push_back(solver.solve(omega_from_hz(x)).plate_stiffness * modulus_factor(s));
   return G;
 }
 double static_modulus(const DemSystem& s) { return std::real(sweep(s, {1.0})[0]); }
 
-std::vector<double> drops(const GKModel& law, const std::vector<double>& f, const std::vector<cd>& G) {
+std::vector<double> drops(const GKModel& law, const std::vector<double>& f,
+                          const std::vector<cd>& G) {
   std::vector<double> d;
-  for (std::size_t k = 0; k < f.size(); ++k) d.push_back(law.phase_deg(omega_from_hz(f[k])) - std::arg(G[k]) * kDegPerRad);
+  for (std::size_t k = 0; k < f.size(); ++k)
+    d.push_back(law.phase_deg(omega_from_hz(f[k])) - std::arg(G[k]) * kDegPerRad);
   return d;
 }
 
@@ -127,28 +130,33 @@ struct Continuation {
 };
 
 struct PredictionCheck {
-  double worst_error = 0.0, worst_abs_error = 0.0, worst_estimate = 0.0, min_drop = 1e300, max_drop = 0.0;
-  double off10 = 0.0;  // error of a prediction with the elastic modulus 10 % off, at the largest drop
+  double worst_error = 0.0, worst_abs_error = 0.0, worst_estimate = 0.0, min_drop = 1e300,
+         max_drop = 0.0;
+  double off10 =
+      0.0;  // error of a prediction with the elastic modulus 10 % off, at the largest drop
 };
 // Compares the measured drops with the continuation's, frequency by frequency.
-PredictionCheck check_prediction(const GKModel& law, double E, const Continuation& F, const std::vector<double>& f,
-                                 const std::vector<double>& drop, const char* what) {
+PredictionCheck check_prediction(const GKModel& law, double E, const Continuation& F,
+                                 const std::vector<double>& f, const std::vector<double>& drop,
+                                 const char* what) {
   PredictionCheck r;
   for (std::size_t k = 0; k < f.size(); ++k) {
     const double w = omega_from_hz(f[k]);
     const cd g = law.modulus(w), u = g / E;
     const double macro = law.phase_deg(w);
     const double pred = macro - std::arg(g * F(u)) * kDegPerRad;
-    const double pred_less = macro - std::arg(g * F(u, static_cast<int>(F.u.size()) - 1)) * kDegPerRad;
+    const double pred_less =
+        macro - std::arg(g * F(u, static_cast<int>(F.u.size()) - 1)) * kDegPerRad;
     const double err = std::abs(pred - drop[k]), est = std::abs(pred_less - pred);
-    INFO(what << " at " << f[k] << " Hz: macro phase " << macro << " deg, drop " << drop[k] << ", predicted " << pred
-              << " (estimate of its error " << est << ")");
+    INFO(what << " at " << f[k] << " Hz: macro phase " << macro << " deg, drop " << drop[k]
+              << ", predicted " << pred << " (estimate of its error " << est << ")");
     CHECK(drop[k] > 0.0);
     CHECK(est <= 1e-3 * drop[k] + 1e-6);
     CHECK(err <= 2e-3 * drop[k] + 2e-6);
     r.worst_error = std::max(r.worst_error, err / drop[k]);
     r.worst_abs_error = std::max(r.worst_abs_error, err);
-    if (drop[k] > r.max_drop) r.off10 = std::abs(macro - std::arg(g * F(u / 1.1)) * kDegPerRad - drop[k]) / drop[k];
+    if (drop[k] > r.max_drop)
+      r.off10 = std::abs(macro - std::arg(g * F(u / 1.1)) * kDegPerRad - drop[k]) / drop[k];
     r.worst_estimate = std::max(r.worst_estimate, est / drop[k]);
     r.min_drop = std::min(r.min_drop, drop[k]);
     r.max_drop = std::max(r.max_drop, drop[k]);
@@ -159,8 +167,8 @@ PredictionCheck check_prediction(const GKModel& law, double E, const Continuatio
   return r;
 }
 
-void check_ratio(const std::vector<double>& a, const std::vector<double>& b, double lo, double hi, double* rmin,
-                 double* rmax, const char* what) {
+void check_ratio(const std::vector<double>& a, const std::vector<double>& b, double lo, double hi,
+                 double* rmin, double* rmax, const char* what) {
   *rmin = 1e300;
   *rmax = 0.0;
   for (std::size_t k = 0; k < a.size(); ++k) {
@@ -191,14 +199,19 @@ TEST_CASE("identity breaking: elastic wall contacts lower the phase by the predi
     };
     const double E3 = 3.0 * Em;
     const auto d3 = drops(law, kAll, sweep(DemSystem(spec, uniform(law), walls(E3)), kAll));
-    const Continuation F([&](double u) { return static_modulus(DemSystem(spec, uniform(spring(1.0)), walls(1.0 / u))); },
-                         Em / E3);
+    const Continuation F(
+        [&](double u) {
+          return static_modulus(DemSystem(spec, uniform(spring(1.0)), walls(1.0 / u)));
+        },
+        Em / E3);
     const auto pc = check_prediction(law, E3, F, kAll, d3, name);
 
     // 1 / E_wall scaling.
     std::vector<double> d3h(d3.end() - static_cast<long>(kHigh.size()), d3.end());
-    const auto d30 = drops(law, kHigh, sweep(DemSystem(spec, uniform(law), walls(30.0 * Em)), kHigh));
-    const auto d300 = drops(law, kHigh, sweep(DemSystem(spec, uniform(law), walls(300.0 * Em)), kHigh));
+    const auto d30 =
+        drops(law, kHigh, sweep(DemSystem(spec, uniform(law), walls(30.0 * Em)), kHigh));
+    const auto d300 =
+        drops(law, kHigh, sweep(DemSystem(spec, uniform(law), walls(300.0 * Em)), kHigh));
     double r1lo, r1hi, r2lo, r2hi;
     check_ratio(d3h, d30, 7.0, 11.0, &r1lo, &r1hi, "drop(3 Em) / drop(30 Em)");
     check_ratio(d30, d300, 9.0, 11.0, &r2lo, &r2hi, "drop(30 Em) / drop(300 Em)");
@@ -210,22 +223,26 @@ TEST_CASE("identity breaking: elastic wall contacts lower the phase by the predi
     for (std::size_t k = 0; k < kAll.size(); ++k) {
       const double w = omega_from_hz(kAll[k]);
       const cd g = law.modulus(w);
-      const double pred = law.phase_deg(w) - std::arg(1.0 / (1.0 / (c * g) + kappa / E3)) * kDegPerRad;
+      const double pred =
+          law.phase_deg(w) - std::arg(1.0 / (1.0 / (c * g) + kappa / E3)) * kDegPerRad;
       series_worst = std::max(series_worst, std::abs(pred - d3[k]) / d3[k]);
       if (mode == PlateMode::axial) {
         INFO("axial series model at " << kAll[k] << " Hz: drop " << d3[k] << ", series " << pred);
         CHECK(std::abs(pred - d3[k]) <= 1e-5 * d3[k] + 2e-6);
       }
     }
-    WARN(name << " walls at 3 Em: drop " << pc.min_drop << " .. " << pc.max_drop << " deg, prediction error <= "
-              << pc.worst_error << " of the drop, " << pc.worst_abs_error << " deg (estimate " << pc.worst_estimate
-              << "; with E_wall 10 % off: " << pc.off10 << "); drop ratios 3/30 Em "
-              << r1lo << " .. " << r1hi << ", 30/300 Em " << r2lo << " .. " << r2hi
-              << "; series model (rigid-plate c " << c << ") off by up to " << series_worst << " of the drop");
+    WARN(name << " walls at 3 Em: drop " << pc.min_drop << " .. " << pc.max_drop
+              << " deg, prediction error <= " << pc.worst_error << " of the drop, "
+              << pc.worst_abs_error << " deg (estimate " << pc.worst_estimate
+              << "; with E_wall 10 % off: " << pc.off10 << "); drop ratios 3/30 Em " << r1lo
+              << " .. " << r1hi << ", 30/300 Em " << r2lo << " .. " << r2hi
+              << "; series model (rigid-plate c " << c << ") off by up to " << series_worst
+              << " of the drop");
   }
 }
 
-TEST_CASE("identity breaking: an elastic aggregate phase lowers the phase by the predicted amount") {
+TEST_CASE(
+    "identity breaking: an elastic aggregate phase lowers the phase by the predicted amount") {
   const GKModel law = m0_30C();
   const double Em = law.Em_Pa();
   const Specimen base = specimen();
@@ -271,12 +288,18 @@ TEST_CASE("identity breaking: an elastic aggregate phase lowers the phase by the
   const double E3 = 3.0 * Em;
   const auto d50 = drops(law, kAll, sweep(DemSystem(half, materials(law, spring(E3)), o), kAll));
   const Continuation F(
-      [&](double u) { return static_modulus(DemSystem(half, materials(spring(1.0), spring(1.0 / u)), o)); }, Em / E3);
-  const auto pc = check_prediction(law, E3, F, kAll, d50, "aggregate 50 % of the middle layer, 3 Em");
+      [&](double u) {
+        return static_modulus(DemSystem(half, materials(spring(1.0), spring(1.0 / u)), o));
+      },
+      Em / E3);
+  const auto pc =
+      check_prediction(law, E3, F, kAll, d50, "aggregate 50 % of the middle layer, 3 Em");
 
   // More aggregate, more drop (nested sets).
-  const auto d25 = drops(law, kAll, sweep(DemSystem(with_aggregate(0.25), materials(law, spring(E3)), o), kAll));
-  const auto d100 = drops(law, kAll, sweep(DemSystem(with_aggregate(1.0), materials(law, spring(E3)), o), kAll));
+  const auto d25 =
+      drops(law, kAll, sweep(DemSystem(with_aggregate(0.25), materials(law, spring(E3)), o), kAll));
+  const auto d100 =
+      drops(law, kAll, sweep(DemSystem(with_aggregate(1.0), materials(law, spring(E3)), o), kAll));
   for (std::size_t k = 0; k < kAll.size(); ++k) {
     INFO(kAll[k] << " Hz: drop 25 % " << d25[k] << ", 50 % " << d50[k] << ", 100 % " << d100[k]);
     CHECK(d25[k] > 0.0);
@@ -287,26 +310,30 @@ TEST_CASE("identity breaking: an elastic aggregate phase lowers the phase by the
   // Stiffer aggregate, less drop, like 1 / E_agg; the stiff limit is the identity with F(0).
   std::vector<double> d50h(d50.end() - static_cast<long>(kHigh.size()), d50.end());
   const auto G300 = sweep(DemSystem(half, materials(law, spring(300.0 * Em)), o), kHigh);
-  const auto d30 = drops(law, kHigh, sweep(DemSystem(half, materials(law, spring(30.0 * Em)), o), kHigh));
+  const auto d30 =
+      drops(law, kHigh, sweep(DemSystem(half, materials(law, spring(30.0 * Em)), o), kHigh));
   const auto d300 = drops(law, kHigh, G300);
   double rlo, rhi, r3lo, r3hi;
   check_ratio(d50h, d30, 7.0, 11.0, &r3lo, &r3hi, "drop(3 Em) / drop(30 Em)");
   check_ratio(d30, d300, 9.0, 11.0, &rlo, &rhi, "drop(30 Em) / drop(300 Em)");
   const double F0 = std::real(F(0.0));
-  const double c_uniform = std::abs(sweep(DemSystem(base, uniform(law), o), {1.0})[0]) / law.modulus_abs_Pa(omega_from_hz(1.0));
+  const double c_uniform = std::abs(sweep(DemSystem(base, uniform(law), o), {1.0})[0]) /
+                           law.modulus_abs_Pa(omega_from_hz(1.0));
   double lim = 0.0;
   for (std::size_t k = 0; k < kHigh.size(); ++k)
-    lim = std::max(lim, std::abs(std::abs(G300[k]) / (F0 * law.modulus_abs_Pa(omega_from_hz(kHigh[k]))) - 1.0));
-  INFO("stiff-limit constant F(0) " << F0 << " (uniform " << c_uniform << "); |G*(300 Em)| / (F(0) |g|) - 1 <= " << lim);
+    lim = std::max(
+        lim,
+        std::abs(std::abs(G300[k]) / (F0 * law.modulus_abs_Pa(omega_from_hz(kHigh[k]))) - 1.0));
+  INFO("stiff-limit constant F(0) " << F0 << " (uniform " << c_uniform
+                                    << "); |G*(300 Em)| / (F(0) |g|) - 1 <= " << lim);
   CHECK(lim <= 1e-2);
   CHECK(F0 > 1.01 * c_uniform);
-  WARN("aggregate (half the middle layer, 3 Em): drop " << pc.min_drop << " .. " << pc.max_drop
-                                                       << " deg, prediction error <= " << pc.worst_error
-                                                       << " of the drop, " << pc.worst_abs_error << " deg (estimate " << pc.worst_estimate
-                                                       << "; with E_agg 10 % off: " << pc.off10
-                                                       << "); 25 % " << d25.front() << " .. " << *std::max_element(d25.begin(), d25.end())
-                                                       << ", 100 % " << d100.front() << " .. " << *std::max_element(d100.begin(), d100.end())
-                                                       << " deg; drop ratio 3/30 Em " << r3lo << " .. " << r3hi
-                                                       << ", 30/300 Em " << rlo << " .. " << rhi << "; F(0) " << F0
-                                                       << " vs uniform c " << c_uniform << ", |G*(300 Em)| / (F(0)|g|) - 1 <= " << lim);
+  WARN("aggregate (half the middle layer, 3 Em): drop "
+       << pc.min_drop << " .. " << pc.max_drop << " deg, prediction error <= " << pc.worst_error
+       << " of the drop, " << pc.worst_abs_error << " deg (estimate " << pc.worst_estimate
+       << "; with E_agg 10 % off: " << pc.off10 << "); 25 % " << d25.front() << " .. "
+       << *std::max_element(d25.begin(), d25.end()) << ", 100 % " << d100.front() << " .. "
+       << *std::max_element(d100.begin(), d100.end()) << " deg; drop ratio 3/30 Em " << r3lo
+       << " .. " << r3hi << ", 30/300 Em " << rlo << " .. " << rhi << "; F(0) " << F0
+       << " vs uniform c " << c_uniform << ", |G*(300 Em)| / (F(0)|g|) - 1 <= " << lim);
 }

@@ -7,7 +7,6 @@
 //   Measured (21,564 states): KLU <= 0.009 deg, <= 7.8e-5 relative, 300-380 steps, 2.3-4.9 s per
 //   point; condensed <= 0.0094 deg, <= 7.4e-5, 296-380 steps, 1.2-1.5 s per point.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "cases.hpp"
@@ -17,7 +16,9 @@
 using namespace vedem;
 using namespace vedem::verification;
 
-TEST_CASE("CVODE DSR points match the frequency-domain steady state, with KLU and with the condensed solver") {
+TEST_CASE(
+    "CVODE DSR points match the frequency-domain steady state, with KLU and with the condensed "
+    "solver") {
   const DemSystem sys(small_cubic(), uniform(m0_30C()), SystemOptions{});
   DynamicTestOptions opt;
   opt.strain = 5e-5;
@@ -29,9 +30,10 @@ TEST_CASE("CVODE DSR points match the frequency-domain steady state, with KLU an
     for (double f : {0.01, 1.0, 100.0}) {
       const auto exact = frequency_point_exact(sys, f, true);
       const auto p = frequency_point_time(sys, f, opt, cvode_factory(o));
-      INFO(f << " Hz: exact |G*| " << exact.modulus_Pa << " phase " << exact.phase_deg << "; cvode " << p.modulus_Pa
-             << " " << p.phase_deg << "; " << p.summary.one_line() << "; cycle change " << p.cycle_amplitude_change
-             << " / " << p.cycle_phase_change_deg << " deg");
+      INFO(f << " Hz: exact |G*| " << exact.modulus_Pa << " phase " << exact.phase_deg << "; cvode "
+             << p.modulus_Pa << " " << p.phase_deg << "; " << p.summary.one_line()
+             << "; cycle change " << p.cycle_amplitude_change << " / " << p.cycle_phase_change_deg
+             << " deg");
       CHECK(std::abs(p.phase_deg - exact.phase_deg) <= 0.05);
       CHECK(std::abs(p.modulus_Pa / exact.modulus_Pa - 1.0) <= 1e-3);
       CHECK(p.steady);

@@ -16,12 +16,14 @@ struct ErrorSummary {
   double phase_deg = 0.0;      // mean absolute phase error
   double max_Gstar_pct = 0.0;  // largest relative |G*| error
   double max_phase_deg = 0.0;  // largest absolute phase error
-  std::string text() const;    // "|G*| 1.23 % (max 4.5 %), phase 2.1 % / 0.45 deg (max 1.2 deg), n = 217"
+  std::string text()
+      const;  // "|G*| 1.23 % (max 4.5 %), phase 2.1 % / 0.45 deg (max 1.2 deg), n = 217"
 };
 
 class ErrorAccumulator {
  public:
-  void add(double modulus_meas_Pa, double modulus_fit_Pa, double phase_meas_deg, double phase_fit_deg);
+  void add(double modulus_meas_Pa, double modulus_fit_Pa, double phase_meas_deg,
+           double phase_fit_deg);
   ErrorSummary summary() const;
 
  private:

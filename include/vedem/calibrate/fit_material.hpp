@@ -29,14 +29,14 @@ struct FitOptions {
   std::string material;        // "" = the file's only material
   std::string model = "auto";  // "burgers" | "gk:N" (N Kelvin elements on the grid) | "gk" | "auto"
                                // ("gk" and "auto": N chosen by BIC, N = 1 being Burgers)
-  std::optional<double> Tref_C;  // default: the middle measured temperature
-  std::string shift = "free";    // "free" | "wlf" | "arrhenius" | "none" (single temperature)
-  bool vertical = false;         // vertical shift factors (off by default)
-  std::string objective = "log"; // "log" | "seed002" (eq 35)
-  std::vector<int> replicates;   // the replicates to fit (empty: all)
+  std::optional<double> Tref_C;   // default: the middle measured temperature
+  std::string shift = "free";     // "free" | "wlf" | "arrhenius" | "none" (single temperature)
+  bool vertical = false;          // vertical shift factors (off by default)
+  std::string objective = "log";  // "log" | "seed002" (eq 35)
+  std::vector<int> replicates;    // the replicates to fit (empty: all)
   std::string replicate_policy = "scale";  // disagreeing replicates: "scale" | "exclude"
-  std::string modulus;           // "" (whatever the rows hold) | "shear" | "axial"
-  int N_max = 0;                 // largest grid size tried by auto (0: automatic)
+  std::string modulus;                     // "" (whatever the rows hold) | "shear" | "axial"
+  int N_max = 0;                           // largest grid size tried by auto (0: automatic)
   // Refine the free shifts (and vertical shifts) jointly with the chosen model, minimising the
   // same objective (fit_model.hpp, refine_with_shifts). Off by default: the shifts then stay
   // model-free, and along a phase plateau a joint fit trades horizontal for vertical shift freely.

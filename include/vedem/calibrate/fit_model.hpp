@@ -26,7 +26,7 @@
 namespace vedem::calibrate {
 
 enum class Objective { seed002, log };
-const char* objective_name(Objective o);  // "seed002" | "log"
+const char* objective_name(Objective o);             // "seed002" | "log"
 Objective parse_objective(const std::string& name);  // throws vedem::Error naming the value
 
 struct MasterPoint {
@@ -37,22 +37,22 @@ struct MasterPoint {
 
 struct ModelFitOptions {
   Objective objective = Objective::log;
-  int max_evaluations = 4000;        // L-BFGS function+gradient evaluations
-  double tau_margin_decades = 2.0;   // refined tau_k stay within this of [1/w_max, 1/w_min]
-  double relative_tolerance = 1e-10; // on the objective, for L-BFGS
+  int max_evaluations = 4000;         // L-BFGS function+gradient evaluations
+  double tau_margin_decades = 2.0;    // refined tau_k stay within this of [1/w_max, 1/w_min]
+  double relative_tolerance = 1e-10;  // on the objective, for L-BFGS
   void validate() const;
 };
 
 struct ModelFit {
   GKModel model = GKModel::maxwell(1.0, 1.0);
-  int grid_size = 0;           // Kelvin elements on the NNLS grid
-  int nnls_nonzero = 0;        // elements NNLS kept (the model's N)
-  double objective_linear = 0; // objective (exact, not linearised) at the NNLS solution
-  double objective = 0;        // after refinement
+  int grid_size = 0;            // Kelvin elements on the NNLS grid
+  int nnls_nonzero = 0;         // elements NNLS kept (the model's N)
+  double objective_linear = 0;  // objective (exact, not linearised) at the NNLS solution
+  double objective = 0;         // after refinement
   int evaluations = 0;
-  std::string optimizer;       // how the refinement ended
-  ErrorSummary errors;         // seed 002 errors against the points
-  double rss_log = 0;          // sum (d ln|G*|)^2 + (d phi [rad])^2 over the points
+  std::string optimizer;  // how the refinement ended
+  ErrorSummary errors;    // seed 002 errors against the points
+  double rss_log = 0;     // sum (d ln|G*|)^2 + (d phi [rad])^2 over the points
   double seconds = 0;
 };
 
@@ -103,8 +103,8 @@ int selection_grid_limit(const std::vector<MasterPoint>& points, int N_max);
 struct BicValue {
   double bic = 0, chi2 = 0;
 };
-BicValue selection_bic(double rss_lnG, double rss_phase_rad2, std::size_t n, int k, double sigma_lnG,
-                       double sigma_phi_rad);
+BicValue selection_bic(double rss_lnG, double rss_phase_rad2, std::size_t n, int k,
+                       double sigma_lnG, double sigma_phi_rad);
 
 // Joint refinement: a fitted model refined together with the shift factors of each temperature
 // group (the data at their own frequencies and moduli; group ref_group keeps its shifts, which
@@ -115,7 +115,7 @@ struct ShiftedPoint {
   double omega_rad_s = 0.0;  // as measured
   double modulus_Pa = 0.0;
   double phase_deg = 0.0;
-  int group = 0;             // temperature index into log10_aT / log10_bT
+  int group = 0;  // temperature index into log10_aT / log10_bT
 };
 
 struct JointFit {
@@ -124,8 +124,8 @@ struct JointFit {
 };
 
 JointFit refine_with_shifts(const std::vector<ShiftedPoint>& points, const GKModel& start,
-                            std::vector<double> log10_aT, std::vector<double> log10_bT, int ref_group,
-                            bool vertical, const ModelFitOptions& options = {});
+                            std::vector<double> log10_aT, std::vector<double> log10_bT,
+                            int ref_group, bool vertical, const ModelFitOptions& options = {});
 
 // The mean objective at log-parameters p = ln[J_m, F_m, J_1, tau_1, ..., J_N, tau_N] and, when
 // `gradient` is given, its exact gradient (exposed for the finite-difference test).

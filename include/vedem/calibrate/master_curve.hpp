@@ -9,7 +9,8 @@
 //      frequency range only, never extrapolated;
 //   2. the colder isotherm A is moved by s = log10 aT(A) - log10 aT(B) along x onto the warmer B,
 //      and the mean squared distance of the curves over their overlap in x is minimised:
-//        horizontal only:  D(s) = mean [ ((pA(x - s) - pB(x)) / sG)^2 + ((qA(x - s) - qB(x)) / sP)^2 ]
+//        horizontal only:  D(s) = mean [ ((pA(x - s) - pB(x)) / sG)^2 + ((qA(x - s) - qB(x)) /
+//        sP)^2 ]
 //      with sG = 1/ln 10 and sP = 180/pi (the defaults), i.e. the squared distance of ln G* =
 //      ln|G*| + i phi, the complex modulus' own relative error and the measure the model fit uses;
 //        with vertical shifts: the phase, which a vertical shift leaves unchanged, fixes s alone
@@ -74,8 +75,8 @@ struct MasterCurve {
   std::vector<double> log10_bT;  // per temperature, 0 at Tref; all 0 without vertical shifts
   std::vector<PairShift> pairs;  // adjacent pairs, coldest first
   double sigma_log10G = 0.0, sigma_phase_deg = 0.0;  // the distance scales used
-  bool sigma_estimated = false;  // true for the default (complex-log) scales
-  std::string method;            // one line describing the method and its settings
+  bool sigma_estimated = false;                      // true for the default (complex-log) scales
+  std::string method;  // one line describing the method and its settings
 };
 
 // Throws vedem::Error with fewer than 2 isotherms ("TTS needs at least 2 temperatures"), an

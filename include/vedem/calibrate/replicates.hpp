@@ -34,8 +34,8 @@ struct ReplicateOptions {
 struct ReplicateComparison {
   double T_C = 0.0;
   int rep = 0, reference_rep = 0;
-  int n = 0;                  // matched points
-  double factor = 1.0;        // 10^mean(d): modulus of rep / modulus of the reference
+  int n = 0;            // matched points
+  double factor = 1.0;  // 10^mean(d): modulus of rep / modulus of the reference
   double factor_min = 1.0, factor_max = 1.0;  // point-wise range of the ratio
   double phase_offset_deg = 0.0;              // mean(e)
   double phase_offset_min_deg = 0.0, phase_offset_max_deg = 0.0;
@@ -47,7 +47,7 @@ struct ReplicateComparison {
 struct ReplicateFinding {
   std::string material;
   int rep = 0, reference_rep = 0;
-  std::vector<double> T_C;  // where
+  std::vector<double> T_C;                    // where
   double factor_min = 1.0, factor_max = 1.0;  // of the per-temperature mean factors
   double point_factor_min = 1.0, point_factor_max = 1.0;
   double phase_offset_min_deg = 0.0, phase_offset_max_deg = 0.0;
@@ -58,7 +58,7 @@ struct ReplicateReport {
   std::string material;
   std::vector<int> replicates;
   int reference_rep = 0;
-  bool has_replicates = false;  // some temperature has two or more replicates
+  bool has_replicates = false;                       // some temperature has two or more replicates
   double sigma_log10G = 0.0, sigma_phase_deg = 0.0;  // the noise estimate (0 without replicates)
   int noise_dof = 0;
   // The scatter itself exceeds the tolerances (10^sigma_log10G - 1 > tolerance_pct, or

@@ -16,7 +16,7 @@ namespace vedem::calibrate {
 
 struct VgpPair {
   double T_cold_C = 0.0, T_warm_C = 0.0;
-  bool overlap = false;                 // the isotherms share a |G*| range
+  bool overlap = false;  // the isotherms share a |G*| range
   double log10G_lo = 0.0, log10G_hi = 0.0;
   double rms_deg = 0.0, max_deg = 0.0;
 };
@@ -30,7 +30,7 @@ struct VgpCheck {
 };
 
 // log10_bT: vertical shifts per isotherm in the order given (empty: none). tolerance_deg > 0.
-VgpCheck van_gurp_palmen(const std::vector<Isotherm>& isotherms, const std::vector<double>& log10_bT,
-                         double tolerance_deg);
+VgpCheck van_gurp_palmen(const std::vector<Isotherm>& isotherms,
+                         const std::vector<double>& log10_bT, double tolerance_deg);
 
 }  // namespace vedem::calibrate

@@ -4,7 +4,8 @@
 // Columns (SI): freq_Hz, omega_rad_s = 2 pi f, Gstar_Pa = |G*|, phase_deg = atan2(G'', G'),
 // Gp_Pa = G' = Re G*, Gpp_Pa = G'' = Im G*, Jp_1_Pa = J' = Re J*, Jpp_1_Pa = J'' = -Im J*
 // (J* = 1/G* = J' - i J'', so J'' >= 0), every number with 17 significant digits.
-// The frequency lists: parse_frequency_spec (run/frequency_list.hpp), log_spaced (core/log_spaced.hpp).
+// The frequency lists: parse_frequency_spec (run/frequency_list.hpp), log_spaced
+// (core/log_spaced.hpp).
 #pragma once
 
 #include <optional>

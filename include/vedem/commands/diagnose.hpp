@@ -1,9 +1,10 @@
-// vedem::run_diagnose: what `vedem diagnose` does. Reads the measured data (docs/DESIGN.md section 4
-// CSV), runs the discrepancy analysis of diagnose/diagnose.hpp with the named baseline law, with
+// vedem::run_diagnose: what `vedem diagnose` does. Reads the measured data (docs/DESIGN.md section
+// 4 CSV), runs the discrepancy analysis of diagnose/diagnose.hpp with the named baseline law, with
 // --dem carries it to the DEM of each scenario (diagnose/dem/dem_diagnosis.hpp: the algorithms,
 // equations and units are in the headers of diagnose/dem/), and writes, in the output directory,
 // only after the analysis has succeeded and each atomically:
-//   diagnosis.json          the contract of docs/DESIGN.md section 4: baseline {model, errors}, causes
+//   diagnosis.json          the contract of docs/DESIGN.md section 4: baseline {model, errors},
+//   causes
 //                           (ranked; the first is the named cause) with evidence, where and score
 //                           (BIC gain), extended {model, errors}, gain (errors before/after per the
 //                           seed 002 definitions and in degrees, BIC and chi2 before/after); plus

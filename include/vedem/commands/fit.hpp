@@ -1,7 +1,8 @@
-// vedem::run_fit: what `vedem fit` does. Reads the measured data (the docs/DESIGN.md section 4 CSV, or
-// seed 002's GK parameter table, whose master curve of one mastic then stands in for measured
+// vedem::run_fit: what `vedem fit` does. Reads the measured data (the docs/DESIGN.md section 4 CSV,
+// or seed 002's GK parameter table, whose master curve of one mastic then stands in for measured
 // data), fits the material with calibrate::fit_material and writes, in the output directory:
-//   material.toml     the material file (docs/DESIGN.md section 4), read by `vedem curve --material` and
+//   material.toml     the material file (docs/DESIGN.md section 4), read by `vedem curve
+//   --material` and
 //                     by scenario files unchanged
 //   fit.json          errors per temperature and overall (seed 002 definitions: mean relative error
 //                     of |G*| and of phase, %, and the mean phase error in degrees), shift factors,

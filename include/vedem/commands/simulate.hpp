@@ -6,10 +6,10 @@
 //   creep / relaxation: creep_test / relaxation_test (time domain) at the output times.
 // Each result sits beside the macroscopic law (the [material] law at the test temperature): its
 // |G*| (or |E*|) and phase at that frequency, or J(t) / G(t) at that time. With bonded plates and
-// one law everywhere the DEM/macro modulus ratio is one constant and the phases agree (docs/DESIGN.md
-// section 1, "the identity that verifies everything").
-// Outputs in DIR, every file written atomically and rewritten after each finished point, so a run
-// that is killed keeps every point it finished:
+// one law everywhere the DEM/macro modulus ratio is one constant and the phases agree
+// (docs/DESIGN.md section 1, "the identity that verifies everything"). Outputs in DIR, every file
+// written atomically and rewritten after each finished point, so a run that is killed keeps every
+// point it finished:
 //   summary.json  inputs (scenario_to_json), version, specimen and system figures, the macro law,
 //                 "results" (per frequency: freq_Hz, Gstar_Pa or Estar_Pa, phase_deg, macro_*,
 //                 integrator, steps, wall_s, counters; per time for creep/relaxation), integrator

@@ -11,7 +11,8 @@
 //                   system is linear, so only round-off separates them; bound 1e-7 relative to the
 //                   largest entry)
 //   identity        frequency domain, rigid plates, one law: phase_DEM = phase_macro and a constant
-//                   modulus ratio over 1e-4..1e4 Hz (docs/DESIGN.md section 1; bounds 1e-6 deg, 1e-8)
+//                   modulus ratio over 1e-4..1e4 Hz (docs/DESIGN.md section 1; bounds 1e-6 deg,
+//                   1e-8)
 //   cvode_dsr       time domain CVODE (rtol 1e-6, condensed solver) DSR point at 10 Hz vs the
 //                   frequency-domain steady state with inertia (measured error / rtol ~ 70 deg on
 //                   this case; bound 1e-3 deg in phase, 1e-4 in |G*|)

@@ -44,14 +44,15 @@ namespace vedem {
 
 using Vec3 = std::array<double, 3>;  // (n, t1, t2) components
 
-constexpr double kDefaultSlipTime_s = 1e-6;  // eta_slip = k_m,t x this when slip_viscosity_N_s_m is absent
+constexpr double kDefaultSlipTime_s =
+    1e-6;  // eta_slip = k_m,t x this when slip_viscosity_N_s_m is absent
 
 struct ContactOptions {
-  std::optional<double> friction_mu;           // Coulomb coefficient [-], >= 0; absent: no friction
+  std::optional<double> friction_mu;  // Coulomb coefficient [-], >= 0; absent: no friction
   // eta_slip, > 0. Absent: k_m,t x 1e-6 s in the ODE form, the rate-independent return mapping in
   // the incremental form; given: the regularised law in both.
   std::optional<double> slip_viscosity_N_s_m;
-  std::optional<double> tensile_strength_N;    // bond tensile strength [N], >= 0; absent: no cut-off
+  std::optional<double> tensile_strength_N;  // bond tensile strength [N], >= 0; absent: no cut-off
   // Throws vedem::Error naming the field, its value and the rule.
   void validate() const;
 };
@@ -74,12 +75,14 @@ struct ContactState {
 class ContactLaw {
  public:
   // Model II: tangential chain = alpha x normal chain (alpha > 0).
-  static ContactLaw model_II(const GKChain& normal, double alpha, const ContactOptions& options = {});
+  static ContactLaw model_II(const GKChain& normal, double alpha,
+                             const ContactOptions& options = {});
   // Model I: the tangential directions have their own chain.
   static ContactLaw model_I(const GKChain& normal, const GKChain& tangential,
                             const ContactOptions& options = {});
   // Linear elastic (particle-wall): f_n = k_n u_n, f_t = k_s u_t; k_n, k_s > 0 [N/m].
-  static ContactLaw linear_elastic(double k_n_N_m, double k_s_N_m, const ContactOptions& options = {});
+  static ContactLaw linear_elastic(double k_n_N_m, double k_s_N_m,
+                                   const ContactOptions& options = {});
 
   const GKChain& normal() const { return normal_; }
   const GKChain& tangential() const { return tangential_; }
@@ -116,7 +119,8 @@ class ContactLaw {
   // Coulomb return mapping (if |f_t| > mu max(0, -f_n) at the end of the step, f_t is scaled back
   // onto the cap along its own direction, the chains advance at that force and the difference
   // goes into the slip; with slip_viscosity_N_s_m given, f_t is scaled back only to the cap plus
-  // the relaxed excess, see the header). Afterwards force(u1, s.z, s.broken) equals the returned force.
+  // the relaxed excess, see the header). Afterwards force(u1, s.z, s.broken) equals the returned
+  // force.
   struct StepCoefficients {
     GKChain::StepCoefficients normal, tangential;
   };
@@ -129,7 +133,9 @@ class ContactLaw {
             const GKChain::StepCoefficients& tangential, double* z, bool& broken) const;
 
   // Bonded linear stiffness per direction, k*(w) [N/m] (no friction, no cut-off).
-  std::complex<double> normal_stiffness(double omega_rad_s) const { return normal_.stiffness(omega_rad_s); }
+  std::complex<double> normal_stiffness(double omega_rad_s) const {
+    return normal_.stiffness(omega_rad_s);
+  }
   std::complex<double> tangential_stiffness(double omega_rad_s) const {
     return tangential_.stiffness(omega_rad_s);
   }

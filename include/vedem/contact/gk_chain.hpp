@@ -71,7 +71,8 @@ class GKChain {
   };
   StepCoefficients step_coefficients(double dt) const;  // dt >= 0 [s]
   double step(double u0, double u1, const StepCoefficients& coeffs, double* z) const;
-  // df1/du1 of step() for this dt [N/m]: the pseudo-elastic stiffness 1 / (1/k_m + sum w1_i + dt/(2 c_m)).
+  // df1/du1 of step() for this dt [N/m]: the pseudo-elastic stiffness 1 / (1/k_m + sum w1_i + dt/(2
+  // c_m)).
   double step_stiffness(double dt) const;
   // The end-of-step force when the step starts at force f0 (not necessarily force(u0, z), e.g.
   // for a contact that is open or slipping) and ends at displacement u1; z is not changed.
@@ -84,7 +85,8 @@ class GKChain {
   // rates() with the force given instead of computed from u (for a contact held at another force).
   void rates_at_force(double f, const double* z, double* dz) const;
 
-  std::complex<double> stiffness(double omega_rad_s) const;  // k*(w) [N/m]; omega >= 0 (k*(0) = 0 with c_m)
+  std::complex<double> stiffness(
+      double omega_rad_s) const;  // k*(w) [N/m]; omega >= 0 (k*(0) = 0 with c_m)
 
  private:
   double k_m_ = 0.0, c_m_ = 0.0;

@@ -29,7 +29,9 @@ class PhaseLawTable {
   std::string phase_label(int phase) const;
 
  private:
-  static std::pair<int, int> key(int a, int b) { return a < b ? std::make_pair(a, b) : std::make_pair(b, a); }
+  static std::pair<int, int> key(int a, int b) {
+    return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
+  }
   std::vector<std::string> names_;
   std::map<std::pair<int, int>, ContactLaw> laws_;
 };

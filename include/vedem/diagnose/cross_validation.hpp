@@ -53,8 +53,9 @@ struct CrossValidation {
   std::string text() const;  // one line
 };
 
-CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& points, const ExtendedModel& model,
-                                       const NoiseModel& noise, const ExtendedFitOptions& options = {},
+CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& points,
+                                       const ExtendedModel& model, const NoiseModel& noise,
+                                       const ExtendedFitOptions& options = {},
                                        const ExtendedModel* frame = nullptr);
 
 }  // namespace vedem::diagnose

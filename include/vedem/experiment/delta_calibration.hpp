@@ -7,7 +7,8 @@
 //   delta = |G*|_macro(w) / |G*|_DEM,delta=1(w).
 // With one GK law in every bond and rigidly bonded plates this is frequency independent (the
 // identity of docs/DESIGN.md section 1); `spread` measures how far it is from that over the given
-// frequencies, so a specimen with elastic walls or several phases shows a frequency-dependent delta.
+// frequencies, so a specimen with elastic walls or several phases shows a frequency-dependent
+// delta.
 #pragma once
 
 #include <vector>
@@ -19,9 +20,9 @@
 namespace vedem {
 
 struct DeltaCalibration {
-  double delta = 0.0;           // at the first frequency
-  double alpha = 1.0;           // the tangential/normal ratio it was computed with
-  double spread = 0.0;          // max |delta(f) / delta - 1| over the frequencies
+  double delta = 0.0;                     // at the first frequency
+  double alpha = 1.0;                     // the tangential/normal ratio it was computed with
+  double spread = 0.0;                    // max |delta(f) / delta - 1| over the frequencies
   double max_phase_difference_deg = 0.0;  // max |phase_DEM - phase_macro| over the frequencies
   std::vector<double> freq_Hz, delta_at;  // delta at every frequency
   double wall_s = 0.0;

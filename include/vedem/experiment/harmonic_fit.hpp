@@ -17,6 +17,7 @@ struct HarmonicFit {
 };
 
 // Throws vedem::Error with fewer than 5 samples or sizes that differ.
-HarmonicFit fit_harmonic(const std::vector<double>& t_s, const std::vector<double>& x, double omega_rad_s);
+HarmonicFit fit_harmonic(const std::vector<double>& t_s, const std::vector<double>& x,
+                         double omega_rad_s);
 
 }  // namespace vedem

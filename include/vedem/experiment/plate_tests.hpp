@@ -1,7 +1,8 @@
 // vedem plate tests on a DemSystem: dynamic (DSR torsion or uniaxial) frequency points, creep and
 // relaxation.
-//   DSR:      tau = 2 T / (pi r^3),  gamma = theta r / h,   G* = tau / gamma = 2 h T / (pi r^4 theta)
-//   uniaxial: sigma = F / (pi r^2),  eps = w / h,           E* = sigma / eps = h F / (pi r^2 w)
+//   DSR:      tau = 2 T / (pi r^3),  gamma = theta r / h,   G* = tau / gamma = 2 h T / (pi r^4
+//   theta) uniaxial: sigma = F / (pi r^2),  eps = w / h,           E* = sigma / eps = h F / (pi r^2
+//   w)
 // (r the specimen radius, h the plate separation). A time-domain point drives the plate with
 // s(t) = s0 ramp(t) sin(w t), ramp(t) = smooth_ramp(t, T_r) over ramp_cycles periods, then
 // reads the last fit_cycles whole cycles of torque and rotation by least squares (harmonic_fit.hpp)
@@ -27,8 +28,8 @@ double plate_amplitude(const DemSystem& system, double strain);
 struct DynamicTestOptions {
   double strain = 5e-5;
   int ramp_cycles = 2;
-  int steady_cycles = 3;   // whole cycles after the ramp
-  int fit_cycles = 2;      // the last ones, read together
+  int steady_cycles = 3;  // whole cycles after the ramp
+  int fit_cycles = 2;     // the last ones, read together
   int samples_per_cycle = 64;
   double cycle_tolerance = 1e-3;  // relative amplitude (and radians of phase) two cycles may differ
   void validate() const;
@@ -36,14 +37,14 @@ struct DynamicTestOptions {
 
 struct FrequencyPoint {
   double freq_Hz = 0.0;
-  double modulus_Pa = 0.0;   // |G*| (torsion) or |E*| (axial)
+  double modulus_Pa = 0.0;  // |G*| (torsion) or |E*| (axial)
   double phase_deg = 0.0;
-  std::string integrator;    // "frequency" | "cvode" | "explicit"
-  IntegratorSummary summary; // time domain only
+  std::string integrator;     // "frequency" | "cvode" | "explicit"
+  IntegratorSummary summary;  // time domain only
   int cycles_used = 0;
   double cycle_amplitude_change = 0.0;  // relative, last two single cycles
   double cycle_phase_change_deg = 0.0;
-  bool steady = true;        // both changes within cycle_tolerance
+  bool steady = true;  // both changes within cycle_tolerance
   double wall_s = 0.0;
 };
 
@@ -52,8 +53,8 @@ using IntegratorFactory = std::function<std::unique_ptr<Integrator>(const DemSys
 // Exact steady state from the frequency-domain solver (inertia on or off).
 FrequencyPoint frequency_point_exact(const DemSystem& system, double freq_Hz, bool inertia);
 // Time-domain point with the given integrator, from rest.
-FrequencyPoint frequency_point_time(const DemSystem& system, double freq_Hz, const DynamicTestOptions& opt,
-                                    const IntegratorFactory& make);
+FrequencyPoint frequency_point_time(const DemSystem& system, double freq_Hz,
+                                    const DynamicTestOptions& opt, const IntegratorFactory& make);
 
 struct HistoryPoint {
   double t_s = 0.0;
@@ -70,8 +71,8 @@ struct HistoryPoint {
 // response and barely damped, and an implicit integrator must resolve it once it exceeds rtol
 // (measured: a 1e-4 s ramp on a 44 kHz plate mode costs ~1e4 steps per millisecond).
 struct CreepOptions {
-  double stress_Pa = 1e3;     // held shear (torsion) or axial stress
-  double ramp_s = 1e-3;       // the load rises smoothly over this time
+  double stress_Pa = 1e3;  // held shear (torsion) or axial stress
+  double ramp_s = 1e-3;    // the load rises smoothly over this time
   // > 0: creep and recovery. The load is removed from this time on with the same ramp downwards,
   // stress(t) = stress_Pa (r(t) - r(t - unload_at_s)); must be >= ramp_s. 0: held to the end.
   double unload_at_s = 0.0;
@@ -81,7 +82,8 @@ struct CreepOptions {
 // Needs a DemSystem with a loaded plate. Returns, at the output times, value = strain / stress_Pa
 // (the held stress): J(t) while the load is held, the recovering compliance
 // J(t) - J(t - unload_at_s) (ramps convolved) after unloading.
-std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
+std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt,
+                                     const IntegratorFactory& make,
                                      IntegratorSummary* summary = nullptr);
 
 struct RelaxationOptions {
@@ -92,7 +94,8 @@ struct RelaxationOptions {
 };
 // Needs a prescribed plate. Returns G(t) at the output times.
 std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
-                                          const IntegratorFactory& make, IntegratorSummary* summary = nullptr);
+                                          const IntegratorFactory& make,
+                                          IntegratorSummary* summary = nullptr);
 
 // ---- Checkpointed time-domain runs (additive: the functions above are unchanged).
 // A TestCheckpoint is everything a time-domain plate test needs to continue from simulated time
@@ -112,14 +115,15 @@ std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const Relaxat
 // unscheduled checkpoint at the current time; resuming from it is a restart there (within the
 // integrator tolerance of the uninterrupted run).
 struct TestCheckpoint {
-  std::string test;          // "creep" | "relaxation" | "dynamic"
-  double t_s = 0.0;          // simulated time of y
-  std::vector<double> y;     // full state at t_s
-  long next = 0;             // creep/relaxation: index of the next output time; dynamic: next sample (0-based)
-  bool scheduled = true;     // false: written on a stop request, between checkpoint times
-  std::vector<HistoryPoint> history;          // creep/relaxation: outputs before t_s
-  std::vector<double> ts, reaction, drive;    // dynamic: kept samples before t_s (s, reaction, plate input)
-  IntegratorSummary counters;                 // summed over the integrators used before t_s
+  std::string test;       // "creep" | "relaxation" | "dynamic"
+  double t_s = 0.0;       // simulated time of y
+  std::vector<double> y;  // full state at t_s
+  long next = 0;  // creep/relaxation: index of the next output time; dynamic: next sample (0-based)
+  bool scheduled = true;              // false: written on a stop request, between checkpoint times
+  std::vector<HistoryPoint> history;  // creep/relaxation: outputs before t_s
+  std::vector<double> ts, reaction,
+      drive;                   // dynamic: kept samples before t_s (s, reaction, plate input)
+  IntegratorSummary counters;  // summed over the integrators used before t_s
 };
 
 // Where a running time-domain plate test stands, for a progress line (CheckpointPolicy::progress).
@@ -137,9 +141,9 @@ struct TestProgress {
 
 struct CheckpointPolicy {
   double every_s = 0.0;  // simulated seconds between checkpoints; 0: none (then no restarts)
-  const TestCheckpoint* resume = nullptr;                // continue from here (must match the test)
-  std::function<void(const TestCheckpoint&)> save;       // called at each checkpoint (may be empty)
-  std::function<bool()> stop_requested;                  // polled after every advance (may be empty)
+  const TestCheckpoint* resume = nullptr;           // continue from here (must match the test)
+  std::function<void(const TestCheckpoint&)> save;  // called at each checkpoint (may be empty)
+  std::function<bool()> stop_requested;             // polled after every advance (may be empty)
   // Called after an advance of the integrator (each sample of a dynamic point, each output or
   // checkpoint time of creep/relaxation) once progress_every_s of wall time passed since the last
   // call (0: after every advance); it only reads, so results are the same with and without it.
@@ -157,10 +161,12 @@ class TestStopped : public Error {
 // Sums counters (steps, evaluations, wall time) of `more` into `total`; last_* from `more`.
 void add_integrator_counters(IntegratorSummary& total, const IntegratorSummary& more);
 
-FrequencyPoint frequency_point_time(const DemSystem& system, double freq_Hz, const DynamicTestOptions& opt,
-                                    const IntegratorFactory& make, const CheckpointPolicy& checkpoints);
-std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt, const IntegratorFactory& make,
-                                     IntegratorSummary* summary, const CheckpointPolicy& checkpoints);
+FrequencyPoint frequency_point_time(const DemSystem& system, double freq_Hz,
+                                    const DynamicTestOptions& opt, const IntegratorFactory& make,
+                                    const CheckpointPolicy& checkpoints);
+std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt,
+                                     const IntegratorFactory& make, IntegratorSummary* summary,
+                                     const CheckpointPolicy& checkpoints);
 std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,
                                           const IntegratorFactory& make, IntegratorSummary* summary,
                                           const CheckpointPolicy& checkpoints);

@@ -11,6 +11,7 @@
 namespace vedem {
 
 // t_s >= ramp_s > 0 (throws vedem::Error otherwise).
-double ramp_convolution(const std::function<double(double)>& step_response, double t_s, double ramp_s);
+double ramp_convolution(const std::function<double(double)>& step_response, double t_s,
+                        double ramp_s);
 
 }  // namespace vedem

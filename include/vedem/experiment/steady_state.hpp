@@ -20,6 +20,7 @@ struct SteadyStateSnapshot {
 };
 
 // Needs a prescribed plate; omega > 0 [rad/s], s0 the plate amplitude [rad or m].
-SteadyStateSnapshot steady_state_snapshot(const DemSystem& system, double omega_rad_s, bool inertia, double s0);
+SteadyStateSnapshot steady_state_snapshot(const DemSystem& system, double omega_rad_s, bool inertia,
+                                          double s0);
 
 }  // namespace vedem

@@ -1,8 +1,9 @@
 // vedem::CondensedSolver: solves the Newton systems (I - gamma J) x = b of the DemSystem ODE by
 // condensing the velocities and every contact's internal states onto the particle DOFs.
 //
-// With y = [q | v | z], J_qv = I, J_vq = -M^-1 sum_c B_c^T k_m B_c, J_vz = M^-1 sum_c B_c^T k_m 1^T,
-// and per contact direction the chain's rate blocks dz/du = a, dz/dz = A (GKChain::rate_jacobian):
+// With y = [q | v | z], J_qv = I, J_vq = -M^-1 sum_c B_c^T k_m B_c, J_vz = M^-1 sum_c B_c^T k_m
+// 1^T, and per contact direction the chain's rate blocks dz/du = a, dz/dz = A
+// (GKChain::rate_jacobian):
 //   x_z = D^-1 b_z + gamma D^-1 a (B x_q),           D = I - gamma A   (per chain, n x n)
 //   x_v = (x_q - b_q) / gamma
 //   S x_q = M (b_v + b_q / gamma) + gamma sum_c B_c^T g_c,   g = k_m 1^T D^-1 b_z
@@ -50,7 +51,7 @@ class CondensedSolver {
   CscMatrix condensed_lower() const;
 
  private:
-  struct Shape;  // chains equal up to k_m: D^-1, gamma D^-1 a, 1^T D^-1 for the current gamma
+  struct Shape;   // chains equal up to k_m: D^-1, gamma D^-1 a, 1^T D^-1 for the current gamma
   struct Block {  // one chain (contact and direction): its states and its shape
     std::int64_t z = 0;  // offset of its first internal state in z
     double k_m = 0.0;    // its free spring [N/m]
@@ -62,9 +63,9 @@ class CondensedSolver {
   double gamma_ = 0.0;
   long factorizations_ = 0;
   std::vector<Shape> shapes_;
-  std::vector<int> law_shape_[2];    // shape of every law's normal [0] and tangential [1] chain
-  std::vector<double> law_k_m_[2];   // k_m of every law's normal and tangential chain [N/m]
-  std::vector<Block> blocks_;        // 3 per contact: normal, t1, t2
+  std::vector<int> law_shape_[2];   // shape of every law's normal [0] and tangential [1] chain
+  std::vector<double> law_k_m_[2];  // k_m of every law's normal and tangential chain [N/m]
+  std::vector<Block> blocks_;       // 3 per contact: normal, t1, t2
   mutable std::vector<double> g_block_, u_block_;  // scratch of solve(): g and u of every block
   std::vector<std::vector<double>> mass_;  // mass block of every node (DemSystem::mass_block)
   std::unique_ptr<Cholmod> chol_;

@@ -36,10 +36,10 @@ struct CvodeOptions {
   KluOrdering klu_ordering = KluOrdering::amd;  // fill-reducing ordering of the KLU factorization
   bool stability_limit_detection = true;
   long max_steps = 10000000;
-  double max_step_s = 0.0;             // 0: no limit
-  double initial_step_s = 0.0;         // 0: CVODE's estimate
-  long lsetup_frequency = 0;           // 0: CVODE default (20)
-  double delta_gamma_max_lsetup = 0.0; // 0: CVODE default (0.2)
+  double max_step_s = 0.0;              // 0: no limit
+  double initial_step_s = 0.0;          // 0: CVODE's estimate
+  long lsetup_frequency = 0;            // 0: CVODE default (20)
+  double delta_gamma_max_lsetup = 0.0;  // 0: CVODE default (0.2)
   void validate() const;
 };
 

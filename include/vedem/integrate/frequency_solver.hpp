@@ -3,31 +3,33 @@
 //   A(w) Q = rhs,  A(w) = -w^2 M + K*(w),  K*(w) = sum_c B_c^T K*_c(w) B_c,
 //   rhs = -sum_c B_c^T K*_c(w) b_c s0,      K*_c = diag(k*_n, k*_t, k*_t)
 // with k*(w) the contact chains' complex stiffnesses [N/m]; inertia = false drops M (the
-// quasi-static response). The result is the plate's complex dynamic stiffness R*(w) = reaction / s0:
-// torque per radian [N m/rad] (torsion) or force per metre [N/m]. Needs a prescribed plate.
+// quasi-static response). The result is the plate's complex dynamic stiffness R*(w) = reaction /
+// s0: torque per radian [N m/rad] (torsion) or force per metre [N/m]. Needs a prescribed plate.
 //
 // Two methods (FrequencySolverOptions::method):
 //  krylov (default): restarted GMRES on the complex symmetric system, right-preconditioned by the
 //    real symmetric positive definite matrix
 //      P(w) = sum_c B_c^T diag(|k*_n|, |k*_t|, |k*_t|) B_c + w^2 M
-//    factored once per frequency by CHOLMOD (supernodal Cholesky; pattern analysed once). When every
-//    contact carries the same law, K*(w) = k*(w) K_1 with K_1 real SPD, so P^-1 K* is the scalar
-//    k*/|k*| and GMRES converges in one iteration without inertia and in a few with it (w^2 M is
+//    factored once per frequency by CHOLMOD (supernodal Cholesky; pattern analysed once). When
+//    every contact carries the same law, K*(w) = k*(w) K_1 with K_1 real SPD, so P^-1 K* is the
+//    scalar k*/|k*| and GMRES converges in one iteration without inertia and in a few with it (w^2
+//    M is
 //    ~(w / w_inertial)^2 of K). With several laws, x^H K* x / x^H P x is a weighted mean of the
-//    contacts' e^{i phase}, so without inertia the preconditioned spectrum lies in their convex hull,
-//    at least cos((max phase - min phase) / 2) away from zero.
-//    When the assembly has zero-energy modes (B x = 0, as in a cubic array, whose counter-rotating
-//    neighbours no contact resists) P and A are singular, A consistently (rhs is orthogonal to
-//    null(B)); P is then shifted by eps diag(P) (eps = 1e-14, 1e-12, ... until CHOLMOD accepts it)
-//    and GMRES converges on the range; those modes carry no reaction.
-//    The system is solved in Jacobi-scaled form (D A D) (D^-1 Q) = D rhs, D = diag(P)^-1/2, so that
-//    translation rows [N/m] and rotation rows [N m/rad] weigh alike; it stops when the scaled relative
-//    residual ||D (A Q - rhs)|| / ||D rhs|| (recomputed from Q, not GMRES's estimate) is below
-//    rtol. If it is not reached within max_iterations the solve falls back to the LU (and says so in
-//    FrequencyResult::method) or, with lu_fallback = false, throws.
+//    contacts' e^{i phase}, so without inertia the preconditioned spectrum lies in their convex
+//    hull, at least cos((max phase - min phase) / 2) away from zero. When the assembly has
+//    zero-energy modes (B x = 0, as in a cubic array, whose counter-rotating neighbours no contact
+//    resists) P and A are singular, A consistently (rhs is orthogonal to null(B)); P is then
+//    shifted by eps diag(P) (eps = 1e-14, 1e-12, ... until CHOLMOD accepts it) and GMRES converges
+//    on the range; those modes carry no reaction. The system is solved in Jacobi-scaled form (D A
+//    D) (D^-1 Q) = D rhs, D = diag(P)^-1/2, so that translation rows [N/m] and rotation rows [N
+//    m/rad] weigh alike; it stops when the scaled relative residual ||D (A Q - rhs)|| / ||D rhs||
+//    (recomputed from Q, not GMRES's estimate) is below rtol. If it is not reached within
+//    max_iterations the solve falls back to the LU (and says so in FrequencyResult::method) or,
+//    with lu_fallback = false, throws.
 //  lu: sparse LU of the complex matrix (Eigen SparseLU, COLAMD ordering) with iterative refinement
-//    until the scaled residual is below rtol: the former default, kept as the reference the tests compare against (13-22 s per frequency on seed 002's 3642-particle
-//    specimen, 85 % of it in the numerical factorization).
+//    until the scaled residual is below rtol: the former default, kept as the reference the tests
+//    compare against (13-22 s per frequency on seed 002's 3642-particle specimen, 85 % of it in the
+//    numerical factorization).
 #pragma once
 
 #include <complex>
@@ -48,9 +50,9 @@ struct FrequencySolverOptions {
   // errors of 1e-4 deg and more are read against it), so its own error is kept many orders below:
   // 1e-12 is ~1e4 x double round-off on these systems.
   double rtol = 1e-12;
-  int max_iterations = 300;  // GMRES iterations in all (matrix-vector products)
-  int restart = 60;          // GMRES restart length (Krylov vectors kept)
-  bool lu_fallback = true;   // rtol not reached by GMRES: solve by LU (true) or throw (false)
+  int max_iterations = 300;      // GMRES iterations in all (matrix-vector products)
+  int restart = 60;              // GMRES restart length (Krylov vectors kept)
+  bool lu_fallback = true;       // rtol not reached by GMRES: solve by LU (true) or throw (false)
   int max_refinement_steps = 5;  // LU: iterative refinement corrections at most
   // Krylov, for sweeps: precondition with the factor of P from the last factored frequency as long
   // as GMRES converges with it within reuse_max_iterations (P(w) changes with w only by the
@@ -67,14 +69,15 @@ struct FrequencyResult {
   std::string method;                    // "krylov" or "lu" (also after a Krylov fallback)
   int iterations = 0;                    // GMRES iterations (0 for lu)
   int refinement_steps = 0;              // LU iterative refinement corrections
-  bool factor_reused = false;            // Krylov: preconditioned with an earlier frequency's factor
+  bool factor_reused = false;  // Krylov: preconditioned with an earlier frequency's factor
   bool krylov_converged = false;
   // ||D (A Q - rhs)|| / ||D rhs||, D = diag(P)^-1/2, recomputed from the returned Q (both methods).
   double relative_residual = 0.0;
   double assemble_s = 0.0;  // K*, rhs (and P)
-  double factor_s = 0.0;    // CHOLMOD Cholesky of P, or the complex LU (with its analysis the first time)
-  double solve_s = 0.0;     // GMRES, or the LU triangular solves
-  double wall_s = 0.0;      // the whole solve()
+  double factor_s =
+      0.0;  // CHOLMOD Cholesky of P, or the complex LU (with its analysis the first time)
+  double solve_s = 0.0;          // GMRES, or the LU triangular solves
+  double wall_s = 0.0;           // the whole solve()
   double factor_nonzeros = 0.0;  // of the Cholesky factor of P, or of L + U
   // Relative diagonal shift eps of the preconditioner P + eps diag(P), 0 unless P is singular
   // (zero-energy modes of the assembly, B x = 0: A is then singular but consistent).
@@ -83,7 +86,8 @@ struct FrequencyResult {
 
 class FrequencySolver {
  public:
-  FrequencySolver(const DemSystem& system, bool inertia, const FrequencySolverOptions& options = {});
+  FrequencySolver(const DemSystem& system, bool inertia,
+                  const FrequencySolverOptions& options = {});
   ~FrequencySolver();
   FrequencySolver(const FrequencySolver&) = delete;
   FrequencySolver& operator=(const FrequencySolver&) = delete;
@@ -92,7 +96,7 @@ class FrequencySolver {
   // Complex amplitudes of the free DOFs of the last solve, per unit s0 (layout of q).
   const std::vector<std::complex<double>>& displacement() const { return q_; }
   const FrequencySolverOptions& options() const { return options_; }
-  std::int64_t matrix_nonzeros() const;  // of A (full pattern, both triangles)
+  std::int64_t matrix_nonzeros() const;                    // of A (full pattern, both triangles)
   long factorizations() const { return factorizations_; }  // CHOLMOD factorizations of P so far
 
  private:

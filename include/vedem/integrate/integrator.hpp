@@ -13,19 +13,19 @@ namespace vedem {
 using PlateInput = std::function<double(double t_s)>;
 
 struct IntegratorSummary {
-  std::string integrator;      // "cvode" | "explicit"
-  std::string linear_solver;   // cvode: "klu"; explicit: ""
+  std::string integrator;     // "cvode" | "explicit"
+  std::string linear_solver;  // cvode: "klu"; explicit: ""
   long steps = 0;
   long rhs_evals = 0;
   long jac_evals = 0;
-  long factorizations = 0;     // linear-solver setups (each one a numeric refactorization)
+  long factorizations = 0;  // linear-solver setups (each one a numeric refactorization)
   long newton_iters = 0;
   long newton_conv_fails = 0;
   long error_test_fails = 0;
   int last_order = 0;
   double last_step_s = 0.0;
-  double dt_s = 0.0;           // explicit: the fixed step
-  double mass_scale = 1.0;     // explicit: the mass scaling used (1 = none)
+  double dt_s = 0.0;        // explicit: the fixed step
+  double mass_scale = 1.0;  // explicit: the mass scaling used (1 = none)
   double wall_s = 0.0;
   std::string one_line() const;
 };

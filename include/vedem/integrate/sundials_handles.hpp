@@ -18,7 +18,8 @@
 namespace vedem::sundials {
 
 inline void check_flag(int flag, const char* call) {
-  if (flag < 0) throw Error(std::string(call) + " failed with SUNDIALS flag " + std::to_string(flag));
+  if (flag < 0)
+    throw Error(std::string(call) + " failed with SUNDIALS flag " + std::to_string(flag));
 }
 
 class Context {
@@ -73,7 +74,9 @@ class SparseMatrix {
   SparseMatrix() = default;
   SparseMatrix(sunindextype n, sunindextype nnz, const Context& ctx)
       : A_(SUNSparseMatrix(n, n, nnz, CSC_MAT, ctx.get())) {
-    if (!A_) throw Error("SUNSparseMatrix failed for n = " + std::to_string(n) + ", nnz = " + std::to_string(nnz));
+    if (!A_)
+      throw Error("SUNSparseMatrix failed for n = " + std::to_string(n) +
+                  ", nnz = " + std::to_string(nnz));
   }
   SUNMatrix get() const { return A_.get(); }
 

@@ -28,13 +28,15 @@ struct CsvTable {
   std::optional<std::size_t> column(std::string_view name) const;
 };
 
-// Parses CSV text (UTF-8; a leading byte-order mark is dropped, core/text_encoding.hpp). Throws vedem::Error ("<source>:<line>: ...") for an empty table, an empty or
-// duplicated column name, an unterminated quote, or a row whose field count differs from the header.
+// Parses CSV text (UTF-8; a leading byte-order mark is dropped, core/text_encoding.hpp). Throws
+// vedem::Error ("<source>:<line>: ...") for an empty table, an empty or duplicated column name, an
+// unterminated quote, or a row whose field count differs from the header.
 CsvTable parse_csv(std::string_view text, const std::string& source);
 CsvTable read_csv_file(const std::string& path);
 
 // The whole field as a finite double in decimal notation (leading/trailing blanks already trimmed),
-// else std::nullopt: "1e3" and "-2.5" parse, "1e3x", "", "nan", "inf" and hexadecimal "0x10" do not.
+// else std::nullopt: "1e3" and "-2.5" parse, "1e3x", "", "nan", "inf" and hexadecimal "0x10" do
+// not.
 std::optional<double> parse_finite_double(std::string_view field);
 
 // A field for writing: quoted (with "" for ") when it holds a comma, quote, '#' or newline.

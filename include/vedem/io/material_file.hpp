@@ -1,15 +1,17 @@
 // vedem::io material file: the TOML file that `vedem fit` writes and every other command reads
 // (docs/DESIGN.md section 4). SI units throughout: Pa, Pa s, degrees Celsius, J/mol.
 //   [model]       kind = "gk" | "burgers" | "maxwell" | "kelvin" | "solid_gk"; Em_Pa, Cm_Pa_s,
-//                 kelvin = [ { E_Pa, C_Pa_s }, ... ]       J*(w) = 1/Em + 1/(i w Cm) + sum 1/(Ei + i w Ci)
+//                 kelvin = [ { E_Pa, C_Pa_s }, ... ]       J*(w) = 1/Em + 1/(i w Cm) + sum 1/(Ei +
+//                 i w Ci)
 //   [shift]       optional; kind = "wlf" (Tref_C, C1, C2) | "arrhenius" (Tref_C, Ea_J_mol) |
-//                 "table" (T_C = [...], log10_aT = [...], optional Tref_C checked against the table)
-//                 | "none" (Tref_C): horizontal shift, w_reduced = aT(T) w
+//                 "table" (T_C = [...], log10_aT = [...], optional Tref_C checked against the
+//                 table) | "none" (Tref_C): horizontal shift, w_reduced = aT(T) w
 //   [shift.vertical]  optional; T_C = [...], log10_bT = [...]: G*(T, w) = bT(T) G*_ref(aT w)
 //   [dem]         optional; delta (contact = macro * A/L * delta), alpha (tangential / normal)
 //   [provenance]  optional; where the parameters came from: strings source_file, material,
-//                 modulus ("shear" | "axial"), model, shift, objective, replicates, created_by, note;
-//                 numbers err_Gstar_pct, err_phase_pct, err_phase_deg (seed 002 error definitions)
+//                 modulus ("shear" | "axial"), model, shift, objective, replicates, created_by,
+//                 note; numbers err_Gstar_pct, err_phase_pct, err_phase_deg (seed 002 error
+//                 definitions)
 // Reading rejects unknown keys and checks every value: messages read
 // "<file>:<line>: [table] key = value must be <rule>".
 #pragma once

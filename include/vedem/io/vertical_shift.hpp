@@ -1,5 +1,6 @@
 // vedem::io::VerticalShift: per-temperature vertical shift factors bT of time-temperature
-// superposition, as fitted with the master curve and stored in the material file ([shift.vertical]).
+// superposition, as fitted with the master curve and stored in the material file
+// ([shift.vertical]).
 //   G*(T, w) = bT(T) * G*_ref(aT(T) w)        (bT dimensionless, bT(Tref) = 1 when fitted by vedem)
 // log10 bT is piecewise linear in T between the tabulated temperatures [C] and held at the end
 // values outside them (extrapolating a vertical shift has no physical basis).

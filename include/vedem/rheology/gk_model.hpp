@@ -1,11 +1,12 @@
 // vedem::GKModel: the generalized Kelvin (GK) family of linear viscoelastic laws.
 //
 // A free spring E_m [Pa], an optional free dashpot C_m [Pa s] and N Kelvin elements
-// (spring E_i [Pa] parallel to dashpot C_i [Pa s], retardation time tau_i = C_i / E_i [s]), in series:
-//   complex compliance  J*(w) = 1/E_m + 1/(i w C_m) + sum_i 1/(E_i + i w C_i)      [1/Pa], w [rad/s]
-//   complex modulus     G*(w) = 1/J*(w) = G' + i G''                            [Pa]
-//   phase angle         phi   = atan2(-Im J*, Re J*) = atan2(G'', G')             [deg in the API]
-//   creep compliance    J(t)  = 1/E_m + t/C_m + sum_i (1 - exp(-t/tau_i)) / E_i  [1/Pa], t [s]
+// (spring E_i [Pa] parallel to dashpot C_i [Pa s], retardation time tau_i = C_i / E_i [s]), in
+// series:
+//   complex compliance  J*(w) = 1/E_m + 1/(i w C_m) + sum_i 1/(E_i + i w C_i)      [1/Pa], w
+//   [rad/s] complex modulus     G*(w) = 1/J*(w) = G' + i G''                            [Pa] phase
+//   angle         phi   = atan2(-Im J*, Re J*) = atan2(G'', G')             [deg in the API] creep
+//   compliance    J(t)  = 1/E_m + t/C_m + sum_i (1 - exp(-t/tau_i)) / E_i  [1/Pa], t [s]
 // Burgers is N = 1, Maxwell N = 0, Kelvin-Voigt one element and no free spring, a "solid" has no
 // free dashpot (it has an equilibrium modulus). The same law serves shear (G) and axial (E) data.
 // The relaxation modulus is in prony.hpp.
@@ -34,7 +35,8 @@ class GKModel {
   GKModel(std::optional<double> Em_Pa, std::optional<double> Cm_Pa_s,
           std::vector<KelvinElement> kelvin);
 
-  static GKModel generalized_kelvin(double Em_Pa, double Cm_Pa_s, std::vector<KelvinElement> kelvin);
+  static GKModel generalized_kelvin(double Em_Pa, double Cm_Pa_s,
+                                    std::vector<KelvinElement> kelvin);
   static GKModel solid(double Em_Pa, std::vector<KelvinElement> kelvin);  // no free dashpot
   static GKModel burgers(double Em_Pa, double Cm_Pa_s, double E1_Pa, double C1_Pa_s);
   static GKModel maxwell(double Em_Pa, double Cm_Pa_s);

@@ -1,8 +1,8 @@
 // vedem::ShiftFunction: horizontal shift factors aT for time-temperature superposition.
 // The reduced angular frequency is w_r = aT(T) w; aT(Tref) = 1 and aT > 1 below Tref.
-//   WLF        log10 aT = -C1 (T - Tref) / (C2 + T - Tref)          (T in C; needs C2 + T - Tref > 0)
-//   Arrhenius  log10 aT = Ea / (R ln 10) (1/T - 1/Tref)              (T in K inside, Ea in J/mol)
-//   table      log10 aT piecewise linear in T (free shifts), linear beyond the ends
+//   WLF        log10 aT = -C1 (T - Tref) / (C2 + T - Tref)          (T in C; needs C2 + T - Tref >
+//   0) Arrhenius  log10 aT = Ea / (R ln 10) (1/T - 1/Tref)              (T in K inside, Ea in
+//   J/mol) table      log10 aT piecewise linear in T (free shifts), linear beyond the ends
 // Each has an exact inverse temperature_C(log10_aT).
 #pragma once
 

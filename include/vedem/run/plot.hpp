@@ -28,7 +28,8 @@ struct PlotOutcome {
 
 // Draws every plot with one gnuplot run in `dir`; dir/script_name receives the whole script. Never
 // throws for a missing or failing gnuplot (the note says what happened).
-PlotOutcome draw_plots(const std::string& dir, const std::string& script_name, const std::vector<PlotRequest>& plots);
+PlotOutcome draw_plots(const std::string& dir, const std::string& script_name,
+                       const std::vector<PlotRequest>& plots);
 
 // A string quoted for a gnuplot script ('...', with ' doubled).
 std::string gnuplot_quote(const std::string& text);

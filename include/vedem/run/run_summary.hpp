@@ -5,15 +5,15 @@
 //    "wall_s": seconds of wall time, "files": [...]}
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace vedem {
 
 // Writes dir/summary.json atomically.
-void write_run_summary(const std::string& dir, const std::string& command, const nlohmann::ordered_json& inputs,
-                       const nlohmann::ordered_json& results, double wall_s, const std::vector<std::string>& files);
+void write_run_summary(const std::string& dir, const std::string& command,
+                       const nlohmann::ordered_json& inputs, const nlohmann::ordered_json& results,
+                       double wall_s, const std::vector<std::string>& files);
 
 }  // namespace vedem

@@ -38,7 +38,7 @@ void abort_world(int code);
 bool stop_requested_by_root();
 
 struct WorkQueueOptions {
-  int threads = 1;                       // compute threads of rank 0 (>= 1)
+  int threads = 1;  // compute threads of rank 0 (>= 1)
   // polled before each hand-out; true: hand out no more items, and (MPI) tell the other ranks
   // (stop_requested_by_root)
   std::function<bool()> stop_requested;
@@ -50,7 +50,9 @@ struct WorkQueueOptions {
 // `work` must not throw (it reports its failures in its result). Returns on every rank when all
 // handed-out items are done. The other ranks must call it with the same `order`. An exception
 // from `done` stops the hand-out; it is rethrown once the running items have ended.
-void run_work_items(const std::vector<std::size_t>& order, const std::function<std::string(std::size_t)>& work,
-                    const std::function<void(std::size_t, const std::string&)>& done, const WorkQueueOptions& options);
+void run_work_items(const std::vector<std::size_t>& order,
+                    const std::function<std::string(std::size_t)>& work,
+                    const std::function<void(std::size_t, const std::string&)>& done,
+                    const WorkQueueOptions& options);
 
 }  // namespace vedem

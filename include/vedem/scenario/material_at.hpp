@@ -1,6 +1,7 @@
 // vedem::material_at_temperature: the macroscopic law of a material file at a test temperature,
 // by time-temperature superposition:
-//   G*_T(w) = bT(T) G*_ref(aT(T) w)      (aT from [shift], bT from [shift.vertical], both 1 at Tref)
+//   G*_T(w) = bT(T) G*_ref(aT(T) w)      (aT from [shift], bT from [shift.vertical], both 1 at
+//   Tref)
 // i.e. every dashpot times aT, then every spring and dashpot times bT (GKModel::time_scaled,
 // GKModel::scaled). Units: T in degrees C, aT and bT dimensionless.
 #pragma once
@@ -15,8 +16,8 @@
 namespace vedem {
 
 struct MaterialAtTemperature {
-  GKModel model;                 // the law at T
-  std::optional<double> T_C;     // the temperature (nullopt: the file's model as it stands)
+  GKModel model;              // the law at T
+  std::optional<double> T_C;  // the temperature (nullopt: the file's model as it stands)
   double aT = 1.0, bT = 1.0;
   // Plausibility warnings (the caller prints them on stderr and lists them in its JSON
   // "warnings"): a temperature outside the temperatures a table shift was fitted at is an

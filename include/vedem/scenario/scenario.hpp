@@ -18,11 +18,12 @@
 //               [[material.pairs]] phase_a, phase_b, file, delta, alpha, tangential_file: the law
 //               of one phase pair (every pair not listed carries the [material] law);
 //               friction_mu (Coulomb coefficient >= 0 of the bonds' tangential force; absent: no
-//               friction) and slip_time_s (> 0; eta_slip = k_m,t x slip_time_s, the regularised slip
-//               in cvode and explicit alike; absent: 1e-6 s in cvode, the rate-independent return
-//               mapping in explicit) in either table, each its own (a pair does not inherit them). Friction makes the
-//               system nonlinear: it needs a time-domain integrator (cvode with linear_solver =
-//               "klu", or explicit) and, for dsr/uniaxial, [output] vtk = false.
+//               friction) and slip_time_s (> 0; eta_slip = k_m,t x slip_time_s, the regularised
+//               slip in cvode and explicit alike; absent: 1e-6 s in cvode, the rate-independent
+//               return mapping in explicit) in either table, each its own (a pair does not inherit
+//               them). Friction makes the system nonlinear: it needs a time-domain integrator
+//               (cvode with linear_solver = "klu", or explicit) and, for dsr/uniaxial, [output] vtk
+//               = false.
 //   [test]      kind = "dsr" | "uniaxial" | "creep" | "relaxation"; temp_C, or temperatures_C =
 //               [T1, T2, ...] (distinct; one set of work items per temperature; not both);
 //               dsr/uniaxial: freq_Hz (array), strain, cycles, ramp_cycles, samples_per_cycle;
@@ -41,12 +42,11 @@
 // (its allowed-key list and its check), a line in scenario_to_json, and a test.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "vedem/io/material_file.hpp"
 #include "vedem/specimen/cubic_array.hpp"
@@ -68,10 +68,10 @@ struct PhaseSpec {
 struct SpecimenSpec {
   enum class Kind { cubic, random };
   Kind kind = Kind::cubic;
-  CubicArrayOptions cubic;     // kind == cubic (diameter, height, density shared with random)
-  RandomPackingOptions random; // kind == random
-  std::string file;            // as written in the scenario; empty: build the specimen
-  std::string file_path;       // resolved against the scenario's directory
+  CubicArrayOptions cubic;      // kind == cubic (diameter, height, density shared with random)
+  RandomPackingOptions random;  // kind == random
+  std::string file;             // as written in the scenario; empty: build the specimen
+  std::string file_path;        // resolved against the scenario's directory
   std::vector<PhaseSpec> phases;
   // random, no file: the packing seeds of an ensemble (random.seed = seeds.front()); empty: one
   // specimen with random.seed.
@@ -85,7 +85,8 @@ struct SpecimenSpec {
 struct MaterialRef {
   std::string file;  // as written in the scenario
   std::string path;  // resolved against the scenario's directory
-  std::optional<io::MaterialFile> data;  // set by read_scenario (empty when materials are not loaded)
+  std::optional<io::MaterialFile>
+      data;  // set by read_scenario (empty when materials are not loaded)
 };
 
 // How the contact law of a set of bonds follows from the macroscopic law(s).
@@ -106,7 +107,7 @@ struct PairSpec {
 };
 
 struct MaterialSpec {
-  ContactLawSpec law;           // every pair not listed in `pairs`
+  ContactLawSpec law;  // every pair not listed in `pairs`
   std::vector<PairSpec> pairs;
 };
 
@@ -114,20 +115,20 @@ enum class TestKind { dsr, uniaxial, creep, relaxation };
 
 struct TestSpec {
   TestKind kind = TestKind::dsr;
-  std::vector<double> freq_Hz;    // dsr, uniaxial: required, each positive
-  double strain = 5e-5;           // dsr: shear strain amplitude, uniaxial: axial, relaxation: step
-  std::optional<double> temp_C;   // default: the material's reference temperature
+  std::vector<double> freq_Hz;   // dsr, uniaxial: required, each positive
+  double strain = 5e-5;          // dsr: shear strain amplitude, uniaxial: axial, relaxation: step
+  std::optional<double> temp_C;  // default: the material's reference temperature
   // [test] temperatures_C = [T1, T2, ...] (instead of temp_C): the test at each temperature, as
   // separate work items (temp_C = the first); empty: one temperature, temp_C.
   std::vector<double> temperatures_C;
-  int cycles = 3;                 // steady cycles read per frequency
-  int ramp_cycles = 2;            // cycles of smoothly ramped amplitude before them
+  int cycles = 3;       // steady cycles read per frequency
+  int ramp_cycles = 2;  // cycles of smoothly ramped amplitude before them
   int samples_per_cycle = 64;
   std::optional<double> stress_Pa;   // creep: required (shear stress, or axial with mode axial)
   std::optional<double> duration_s;  // creep, relaxation: required
   // creep, relaxation: increasing, in (0, duration_s]; default: default_output_times(duration_s).
   std::vector<double> output_times_s;
-  bool output_times_default = true;  // output_times_s was filled in by the reader
+  bool output_times_default = true;     // output_times_s was filled in by the reader
   PlateMode mode = PlateMode::torsion;  // creep, relaxation; dsr: torsion, uniaxial: axial
 };
 
@@ -150,8 +151,8 @@ struct IntegratorSpec {
   bool inertia = true;      // false (quasi-static) only with kind = frequency
   double mass_scale = 1.0;  // every mass and inertia times this
   LinearSolverKind linear_solver = LinearSolverKind::klu;  // cvode
-  int max_order = 5;        // cvode: BDF order limit, 1..5 (default 2 for creep and relaxation)
-  double safety = 0.5;      // explicit: dt = safety * 2 / omega_max, in (0, 1]
+  int max_order = 5;    // cvode: BDF order limit, 1..5 (default 2 for creep and relaxation)
+  double safety = 0.5;  // explicit: dt = safety * 2 / omega_max, in (0, 1]
 };
 
 struct OutputSpec {
@@ -179,11 +180,11 @@ struct Scenario {
 
 // Names of the enum values as written in the file.
 const char* specimen_kind_name(SpecimenSpec::Kind k);  // "cubic" | "random"
-const char* test_kind_name(TestKind k);                // "dsr" | "uniaxial" | "creep" | "relaxation"
-const char* plate_mode_name(PlateMode m);              // "torsion" | "axial"
-const char* plate_bonding_name(PlateBonding b);        // "rigid" | "elastic"
-const char* integrator_kind_name(IntegratorKind k);    // "cvode" | "explicit" | "frequency"
-const char* linear_solver_name(LinearSolverKind k);    // "klu" | "condensed"
+const char* test_kind_name(TestKind k);              // "dsr" | "uniaxial" | "creep" | "relaxation"
+const char* plate_mode_name(PlateMode m);            // "torsion" | "axial"
+const char* plate_bonding_name(PlateBonding b);      // "rigid" | "elastic"
+const char* integrator_kind_name(IntegratorKind k);  // "cvode" | "explicit" | "frequency"
+const char* linear_solver_name(LinearSolverKind k);  // "klu" | "condensed"
 
 struct ScenarioReadOptions {
   // Read every material file named (and check temp_C against its shift function, and fill in
@@ -193,8 +194,8 @@ struct ScenarioReadOptions {
 };
 
 // Parses scenario text; `source` names it in messages and `base_dir` resolves relative paths.
-Scenario parse_scenario(std::string_view text, const std::string& source, const std::string& base_dir,
-                        const ScenarioReadOptions& options = {});
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::string& base_dir, const ScenarioReadOptions& options = {});
 // Reads and parses a scenario file (base_dir = its directory). Throws vedem::Error.
 Scenario read_scenario(const std::string& path, const ScenarioReadOptions& options = {});
 

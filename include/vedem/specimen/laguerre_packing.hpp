@@ -3,9 +3,9 @@
 // tessellation, computed with voro++.
 //
 // 1. Sizes. N diameters d_k are drawn uniformly in [diameter_min_m, diameter_max_m]. They are read
-//    as the equivalent diameters of the Voronoi cells (cell volume ~ pi d^3 / 6): N spheres of those
-//    diameters would fill the whole cylinder (for the seed 002 defaults, sum pi d^3/6 = 1.0048 V_cyl),
-//    so the generation spheres are scaled down by one common factor
+//    as the equivalent diameters of the Voronoi cells (cell volume ~ pi d^3 / 6): N spheres of
+//    those diameters would fill the whole cylinder (for the seed 002 defaults, sum pi d^3/6
+//    = 1.0048 V_cyl), so the generation spheres are scaled down by one common factor
 //        s = (packing_fraction V_cyl / sum_k pi d_k^3 / 6)^(1/3),  r_k = s d_k / 2,
 //    which makes their solid fraction in the cylinder exactly packing_fraction (default 0.55,
 //    comfortably below random close packing, ~0.64 in bulk and lower against walls, so the
@@ -13,8 +13,8 @@
 //    size distribution; the mean cell size follows from V_cyl / N and is reported as
 //    PackingReport::cell_diameter_ratio (1 when N and the diameters agree with the cylinder).
 // 2. Placement. Largest first, centres are drawn uniformly in the cylinder at the reduced radius
-//    placement_radius_factor r_k (seed 002: half size), rejecting overlaps with those already placed
-//    and with the walls.
+//    placement_radius_factor r_k (seed 002: half size), rejecting overlaps with those already
+//    placed and with the walls.
 // 3. Expansion and relaxation. The radii grow to r_k in expansion_stages equal steps; after each,
 //    a frictionless soft-sphere relaxation removes overlaps: pair energy (1/2) delta^2 with
 //    delta = r_i + r_j - |x_i - x_j| > 0, minimised by FIRE (damped dynamics, Bitzek et al. 2006)
@@ -22,8 +22,8 @@
 //    r <= z <= H - r and sqrt(x^2 + y^2) <= D/2 - r, the outward velocity removed). The last stage
 //    runs until max delta / min(r_i, r_j) < max_overlap_fraction.
 // 4. Tessellation. voro++ container_poly (weights r_k: power distance |x - x_k|^2 - r_k^2), bounded
-//    by the plates z = 0 and z = H, clipped laterally by the cylinder (see CylinderClip). voro++ runs
-//    in units of the mean cell diameter, because its tolerances are absolute (1e-11).
+//    by the plates z = 0 and z = H, clipped laterally by the cylinder (see CylinderClip). voro++
+//    runs in units of the mean cell diameter, because its tolerances are absolute (1e-11).
 // 5. Bonding. Cells i < j sharing a facet of area A >= min_facet_area_fraction d_cell^2 (d_cell =
 //    (6 V_cyl / (pi N))^(1/3)) are bonded: A = facet area (mean of the two cells' views), contact
 //    point = facet centroid, normal = unit (x_j - x_i) of the generators, which is exactly the
@@ -61,7 +61,7 @@ struct RandomPackingOptions {
   double packing_fraction = 0.55;
   // Radius factor at placement (seed 002: particles generated at half their size).
   double placement_radius_factor = 0.5;
-  int expansion_stages = 4;              // radius steps from placement size to full size
+  int expansion_stages = 4;                // radius steps from placement size to full size
   int max_relaxation_iterations = 200000;  // FIRE steps over all stages
   int max_placement_attempts = 1000000;    // random trials per particle before giving up
   // Facets (and plate faces) smaller than this times d_cell^2 are not bonded: they are round-off
@@ -94,20 +94,20 @@ struct RandomPackingOptions {
 struct PackingReport {
   int particles = 0;
   int bonds = 0;
-  double bonds_per_particle = 0.0;         // bonds / particles (seed 002: 22516 / 3642 = 6.18)
-  double sphere_porosity = 0.0;            // 1 - sum (4/3) pi r_k^3 / V_cyl of the expanded spheres
-  double generation_scale = 0.0;           // s: generation diameter / drawn cell diameter
-  double cell_diameter_ratio = 0.0;        // (V_cyl / sum pi d_k^3 / 6)^(1/3): realised / drawn
+  double bonds_per_particle = 0.0;   // bonds / particles (seed 002: 22516 / 3642 = 6.18)
+  double sphere_porosity = 0.0;      // 1 - sum (4/3) pi r_k^3 / V_cyl of the expanded spheres
+  double generation_scale = 0.0;     // s: generation diameter / drawn cell diameter
+  double cell_diameter_ratio = 0.0;  // (V_cyl / sum pi d_k^3 / 6)^(1/3): realised / drawn
   int cells_on_bottom = 0, cells_on_top = 0;  // cells with a face on z = 0 / z = H (plate contacts)
-  int placement_attempts = 0;              // random trials over all particles
+  int placement_attempts = 0;                 // random trials over all particles
   double max_overlap_fraction_reached = 0.0;  // max delta / min(r_i, r_j) after the relaxation
-  int relaxation_iterations = 0;           // FIRE steps over all stages
-  double total_cell_volume_m3 = 0.0;       // sum of the cell volumes
-  double cylinder_volume_m3 = 0.0;         // pi D^2 H / 4
-  double mean_faces_per_cell = 0.0;        // all faces, walls and plates included
-  int facets_dropped = 0;                  // particle facets below the area threshold
-  int one_sided_facets = 0;                // facets above the threshold seen by one cell only
-  double max_facet_area_mismatch = 0.0;    // max |A_ij - A_ji| / max(A_ij, A_ji) over bonds
+  int relaxation_iterations = 0;              // FIRE steps over all stages
+  double total_cell_volume_m3 = 0.0;          // sum of the cell volumes
+  double cylinder_volume_m3 = 0.0;            // pi D^2 H / 4
+  double mean_faces_per_cell = 0.0;           // all faces, walls and plates included
+  int facets_dropped = 0;                     // particle facets below the area threshold
+  int one_sided_facets = 0;                   // facets above the threshold seen by one cell only
+  double max_facet_area_mismatch = 0.0;       // max |A_ij - A_ji| / max(A_ij, A_ji) over bonds
   double packing_s = 0.0, tessellation_s = 0.0, wall_s = 0.0;  // wall-clock times
 
   // Multi-line human-readable account of the figures above.
@@ -119,6 +119,7 @@ struct PackingReport {
 // particle, bottom before top. Throws vedem::Error on invalid options, when a sphere cannot be
 // placed within max_placement_attempts, when the relaxation does not reach max_overlap_fraction
 // within max_relaxation_iterations, or when voro++ loses a cell.
-Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingReport* report = nullptr);
+Specimen make_laguerre_packing(const RandomPackingOptions& options,
+                               PackingReport* report = nullptr);
 
 }  // namespace vedem

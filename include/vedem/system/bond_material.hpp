@@ -25,21 +25,25 @@
 namespace vedem {
 
 struct BondMaterial {
-  BondMaterial(GKModel normal_law, std::optional<GKModel> tangential_law = std::nullopt, double delta_ = 1.0,
-               double alpha_ = 1.0)
-      : normal(std::move(normal_law)), tangential(std::move(tangential_law)), delta(delta_), alpha(alpha_) {}
+  BondMaterial(GKModel normal_law, std::optional<GKModel> tangential_law = std::nullopt,
+               double delta_ = 1.0, double alpha_ = 1.0)
+      : normal(std::move(normal_law)),
+        tangential(std::move(tangential_law)),
+        delta(delta_),
+        alpha(alpha_) {}
   GKModel normal;                     // macroscopic law (E [Pa], C [Pa s]) of the normal direction
   std::optional<GKModel> tangential;  // Model I: its own tangential law; absent: alpha x normal
   double delta = 1.0;                 // calibrated adjustment factor [-]
   double alpha = 1.0;                 // tangential / normal stiffness ratio [-] (Model II)
   std::optional<double> friction_mu;  // Coulomb coefficient [-], >= 0; absent: no friction
   std::optional<double> slip_time_s;  // eta_slip / k_m,t [s], > 0 (needs friction_mu); see above
-  // delta, alpha positive and finite; friction_mu >= 0 and finite; slip_time_s > 0, only with friction.
+  // delta, alpha positive and finite; friction_mu >= 0 and finite; slip_time_s > 0, only with
+  // friction.
   void validate() const;
 };
 
 struct WallLaw {
-  double E_Pa = 0.0;   // modulus of the elastic wall contact
+  double E_Pa = 0.0;  // modulus of the elastic wall contact
   double delta = 1.0;
   double alpha = 1.0;  // shear / normal
   void validate() const;

@@ -21,10 +21,10 @@
 //   z: per active contact, the internal states of its normal chain, then of tangent 1, then of
 //      tangent 2 (see GKChain for the order inside a chain), then, for a frictional contact only,
 //      its slips s_1, s_2 [m] (ContactLaw's layout). Without friction the layout has no slips.
-// Equations: dq/dt = v;  M dv/dt = -sum_c B_c^T f_c (+ applied plate load);  dz/dt = rates(u_c, z_c)
-// (for a frictional contact the chains' rates and the slip law, ContactLaw::rates),
-// with u_c = B_c q + b_c s(t) the contact's relative displacement (particle j relative to i) in its
-// frame (n, t1, t2) and f_c the force it resists with.
+// Equations: dq/dt = v;  M dv/dt = -sum_c B_c^T f_c (+ applied plate load);  dz/dt = rates(u_c,
+// z_c) (for a frictional contact the chains' rates and the slip law, ContactLaw::rates), with u_c =
+// B_c q + b_c s(t) the contact's relative displacement (particle j relative to i) in its frame (n,
+// t1, t2) and f_c the force it resists with.
 #pragma once
 
 #include <array>
@@ -69,9 +69,9 @@ struct SystemLayout {
   int free_particles = 0, fixed_particles = 0, plate_particles = 0;
   int active_contacts = 0, inactive_contacts = 0, wall_contacts = 0;
   int frictional_contacts = 0;  // active contacts with Coulomb friction (2 slip states each)
-  std::int64_t dof = 0;        // length of q
-  std::int64_t internal = 0;   // length of z (slips included)
-  std::int64_t state = 0;      // 2 dof + internal
+  std::int64_t dof = 0;         // length of q
+  std::int64_t internal = 0;    // length of z (slips included)
+  std::int64_t state = 0;       // 2 dof + internal
 };
 
 class DemSystem {
@@ -79,19 +79,19 @@ class DemSystem {
   // One contact: relative displacement u = sum over its (at most two) node entries of
   // block * q_node + b * s. A node is a free particle (6 DOF) or the loaded plate (1 DOF).
   struct NodeEntry {
-    int node = -1;                             // free-particle index, or plate_node()
+    int node = -1;                               // free-particle index, or plate_node()
     std::array<std::array<double, 6>, 3> blk{};  // d u_local / d q_node (3 x ndof(node))
   };
   struct Contact {
-    int i = -1, j = -1;        // particle indices in the specimen (j = -1 for a wall contact)
+    int i = -1, j = -1;  // particle indices in the specimen (j = -1 for a wall contact)
     bool wall = false;
-    Vec3 point{};              // contact point [m]
+    Vec3 point{};                 // contact point [m]
     std::array<Vec3, 3> frame{};  // n, t1, t2
     std::array<NodeEntry, 2> entry{};
     int entries = 0;
-    Vec3 b{};                  // d u_local / d s for a prescribed plate coordinate
-    int law = 0;               // index into laws()
-    std::int64_t z_offset = 0; // first internal state of this contact in z
+    Vec3 b{};                   // d u_local / d s for a prescribed plate coordinate
+    int law = 0;                // index into laws()
+    std::int64_t z_offset = 0;  // first internal state of this contact in z
   };
   struct ChainPair {
     GKChain normal, tangential;
@@ -116,7 +116,8 @@ class DemSystem {
   int free_index(int particle) const { return free_index_[particle]; }
   const std::vector<Contact>& contacts() const { return contacts_; }
   const std::vector<ChainPair>& laws() const { return laws_; }
-  // Mass-matrix block of node: 6x6 row-major for a particle (m I, inertia tensor), 1x1 for the plate.
+  // Mass-matrix block of node: 6x6 row-major for a particle (m I, inertia tensor), 1x1 for the
+  // plate.
   std::vector<double> mass_block(int node) const;
   // Plate inertia: about z [kg m^2] (torsion) or mass [kg] (axial).
   double plate_inertia() const { return plate_inertia_; }
