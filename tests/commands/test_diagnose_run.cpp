@@ -189,11 +189,11 @@ TEST_CASE(
     CHECK_THAT(csv, Contains("model form,") && Contains("DEM homogenisation,") &&
                         Contains("integration (cvode),") && Contains("signal reading,") &&
                         Contains("total (DEM vs data),"));
-    if (gnuplot_png_terminal()) {
-      INFO(run.plot_note);
-      CHECK(fs::exists(fs::path(o.out_dir) / "diagnose_error_budget.png"));
-      CHECK(fs::file_size(fs::path(o.out_dir) / "diagnose_error_budget.png") > 1000);
-    }
+    // gnuplot is installed by scripts/install-deps.sh: a missing one fails here, not skips.
+    REQUIRE(gnuplot_png_terminal());
+    INFO(run.plot_note);
+    CHECK(fs::exists(fs::path(o.out_dir) / "diagnose_error_budget.png"));
+    CHECK(fs::file_size(fs::path(o.out_dir) / "diagnose_error_budget.png") > 1000);
   }
   const auto& ic = run.dem->integration;
   REQUIRE(ic.measured);
