@@ -15,6 +15,7 @@
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/integrate/cvode_integrator.hpp"
 #include "vedem/integrate/explicit_integrator.hpp"
+#include "vedem/run/integrator_factory.hpp"
 
 using namespace vedem;
 
@@ -48,10 +49,7 @@ int main(int argc, char** argv) {
   CvodeOptions ref_base;
   ref_base.rtol = 1e-10;
   const CvodeOptions ref_o = scales_for_plate_test(sys, opt.strain, ref_base);
-  const FrequencyPoint ref =
-      frequency_point_time(sys, f, opt, [ref_o](const DemSystem& s, PlateInput in) {
-        return std::make_unique<CvodeIntegrator>(s, std::move(in), ref_o);
-      });
+  const FrequencyPoint ref = frequency_point_time(sys, f, opt, cvode_factory(ref_o));
   std::fprintf(
       stderr,
       "  reading floor (reference vs exact): phase %+.3e deg, |G*| %+.3e (%ld steps, %.2f s)\n",
@@ -73,17 +71,12 @@ int main(int argc, char** argv) {
     CvodeOptions base;
     base.rtol = rtol;
     const CvodeOptions o = scales_for_plate_test(sys, opt.strain, base);
-    record("cvode", rtol, frequency_point_time(sys, f, opt, [o](const DemSystem& s, PlateInput in) {
-             return std::make_unique<CvodeIntegrator>(s, std::move(in), o);
-           }));
+    record("cvode", rtol, frequency_point_time(sys, f, opt, cvode_factory(o)));
   }
   for (double safety : {0.9, 0.45, 0.225}) {
     ExplicitOptions eo;
     eo.safety = safety;
-    record("explicit", safety,
-           frequency_point_time(sys, f, opt, [eo](const DemSystem& s, PlateInput in) {
-             return std::make_unique<ExplicitIntegrator>(s, std::move(in), eo);
-           }));
+    record("explicit", safety, frequency_point_time(sys, f, opt, explicit_factory(eo)));
   }
   const std::string csv = out + "/accuracy_study_" + tag + ".csv";
   {

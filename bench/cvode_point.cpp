@@ -12,6 +12,7 @@
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/experiment/reference_cases.hpp"
 #include "vedem/integrate/cvode_integrator.hpp"
+#include "vedem/run/integrator_factory.hpp"
 #include "vedem/specimen/laguerre_packing.hpp"
 
 using namespace vedem;
@@ -51,11 +52,7 @@ int main(int argc, char** argv) {
   // when other jobs share the cores.
   timespec c0{}, c1{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
-  const FrequencyPoint p =
-      frequency_point_time(sys, f, dyn, [&](const DemSystem& s, PlateInput in) {
-        return std::make_unique<CvodeIntegrator>(s, std::move(in),
-                                                 scales_for_plate_test(s, dyn.strain, base));
-      });
+  const FrequencyPoint p = frequency_point_time(sys, f, dyn, cvode_factory(base, dyn.strain));
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
   const double cpu_s = static_cast<double>(c1.tv_sec - c0.tv_sec) +
                        1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);

@@ -43,6 +43,7 @@
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/integrate/explicit_integrator.hpp"
 #include "vedem/io/atomic_file.hpp"
+#include "vedem/run/integrator_factory.hpp"
 #include "vedem/specimen/laguerre_packing.hpp"
 
 using namespace vedem;
@@ -90,10 +91,7 @@ void friction_study(const Specimen& sp, const Burgers& normal, const Burgers& sh
   so.mass_scale = mass_scale;
   DynamicTestOptions dt;
   dt.strain = 1e-4;
-  const IntegratorFactory explicit_factory = [](const DemSystem& s,
-                                                PlateInput in) -> std::unique_ptr<Integrator> {
-    return std::make_unique<ExplicitIntegrator>(s, std::move(in), ExplicitOptions{});
-  };
+  const IntegratorFactory verlet = explicit_factory(ExplicitOptions{});
   nlohmann::ordered_json j;
   j["study"] = "seed 000: sensitivity of |E*| and phase to the bonds' Coulomb friction coefficient";
   j["specimen"] = {{"particles", sp.particles.size()}, {"bonds", sp.bonds.size()}};
@@ -132,7 +130,7 @@ void friction_study(const Specimen& sp, const Burgers& normal, const Burgers& sh
     BondMaterial m = bonded;
     m.friction_mu = mu;
     const DemSystem sys(sp, BondMaterials(m), so);
-    const FrequencyPoint p = frequency_point_time(sys, f_Hz, dt, explicit_factory);
+    const FrequencyPoint p = frequency_point_time(sys, f_Hz, dt, verlet);
     const std::string label = mu ? fmt("%g", *mu) : std::string("bonded");
     md << "| " << label << " | " << fmt("%.3f", p.modulus_Pa / 1e6) << " | "
        << fmt("%.4f", p.modulus_Pa / exact.modulus_Pa) << " | " << fmt("%.3f", p.phase_deg) << " | "

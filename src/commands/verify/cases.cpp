@@ -7,6 +7,7 @@
 
 #include "vedem/contact/gk_chain.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/jacobian_check.hpp"
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/experiment/ramp_convolution.hpp"
 #include "vedem/experiment/reference_cases.hpp"
@@ -60,27 +61,19 @@ double contact_creep_case() {
 double jacobian_case() {
   const DemSystem sys(small_cubic(1.2e-3, 1.2e-3), uniform_bonds(m0_30C()), SystemOptions{});
   const std::int64_t n = sys.state_size();
-  std::vector<double> y(n), f0(n), fp(n), fm(n);
+  std::vector<double> y(n);
   for (std::int64_t i = 0; i < n; ++i) y[i] = 1e-7 * std::sin(0.7 * static_cast<double>(i) + 0.3);
   const CscMatrix& J = sys.jacobian();
-  double jmax = 0.0;
-  for (double v : J.values) jmax = std::max(jmax, std::abs(v));
-  double worst = 0.0;
-  std::vector<double> dense_col(n);
-  for (std::int64_t c = 0; c < n; ++c) {
-    const double h = 1e-9;  // the RHS is linear: any h gives the column up to round-off
-    std::vector<double> yp = y, ym = y;
-    yp[c] += h;
-    ym[c] -= h;
-    sys.rhs(yp.data(), 0.0, fp.data());
-    sys.rhs(ym.data(), 0.0, fm.data());
-    std::fill(dense_col.begin(), dense_col.end(), 0.0);
-    for (std::int64_t k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k)
-      dense_col[J.row_ind[k]] = J.values[k];
-    for (std::int64_t r = 0; r < n; ++r)
-      worst = std::max(worst, std::abs((fp[r] - fm[r]) / (2.0 * h) - dense_col[r]) / jmax);
-  }
-  return worst;
+  // The one checker (core/jacobian_check.hpp): each entry's error relative to its row's largest
+  // analytic entry. The RHS is linear, so the step only sets the round-off: h = 1e-9 on states of
+  // size 1e-7.
+  JacobianCheckOptions o;
+  o.scale = 1e-7;
+  o.relative_step = 1e-2;
+  const JacobianFunction f = [&sys](const std::vector<double>& x, std::vector<double>& out) {
+    sys.rhs(x.data(), 0.0, out.data());
+  };
+  return check_jacobian_csc(f, y, n, J.col_ptr, J.row_ind, J.values, o).max_error;
 }
 
 // Identity: worst phase difference [deg]; the worst modulus-ratio change goes to *ratio_change.

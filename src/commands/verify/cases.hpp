@@ -9,7 +9,8 @@ namespace vedem::verify_cases {
 double prony_case();
 // One 9-element GK contact under constant force: max |u / (F J(t)) - 1| over 1e-4..1e4 s [-].
 double contact_creep_case();
-// Analytic Jacobian vs central differences of the RHS: max error / max |J| [-].
+// Analytic Jacobian vs central differences of the RHS (core/jacobian_check.hpp): the max error of
+// an entry relative to its row's largest analytic entry [-].
 double jacobian_case();
 // Frequency domain, one law, rigid plates: max |phase_DEM - phase_macro| [deg] over 1e-4..1e4
 // Hz; the max change of the modulus ratio goes to *ratio_change [-].

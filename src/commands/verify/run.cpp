@@ -47,10 +47,11 @@ VerifyRun run_verification(const VerifyOptions& opt) {
       {le("contact_creep",
           "9-element GK contact, constant force: max |u / (F J(t)) - 1|, 1e-4..1e4 s", 1e-9, "1"),
        verify_cases::contact_creep_case});
-  specs.push_back(
-      {le("jacobian", "analytic Jacobian vs central differences of the RHS, max error / max |J|",
-          1e-7, "1"),
-       verify_cases::jacobian_case});
+  specs.push_back({le("jacobian",
+                      "analytic Jacobian vs central differences of the RHS, max error relative to "
+                      "its row's largest entry",
+                      1e-7, "1"),
+                   verify_cases::jacobian_case});
   specs.push_back(
       {le("identity_phase",
           "frequency domain, one law, rigid plates: max |phase_DEM - phase_macro|, 1e-4..1e4 Hz",
