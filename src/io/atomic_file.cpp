@@ -74,7 +74,7 @@ void write_file_atomic(const std::string& path, std::string_view content) {
   }
 }
 
-std::string read_text_file(const std::string& path) {
+std::string read_binary_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw Error("cannot read " + path + ": it is a directory, not a file");
@@ -83,7 +83,11 @@ std::string read_text_file(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw Error("cannot read " + path);
-  return decode_utf8_text(ss.str(), path);
+  return ss.str();
+}
+
+std::string read_text_file(const std::string& path) {
+  return decode_utf8_text(read_binary_file(path), path);
 }
 
 }  // namespace vedem::io

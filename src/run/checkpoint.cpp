@@ -53,7 +53,7 @@ void write_checkpoint_file(const std::string& path, const CheckpointFile& c) {
 }
 
 CheckpointFile read_checkpoint_file(const std::string& path) {
-  const std::string text = io::read_text_file(path);
+  const std::string text = io::read_binary_file(path);  // header text, then raw doubles
   const std::string magic = std::string(kMagic) + "\n";
   if (text.compare(0, magic.size(), magic) != 0)
     throw Error("checkpoint " + path + ": not a vedem checkpoint (first line is not \"" + kMagic +

@@ -18,4 +18,8 @@ void write_file_atomic(const std::string& path, std::string_view content);
 // is a directory or cannot be opened or read.
 std::string read_text_file(const std::string& path);
 
+// Reads a whole file as bytes, undecoded (checkpoints: a text header followed by raw doubles);
+// throws vedem::Error naming the path when it is a directory or cannot be opened or read.
+std::string read_binary_file(const std::string& path);
+
 }  // namespace vedem::io
