@@ -170,6 +170,9 @@ void register_diagnose(CLI::App& app) {
       "Aggregate volume fraction of the aggregate-phase DEM (no_terminal_flow), in (0, 1)");
   sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
   sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
+  sub->add_flag("--overwrite", args->run.overwrite,
+                "Replace a previous vedem run in --out: removes only the files its summary.json "
+                "lists (a directory holding one is refused without it)");
   sub->callback([args, tref, ng, np, agg] {
     if (agg->count() > 0) args->run.dem_aggregate_fraction = args->aggregate_fraction;
     run_diagnose_command(*args, tref->count() > 0, ng->count() > 0, np->count() > 0);

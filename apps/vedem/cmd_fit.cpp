@@ -98,6 +98,9 @@ void register_fit(CLI::App& app) {
                       "[material] alpha, else 1)");
   sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
   sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
+  sub->add_flag("--overwrite", args->run.overwrite,
+                "Replace a previous vedem run in --out: removes only the files its summary.json "
+                "lists (a directory holding one is refused without it)");
   sub->callback([args, tref, shift, alpha] {
     if (alpha->count() > 0) args->run.alpha = args->alpha;
     run_fit_command(*args, tref->count() > 0, shift->count() > 0);

@@ -19,7 +19,7 @@ namespace {
 struct SimulateArgs {
   std::vector<std::string> scenarios;
   std::string out;
-  bool resume = false;
+  bool resume = false, overwrite = false;
   int threads = 1;
 };
 
@@ -45,9 +45,11 @@ void register_simulate(CLI::App& app) {
       "the macroscopic law's value, integrator, steps, wall_s and counters), DIR/results.csv, "
       "with\n"
       "[output] plots DIR/results.png (DEM vs macro), with [output] vtk DIR/particles.vtk (phase,\n"
-      "displacement, stress tensor). Both files are rewritten after every finished point, so a "
-      "killed\n"
-      "run keeps what it finished. One progress line per point on stderr unless --quiet.\n"
+      "displacement, stress tensor). summary.json and results.csv are rewritten at most every 2 "
+      "s\n"
+      "(each finished point goes to DIR/items at once), so a killed run keeps what it finished.\n"
+      "A DIR holding a previous run is refused without --resume or --overwrite. One progress line\n"
+      "per point on stderr unless --quiet.\n"
       "Work items (frequency points x [specimen] seeds, or one creep/relaxation run per seed) are\n"
       "independent: --threads N runs N at a time; `mpirun -n R vedem simulate ...` spreads them "
       "over\n"
@@ -71,6 +73,9 @@ void register_simulate(CLI::App& app) {
       "--resume", args->resume,
       "Continue the run in --out: skip finished items, restart the others from their checkpoints "
       "(a fresh run when --out holds no summary.json)");
+  sub->add_flag("--overwrite", args->overwrite,
+                "Replace a previous run in --out: removes only the files its summary.json lists "
+                "(a directory holding one is refused without --resume or --overwrite)");
   sub->add_option("--threads", args->threads,
                   "Work items run at the same time in this process (default 1)")
       ->check(CLI::Range(1, 4096));
@@ -78,6 +83,7 @@ void register_simulate(CLI::App& app) {
     SimulateOptions o;
     o.out_dir = args->out;
     o.resume = args->resume;
+    o.overwrite = args->overwrite;
     o.threads = args->threads;
     g_stop = 0;
     std::signal(SIGINT, on_stop_signal);

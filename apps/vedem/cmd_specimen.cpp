@@ -22,6 +22,9 @@ void register_specimen(CLI::App& app) {
       "Example: vedem specimen examples/cubic_small_dsr.toml --out out/cubic\n");
   sub->add_option("scenario", args->scenario, "Scenario file (TOML)")->required();
   sub->add_option("--out", args->out_dir, "Output directory (created if missing)")->required();
+  sub->add_flag("--overwrite", args->overwrite,
+                "Replace a previous vedem run in --out: removes only the files its summary.json "
+                "lists (a directory holding one is refused without it)");
   sub->callback([args] {
     for (const auto& line : run_specimen(*args).lines) say(line);
   });

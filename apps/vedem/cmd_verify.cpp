@@ -31,6 +31,9 @@ void register_verify(CLI::App& app) {
                 "Leave out the time-domain histories (creep, relaxation, explicit order)");
   sub->add_option("--out", opt->out_dir, "Output directory (created if missing)")
       ->default_str("out/verify");
+  sub->add_flag("--overwrite", opt->overwrite,
+                "Replace a previous vedem run in --out: removes only the files its summary.json "
+                "lists (a directory holding one is refused without it)");
   sub->callback([opt] {
     if (!global_options().quiet)
       opt->progress = [](const std::string& line) { std::cerr << line << std::endl; };

@@ -99,7 +99,9 @@ PlotOutcome draw_plots(const std::string& dir, const std::string& script_name,
   } else {
     out.note = "gnuplot failed for " + failed + " (exit status " + std::to_string(rc) + "; see " +
                log + ")";
+    out.files.push_back(log);
   }
+  out.files.push_back(script_path);  // listed, so that --overwrite removes it too
   return out;
 }
 

@@ -66,6 +66,9 @@ struct DiagnoseRunOptions {
   std::optional<double> dem_aggregate_fraction;
   std::string out_dir;
   bool plots = true;
+  // --overwrite: replace a previous vedem run in out_dir (only the files its summary.json lists);
+  // without it such a directory is refused (run/output_dir.hpp).
+  bool overwrite = false;
   std::function<void(const std::string&)> progress;  // may be empty
   // vedem::Error naming the option (--out, --dem-aggregate-fraction, ...), its value and the rule;
   // diagnose.validate() included.

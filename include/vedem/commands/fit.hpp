@@ -37,6 +37,9 @@ struct FitRunOptions {
   bool shift_given = false;   // false: shift "free" with 2+ temperatures, "none" with one
   std::string out_dir;
   bool plots = true;
+  // --overwrite: replace a previous vedem run in out_dir (only the files its summary.json lists);
+  // without it such a directory is refused (run/output_dir.hpp).
+  bool overwrite = false;
   // Scenario whose specimen and plates calibrate delta ("" = no delta calibration; material.toml
   // then has no [dem] table). Its [material] is not read.
   std::string delta_scenario;

@@ -8,8 +8,9 @@
 // |G*| (or |E*|) and phase at that frequency, or J(t) / G(t) at that time. With bonded plates and
 // one law everywhere the DEM/macro modulus ratio is one constant and the phases agree
 // (docs/DESIGN.md section 1, "the identity that verifies everything"). Outputs in DIR, every file
-// written atomically and rewritten after each finished point, so a run that is killed keeps every
-// point it finished:
+// written atomically; each finished point goes to DIR/items at once and the tables below are
+// rewritten at most every SimulateOptions::summary_every_s, so a run that is killed keeps every
+// point it finished (--resume rebuilds them):
 //   summary.json  inputs (scenario_to_json), version, specimen and system figures, the macro law,
 //                 "results" (per frequency: freq_Hz, Gstar_Pa or Estar_Pa, phase_deg, macro_*,
 //                 integrator, steps, wall_s, counters; per time for creep/relaxation), integrator
@@ -52,7 +53,11 @@
 // Resume (SimulateOptions::resume): with DIR/summary.json present, its "inputs" must equal the
 // scenario's (else an Error names the first key that differs); finished items are read back
 // from DIR/items, the others run again, from their checkpoint when one exists. Without
-// summary.json it is a fresh run. A fresh run removes DIR/items and DIR/checkpoints first.
+// summary.json it is a fresh run. The files the old run wrote at its end (plots, VTK) are removed
+// (the end of this run writes them again when still asked for). A DIR holding a previous run is
+// refused without resume or overwrite (run/output_dir.hpp); a fresh run removes its items'
+// checkpoints (DIR/checkpoints/<id>.ckpt) first. summary.json "files" lists every file the run
+// wrote, items/ and checkpoints/ included (what --overwrite removes).
 // Stop (SimulateOptions::stop_requested true, e.g. on SIGINT/SIGTERM): running time-domain items
 // write a checkpoint and stop, no item is started, status becomes "stopped", and Error is thrown
 // saying to continue with --resume.
@@ -82,12 +87,20 @@ struct SimulateOptions {
   // Called with one line when the system is built and after each finished point (may be empty).
   std::function<void(const std::string&)> progress;
   bool resume = false;
+  // Replace a previous run in out_dir (--overwrite): only the files its summary.json lists
+  // (run/output_dir.hpp); without it (and without resume) such a directory is refused.
+  bool overwrite = false;
   int threads = 1;                       // compute threads of this process (rank 0)
   std::function<bool()> stop_requested;  // polled often; true: checkpoint and stop (may be empty)
   double point_progress_every_s =
       5.0;  // wall s between progress lines inside a point (0: every advance)
+  // Wall s between rewrites of summary.json and results.csv while items finish (0: after every
+  // item); they are always rewritten at the end and on stop, and rebuilt from DIR/items on
+  // --resume, so no finished item is lost.
+  double summary_every_s = 2.0;
   // Throws vedem::Error (run/option_error.hpp form) for an empty out_dir, threads outside
-  // [1, 4096] or a negative or non-finite point_progress_every_s.
+  // [1, 4096], a negative or non-finite point_progress_every_s or summary_every_s, or resume
+  // with overwrite.
   void validate() const;
 };
 
@@ -102,6 +115,7 @@ struct SimulationRun {
   nlohmann::json summary;          // as last written to summary.json
   std::vector<std::string> files;  // written
   std::vector<std::string> lines;  // closing report
+  std::size_t summary_writes = 0;  // rewrites of the summary.json files (all studies, batch)
 };
 
 // Both validate the options first.

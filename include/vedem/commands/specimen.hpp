@@ -14,6 +14,9 @@ namespace vedem {
 struct SpecimenOptions {
   std::string scenario;  // the scenario file (TOML)
   std::string out_dir;   // --out
+  // --overwrite: replace a previous vedem run in out_dir (only the files its summary.json lists);
+  // without it such a directory is refused (run/output_dir.hpp).
+  bool overwrite = false;
   // Throws vedem::Error (run/option_error.hpp form) for an empty scenario path or out_dir.
   void validate() const;
 };

@@ -45,6 +45,9 @@ struct VerifyCase {
 struct VerifyOptions {
   bool quick = false;  // leave out the time-domain histories (creep, relaxation, explicit_order)
   std::string out_dir;
+  // --overwrite: replace a previous vedem run in out_dir (only the files its summary.json lists);
+  // without it such a directory is refused (run/output_dir.hpp).
+  bool overwrite = false;
   std::function<void(const std::string&)> progress;  // one line per case (may be empty)
   // Throws vedem::Error (run/option_error.hpp form) for an empty out_dir.
   void validate() const;

@@ -22,7 +22,7 @@ struct PlotRequest {
 };
 
 struct PlotOutcome {
-  std::vector<std::string> files;  // PNGs produced (paths: dir / file)
+  std::vector<std::string> files;  // PNGs produced, then the script (and its log on failure)
   std::string note;                // one line: what was done or why nothing was
 };
 

@@ -13,6 +13,7 @@
 #include "vedem/commands/diagnose.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/diagnose/dem/dem_diagnosis.hpp"
+#include "vedem/run/output_dir.hpp"
 #include "vedem/scenario/scenario.hpp"
 
 namespace vedem {
@@ -141,7 +142,10 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   if (dem.uniaxial)
     run.dem_uniaxial =
         diagnose::dem::diagnose_dem(*dem.uniaxial, dem.uniaxial_path, run.diagnosis, dopt);
+  // complete or absent: a failure while writing removes what this run wrote (output_dir.hpp)
+  OutputDir dir(opt.out_dir, "vedem diagnose", OutputDirPolicy{opt.overwrite, false, false});
   diagnose_output::write_outputs(opt, t_run, run);
+  dir.commit();
   return run;
 }
 

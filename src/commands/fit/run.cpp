@@ -10,6 +10,7 @@
 #include "vedem/core/format.hpp"
 #include "vedem/core/timing.hpp"
 #include "vedem/run/option_error.hpp"
+#include "vedem/run/output_dir.hpp"
 #include "vedem/scenario/build.hpp"
 
 namespace vedem {
@@ -132,7 +133,10 @@ FitRun run_fit(const FitRunOptions& opt) {
   io::MaterialFile material = calibrate::to_material_file(run.result);
   if (!opt.delta_scenario.empty()) calibrate_fit_delta(opt, wlo, whi, run, material);
 
+  // complete or absent: a failure while writing removes what this run wrote (output_dir.hpp)
+  OutputDir dir(opt.out_dir, "vedem fit", OutputDirPolicy{opt.overwrite, false, false});
   fit_command::write_fit_outputs(run, out, material);
+  dir.commit();
   run.lines = fit_command::fit_report(run, opt, seconds_since(out.started));
   return run;
 }

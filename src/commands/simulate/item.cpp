@@ -127,9 +127,17 @@ std::string Study::work(std::size_t idx) {
     CheckpointPolicy pol;
     pol.every_s = sc_.run.checkpoint_every_s;
     if (std::filesystem::exists(ck_path)) {
-      ck = read_checkpoint_file(ck_path);
+      const std::string what_to_do =
+          "; delete " + ck_path +
+          " (the item then starts from rest) or rerun with --overwrite (a fresh run)";
+      try {
+        ck = read_checkpoint_file(ck_path);
+      } catch (const Error& e) {
+        throw Error(e.what() + what_to_do);
+      }
       if (ck->item != w.id)
-        throw Error("checkpoint " + ck_path + " belongs to item " + ck->item + ", not " + w.id);
+        throw Error("checkpoint " + ck_path + " belongs to item " + ck->item + ", not " + w.id +
+                    what_to_do);
       pol.resume = &ck->state;
       r["resumed_from_t_s"] = ck->state.t_s;
     }

@@ -84,7 +84,7 @@ void Study::read_resumed_items() {
     throw Error("--resume: the scenario differs from the one " + summary_path_ +
                 " was written for: " + d + " was " + at_path(a, d).dump() + ", now " +
                 at_path(b, d).dump() +
-                "; run without --resume (a fresh run) or with another --out");
+                "; rerun with --overwrite instead of --resume (a fresh run) or with another --out");
   resuming_ = true;
   for (std::size_t i = 0; i < items_.size(); ++i) {
     const std::filesystem::path f = items_dir_ / (items_[i].id + ".json");

@@ -17,6 +17,7 @@
 #include "vedem/core/timing.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/run/option_error.hpp"
+#include "vedem/run/output_dir.hpp"
 #include "vedem/run/work_queue.hpp"
 
 namespace vedem {
@@ -141,6 +142,12 @@ void SimulateOptions::validate() const {
   if (!(point_progress_every_s >= 0.0) || !std::isfinite(point_progress_every_s))
     throw_option_error({"SimulateOptions::point_progress_every_s", ""},
                        format_value(point_progress_every_s), "be >= 0 and finite");
+  if (!(summary_every_s >= 0.0) || !std::isfinite(summary_every_s))
+    throw_option_error({"SimulateOptions::summary_every_s", ""}, format_value(summary_every_s),
+                       "be >= 0 and finite");
+  if (resume && overwrite)
+    throw_option_error({"SimulateOptions::overwrite", "--overwrite"}, "true",
+                       "not be given with --resume (continue the run, or replace it)");
 }
 
 SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
@@ -166,6 +173,7 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
   }
   study.finish();
   run.summary = study.summary();
+  run.summary_writes = study.summary_writes();
   run.files = study.files();
   run.lines = study.lines();
   const json& failed = run.summary["failed_items"];
@@ -186,7 +194,7 @@ SimulationRun run_simulation(const Scenario& sc, const SimulateOptions& opt) {
 SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios,
                                    const SimulateOptions& opt) {
   opt.validate();
-  if (scenarios.empty()) throw Error("vedem simulate: no scenario given");
+  if (scenarios.empty()) throw Error("no scenario given");
   const auto t_start = std::chrono::steady_clock::now();
   const ProcessWorld& world = process_world();
   const bool root = world.rank == 0;
@@ -194,8 +202,8 @@ SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios,
   for (std::size_t a = 0; a < scenarios.size(); ++a)
     for (std::size_t b = 0; b < a; ++b)
       if (batch_stem(scenarios[a]) == batch_stem(scenarios[b]))
-        throw Error("vedem simulate: scenarios " + scenarios[b].source + " and " +
-                    scenarios[a].source + " have the same name \"" + batch_stem(scenarios[a]) +
+        throw Error("scenarios " + scenarios[b].source + " and " + scenarios[a].source +
+                    " have the same name \"" + batch_stem(scenarios[a]) +
                     "\" (each scenario's outputs go to " + opt.out_dir + "/<name>/): rename one");
   const std::filesystem::path dir(opt.out_dir);
   // Every scenario is built before anything is written: bad input leaves nothing.
@@ -203,13 +211,25 @@ SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios,
   for (const auto& sc : scenarios)
     studies.push_back(
         std::make_unique<Study>(sc, (dir / batch_stem(sc)).string(), batch_stem(sc), opt));
-  for (auto& s : studies) s->prepare();
   const std::string summary_path = (dir / "summary.json").string();
+  if (root) {
+    OutputDirPolicy policy;
+    policy.overwrite = opt.overwrite;
+    policy.resume = opt.resume;
+    policy.resume_allowed = true;
+    OutputDir out(opt.out_dir, "vedem simulate", policy);
+    out.commit();
+  }
+  for (auto& s : studies) s->prepare();
   // Rewrites DIR/summary.json: the scenarios, their items and failures.
   json j;  // as last written
+  std::size_t batch_writes = 0;
+  auto t_written = std::chrono::steady_clock::now();
   auto write_summary = [&](const std::string& status) {
     j = simulate_command::write_batch_summary(summary_path,
                                               batch_summary(studies, status, opt, t_start));
+    ++batch_writes;
+    t_written = std::chrono::steady_clock::now();
   };
   if (root) {
     write_summary("running");
@@ -217,7 +237,9 @@ SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios,
       opt.progress("vedem simulate: batch of " + std::to_string(studies.size()) + " scenarios -> " +
                    opt.out_dir);
   }
-  const QueueOutcome q = run_queue(studies, opt, [&] { write_summary("running"); });
+  const QueueOutcome q = run_queue(studies, opt, [&] {
+    if (seconds_since(t_written) >= opt.summary_every_s) write_summary("running");
+  });
   SimulationRun run;
   if (!root) return run;
   if (q.stopped) {
@@ -248,6 +270,8 @@ SimulationRun run_simulation_batch(const std::vector<Scenario>& scenarios,
                         : "complete");
   run.files.insert(run.files.begin(), summary_path);
   run.summary = j;
+  run.summary_writes = batch_writes;
+  for (const auto& s : studies) run.summary_writes += s->summary_writes();
   if (nfailed)
     throw Error(
         std::to_string(nfailed) + " of " + std::to_string(q.total) +

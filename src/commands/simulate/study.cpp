@@ -8,10 +8,12 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
+#include "vedem/core/timing.hpp"
 #include "vedem/core/version.hpp"
 #include "vedem/experiment/steady_state.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/run/integrator_factory.hpp"
+#include "vedem/run/output_dir.hpp"
 #include "vedem/specimen/specimen_stats.hpp"
 
 namespace vedem::simulate_command {
@@ -129,15 +131,8 @@ void Study::make_items() {
 void Study::prepare() {
   if (!root_) return;
   read_resumed_items();
-
-  // the output directories
+  claim_out_dir();
   std::error_code ec;
-  std::filesystem::create_directories(opt_dir_, ec);
-  if (ec) throw Error("--out = \"" + opt_dir_ + "\": cannot create the directory: " + ec.message());
-  if (!resuming_) {
-    std::filesystem::remove_all(items_dir_, ec);
-    std::filesystem::remove_all(ck_dir_, ec);
-  }
   std::filesystem::create_directories(items_dir_, ec);
   if (!ec) std::filesystem::create_directories(ck_dir_, ec);
   if (ec)
@@ -220,7 +215,7 @@ bool Study::accept(std::size_t idx, const json& r, const std::string& time_left)
   if (status == "stopped") return false;
   write_json_file((items_dir_ / (w.id + ".json")).string(), r);
   results_[idx] = r;
-  flush("running");
+  flush_running_due();
   const std::string n = std::to_string(finished_count()) + "/" + std::to_string(items_.size());
   const std::string who =
       (ensemble_ ? "seed " + std::to_string(w.seed) + ", " : std::string()) +
@@ -250,6 +245,34 @@ bool Study::accept(std::size_t idx, const json& r, const std::string& time_left)
         format_significant(r["wall_s"], 4) + " s" + time_left);
   }
   return true;
+}
+
+void Study::flush_running_due() {
+  if (seconds_since(t_flush_) >= opt_.summary_every_s) flush("running");
+}
+
+void Study::claim_out_dir() {
+  OutputDirPolicy policy;
+  policy.overwrite = opt_.overwrite;
+  policy.resume = resuming_;
+  policy.resume_allowed = true;
+  OutputDir out(opt_dir_, "vedem simulate", policy);
+  out.commit();  // the items are the record from here on: the old run is replaced now
+  std::error_code ec;
+  if (resuming_) {
+    // The old run's end-of-run files (plots, VTK): finish() writes them again when still asked
+    // for; none of the old ones may survive beside the new results.
+    for (const std::string& f : summary_listed_files(summary_path_)) {
+      const std::filesystem::path p(f), rel = p.lexically_relative(dir_);
+      const std::string top = rel.empty() ? "" : rel.begin()->string();
+      if (top == "items" || top == "checkpoints" || top == ".." || top.empty()) continue;
+      if (f == summary_path_ || f == csv_path_ || f == ens_path_) continue;
+      std::filesystem::remove(p, ec);
+    }
+  } else {
+    // A fresh run: no checkpoint of an item of this name may be taken for its own.
+    for (const WorkItem& w : items_) std::filesystem::remove(ck_dir_ / (w.id + ".ckpt"), ec);
+  }
 }
 
 void Study::finish() {

@@ -96,6 +96,7 @@ class Study {
   const std::vector<std::string>& files() const { return files_; }
   const std::vector<std::string>& lines() const { return lines_; }
   bool resumed() const { return resuming_; }
+  std::size_t summary_writes() const { return summary_writes_; }
 
  private:
   void make_items();
@@ -108,6 +109,11 @@ class Study {
   // Rebuilds summary.json, results.csv (and ensemble.csv) from the items finished so far
   // (tables.cpp).
   void flush(const std::string& status);
+  // flush("running") when SimulateOptions::summary_every_s of wall time have passed since the last.
+  void flush_running_due();
+  // prepare(): the refusal / --overwrite of a previous run, the stale files of a resumed one and a
+  // fresh run's old checkpoints.
+  void claim_out_dir();
   ResultsTable results_table() const;    // tables.cpp
   EnsembleTable ensemble_table() const;  // tables.cpp
   // finish(): the VTK views of the steady state at the last frequency (first seed and
@@ -145,6 +151,8 @@ class Study {
   json j_;
   std::vector<std::string> files_, lines_;
   std::chrono::steady_clock::time_point t_start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point t_flush_ = t_start_;
+  std::size_t summary_writes_ = 0;
 };
 
 }  // namespace vedem::simulate_command

@@ -142,9 +142,22 @@ void Study::flush(const std::string& status) {
     io::write_file_atomic(ens_path_, ensemble_csv(ens));
   }
   j_["wall_s"] = seconds_since(t_start_);
-  j_["files"] = files_;
+  // every file the run wrote: what --overwrite removes (run/output_dir.hpp)
+  json files = files_;
+  for (std::size_t i = 0; i < items_.size(); ++i) {
+    if (results_[i]) {
+      files.push_back((items_dir_ / (items_[i].id + ".json")).string());
+    } else if (time_domain_) {
+      const std::filesystem::path ck = ck_dir_ / (items_[i].id + ".ckpt");
+      std::error_code ec;
+      if (std::filesystem::exists(ck, ec)) files.push_back(ck.string());
+    }
+  }
+  j_["files"] = files;
   io::write_file_atomic(csv_path_, results_csv(results_table()));
   write_json_file(summary_path_, j_);
+  ++summary_writes_;
+  t_flush_ = std::chrono::steady_clock::now();
 }
 
 }  // namespace vedem::simulate_command

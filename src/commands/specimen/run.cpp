@@ -4,6 +4,7 @@
 #include "commands/specimen/write.hpp"
 #include "vedem/commands/specimen.hpp"
 #include "vedem/run/option_error.hpp"
+#include "vedem/run/output_dir.hpp"
 
 namespace vedem {
 
@@ -28,13 +29,17 @@ SpecimenRun run_specimen(const SpecimenOptions& options) {
   const BondMaterials materials = make_bond_materials(r.scenario, s);
   r.system = measure_system(s, materials, make_system_options(r.scenario), 3, 5);
   SpecimenRun run;
+  // complete or absent: a failure while writing removes what this run wrote (output_dir.hpp)
+  OutputDir dir(options.out_dir, "vedem specimen",
+                OutputDirPolicy{options.overwrite, false, false});
   run.summary = specimen_command::write_specimen_outputs(r, options.out_dir);
+  dir.commit();
   run.lines = specimen_command::specimen_report(r, options.out_dir);
   return run;
 }
 
 SpecimenRun run_specimen(const std::string& scenario_path, const std::string& out_dir) {
-  return run_specimen(SpecimenOptions{scenario_path, out_dir});
+  return run_specimen(SpecimenOptions{scenario_path, out_dir, false});
 }
 
 }  // namespace vedem

@@ -12,6 +12,7 @@
 #include "vedem/core/format.hpp"
 #include "vedem/core/timing.hpp"
 #include "vedem/run/option_error.hpp"
+#include "vedem/run/output_dir.hpp"
 
 namespace vedem {
 
@@ -117,7 +118,10 @@ VerifyRun run_verification(const VerifyOptions& opt) {
   }
   run.wall_s = seconds_since(t_run);
 
+  // complete or absent: a failure while writing removes what this run wrote (output_dir.hpp)
+  OutputDir dir(opt.out_dir, "vedem verify", OutputDirPolicy{opt.overwrite, false, false});
   verify_command::write_verify_outputs(run, opt);
+  dir.commit();
   return run;
 }
 

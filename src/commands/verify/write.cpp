@@ -41,6 +41,7 @@ void write_verify_outputs(const VerifyRun& run, const VerifyOptions& opt) {
         << (c.passed ? 1 : 0) << ',' << io::csv_number(c.wall_s) << ",\"" << c.what << "\"\n";
   }
   const std::filesystem::path dir(opt.out_dir);
+  j["files"] = {(dir / "verify.csv").string(), (dir / "summary.json").string()};
   io::write_file_atomic((dir / "verify.csv").string(), csv.str());
   io::write_file_atomic((dir / "summary.json").string(), j.dump(2) + "\n");
 }
