@@ -277,6 +277,8 @@ void Study::claim_out_dir() {
 
 void Study::finish() {
   write_vtk();
+  // the plot draws results.csv: complete before it (flush() below rewrites it with summary.json)
+  io::write_file_atomic(csv_path_, results_csv(results_table()));
   if (sc_.output.plots) write_plot();
   if (dynamic_ && !j_["results"].empty() && !ensemble_) identity_headline();
   const std::size_t nfailed = j_["failed_items"].size();
