@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "vedem/core/error.hpp"
@@ -53,7 +55,11 @@ void write_checkpoint_file(const std::string& path, const CheckpointFile& c) {
 }
 
 CheckpointFile read_checkpoint_file(const std::string& path) {
-  const std::string text = io::read_text_file(path);
+  // binary (the state's doubles): read as bytes, not as UTF-8 text
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("checkpoint " + path + ": cannot be opened");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error("checkpoint " + path + ": cannot be read");
   const std::string magic = std::string(kMagic) + "\n";
   if (text.compare(0, magic.size(), magic) != 0)
     throw Error("checkpoint " + path + ": not a vedem checkpoint (first line is not \"" + kMagic +

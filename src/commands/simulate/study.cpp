@@ -276,6 +276,8 @@ void Study::claim_out_dir() {
 }
 
 void Study::finish() {
+  rebuild_summary(
+      "running");  // results and failed_items of every item (the last flush may be older)
   write_vtk();
   // the plot draws results.csv: complete before it (flush() below rewrites it with summary.json)
   io::write_file_atomic(csv_path_, results_csv(results_table()));

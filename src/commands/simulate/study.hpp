@@ -109,6 +109,8 @@ class Study {
   // Rebuilds summary.json, results.csv (and ensemble.csv) from the items finished so far
   // (tables.cpp).
   void flush(const std::string& status);
+  // summary.json's content (j_) from the items finished so far, not written.
+  void rebuild_summary(const std::string& status);
   // flush("running") when SimulateOptions::summary_every_s of wall time have passed since the last.
   void flush_running_due();
   // prepare(): the refusal / --overwrite of a previous run, the stale files of a resumed one and a

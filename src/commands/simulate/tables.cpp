@@ -115,6 +115,14 @@ EnsembleTable Study::ensemble_table() const {
 }
 
 void Study::flush(const std::string& status) {
+  rebuild_summary(status);
+  io::write_file_atomic(csv_path_, results_csv(results_table()));
+  write_json_file(summary_path_, j_);
+  ++summary_writes_;
+  t_flush_ = std::chrono::steady_clock::now();
+}
+
+void Study::rebuild_summary(const std::string& status) {
   j_["status"] = status;
   j_["results"] = json::array();
   json failed = json::array();
@@ -154,10 +162,6 @@ void Study::flush(const std::string& status) {
     }
   }
   j_["files"] = files;
-  io::write_file_atomic(csv_path_, results_csv(results_table()));
-  write_json_file(summary_path_, j_);
-  ++summary_writes_;
-  t_flush_ = std::chrono::steady_clock::now();
 }
 
 }  // namespace vedem::simulate_command
