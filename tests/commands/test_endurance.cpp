@@ -201,7 +201,8 @@ TEST_CASE("checkpoint files: exact round trip, truncated or foreign files are na
   CHECK(r.state.counters.steps == 12345);
   CHECK(r.state.counters.wall_s == 1.0 / 9.0);
 
-  const std::string text = vedem::io::read_text_file(p);
+  std::ifstream bytes(p, std::ios::binary);  // binary: not a UTF-8 text file
+  const std::string text((std::istreambuf_iterator<char>(bytes)), std::istreambuf_iterator<char>());
   write(dir / "cut.ckpt", text.substr(0, text.size() - 3));
   CHECK_THROWS_WITH(vedem::read_checkpoint_file((dir / "cut.ckpt").string()),
                     Contains("cut.ckpt: holds"));
