@@ -30,7 +30,9 @@ void register_curve(CLI::App& app) {
   sub->add_option("--out", args->out, "Output CSV file (written atomically)")->required();
   sub->callback([args, temp_C, temp] {
     if (temp->count() > 0) args->temp_C = *temp_C;
-    say(run_curve(*args).line);
+    const CurveRun run = run_curve(*args);
+    for (const auto& w : run.law.warnings) warn("vedem curve", w);
+    say(run.line);
   });
 }
 

@@ -43,6 +43,7 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
   if (!global_options().quiet)
     a.run.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   const DiagnoseRun run = run_diagnose(a.run);
+  for (const auto& w : run.warnings) warn("vedem diagnose", w);
   const double wall = seconds_since(t0);
   const auto& d = run.diagnosis;
   say("vedem diagnose: " + run.data_description);

@@ -1,6 +1,7 @@
 // vedem fit: fits a material (GK or Burgers law, shift functions) to measured frequency sweeps and
 // writes its material file, the fit report, the master curve and plots (commands/fit.hpp).
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -29,6 +30,7 @@ void run_fit_command(FitArgs& a, bool tref_given, bool shift_given) {
   if (!global_options().quiet)
     a.run.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   const FitRun run = run_fit(a.run);  // validates the options (--model etc.) before any work
+  for (const auto& w : run.warnings) warn("vedem fit", w);
   for (const auto& line : run.lines) say(line);
 }
 
@@ -78,7 +80,16 @@ void register_fit(CLI::App& app) {
   sub->add_option("--replicates", args->run.fit.replicates,
                   "Replicates to fit, e.g. 1 or 1,2 (default: all)")
       ->delimiter(',')
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            // CLI11's PositiveNumber would print its bound, the largest double (309 digits).
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end != '\0' || n < 1)
+              return v + " must be a whole number >= 1 (replicates are numbered from 1)";
+            return std::string();
+          },
+          "INT>=1"));
   sub->add_flag("--refine-shifts", args->run.fit.refine_shifts,
                 "Refine the free (and vertical) shifts jointly with the model, and with N by BIC "
                 "choose N again "

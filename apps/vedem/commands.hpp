@@ -22,6 +22,10 @@ GlobalOptions& global_options();
 // Prints a line to stdout unless --quiet.
 void say(const std::string& line);
 
+// Prints "<command>: warning: <text>" on stderr, also under --quiet: a plausibility warning is a
+// possible problem with the input, and stderr is for problems.
+void warn(const std::string& command, const std::string& text);
+
 void register_curve(CLI::App& app);
 void register_specimen(CLI::App& app);
 void register_fit(CLI::App& app);

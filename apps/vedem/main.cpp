@@ -24,6 +24,10 @@ void say(const std::string& line) {
   if (!global_options().quiet) std::cout << line << "\n" << std::flush;
 }
 
+void warn(const std::string& command, const std::string& text) {
+  std::cerr << command << ": warning: " << text << std::endl;
+}
+
 }  // namespace vedem::cli
 
 namespace {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 
 namespace vedem {
@@ -39,6 +40,9 @@ std::vector<std::string> split(std::string_view s, char sep) {
   return parts;
 }
 
+// The angular frequency 2 pi f of every result must be finite (no inf is ever written).
+bool omega_finite(double f_Hz) { return std::isfinite(2.0 * kPi * f_Hz); }
+
 }  // namespace
 
 std::vector<double> parse_frequency_spec(std::string_view text, const std::string& option) {
@@ -55,6 +59,10 @@ std::vector<double> parse_frequency_spec(std::string_view text, const std::strin
       throw Error(head + "LO = \"" + parts[0] + "\" must be a positive finite frequency in Hz");
     if (!to_double(parts[1], hi) || !(hi > 0.0) || !std::isfinite(hi))
       throw Error(head + "HI = \"" + parts[1] + "\" must be a positive finite frequency in Hz");
+    if (!omega_finite(hi))
+      throw Error(head + "HI = " + format_value(hi) +
+                  " Hz gives an angular frequency 2 pi f that is not finite (at most about 2.9e307 "
+                  "Hz)");
     if (!(lo < hi))
       throw Error(head + "LO = " + format_value(lo) +
                   " must be less than HI = " + format_value(hi));
@@ -72,6 +80,10 @@ std::vector<double> parse_frequency_spec(std::string_view text, const std::strin
     if (!to_double(parts[i], v) || !(v > 0.0) || !std::isfinite(v))
       throw Error(head + "item " + std::to_string(i + 1) + " \"" + parts[i] +
                   "\" must be a positive finite frequency in Hz");
+    if (!omega_finite(v))
+      throw Error(head + "item " + std::to_string(i + 1) + " = " + format_value(v) +
+                  " Hz gives an angular frequency 2 pi f that is not finite (at most about 2.9e307 "
+                  "Hz)");
     f.push_back(v);
   }
   return f;

@@ -81,6 +81,9 @@ struct DiagnoseRun {
   std::string plot_note;
   std::optional<DemDiagnosis> dem;           // with a dsr --dem scenario
   std::optional<DemDiagnosis> dem_uniaxial;  // with a uniaxial --dem scenario
+  // Plausibility warnings on the data (calibrate::Dataset::warnings); the program prints them on
+  // stderr, and diagnosis.json and summary.json list them as "warnings".
+  std::vector<std::string> warnings;
 };
 
 DiagnoseRun run_diagnose(const DiagnoseRunOptions& options);

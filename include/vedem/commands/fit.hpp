@@ -59,6 +59,10 @@ struct FitRun {
   std::optional<DeltaCalibration> delta;
   std::size_t delta_particles = 0;
   std::vector<std::string> lines;  // the report the command prints
+  // Plausibility warnings on the data (calibrate::Dataset::warnings: unused columns, inertia-
+  // affected points, phases that look like radians); the program prints them on stderr, and
+  // fit.json and summary.json list them as "warnings".
+  std::vector<std::string> warnings;
 };
 
 // True when the CSV has the columns of data/seed002_gk_params.csv (mastic, Tref_C, element,

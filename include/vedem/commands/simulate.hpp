@@ -81,6 +81,10 @@ struct SimulateOptions {
   std::string out_dir;
   // Called with one line when the system is built and after each finished point (may be empty).
   std::function<void(const std::string&)> progress;
+  // Called (rank 0) once with each distinct plausibility warning, e.g. a table shift extrapolated
+  // beyond its temperatures (MaterialAtTemperature::warnings), before any item runs; summary.json
+  // lists them as "warnings" (may be empty; the program prints them on stderr, also under --quiet).
+  std::function<void(const std::string&)> warning;
   bool resume = false;
   int threads = 1;                       // compute threads of this process (rank 0)
   std::function<bool()> stop_requested;  // polled often; true: checkpoint and stop (may be empty)

@@ -6,6 +6,7 @@
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/material_file.hpp"
+#include "vedem/run/finite_results.hpp"
 #include "vedem/run/option_error.hpp"
 
 namespace vedem {
@@ -25,7 +26,9 @@ CurveRun run_curve(const CurveOptions& o) {
   std::vector<double> freq_Hz = parse_frequency_spec(o.freq_hz, "--freq-hz");
   const io::MaterialFile material = io::read_material_file(o.material);
   CurveRun run{std::move(freq_Hz), material_at_temperature(material, o.temp_C, "--temp"), ""};
-  io::write_file_atomic(o.out, curve_csv(run.law.model, run.freq_Hz));
+  const std::string csv = curve_csv(run.law.model, run.freq_Hz);
+  require_finite_csv(csv, o.out);
+  io::write_file_atomic(o.out, csv);
   const MaterialAtTemperature& at = run.law;
   const std::string where =
       o.temp_C ? " at " + format_value(*o.temp_C) + " C (aT = " + format_value(at.aT) +

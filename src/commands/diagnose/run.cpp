@@ -127,6 +127,7 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   const DemScenarios dem = read_dem_scenarios(opt.dem_paths());
   DiagnoseRun run;
   const calibrate::Dataset data = calibrate::read_dataset(opt.data);
+  run.warnings = data.warnings;
   run.data_description = check_data(data, opt, dem);
   if (opt.progress)
     opt.progress("vedem diagnose: " + run.data_description + ", baseline " + opt.diagnose.model +

@@ -25,6 +25,7 @@
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/csv.hpp"
 #include "vedem/io/material_file.hpp"
+#include "vedem/run/finite_results.hpp"
 #include "vedem/run/plot.hpp"
 #include "vedem/run/run_summary.hpp"
 
@@ -634,6 +635,7 @@ json diagnosis_json(const DiagnoseRunOptions& opt, const DiagnoseRun& run,
   j["vedem_version"] = kVersion;
   j["command"] = "diagnose";
   j["inputs"] = inputs_json(opt, run);
+  j["warnings"] = run.warnings;  // the data's plausibility warnings (also on stderr)
   j["acceptance_rule"] =
       "a cause is accepted when its model-free signature is present, its extension gains at least "
       "delta_bic_min in BIC and removes at least explained_fraction_min of the excess chi2 (within "
@@ -676,6 +678,7 @@ json summary_results(const json& j, const std::string& details) {
   if (j.contains("dem") && j["dem"].contains("budget")) results["dem_budget"] = j["dem"]["budget"];
   if (j.contains("dem_uniaxial")) results["dem_uniaxial_budget"] = j["dem_uniaxial"]["budget"];
   results["details"] = details;
+  results["warnings"] = j["warnings"];
   return results;
 }
 
@@ -1093,8 +1096,12 @@ void write_outputs(const DiagnoseRunOptions& opt, std::chrono::steady_clock::tim
   const std::filesystem::path dir(opt.out_dir);
   auto path = [&](const char* name) { return (dir / name).string(); };
   const Diagnosis& d = run.diagnosis;
-  io::write_file_atomic(path("points.csv"), points_csv(d));
-  io::write_file_atomic(path("curves.csv"), curves_csv(d));
+  // The CSV texts are made and checked (no NaN or inf) before anything is written.
+  const std::string points_text = points_csv(d), curves_text = curves_csv(d);
+  require_finite_csv(points_text, path("points.csv"));
+  require_finite_csv(curves_text, path("curves.csv"));
+  io::write_file_atomic(path("points.csv"), points_text);
+  io::write_file_atomic(path("curves.csv"), curves_text);
   run.files = {path("diagnosis.json"), path("report.md"), path("points.csv"), path("curves.csv")};
   if (run.dem) {
     io::write_file_atomic(path("error_budget.csv"), budget_csv(run.dem->budget));
@@ -1113,6 +1120,7 @@ void write_outputs(const DiagnoseRunOptions& opt, std::chrono::steady_clock::tim
   json j = diagnosis_json(opt, run, material_note);
   run.files.push_back(path("summary.json"));
   j["files"] = run.files;
+  require_finite_json(j, path("diagnosis.json"));
   io::write_file_atomic(path("report.md"),
                         report_md(run) + (run.dem ? dem_report(*run.dem) : std::string()) +
                             (run.dem_uniaxial ? dem_report(*run.dem_uniaxial) : std::string()));

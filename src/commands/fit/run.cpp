@@ -110,6 +110,7 @@ FitRun run_fit(const FitRunOptions& opt) {
   out.started = std::chrono::steady_clock::now();
   FitRun run;
   const Dataset data = read_fit_data(opt, &run.data_description);
+  run.warnings = data.warnings;
   out.fit = effective_fit_options(opt, data);
   if (run.data_description.empty())
     run.data_description = data_description(opt, data, out.fit.material);

@@ -15,6 +15,7 @@
 #include "vedem/core/version.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/csv.hpp"
+#include "vedem/run/finite_results.hpp"
 #include "vedem/run/plot.hpp"
 #include "vedem/run/run_summary.hpp"
 
@@ -103,6 +104,7 @@ ojson fit_json(const FitRun& run, const FitOutputInputs& in, const ojson& report
                     {"refine_shifts", fo.refine_shifts},
                     {"delta_scenario", opt.delta_scenario}};
   for (auto it = report.begin(); it != report.end(); ++it) head[it.key()] = it.value();
+  head["warnings"] = run.warnings;  // the data's plausibility warnings (also on stderr)
   if (run.delta) {
     const DeltaCalibration& d = *run.delta;
     head["delta"] = {{"scenario", opt.delta_scenario},
@@ -125,15 +127,20 @@ ojson fit_json(const FitRun& run, const FitOutputInputs& in, const ojson& report
 void write_fit_outputs(FitRun& run, const FitOutputInputs& in, const io::MaterialFile& material) {
   const FitRunOptions& opt = *in.options;
   const calibrate::FitResult& r = run.result;
-  calibrate::write_fit_outputs(r, opt.out_dir);
   const std::filesystem::path dir(opt.out_dir);
-  if (run.delta) io::write_material_file((dir / "material.toml").string(), material);
   const std::string master = (dir / "master_curve.csv").string();
-  io::write_file_atomic(master, master_curve_csv(r));
   const std::string model_csv = (dir / "master_model.csv").string();
   const double f_lo = in.omega_reduced_lo_rad_s / (2.0 * kPi);
   const double f_hi = in.omega_reduced_hi_rad_s / (2.0 * kPi);
-  io::write_file_atomic(model_csv, curve_csv(r.model, log_spaced(f_lo / 3.0, f_hi * 3.0, 241)));
+  // The CSV texts are made and checked (no NaN or inf) before anything is written.
+  const std::string master_text = master_curve_csv(r);
+  const std::string model_text = curve_csv(r.model, log_spaced(f_lo / 3.0, f_hi * 3.0, 241));
+  require_finite_csv(master_text, master);
+  require_finite_csv(model_text, model_csv);
+  calibrate::write_fit_outputs(r, opt.out_dir);
+  if (run.delta) io::write_material_file((dir / "material.toml").string(), material);
+  io::write_file_atomic(master, master_text);
+  io::write_file_atomic(model_csv, model_text);
   run.files = {(dir / "material.toml").string(), (dir / "fit.json").string(),
                (dir / "fit_points.csv").string(), master, model_csv};
 
@@ -148,6 +155,7 @@ void write_fit_outputs(FitRun& run, const FitOutputInputs& in, const io::Materia
   const std::string fit_json_path = (dir / "fit.json").string();
   run.files.push_back((dir / "summary.json").string());
   const ojson head = fit_json(run, in, ojson::parse(io::read_text_file(fit_json_path)));
+  require_finite_json(head, fit_json_path);
   io::write_file_atomic(fit_json_path, head.dump(2) + "\n");
   // summary.json: inputs, the headline results, wall time and files (details in fit.json)
   ojson results;
@@ -159,6 +167,7 @@ void write_fit_outputs(FitRun& run, const FitOutputInputs& in, const io::Materia
     results["errors"] = head["errors"]["overall"];
   if (run.delta) results["delta"] = head["delta"];
   results["details"] = fit_json_path;
+  results["warnings"] = run.warnings;
   write_run_summary(opt.out_dir, "fit", head["inputs"], results, seconds_since(in.started),
                     run.files);
 }

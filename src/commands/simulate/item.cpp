@@ -9,6 +9,7 @@
 #include "vedem/core/timing.hpp"
 #include "vedem/rheology/prony.hpp"
 #include "vedem/run/checkpoint.hpp"
+#include "vedem/run/finite_results.hpp"
 #include "vedem/run/integrator_json.hpp"
 #include "vedem/run/thread_cpu.hpp"
 #include "vedem/specimen/specimen_stats.hpp"
@@ -142,6 +143,7 @@ std::string Study::work(std::size_t idx) {
     };
     if (opt_.progress) point_progress(w, pol);
     r["entries"] = dynamic_ ? dynamic_entries(w, S, pol, r) : history_entries(w, S, pol, r);
+    require_finite_json(r["entries"], "item " + w.id + " results");
     r["status"] = "ok";
     std::error_code ec;
     std::filesystem::remove(ck_path, ec);

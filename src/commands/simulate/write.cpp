@@ -7,6 +7,7 @@
 #include "vedem/core/version.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/io/csv.hpp"
+#include "vedem/run/finite_results.hpp"
 #include "vedem/specimen/specimen_io.hpp"
 
 namespace vedem::simulate_command {
@@ -220,6 +221,7 @@ json write_batch_summary(const std::string& path, const BatchSummary& b) {
 }
 
 void write_json_file(const std::string& path, const json& j) {
+  require_finite_json(j, path);
   io::write_file_atomic(path, j.dump(2) + "\n");
 }
 

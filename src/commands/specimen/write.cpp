@@ -8,6 +8,7 @@
 #include "vedem/core/timing.hpp"
 #include "vedem/core/version.hpp"
 #include "vedem/io/atomic_file.hpp"
+#include "vedem/run/finite_results.hpp"
 #include "vedem/specimen/specimen_io.hpp"
 
 namespace vedem::specimen_command {
@@ -75,6 +76,7 @@ json write_specimen_outputs(const SpecimenResult& r, const std::string& out_dir)
   std::filesystem::create_directories(out_dir, ec);
   if (ec) throw Error("--out = \"" + out_dir + "\": cannot create the directory: " + ec.message());
   const Paths p = paths_in(out_dir);
+  require_finite_json(specimen_json(r), p.summary);  // before anything is written
   write_specimen(r.built.specimen, p.txt);
   write_specimen_vtk(r.built.specimen, p.vtk);
   json j;
@@ -86,6 +88,7 @@ json write_specimen_outputs(const SpecimenResult& r, const std::string& out_dir)
   j["files"] = {{"specimen", p.txt}, {"vtk", p.vtk}};
   j["build_wall_s"] = r.built.wall_s;
   j["wall_s"] = seconds_since(r.started);
+  require_finite_json(j, p.summary);
   io::write_file_atomic(p.summary, j.dump(2) + "\n");
   return j;
 }
