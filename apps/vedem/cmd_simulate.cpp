@@ -83,6 +83,7 @@ void register_simulate(CLI::App& app) {
     std::signal(SIGINT, on_stop_signal);
     std::signal(SIGTERM, on_stop_signal);
     o.stop_requested = [] { return g_stop != 0; };
+    o.warning = [](const std::string& w) { warn("vedem simulate", w); };
     if (!global_options().quiet)
       o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
     SimulationRun run;

@@ -1,5 +1,7 @@
 // vedem specimen: builds the specimen a scenario describes and writes it with its summary.
 #include <CLI/CLI.hpp>
+#include <csignal>
+#include <iostream>
 #include <memory>
 #include <string>
 
@@ -7,6 +9,13 @@
 #include "vedem/commands/specimen.hpp"
 
 namespace vedem::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_specimen_stop = 0;
+extern "C" void on_specimen_stop_signal(int) { g_specimen_stop = 1; }
+
+}  // namespace
 
 void register_specimen(CLI::App& app) {
   auto args = std::make_shared<SpecimenOptions>();
@@ -23,6 +32,13 @@ void register_specimen(CLI::App& app) {
   sub->add_option("scenario", args->scenario, "Scenario file (TOML)")->required();
   sub->add_option("--out", args->out_dir, "Output directory (created if missing)")->required();
   sub->callback([args] {
+    // SIGINT / SIGTERM stop a random packing within a second (nothing is written then).
+    g_specimen_stop = 0;
+    std::signal(SIGINT, on_specimen_stop_signal);
+    std::signal(SIGTERM, on_specimen_stop_signal);
+    args->stop_requested = [] { return g_specimen_stop != 0; };
+    if (!global_options().quiet)
+      args->progress = [](const std::string& line) { std::cerr << line << std::endl; };
     for (const auto& line : run_specimen(*args).lines) say(line);
   });
 }

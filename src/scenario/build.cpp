@@ -71,7 +71,7 @@ std::vector<double> phase_volume_fractions(const Specimen& specimen) {
   return mass;
 }
 
-BuiltSpecimen build_specimen(const Scenario& scenario) {
+BuiltSpecimen build_specimen(const Scenario& scenario, const PackingMonitor& monitor) {
   const auto t0 = std::chrono::steady_clock::now();
   const SpecimenSpec& spec = scenario.specimen;
   BuiltSpecimen out;
@@ -91,7 +91,7 @@ BuiltSpecimen build_specimen(const Scenario& scenario) {
     assign_scenario_phases(out.specimen, spec.phases);
   } else {
     PackingReport report;
-    out.specimen = make_laguerre_packing(spec.random, &report);
+    out.specimen = make_laguerre_packing(spec.random, &report, monitor);
     out.packing = report;
     assign_scenario_phases(out.specimen, spec.phases);
   }

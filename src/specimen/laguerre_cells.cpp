@@ -57,7 +57,7 @@ double equal_area_polygon_circumradius(double radius, int sides) {
   return radius * std::sqrt(2.0 * kPi / (sides * std::sin(2.0 * kPi / sides)));
 }
 
-std::vector<LaguerreCell> laguerre_cells(const TessellationInput& input) {
+std::vector<LaguerreCell> laguerre_cells(const TessellationInput& input, PackingPoll& poll) {
   const std::size_t n = input.generators.size();
   const double u = input.length_unit;
   const double inv = 1.0 / u;
@@ -76,7 +76,9 @@ std::vector<LaguerreCell> laguerre_cells(const TessellationInput& input) {
                            8);
   voro::wall_cylinder wall(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, radius, kFaceSide);
   if (input.clip == ClipKind::voro_wall_cylinder) con.add_wall(wall);
+  const long long total = static_cast<long long>(n);
   for (std::size_t k = 0; k < n; ++k) {
+    poll("tessellation", 0, total);
     const Vec3& g = input.generators[k];
     con.put(static_cast<int>(k), g[0] * inv, g[1] * inv, g[2] * inv, input.radii[k] * inv);
   }
@@ -90,7 +92,9 @@ std::vector<LaguerreCell> laguerre_cells(const TessellationInput& input) {
   std::vector<Vec3> vertices;
   std::vector<std::vector<int>> faces;
   const double u2 = u * u, u3 = u2 * u, u5 = u3 * u2;
+  long long computed = 0;
   if (loop.start()) do {
+      poll("tessellation", computed++, total);
       const int id = loop.pid();
       if (id < 0 || static_cast<std::size_t>(id) >= n || seen[id])
         throw Error("voro++ returned an unexpected particle id " + std::to_string(id));

@@ -7,6 +7,7 @@
 #include <array>
 #include <vector>
 
+#include "packing_poll.hpp"  // (relative: the tests include this header by path)
 #include "vedem/specimen/specimen.hpp"
 
 namespace vedem::specimen_detail {
@@ -43,7 +44,8 @@ struct TessellationInput {
 
 // One cell per generator, in generator order. Throws vedem::Error if voro++ deletes a cell or
 // the face geometry disagrees with voro++'s own volume (internal consistency check).
-std::vector<LaguerreCell> laguerre_cells(const TessellationInput& input);
+// `poll` (may be default: no monitor) is called per generator put and per cell computed.
+std::vector<LaguerreCell> laguerre_cells(const TessellationInput& input, PackingPoll& poll);
 
 // Circumradius of the regular polygon with `sides` sides whose area equals pi radius^2.
 double equal_area_polygon_circumradius(double radius, int sides);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "specimen/laguerre_cells.hpp"
+#include "specimen/packing_poll.hpp"
 #include "specimen/polyhedron.hpp"
 #include "specimen/random_uniform.hpp"
 #include "specimen/sphere_packing.hpp"
@@ -98,9 +99,11 @@ std::string PackingReport::full_report() const {
   return buf;
 }
 
-Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingReport* report) {
+Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingReport* report,
+                               const PackingMonitor& monitor) {
   using namespace specimen_detail;
   options.validate();
+  PackingPoll poll(&monitor);
   const auto start = std::chrono::steady_clock::now();
   const int n = options.particles;
   const double radius = 0.5 * options.diameter_m, height = options.height_m;
@@ -141,7 +144,7 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   packing_input.max_placement_attempts = options.max_placement_attempts;
 
   // 2-3. Placement, expansion, relaxation.
-  const SpherePackingResult packing = pack_spheres_in_cylinder(packing_input, engine);
+  const SpherePackingResult packing = pack_spheres_in_cylinder(packing_input, engine, poll);
   const double packing_s = seconds_since(start);
 
   // 4. Tessellation, in units of the mean cell diameter.
@@ -156,7 +159,7 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
                   ? ClipKind::polygon
                   : ClipKind::voro_wall_cylinder;
   tess.polygon_sides = options.polygon_sides;
-  const std::vector<LaguerreCell> cells = laguerre_cells(tess);
+  const std::vector<LaguerreCell> cells = laguerre_cells(tess, poll);
 
   // 5. Particles, bonds, plate contacts.
   Specimen spec;
@@ -180,6 +183,7 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   const double area_threshold = options.min_facet_area_fraction * d_cell * d_cell;
   std::vector<FacetView> views;
   for (int k = 0; k < n; ++k) {
+    poll("bonding", k, n);
     for (const CellFace& face : cells[k].faces) {
       if (face.neighbor < 0) continue;
       if (face.neighbor == k)
@@ -198,6 +202,7 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   });
   PackingReport rep;
   for (std::size_t first = 0; first < views.size();) {
+    poll("bonding", static_cast<long long>(first), static_cast<long long>(views.size()));
     std::size_t last = first;
     while (last < views.size() && views[last].a == views[first].a &&
            views[last].b == views[first].b)

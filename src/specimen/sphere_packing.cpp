@@ -124,7 +124,8 @@ ForceResult compute_forces(const std::vector<Vec3>& x, const std::vector<double>
 // FIRE minimisation of the overlap energy at fixed radii until the largest overlap fraction is
 // below tolerance or the iteration budget is spent. Returns the last measured overlap fraction.
 double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, double height,
-             CellGrid& grid, double tolerance, int max_iterations, int& iterations) {
+             CellGrid& grid, double tolerance, int max_iterations, int& iterations,
+             PackingPoll& poll) {
   // FIRE parameters (Bitzek et al. 2006) in units of the mean radius, unit mass and stiffness.
   const double dt_max = 0.2, f_inc = 1.1, f_dec = 0.5, alpha0 = 0.1, f_alpha = 0.99;
   const int n_min = 5;
@@ -136,6 +137,7 @@ double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, 
   for (std::size_t i = 0; i < n; ++i) project_inside(x[i], v[i], r[i], radius, height);
   double overlap = compute_forces(x, r, grid, f).max_overlap_fraction;
   while (overlap >= tolerance && iterations < max_iterations) {
+    poll("relaxation", iterations, max_iterations);
     double power = 0.0, f2 = 0.0, v2 = 0.0;
     for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d) power += f[i][d] * v[i][d];
@@ -174,7 +176,7 @@ double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, 
 }  // namespace
 
 SpherePackingResult pack_spheres_in_cylinder(const SpherePackingInput& input,
-                                             std::mt19937_64& engine) {
+                                             std::mt19937_64& engine, PackingPoll& poll) {
   const std::size_t n = input.radii.size();
   SpherePackingResult out;
   if (n == 0) return out;
@@ -201,6 +203,8 @@ SpherePackingResult pack_spheres_in_cylinder(const SpherePackingInput& input,
     const double rho_max = radius - ri;
     bool placed = false;
     for (int attempt = 0; attempt < input.max_placement_attempts && !placed; ++attempt) {
+      if ((attempt & 255) == 0)
+        poll("placement", static_cast<long long>(i), static_cast<long long>(n));
       ++out.placement_attempts;
       const Vec3 c{rho_max * (2.0 * uniform01(engine) - 1.0),
                    rho_max * (2.0 * uniform01(engine) - 1.0),
@@ -236,7 +240,7 @@ SpherePackingResult pack_spheres_in_cylinder(const SpherePackingInput& input,
     const double tolerance =
         last ? input.max_overlap_fraction : std::max(input.max_overlap_fraction, 0.05);
     overlap = relax(x, rs, radius, height, grid, tolerance, input.max_relaxation_iterations,
-                    out.relaxation_iterations);
+                    out.relaxation_iterations, poll);
   }
   out.max_overlap_fraction = overlap;
   if (!(overlap < input.max_overlap_fraction))

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "packing_poll.hpp"  // (relative: the tests include this header by path)
 #include "vedem/specimen/specimen.hpp"
 
 namespace vedem::specimen_detail {
@@ -29,7 +30,8 @@ struct SpherePackingResult {
 };
 
 // Throws vedem::Error when a sphere cannot be placed or the relaxation does not converge.
+// `poll` is called during placement and relaxation (it throws PackingStopped on a stop).
 SpherePackingResult pack_spheres_in_cylinder(const SpherePackingInput& input,
-                                             std::mt19937_64& engine);
+                                             std::mt19937_64& engine, PackingPoll& poll);
 
 }  // namespace vedem::specimen_detail

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "vedem/core/error.hpp"
+#include "vedem/specimen/size_guard.hpp"
+#include "vedem/system/system_size.hpp"
 
 namespace vedem {
 
@@ -110,6 +112,8 @@ void DemSystem::add_entry(Contact& c, const Specimen& s, int particle, double si
 void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   const int np = static_cast<int>(s.particles.size());
   if (np == 0) throw Error("the specimen has no particles");
+  // Refused before anything large is allocated (system_size.hpp).
+  require_system_fits(estimate_system_size(s, materials, options_), physical_memory_bytes(), s);
   require_positive_finite("specimen diameter_m", s.diameter_m);
   require_positive_finite("specimen height_m", s.height_m);
   radius_m_ = 0.5 * s.diameter_m;

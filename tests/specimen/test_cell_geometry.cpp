@@ -62,7 +62,8 @@ TEST_CASE("Laguerre cells of a cubic lattice are cubes", "[geometry]") {
           in.radii.push_back(0.4 * a);
         }
       }
-  const std::vector<LaguerreCell> cells = laguerre_cells(in);
+  PackingPoll poll;
+  const std::vector<LaguerreCell> cells = laguerre_cells(in, poll);
   REQUIRE(cells.size() == in.generators.size());
   double total = 0;
   int cubes = 0;

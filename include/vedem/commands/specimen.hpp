@@ -5,6 +5,7 @@
 // (inputs, specimen, packing report, "system", version), each atomically: bad input leaves nothing.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -14,6 +15,10 @@ namespace vedem {
 struct SpecimenOptions {
   std::string scenario;  // the scenario file (TOML)
   std::string out_dir;   // --out
+  // A random packing's progress line every 5 s of wall time (may be empty), and its stop: polled
+  // at least every 0.2 s, true ends the packing with PackingStopped (may be empty).
+  std::function<void(const std::string&)> progress;
+  std::function<bool()> stop_requested;
   // Throws vedem::Error (run/option_error.hpp form) for an empty scenario path or out_dir.
   void validate() const;
 };

@@ -35,7 +35,9 @@ std::vector<double> phase_volume_fractions(const Specimen& specimen);
 // Builds the specimen the scenario describes (make_cubic_array or make_laguerre_packing) and
 // assigns its phases; with [specimen] file, reads it instead (read_specimen) and checks that its
 // kind and phase names agree with the scenario's.
-BuiltSpecimen build_specimen(const Scenario& scenario);
+// A random packing calls `monitor` (progress and stop: specimen/laguerre_packing.hpp).
+BuiltSpecimen build_specimen(const Scenario& scenario,
+                             const PackingMonitor& monitor = PackingMonitor());
 
 // The density of the scenario's specimen (cubic or random options).
 double specimen_density(const SpecimenSpec& spec);

@@ -32,6 +32,11 @@
 //    cell about its centroid (tetrahedra from the vertex mean), radius_m = generation radius r_k.
 //    Cells with a face on z = 0 / z = H get a PlateContact: A = that face's area, point = its
 //    centroid, length = distance from the cell centroid to the plate plane.
+// Progress and stop: an optional PackingMonitor is called at the start of each phase (placement,
+// relaxation, tessellation, bonding) and then at most every kPackingPollEvery_s of wall time
+// during it (polled per placement trial batch, FIRE step, cell and facet); when it returns true
+// the packing throws PackingStopped. One FIRE step or voro++ cell is never interrupted, nor the
+// sort of the facets (about 1 s per 1e7 facet views).
 // Measured here (Release, seed 1, all defaults): 3642 particles, 23529 bonds = 6.46 per particle
 // (seed 002: 22516, 6.18), 499 / 497 cells on the bottom / top plate, cell volumes = cylinder
 // volume to 1e-15, about 0.6 s. Fewer bonds come with a larger facet threshold (6.26 per particle
@@ -41,8 +46,10 @@
 // uniform mapping, fixed iteration orders, no threads.
 #pragma once
 
+#include <functional>
 #include <string>
 
+#include "vedem/core/error.hpp"
 #include "vedem/specimen/specimen.hpp"
 
 namespace vedem {
@@ -114,12 +121,32 @@ struct PackingReport {
   std::string full_report() const;
 };
 
+// Where a packing is, for a progress line: `done` of `total` (particles placed, FIRE steps of the
+// max_relaxation_iterations budget, cells tessellated, facet views bonded).
+struct PackingProgress {
+  std::string phase;  // "placement" | "relaxation" | "tessellation" | "bonding"
+  long long done = 0, total = 0;
+  double wall_s = 0.0;  // since the packing started
+};
+
+// Called during a packing (see above); returns true to stop it.
+using PackingMonitor = std::function<bool(const PackingProgress&)>;
+
+// Wall seconds between two calls of the monitor within a phase (at most).
+inline constexpr double kPackingPollEvery_s = 0.2;
+
+// Thrown when the monitor asked the packing to stop.
+class PackingStopped : public Error {
+ public:
+  using Error::Error;
+};
+
 // Generates the specimen described above (kind = "random", one phase "mastic"). Particles are in
 // placement order (largest generation sphere first); bonds sorted by (i, j); plate contacts by
 // particle, bottom before top. Throws vedem::Error on invalid options, when a sphere cannot be
 // placed within max_placement_attempts, when the relaxation does not reach max_overlap_fraction
 // within max_relaxation_iterations, or when voro++ loses a cell.
-Specimen make_laguerre_packing(const RandomPackingOptions& options,
-                               PackingReport* report = nullptr);
+Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingReport* report = nullptr,
+                               const PackingMonitor& monitor = PackingMonitor());
 
 }  // namespace vedem

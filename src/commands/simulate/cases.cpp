@@ -9,10 +9,11 @@
 namespace vedem::simulate_command {
 
 CaseSystems::CaseSystems(const Scenario& sc, std::vector<unsigned> seeds,
-                         std::vector<std::optional<double>> temps)
+                         std::vector<std::optional<double>> temps, PackingMonitor monitor)
     : sc_(sc),
       seeds_(std::move(seeds)),
       temps_(std::move(temps)),
+      monitor_(std::move(monitor)),
       spec_flags_(seeds_.size()),
       specimens_(seeds_.size()),
       sys_flags_(seeds_.size() * temps_.size()),
@@ -46,7 +47,8 @@ Scenario CaseSystems::case_scenario(std::size_t seed_k, std::size_t temp_k) cons
 
 const BuiltSpecimen& CaseSystems::specimen(std::size_t seed_k) {
   std::call_once(spec_flags_[seed_k], [&] {
-    specimens_[seed_k] = std::make_unique<BuiltSpecimen>(build_specimen(case_scenario(seed_k, 0)));
+    specimens_[seed_k] =
+        std::make_unique<BuiltSpecimen>(build_specimen(case_scenario(seed_k, 0), monitor_));
   });
   return *specimens_[seed_k];
 }

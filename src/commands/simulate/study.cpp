@@ -12,6 +12,7 @@
 #include "vedem/experiment/steady_state.hpp"
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/run/integrator_factory.hpp"
+#include "vedem/run/packing_progress.hpp"
 #include "vedem/specimen/specimen_stats.hpp"
 
 namespace vedem::simulate_command {
@@ -39,11 +40,22 @@ Study::Study(const Scenario& sc, std::string out_dir, std::string label, const S
 
   // ---- build (input errors surface here, before anything is written); rank 0 needs the first
   // case's system for the summary, the others build a case's system when they get its first item.
-  systems_ = std::make_unique<CaseSystems>(sc, seeds_, temps_);
+  // The random packings report progress (rank 0) and honour a stop within a second.
+  const auto stop = opt_.stop_requested;
+  systems_ = std::make_unique<CaseSystems>(
+      sc, seeds_, temps_,
+      packing_progress_monitor([this](const std::string& line) { say(line); },
+                               [stop] { return stop && stop(); }, head()));
   if (root_) first_ = &systems_->get(0, 0);
   for (const auto& T : temps_)
     macros_.push_back(material_at_temperature(
         *sc.material.law.normal.data, T, multi_T_ ? "[test] temperatures_C" : "[test] temp_C"));
+  for (const auto& m : macros_)
+    for (const auto& w : m.warnings)
+      if (std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) {
+        warnings_.push_back(w);
+        if (root_ && opt_.warning) opt_.warning((label_.empty() ? "" : "[" + label_ + "] ") + w);
+      }
   time_domain_ = sc.integrator.kind != IntegratorKind::frequency;
   axial_ = sc.test.kind == TestKind::uniaxial || (!dynamic_ && sc.test.mode == PlateMode::axial);
   mod_ = axial_ ? "Estar_Pa" : "Gstar_Pa";
@@ -165,6 +177,7 @@ void Study::summary_head() {
   j_["command"] = "simulate";
   j_["status"] = "running";
   j_["inputs"] = inputs_;
+  j_["warnings"] = warnings_;  // plausibility warnings (also on stderr)
   j_["test"] = {{"kind", test_kind_name(sc_.test.kind)},
                 {"mode", plate_mode_name(sys.options().mode)},
                 {"temp_C", multi_T_ ? json(nullptr) : temp_json(macros_[0].T_C)},

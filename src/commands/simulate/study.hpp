@@ -37,8 +37,9 @@ struct CaseSystem {
 // each built on first use by whichever thread needs it (cases.cpp).
 class CaseSystems {
  public:
+  // `monitor`: the random packings' progress and stop (run/packing_progress.hpp; may be empty).
   CaseSystems(const Scenario& sc, std::vector<unsigned> seeds,
-              std::vector<std::optional<double>> temps);
+              std::vector<std::optional<double>> temps, PackingMonitor monitor = PackingMonitor());
   const CaseSystem& get(std::size_t seed_k, std::size_t temp_k);
 
  private:
@@ -48,6 +49,7 @@ class CaseSystems {
   const Scenario& sc_;
   std::vector<unsigned> seeds_;
   std::vector<std::optional<double>> temps_;
+  PackingMonitor monitor_;
   std::vector<std::once_flag> spec_flags_;
   std::vector<std::unique_ptr<BuiltSpecimen>> specimens_;
   std::vector<std::once_flag> sys_flags_;
@@ -135,6 +137,7 @@ class Study {
   std::unique_ptr<CaseSystems> systems_;
   const CaseSystem* first_ = nullptr;
   std::vector<MaterialAtTemperature> macros_;  // per temperature
+  std::vector<std::string> warnings_;          // distinct warnings of macros_, in order
   std::vector<IntegratorFactory> factories_;   // per temperature (creep: its tolerance scale)
   DynamicTestOptions dyn_;
   std::filesystem::path dir_, items_dir_, ck_dir_;

@@ -4,6 +4,7 @@
 #include "commands/specimen/write.hpp"
 #include "vedem/commands/specimen.hpp"
 #include "vedem/run/option_error.hpp"
+#include "vedem/run/packing_progress.hpp"
 
 namespace vedem {
 
@@ -21,7 +22,9 @@ SpecimenRun run_specimen(const SpecimenOptions& options) {
   r.scenario = read_scenario(options.scenario);
   // Everything is built and measured before the output directory is touched: bad input leaves
   // nothing behind.
-  r.built = build_specimen(r.scenario);
+  r.built = build_specimen(
+      r.scenario,
+      packing_progress_monitor(options.progress, options.stop_requested, "vedem specimen: "));
   const Specimen& s = r.built.specimen;
   r.stats = specimen_stats(s);
   // The assembled DEM system of the scenario's material (contacts at the test temperature).
@@ -34,7 +37,10 @@ SpecimenRun run_specimen(const SpecimenOptions& options) {
 }
 
 SpecimenRun run_specimen(const std::string& scenario_path, const std::string& out_dir) {
-  return run_specimen(SpecimenOptions{scenario_path, out_dir});
+  SpecimenOptions o;
+  o.scenario = scenario_path;
+  o.out_dir = out_dir;
+  return run_specimen(o);
 }
 
 }  // namespace vedem
