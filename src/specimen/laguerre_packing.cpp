@@ -110,12 +110,15 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   const double cylinder_volume = kPi * radius * radius * height;
 
   // 1. Drawn cell diameters, largest first, and the common scale to the generation spheres.
+  poll("placement", 0, n);
   std::mt19937_64 engine(options.seed);
   std::vector<double> d(n);
   for (double& di : d)
     di = options.diameter_min_m +
          (options.diameter_max_m - options.diameter_min_m) * uniform01(engine);
+  poll("placement", 0, n);
   std::sort(d.begin(), d.end(), [](double a, double b) { return a > b; });
+  poll("placement", 0, n);
   double drawn_volume = 0.0;
   for (double di : d) drawn_volume += kPi * di * di * di / 6.0;
   const double gen_scale = std::cbrt(options.packing_fraction * cylinder_volume / drawn_volume);
@@ -137,6 +140,7 @@ Specimen make_laguerre_packing(const RandomPackingOptions& options, PackingRepor
   if (2.0 * r_max > options.diameter_m)
     throw Error("diameter_m = " + format_value(options.diameter_m) +
                 " must be >= the largest generation sphere diameter " + format_value(2.0 * r_max));
+  poll("placement", 0, n);
   packing_input.placement_radius_factor = options.placement_radius_factor;
   packing_input.expansion_stages = options.expansion_stages;
   packing_input.max_overlap_fraction = options.max_overlap_fraction;

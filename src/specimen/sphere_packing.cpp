@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "specimen/random_uniform.hpp"
@@ -89,14 +90,17 @@ struct ForceResult {
 };
 
 // Pair forces f = delta n for overlapping pairs (energy (1/2) delta^2), unit stiffness.
+// `poll` runs every 4096 spheres: one evaluation of 1e6 spheres in random memory order takes
+// seconds (cache misses), longer than a stop may wait.
 ForceResult compute_forces(const std::vector<Vec3>& x, const std::vector<double>& r, CellGrid& grid,
-                           std::vector<Vec3>& force) {
+                           std::vector<Vec3>& force, const std::function<void()>& poll) {
   const std::size_t n = x.size();
   grid.clear(n);
   for (std::size_t i = 0; i < n; ++i) grid.insert(static_cast<int>(i), x[i]);
   for (Vec3& f : force) f = {0.0, 0.0, 0.0};
   ForceResult out;
   for (std::size_t i = 0; i < n; ++i) {
+    if ((i & 4095) == 0) poll();
     const Vec3& xi = x[i];
     const double ri = r[i];
     grid.for_each_near(xi, [&](int j) {
@@ -135,9 +139,10 @@ double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, 
   std::vector<Vec3> v(n, Vec3{0.0, 0.0, 0.0}), f(n);
   // The radii may just have grown: bring every sphere inside the walls first.
   for (std::size_t i = 0; i < n; ++i) project_inside(x[i], v[i], r[i], radius, height);
-  double overlap = compute_forces(x, r, grid, f).max_overlap_fraction;
+  const std::function<void()> step_poll = [&] { poll("relaxation", iterations, max_iterations); };
+  double overlap = compute_forces(x, r, grid, f, step_poll).max_overlap_fraction;
   while (overlap >= tolerance && iterations < max_iterations) {
-    poll("relaxation", iterations, max_iterations);
+    step_poll();
     double power = 0.0, f2 = 0.0, v2 = 0.0;
     for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d) power += f[i][d] * v[i][d];
@@ -168,7 +173,7 @@ double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, 
       project_inside(x[i], v[i], r[i], radius, height);
     }
     ++iterations;
-    overlap = compute_forces(x, r, grid, f).max_overlap_fraction;
+    overlap = compute_forces(x, r, grid, f, step_poll).max_overlap_fraction;
   }
   return overlap;
 }

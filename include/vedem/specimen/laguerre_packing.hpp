@@ -34,9 +34,10 @@
 //    centroid, length = distance from the cell centroid to the plate plane.
 // Progress and stop: an optional PackingMonitor is called at the start of each phase (placement,
 // relaxation, tessellation, bonding) and then at most every kPackingPollEvery_s of wall time
-// during it (polled per placement trial batch, FIRE step, cell and facet); when it returns true
-// the packing throws PackingStopped. One FIRE step or voro++ cell is never interrupted, nor the
-// sort of the facets (about 1 s per 1e7 facet views).
+// during it (polled per 256 placement trials, per 4096 spheres of a FIRE force evaluation, per
+// cell and per facet); when it returns true the packing throws PackingStopped. The sorts of the
+// drawn diameters and of the facet views are not interrupted (about 1 s per 1e7 entries), nor
+// one voro++ cell.
 // Measured here (Release, seed 1, all defaults): 3642 particles, 23529 bonds = 6.46 per particle
 // (seed 002: 22516, 6.18), 499 / 497 cells on the bottom / top plate, cell volumes = cylinder
 // volume to 1e-15, about 0.6 s. Fewer bonds come with a larger facet threshold (6.26 per particle
