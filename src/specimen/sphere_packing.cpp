@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "specimen/random_uniform.hpp"
@@ -89,14 +90,17 @@ struct ForceResult {
 };
 
 // Pair forces f = delta n for overlapping pairs (energy (1/2) delta^2), unit stiffness.
+// `poll` runs every 4096 spheres: one evaluation of 1e6 spheres in random memory order takes
+// seconds (cache misses), longer than a stop may wait.
 ForceResult compute_forces(const std::vector<Vec3>& x, const std::vector<double>& r, CellGrid& grid,
-                           std::vector<Vec3>& force) {
+                           std::vector<Vec3>& force, const std::function<void()>& poll) {
   const std::size_t n = x.size();
   grid.clear(n);
   for (std::size_t i = 0; i < n; ++i) grid.insert(static_cast<int>(i), x[i]);
   for (Vec3& f : force) f = {0.0, 0.0, 0.0};
   ForceResult out;
   for (std::size_t i = 0; i < n; ++i) {
+    if ((i & 4095) == 0) poll();
     const Vec3& xi = x[i];
     const double ri = r[i];
     grid.for_each_near(xi, [&](int j) {
@@ -124,7 +128,8 @@ ForceResult compute_forces(const std::vector<Vec3>& x, const std::vector<double>
 // FIRE minimisation of the overlap energy at fixed radii until the largest overlap fraction is
 // below tolerance or the iteration budget is spent. Returns the last measured overlap fraction.
 double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, double height,
-             CellGrid& grid, double tolerance, int max_iterations, int& iterations) {
+             CellGrid& grid, double tolerance, int max_iterations, int& iterations,
+             PackingPoll& poll) {
   // FIRE parameters (Bitzek et al. 2006) in units of the mean radius, unit mass and stiffness.
   const double dt_max = 0.2, f_inc = 1.1, f_dec = 0.5, alpha0 = 0.1, f_alpha = 0.99;
   const int n_min = 5;
@@ -134,8 +139,10 @@ double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, 
   std::vector<Vec3> v(n, Vec3{0.0, 0.0, 0.0}), f(n);
   // The radii may just have grown: bring every sphere inside the walls first.
   for (std::size_t i = 0; i < n; ++i) project_inside(x[i], v[i], r[i], radius, height);
-  double overlap = compute_forces(x, r, grid, f).max_overlap_fraction;
+  const std::function<void()> step_poll = [&] { poll("relaxation", iterations, max_iterations); };
+  double overlap = compute_forces(x, r, grid, f, step_poll).max_overlap_fraction;
   while (overlap >= tolerance && iterations < max_iterations) {
+    step_poll();
     double power = 0.0, f2 = 0.0, v2 = 0.0;
     for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d) power += f[i][d] * v[i][d];
@@ -166,7 +173,7 @@ double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, 
       project_inside(x[i], v[i], r[i], radius, height);
     }
     ++iterations;
-    overlap = compute_forces(x, r, grid, f).max_overlap_fraction;
+    overlap = compute_forces(x, r, grid, f, step_poll).max_overlap_fraction;
   }
   return overlap;
 }
@@ -174,7 +181,7 @@ double relax(std::vector<Vec3>& x, const std::vector<double>& r, double radius, 
 }  // namespace
 
 SpherePackingResult pack_spheres_in_cylinder(const SpherePackingInput& input,
-                                             std::mt19937_64& engine) {
+                                             std::mt19937_64& engine, PackingPoll& poll) {
   const std::size_t n = input.radii.size();
   SpherePackingResult out;
   if (n == 0) return out;
@@ -201,6 +208,8 @@ SpherePackingResult pack_spheres_in_cylinder(const SpherePackingInput& input,
     const double rho_max = radius - ri;
     bool placed = false;
     for (int attempt = 0; attempt < input.max_placement_attempts && !placed; ++attempt) {
+      if ((attempt & 255) == 0)
+        poll("placement", static_cast<long long>(i), static_cast<long long>(n));
       ++out.placement_attempts;
       const Vec3 c{rho_max * (2.0 * uniform01(engine) - 1.0),
                    rho_max * (2.0 * uniform01(engine) - 1.0),
@@ -236,7 +245,7 @@ SpherePackingResult pack_spheres_in_cylinder(const SpherePackingInput& input,
     const double tolerance =
         last ? input.max_overlap_fraction : std::max(input.max_overlap_fraction, 0.05);
     overlap = relax(x, rs, radius, height, grid, tolerance, input.max_relaxation_iterations,
-                    out.relaxation_iterations);
+                    out.relaxation_iterations, poll);
   }
   out.max_overlap_fraction = overlap;
   if (!(overlap < input.max_overlap_fraction))
