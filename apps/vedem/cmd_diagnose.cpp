@@ -144,9 +144,10 @@ void register_diagnose(CLI::App& app) {
       "         --tref 46 --out out/diagnose_lane1\n"
       "         (add --dem examples/diagnose_dem_lane1.toml for the DEM baseline and its "
       "budget)\n");
-  sub->add_option("--data", args->run.data, "Measured data (CSV)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  add_data_option(sub, args->run.data,
+                  "Measured data (CSV), or AMPT summary file(s) (a quoted glob such as "
+                  "'DIR/*_Sum.csv' is expanded by vedem)");
+  add_temp_tolerance_option(sub, args->run.temp_tolerance_C);
   sub->add_option("--material", args->run.diagnose.material,
                   "Material (the CSV's material column)");
   sub->add_option("--model", args->run.diagnose.model,

@@ -57,9 +57,9 @@ void register_fit(CLI::App& app) {
       "Example: vedem fit --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1 --model "
       "auto\n"
       "         --tref 46 --out out/lane1\n");
-  sub->add_option("--data", args->run.data, "Measured data (CSV), or a seed 002 GK parameter table")
-      ->required()
-      ->check(CLI::ExistingFile);
+  add_data_option(sub, args->run.data,
+                  "Measured data (CSV), AMPT summary file(s) (a quoted glob such as "
+                  "'DIR/*_Sum.csv' is expanded by vedem), or a seed 002 GK parameter table");
   sub->add_option("--material", args->run.fit.material,
                   "Material (the CSV's material column; seed 002: mastic)");
   sub->add_option(
@@ -73,6 +73,7 @@ void register_fit(CLI::App& app) {
                       "free (model-free shift factors) | wlf | arrhenius | none (default: free, or "
                       "none for data at one temperature)")
           ->check(CLI::IsMember({"free", "wlf", "arrhenius", "none"}));
+  add_temp_tolerance_option(sub, args->run.fit.temp_tolerance_C);
   sub->add_flag("--vertical-shift", args->run.fit.vertical,
                 "Fit vertical shift factors bT as well");
   sub->add_option("--replicates", args->run.fit.replicates,

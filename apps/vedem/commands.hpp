@@ -22,6 +22,12 @@ GlobalOptions& global_options();
 // Prints a line to stdout unless --quiet.
 void say(const std::string& line);
 
+// --data of fit and diagnose: an existing file, or a glob ('*', '?' in the file name) that vedem
+// expands (calibrate/data_files.hpp); the help text is the caller's.
+void add_data_option(CLI::App* sub, std::string& data, const std::string& help);
+// --temp-tolerance [C]: measured temperatures closer than this form one isotherm (>= 0).
+void add_temp_tolerance_option(CLI::App* sub, double& tolerance_C);
+
 void register_curve(CLI::App& app);
 void register_specimen(CLI::App& app);
 void register_fit(CLI::App& app);

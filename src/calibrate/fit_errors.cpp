@@ -29,10 +29,10 @@ ErrorSummary ErrorAccumulator::summary() const {
   return s;
 }
 
-std::string ErrorSummary::text() const {
+std::string ErrorSummary::text(const char* symbol) const {
   char buf[200];
   std::snprintf(buf, sizeof buf,
-                "|G*| %.3g %% (max %.3g %%), phase %.3g %% / %.3g deg (max %.3g deg), n = %d",
+                "%s %.3g %% (max %.3g %%), phase %.3g %% / %.3g deg (max %.3g deg), n = %d", symbol,
                 Gstar_pct, max_Gstar_pct, phase_pct, phase_deg, max_phase_deg, n);
   return buf;
 }

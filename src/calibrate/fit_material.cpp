@@ -58,6 +58,9 @@ void FitOptions::validate() const {
     if (r < 1)
       throw Error("replicates: " + std::to_string(r) + " must be a positive replicate number");
   require_positive_finite("vgp_tolerance_deg", vgp_tolerance_deg);
+  if (!std::isfinite(temp_tolerance_C) || temp_tolerance_C < 0.0)
+    throw Error("temp_tolerance_C = " + format_value(temp_tolerance_C) +
+                " must be a finite temperature difference >= 0 C");
   replicate_options.validate();
   master_options.validate();
   model_options.validate();
@@ -90,7 +93,19 @@ Dataset select_kind(const Dataset& data, const FitOptions& opt, FitResult& r) {
   kd.source = mat.source;
   for (const auto& p : mat.points)
     if (p.kind == kind) kd.points.push_back(p);
+  std::vector<double> Ts;
+  for (const auto& p : kd.points) Ts.push_back(p.T_C);
+  r.isotherms = group_isotherms(Ts, opt.temp_tolerance_C, data.source);
   return kd;
+}
+
+// The rows with each temperature replaced by its isotherm's label: what the replicate analysis
+// compares (replicates at one test temperature, measured a few tenths of a degree apart).
+Dataset at_isotherm_labels(const Dataset& kd, const FitResult& r) {
+  Dataset out = kd;
+  for (std::size_t i = 0; i < out.points.size(); ++i)
+    out.points[i].T_C = r.isotherms.label_of_point[i];
+  return out;
 }
 
 // The handling of a disagreeing replicate at one temperature, by (rep, T_C).
@@ -101,7 +116,7 @@ using HandlingMap = std::map<std::pair<int, double>, ReplicateHandling>;
 std::vector<int> analyse_fitted_replicates(const Dataset& kd, const FitOptions& opt, FitResult& r,
                                            HandlingMap& handling) {
   const auto t0 = std::chrono::steady_clock::now();
-  r.replicates = analyse_replicates(kd, opt.replicate_options);
+  r.replicates = analyse_replicates(at_isotherm_labels(kd, r), opt.replicate_options);
   r.timings.replicates_s = seconds_since(t0);
   const std::vector<int> all_reps = kd.replicates(r.material);
   std::vector<int> reps = opt.replicates.empty() ? all_reps : opt.replicates;
@@ -139,9 +154,11 @@ std::vector<int> analyse_fitted_replicates(const Dataset& kd, const FitOptions& 
 void points_to_fit(const Dataset& kd, const std::vector<int>& reps, const HandlingMap& handling,
                    FitResult& r) {
   int inertia = 0;
-  for (const auto& m : kd.points) {
+  for (std::size_t i = 0; i < kd.points.size(); ++i) {
+    const Measurement& m = kd.points[i];
     FitPoint fp;
     fp.T_C = m.T_C;
+    fp.T_iso_C = r.isotherms.label_of_point[i];
     fp.rep = m.rep;
     fp.line = m.line;
     fp.omega_rad_s = m.omega_rad_s;
@@ -154,11 +171,12 @@ void points_to_fit(const Dataset& kd, const std::vector<int>& reps, const Handli
       fp.note = "phase > 90 deg: inertia-affected, left out";
       ++inertia;
     }
-    auto h = handling.find({m.rep, m.T_C});
+    auto h = handling.find({m.rep, fp.T_iso_C});
     if (fp.used && h != handling.end()) {
       if (h->second.action == "scaled") {
         fp.modulus_Pa = m.modulus_Pa / h->second.factor;
-        fp.note = "|G*| divided by replicate factor " + fmt("%.4f", h->second.factor);
+        fp.note = std::string(r.modulus_symbol()) + " divided by replicate factor " +
+                  fmt("%.4f", h->second.factor);
       } else {
         fp.used = false;
         fp.note = "replicate excluded: " + h->second.reason;
@@ -176,8 +194,8 @@ std::vector<Isotherm> isotherms_of(const FitResult& r) {
   std::map<double, Isotherm> iso_map;
   for (const auto& p : r.points)
     if (p.used) {
-      Isotherm& I = iso_map[p.T_C];
-      I.T_C = p.T_C;
+      Isotherm& I = iso_map[p.T_iso_C];
+      I.T_C = p.T_iso_C;
       I.points.push_back(IsothermPoint{p.omega_rad_s, p.modulus_Pa, p.phase_deg});
     }
   if (iso_map.empty())
@@ -191,6 +209,80 @@ std::vector<Isotherm> isotherms_of(const FitResult& r) {
 struct ShiftTable {
   std::vector<double> T_C, log10_aT, log10_bT;
 };
+
+// Why the shifts must be fitted jointly with the model ("" when the pairwise overlap locates
+// them): a pair whose best match sits at the overlap limit, as for mixtures tested 15-20 C apart
+// over 2-3 decades, whose isotherms barely overlap.
+std::string joint_shift_reason(const MasterCurve& mc) {
+  std::string pairs;
+  for (const auto& pr : mc.pairs)
+    if (pr.at_overlap_limit)
+      pairs += (pairs.empty() ? "" : ", ") + fmt("%.3g", pr.T_cold_C) + " and " +
+               fmt("%.3g", pr.T_warm_C) + " C";
+  if (pairs.empty()) return "";
+  return "isotherms " + pairs +
+         " barely overlap (the pairwise match sits at the minimum overlap), as is usual for "
+         "mixtures: the shifts were fitted jointly with the model (starting from the pairwise "
+         "ones), not by the pairwise overlap";
+}
+
+ShiftFunction free_shift_table(const ShiftTable& st, const FitResult& r) {
+  try {
+    return ShiftFunction::table(st.T_C, st.log10_aT);
+  } catch (const Error& e) {
+    throw Error(r.source + ": material '" + r.material +
+                "': the free shift factors do not fall steadily with temperature, so TTS does "
+                "not hold for these data (" +
+                std::string(e.what()) + ")");
+  }
+}
+
+// WLF and Arrhenius fitted to the free shifts st (r.wlf, r.arrhenius or their errors).
+void fit_shift_functions(const ShiftTable& st, FitResult& r) {
+  r.wlf.reset();
+  r.arrhenius.reset();
+  r.wlf_error.clear();
+  r.arrhenius_error.clear();
+  try {
+    r.wlf = fit_wlf(st.T_C, st.log10_aT, r.master->Tref_C);
+  } catch (const Error& e) {
+    r.wlf_error = e.what();
+  }
+  try {
+    r.arrhenius = fit_arrhenius(st.T_C, st.log10_aT, r.master->Tref_C);
+  } catch (const Error& e) {
+    r.arrhenius_error = e.what();
+  }
+}
+
+// r.shift = the fitted WLF or Arrhenius function (options shift wlf | arrhenius).
+void use_shift_function(const FitOptions& opt, FitResult& r) {
+  if (opt.shift == "wlf") {
+    if (!r.wlf) throw Error(r.source + ": material '" + r.material + "': " + r.wlf_error);
+    r.shift = r.wlf->function;
+  } else {
+    if (!r.arrhenius)
+      throw Error(r.source + ": material '" + r.material + "': " + r.arrhenius_error);
+    r.shift = r.arrhenius->function;
+  }
+}
+
+// The pairs' notes (unless the shifts are fitted jointly), vertical shifts and van Gurp-Palmen.
+void finish_shifts(const std::vector<Isotherm>& iso, const FitOptions& opt, const ShiftTable& st,
+                   FitResult& r) {
+  if (r.joint_shift_reason.empty()) {
+    for (const auto& pr : r.master->pairs)
+      if (!pr.note.empty())
+        r.notes.push_back("isotherms " + format_value(pr.T_cold_C) + " and " +
+                          format_value(pr.T_warm_C) + " C: " + pr.note);
+  } else {
+    r.notes.push_back(r.joint_shift_reason);
+  }
+  if (opt.vertical) r.vertical = io::VerticalShift{st.T_C, st.log10_bT};
+  r.vgp = van_gurp_palmen(iso, opt.vertical ? st.log10_bT : std::vector<double>{},
+                          opt.vgp_tolerance_deg);
+  if (!r.vgp->acceptable) r.notes.push_back(r.vgp->verdict);
+}
 
 // ---- shifts: one temperature (shift = none), or the master curve with WLF and Arrhenius fitted
 // to its free shifts and the shift function asked for (r.shift, r.master, r.wlf, r.arrhenius,
@@ -227,49 +319,31 @@ ShiftTable fit_shifts(const std::vector<Isotherm>& iso, const FitOptions& opt, F
   st.T_C = mc.T_C;
   st.log10_aT = mc.log10_aT;
   st.log10_bT = mc.log10_bT;
-  const std::vector<double>& Ts = st.T_C;
-  const std::vector<double>& la = st.log10_aT;
-  try {
-    r.wlf = fit_wlf(Ts, la, mc.Tref_C);
-  } catch (const Error& e) {
-    r.wlf_error = e.what();
-  }
-  try {
-    r.arrhenius = fit_arrhenius(Ts, la, mc.Tref_C);
-  } catch (const Error& e) {
-    r.arrhenius_error = e.what();
-  }
-  if (opt.shift == "free") {
-    try {
-      r.shift = ShiftFunction::table(Ts, la);
-    } catch (const Error& e) {
-      throw Error(r.source + ": material '" + r.material +
-                  "': the free shift factors do not fall steadily with temperature, so TTS does "
-                  "not hold for these data (" +
-                  std::string(e.what()) + ")");
-    }
-  } else if (opt.shift == "wlf") {
-    if (!r.wlf) throw Error(r.source + ": material '" + r.material + "': " + r.wlf_error);
-    r.shift = r.wlf->function;
+  r.joint_shift_reason = joint_shift_reason(mc);
+  if (!r.joint_shift_reason.empty() && opt.shift != "free") {
+    // Provisional: the free shifts as a table; the joint fit replaces them, and the shift function
+    // asked for is then fitted to the joint shifts (fit_material).
+    r.shift = free_shift_table(st, r);
   } else {
-    if (!r.arrhenius)
-      throw Error(r.source + ": material '" + r.material + "': " + r.arrhenius_error);
-    r.shift = r.arrhenius->function;
+    fit_shift_functions(st, r);
+    if (opt.shift == "free")
+      r.shift = free_shift_table(st, r);
+    else
+      use_shift_function(opt, r);
   }
-  for (const auto& pr : mc.pairs)
-    if (!pr.note.empty())
-      r.notes.push_back("isotherms " + format_value(pr.T_cold_C) + " and " +
-                        format_value(pr.T_warm_C) + " C: " + pr.note);
-  if (opt.vertical) r.vertical = io::VerticalShift{Ts, st.log10_bT};
-  r.vgp = van_gurp_palmen(iso, opt.vertical ? st.log10_bT : std::vector<double>{},
-                          opt.vgp_tolerance_deg);
-  if (!r.vgp->acceptable) r.notes.push_back(r.vgp->verdict);
+  finish_shifts(iso, opt, st, r);
   r.timings.master_curve_s = seconds_since(t0);
   return st;
 }
 
 double log10_bT_at(const FitResult& r, double T) {
   return r.vertical ? r.vertical->log10_bT_at(T) : 0.0;
+}
+
+// The horizontal shift of a point: a shift function (WLF, Arrhenius) at the point's own measured
+// temperature; free (table) shifts, one per isotherm, at its isotherm's label.
+double log10_aT_of(const FitResult& r, const FitPoint& p) {
+  return r.shift.log10_aT(r.shift.kind() == ShiftFunction::Kind::table ? p.T_iso_C : p.T_C);
 }
 
 // What the model fit works on: the used points reduced to the master curve, the options, the
@@ -285,7 +359,8 @@ ModelFitSetup model_fit_setup(const FitOptions& opt, const FitResult& r) {
   ModelFitSetup s;
   for (const auto& p : r.points)
     if (p.used) {
-      const double aT = r.shift.aT(p.T_C), bT = std::pow(10.0, log10_bT_at(r, p.T_C));
+      const double aT = std::pow(10.0, log10_aT_of(r, p)),
+                   bT = std::pow(10.0, log10_bT_at(r, p.T_iso_C));
       s.master_points.push_back(MasterPoint{aT * p.omega_rad_s, p.modulus_Pa / bT, p.phase_deg});
     }
   s.options = opt.model_options;
@@ -414,7 +489,7 @@ void refine_shifts_jointly(const FitOptions& opt, const ModelFitSetup& s, ShiftT
   std::vector<ShiftedPoint> sp;
   for (const auto& p : r.points)
     if (p.used) {
-      const int g = static_cast<int>(std::find(Ts.begin(), Ts.end(), p.T_C) - Ts.begin());
+      const int g = static_cast<int>(std::find(Ts.begin(), Ts.end(), p.T_iso_C) - Ts.begin());
       sp.push_back(ShiftedPoint{p.omega_rad_s, p.modulus_Pa, p.phase_deg, g});
     }
   int ref = 0;
@@ -472,19 +547,37 @@ void errors_at_own_temperatures(FitResult& r) {
   std::map<double, ErrorAccumulator> perT;
   ErrorAccumulator all;
   for (auto& p : r.points) {
-    p.aT = r.shift.aT(p.T_C);
-    p.bT = std::pow(10.0, log10_bT_at(r, p.T_C));
+    p.aT = std::pow(10.0, log10_aT_of(r, p));
+    p.bT = std::pow(10.0, log10_bT_at(r, p.T_iso_C));
     const auto J = r.model.compliance(p.aT * p.omega_rad_s);
     p.modulus_fit_Pa = p.bT / std::abs(J);
     p.phase_fit_deg = std::atan2(-J.imag(), J.real()) / kRadPerDeg;
     if (!p.used) continue;
-    perT[p.T_C].add(p.modulus_Pa, p.modulus_fit_Pa, p.phase_deg, p.phase_fit_deg);
+    perT[p.T_iso_C].add(p.modulus_Pa, p.modulus_fit_Pa, p.phase_deg, p.phase_fit_deg);
     all.add(p.modulus_Pa, p.modulus_fit_Pa, p.phase_deg, p.phase_fit_deg);
   }
   r.overall = all.summary();
   for (const auto& [T, acc] : perT)
     r.per_temperature.push_back(
         TemperatureErrors{T, r.shift.log10_aT(T), log10_bT_at(r, T), acc.summary()});
+}
+
+// Axial data are |E*|: the generic texts of the stages (master curve method, van Gurp-Palmen
+// verdict, notes, replicate handling) name |G*|, and are relabelled.
+void relabel_axial(FitResult& r) {
+  if (r.modulus != "axial") return;
+  auto fix = [](std::string& t) {
+    for (std::size_t k = t.find("|G*|"); k != std::string::npos; k = t.find("|G*|", k + 4))
+      t.replace(k, 4, "|E*|");
+  };
+  if (r.master) fix(r.master->method);
+  fix(r.selection.criterion);
+  fix(r.joint_selection.criterion);
+  if (r.vgp) fix(r.vgp->verdict);
+  for (auto& n : r.notes) fix(n);
+  for (auto& h : r.replicate_handling) fix(h.reason);
+  for (auto& p : r.points) fix(p.note);
+  fix(r.joint_shift_reason);
 }
 
 }  // namespace
@@ -507,15 +600,29 @@ FitResult fit_material(const Dataset& data, const FitOptions& opt_in) {
   const auto t0 = std::chrono::steady_clock::now();
   const ModelFitSetup setup = model_fit_setup(opt, r);
   fit_master_model(opt, setup, r);
-  if (opt.refine_shifts && r.master && opt.shift == "free")
+  const bool joint = !r.joint_shift_reason.empty();
+  if ((opt.refine_shifts || joint) && r.master && opt.shift == "free")
     refine_shifts_jointly(opt, setup, st, r);
+  if (joint && opt.shift != "free") {
+    // The free shifts fitted jointly with the model, the shift function asked for fitted to them,
+    // and the model fitted again on the data reduced by that function (at each point's own
+    // temperature).
+    refine_shifts_jointly(opt, setup, st, r);
+    fit_shift_functions(st, r);
+    use_shift_function(opt, r);
+    r.joint_selection = SelectionReport{};
+    fit_master_model(opt, model_fit_setup(opt, r), r);
+  }
   r.timings.model_fit_s = seconds_since(t0);
   note_vertical_size(st.T_C, r);
 
   errors_at_own_temperatures(r);
+  relabel_axial(r);
   r.timings.total_s = seconds_since(t_start);
   return r;
 }
+
+const char* FitResult::modulus_symbol() const { return modulus == "axial" ? "|E*|" : "|G*|"; }
 
 std::string FitResult::summary() const {
   std::ostringstream o;
@@ -533,11 +640,11 @@ std::string FitResult::summary() const {
   }
   o << "  " << replicates.summary();
   for (const auto& h : replicate_handling) o << "    handled: " << h.reason << "\n";
-  o << "  errors overall: " << overall.text() << "\n";
+  o << "  errors overall: " << overall.text(modulus_symbol()) << "\n";
   for (const auto& t : per_temperature)
     o << "    " << fmt("%6.1f", t.T_C) << " C  log10 aT " << fmt("%+7.3f", t.log10_aT)
       << (vertical ? "  log10 bT " + fmt("%+6.3f", t.log10_bT) : std::string()) << "  "
-      << t.errors.text() << "\n";
+      << t.errors.text(modulus_symbol()) << "\n";
   auto list = [&](const char* what, const SelectionReport& sr) {
     if (sr.candidates.size() <= 1) return;
     o << "  " << what << ": " << sr.criterion << "\n   ";
@@ -631,7 +738,22 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
                   {"Tref_C", r.options.Tref_C ? json(*r.options.Tref_C) : json(nullptr)},
                   {"replicates", r.options.replicates},
                   {"replicate_policy", r.options.replicate_policy},
-                  {"vgp_tolerance_deg", r.options.vgp_tolerance_deg}};
+                  {"vgp_tolerance_deg", r.options.vgp_tolerance_deg},
+                  {"temp_tolerance_C", r.options.temp_tolerance_C}};
+  if (r.isotherms.merged()) {
+    // Measured temperatures grouped into isotherms (isotherm_grouping.hpp); listed only when some
+    // isotherm holds several measured temperatures.
+    json iso = json::array();
+    for (const auto& g : r.isotherms.groups)
+      iso.push_back({{"T_C", g.label_C},
+                     {"T_min_C", g.T_min_C},
+                     {"T_max_C", g.T_max_C},
+                     {"n_points", g.n_points}});
+    j["isotherms"] = {{"rule",
+                       "chain of neighbouring measured temperatures closer than temp_tolerance_C; "
+                       "labelled by the mean temperature of the points"},
+                      {"groups", iso}};
+  }
   json model;
   model["kind"] = r.model.kind();
   model["Em_Pa"] = r.model.Em_Pa();
@@ -649,6 +771,7 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
   shift["Tref_C"] = r.shift.Tref_C();
   if (r.master) {
     shift["method"] = r.master->method;
+    if (!r.joint_shift_reason.empty()) shift["joint_with_model"] = r.joint_shift_reason;
     json fr = json::array();
     for (std::size_t i = 0; i < r.master->T_C.size(); ++i)
       fr.push_back({{"T_C", r.master->T_C[i]},
@@ -789,10 +912,13 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
 
   const std::string M = r.modulus == "axial" ? "Estar" : "Gstar";
   std::ostringstream c;
-  c << "material,rep,T_C,freq_Hz,omega_rad_s,aT,bT,reduced_freq_Hz," << M << "_Pa," << M
+  const bool merged = r.isotherms.merged();  // then a column T_iso_C, the isotherm's label
+  c << "material,rep,T_C," << (merged ? "T_iso_C," : "")
+    << "freq_Hz,omega_rad_s,aT,bT,reduced_freq_Hz," << M << "_Pa," << M
     << "_fit_Pa,phase_deg,phase_fit_deg,used,note,line\n";
   for (const auto& p : r.points) {
     c << io::csv_field(r.material) << "," << p.rep << "," << io::csv_number(p.T_C) << ","
+      << (merged ? io::csv_number(p.T_iso_C) + "," : std::string())
       << io::csv_number(p.omega_rad_s / (2.0 * kPi)) << "," << io::csv_number(p.omega_rad_s) << ","
       << io::csv_number(p.aT) << "," << io::csv_number(p.bT) << ","
       << io::csv_number(p.aT * p.omega_rad_s / (2.0 * kPi)) << "," << io::csv_number(p.modulus_Pa)

@@ -188,6 +188,7 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
     ps.log10_aT_step = s;
     ps.log10_bT_step = step_b[k];
     ps.note = note;
+    ps.at_overlap_limit = at_limit;
     ps.overlap_decades = e.overlap;
     ps.rms_log10G = e.rms_logG;
     ps.rms_phase_deg = e.rms_phase;

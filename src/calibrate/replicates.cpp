@@ -85,6 +85,8 @@ ReplicateReport analyse_replicates(const Dataset& data, const ReplicateOptions& 
     throw Error("replicate analysis takes one material; " + data.source + " selection holds " +
                 std::to_string(mats.size()));
   if (!mats.empty()) rep.material = mats.front();
+  if (!data.points.empty() && data.points.front().kind == ModulusKind::axial)
+    rep.modulus_symbol = "|E*|";
 
   // (T, rep) -> curve
   std::map<double, std::map<int, Curve>> by_T;
@@ -209,13 +211,13 @@ ReplicateReport analyse_replicates(const Dataset& data, const ReplicateOptions& 
     o << "'" << x.material << "' replicate " << x.rep << " disagrees with replicate "
       << x.reference_rep << " at T =";
     for (std::size_t i = 0; i < x.T_C.size(); ++i) o << (i ? ", " : " ") << fmt(x.T_C[i]);
-    o << " C: |G*| factor " << fmt(x.factor_min)
+    o << " C: " << rep.modulus_symbol << " factor " << fmt(x.factor_min)
       << (x.factor_max != x.factor_min ? "-" + fmt(x.factor_max) : "") << " (point by point "
       << fmt(x.point_factor_min) << "-" << fmt(x.point_factor_max) << "), phase offset "
       << fmt(x.phase_offset_min_deg, 2) << " to " << fmt(x.phase_offset_max_deg, 2)
       << " deg; the scatter between replicates is "
-      << fmt(100.0 * (std::pow(10.0, rep.sigma_log10G) - 1.0), 2) << " % in |G*| and "
-      << fmt(rep.sigma_phase_deg, 2) << " deg";
+      << fmt(100.0 * (std::pow(10.0, rep.sigma_log10G) - 1.0), 2) << " % in " << rep.modulus_symbol
+      << " and " << fmt(rep.sigma_phase_deg, 2) << " deg";
     x.text = o.str();
     rep.findings.push_back(x);
   }
@@ -231,7 +233,7 @@ std::string ReplicateReport::summary() const {
   o << "'" << material << "': replicates";
   for (int r : replicates) o << " " << r;
   o << ", reference " << reference_rep << "; scatter between replicates (noise) "
-    << fmt(100.0 * (std::pow(10.0, sigma_log10G) - 1.0), 2) << " % in |G*| ("
+    << fmt(100.0 * (std::pow(10.0, sigma_log10G) - 1.0), 2) << " % in " << modulus_symbol << " ("
     << fmt(sigma_log10G, 3) << " log10), " << fmt(sigma_phase_deg, 2) << " deg in phase ("
     << noise_dof << " degrees of freedom)\n";
   if (scatter_exceeds_tolerance)

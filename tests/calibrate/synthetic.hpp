@@ -51,6 +51,58 @@ inline calibrate::Dataset synthetic_sweeps(const GKModel& truth, const ShiftFunc
   return d;
 }
 
+// A mixture-like GK law: |E*| from about 25 GPa (glassy) down to about 100 MPa at low reduced
+// frequency, phase between a few degrees and about 35 deg; 14 Kelvin elements two per decade
+// (tau 1e-6 to 3e1 s) and a very stiff dashpot (flow far below the data).
+inline GKModel mixture_truth() {
+  std::vector<KelvinElement> k;
+  for (int j = 0; j < 16; ++j) {
+    const double i = 0.5 * j;
+    const double tau = std::pow(10.0, -6.0 + i), J = 0.4e-10 * std::pow(10.0, 0.25 * i);
+    k.push_back(KelvinElement{1.0 / J, tau / J});
+  }
+  return GKModel::generalized_kelvin(25e9, 1e15, k);
+}
+
+// Measured temperatures as a lab reports them: per replicate and frequency, the target plus a
+// deterministic jitter within +-jitter_C.
+inline double jittered(double target_C, int rep, int k, double jitter_C) {
+  return target_C + jitter_C * std::sin(1.3 * k + 2.1 * rep + 0.7 * target_C);
+}
+
+// AMPT-like axial data: `reps` replicates at the target temperatures, 6 frequencies 25, 10, 5, 1,
+// 0.5, 0.1 Hz, each point at its own jittered temperature T: |E*| = |E*_truth(aT(T) w)| (1 + e),
+// phase + d, with deterministic noise |e| <= noise_frac and |d| <= noise_deg.
+inline const std::vector<double>& ampt_freqs_Hz() {
+  static const std::vector<double> f{25, 10, 5, 1, 0.5, 0.1};
+  return f;
+}
+inline calibrate::Dataset synthetic_measured(const GKModel& truth, const ShiftFunction& shift,
+                                             const std::vector<double>& targets, int reps,
+                                             double jitter_C, double noise_frac = 0.0,
+                                             double noise_deg = 0.0) {
+  calibrate::Dataset d;
+  d.source = "synthetic measured";
+  std::size_t line = 2;
+  for (int rep = 1; rep <= reps; ++rep)
+    for (double T0 : targets)
+      for (std::size_t k = 0; k < ampt_freqs_Hz().size(); ++k) {
+        calibrate::Measurement m;
+        m.material = "mix";
+        m.rep = rep;
+        m.kind = calibrate::ModulusKind::axial;
+        m.T_C = jittered(T0, rep, static_cast<int>(k), jitter_C);
+        m.omega_rad_s = 2.0 * kPi * ampt_freqs_Hz()[k];
+        const double wr = shift.aT(m.T_C) * m.omega_rad_s;
+        const double u = std::sin(3.7 * static_cast<double>(line));
+        m.modulus_Pa = truth.modulus_abs_Pa(wr) * (1.0 + noise_frac * u);
+        m.phase_deg = truth.phase_deg(wr) + noise_deg * std::cos(5.3 * static_cast<double>(line));
+        m.line = line++;
+        d.points.push_back(m);
+      }
+  return d;
+}
+
 inline const std::vector<double>& tfhrc_temps() {
   static const std::vector<double> t{10, 22, 34, 46, 58, 70, 82};
   return t;

@@ -16,8 +16,9 @@ struct ErrorSummary {
   double phase_deg = 0.0;      // mean absolute phase error
   double max_Gstar_pct = 0.0;  // largest relative |G*| error
   double max_phase_deg = 0.0;  // largest absolute phase error
-  std::string text()
-      const;  // "|G*| 1.23 % (max 4.5 %), phase 2.1 % / 0.45 deg (max 1.2 deg), n = 217"
+  // "|G*| 1.23 % (max 4.5 %), phase 2.1 % / 0.45 deg (max 1.2 deg), n = 217"; `symbol` names the
+  // modulus ("|E*|" for axial data).
+  std::string text(const char* symbol = "|G*|") const;
 };
 
 class ErrorAccumulator {

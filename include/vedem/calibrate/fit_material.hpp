@@ -16,6 +16,7 @@
 #include "vedem/calibrate/dataset.hpp"
 #include "vedem/calibrate/fit_errors.hpp"
 #include "vedem/calibrate/fit_model.hpp"
+#include "vedem/calibrate/isotherm_grouping.hpp"
 #include "vedem/calibrate/master_curve.hpp"
 #include "vedem/calibrate/replicates.hpp"
 #include "vedem/calibrate/shift_fit.hpp"
@@ -45,6 +46,12 @@ struct FitOptions {
   // (rms, deg): the same practical bound as for replicates (ReplicateOptions::phase_tolerance_deg),
   // of the order of the repeatability of DSR phase angles.
   double vgp_tolerance_deg = 1.0;
+  // Points whose temperatures differ by less than this form one isotherm, labelled by its mean
+  // temperature (calibrate/isotherm_grouping.hpp: a chain of neighbours, refused when it spans
+  // more than 2x the tolerance). Each point keeps its own T_C: WLF and Arrhenius shifts are
+  // evaluated there; free (table) shifts and vertical shifts are one per isotherm. 0: every
+  // distinct temperature is its own isotherm.
+  double temp_tolerance_C = 1.0;
   ReplicateOptions replicate_options;
   MasterCurveOptions master_options;  // Tref_C and vertical are taken from the fields above
   ModelFitOptions model_options;      // objective is taken from the field above
@@ -58,7 +65,8 @@ struct TemperatureErrors {
 };
 
 struct FitPoint {
-  double T_C = 0.0;
+  double T_C = 0.0;      // as measured
+  double T_iso_C = 0.0;  // the label of its isotherm (the mean temperature of the isotherm)
   int rep = 1;
   std::size_t line = 0;  // in the data file
   double omega_rad_s = 0.0, aT = 1.0, bT = 1.0;
@@ -93,6 +101,11 @@ struct FitResult {
   std::optional<VgpCheck> vgp;
   ReplicateReport replicates;
   std::vector<ReplicateHandling> replicate_handling;
+  IsothermGrouping isotherms;  // the fitted rows' temperatures grouped into isotherms
+  // Set when the isotherms barely overlap (a pairwise match at the overlap limit, as for mixtures
+  // tested 15-20 C apart over 2-3 decades): the shifts were then fitted jointly with the model
+  // (refine_with_shifts) instead of by the pairwise overlap; says why.
+  std::string joint_shift_reason;
   std::string model_choice;  // e.g. "gk N = 9 (auto, BIC)"
   SelectionReport selection;
   // With refine_shifts and N chosen by BIC: the same criterion evaluated on the joint fits (each
@@ -106,7 +119,8 @@ struct FitResult {
   std::vector<std::string> notes;
   FitTimings timings;
 
-  std::string summary() const;  // human-readable report, a dozen lines
+  std::string summary() const;         // human-readable report, a dozen lines
+  const char* modulus_symbol() const;  // "|E*|" for axial data, "|G*|" for shear
 };
 
 FitResult fit_material(const Dataset& data, const FitOptions& options);

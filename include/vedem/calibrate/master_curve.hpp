@@ -65,6 +65,9 @@ struct PairShift {
   double rms_log10G = 0.0;  // residual distance of the pair at the optimum, log10 Pa
   double rms_phase_deg = 0.0;
   std::string note;  // when the pair needed the fallback or its match sits at the overlap limit
+  // The best match lies at the edge of the allowed overlap (min_overlap_fraction): the isotherms
+  // barely overlap (or do not superpose), so the pairwise overlap does not locate the shift.
+  bool at_overlap_limit = false;
 };
 
 struct MasterCurve {

@@ -68,7 +68,8 @@ struct ReplicateReport {
   ReplicateOptions options;
   std::vector<ReplicateComparison> comparisons;
   std::vector<ReplicateFinding> findings;
-  std::string summary() const;  // a few lines
+  std::string modulus_symbol = "|G*|";  // "|E*|" when the data are axial rows
+  std::string summary() const;          // a few lines
 };
 
 // `data`: the points of one material and one modulus kind (inertia-affected points are skipped).

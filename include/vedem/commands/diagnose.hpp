@@ -54,13 +54,16 @@ using diagnose::dem::DemLawRun;
 using diagnose::dem::ModelICalibration;
 
 struct DiagnoseRunOptions {
-  std::string data;  // CSV path
+  std::string data;  // CSV path, AMPT summary or glob of them (calibrate/data_files.hpp)
   diagnose::DiagnoseOptions diagnose;
   // --dem: scenarios (specimen, plates, test), at most one dsr and one uniaxial; dem_scenario
   // (when not empty) is one more, for callers that give one. None: macro only.
   std::vector<std::string> dem_scenarios;
   std::string dem_scenario;
   int dem_frequencies_per_temperature = 10;  // DEM solves per isotherm (>= 2)
+  // --temp-tolerance [C]: measured temperatures closer than this form one isotherm
+  // (calibrate/isotherm_grouping.hpp); the diagnosis works on the isotherms' mean temperatures.
+  double temp_tolerance_C = 1.0;
   // Aggregate volume fraction of the aggregate-phase DEM, in (0, 1); empty: the scenario's
   // [[specimen.phases]] "aggregate", else 0.85 (diagnose/dem/aggregate_skeleton.hpp).
   std::optional<double> dem_aggregate_fraction;

@@ -3,13 +3,16 @@
 // (diagnose/dem/) and hands the results to the writers (write.hpp).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "commands/diagnose/write.hpp"
+#include "vedem/calibrate/data_files.hpp"
 #include "vedem/calibrate/dataset.hpp"
+#include "vedem/calibrate/isotherm_grouping.hpp"
 #include "vedem/commands/diagnose.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/diagnose/dem/dem_diagnosis.hpp"
@@ -20,6 +23,9 @@ namespace vedem {
 void DiagnoseRunOptions::validate() const {
   if (out_dir.empty()) throw Error("--out must name an output directory");
   diagnose.validate();
+  if (!std::isfinite(temp_tolerance_C) || temp_tolerance_C < 0.0)
+    throw Error("--temp-tolerance = " + format_value(temp_tolerance_C) +
+                " must be a finite temperature difference >= 0 C");
   if (dem_frequencies_per_temperature < 2)
     throw Error("dem_frequencies_per_temperature = " +
                 std::to_string(dem_frequencies_per_temperature) + " must be at least 2");
@@ -126,7 +132,10 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   opt.validate();
   const DemScenarios dem = read_dem_scenarios(opt.dem_paths());
   DiagnoseRun run;
-  const calibrate::Dataset data = calibrate::read_dataset(opt.data);
+  // Measured temperatures grouped into isotherms; the diagnosis (its leave-one-isotherm-out and
+  // per-temperature checks) works at the isotherms' mean temperatures.
+  const calibrate::Dataset data = calibrate::at_isotherm_labels(
+      calibrate::read_measured_data(opt.data), opt.temp_tolerance_C, "--temp-tolerance");
   run.data_description = check_data(data, opt, dem);
   if (opt.progress)
     opt.progress("vedem diagnose: " + run.data_description + ", baseline " + opt.diagnose.model +

@@ -4,11 +4,15 @@
 #include <cmath>
 
 #include "commands/fit/write.hpp"
+#include "vedem/calibrate/ampt_summary.hpp"
+#include "vedem/calibrate/data_files.hpp"
+#include "vedem/calibrate/isotherm_grouping.hpp"
 #include "vedem/commands/fit.hpp"
 #include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
 #include "vedem/core/timing.hpp"
+#include "vedem/io/atomic_file.hpp"
 #include "vedem/run/option_error.hpp"
 #include "vedem/scenario/build.hpp"
 
@@ -24,11 +28,21 @@ std::string joined_values(const std::vector<double>& v) {
   return s;
 }
 
-// The measured data (or seed 002's master curve) and, for a data CSV, its one-line description.
-Dataset read_fit_data(const FitRunOptions& opt, std::string* description) {
-  if (is_seed002_table(opt.data))
+// The measured data (calibrate/data_files.hpp: a data CSV, AMPT summaries or a glob of them) or
+// seed 002's master curve; for the seed 002 table its one-line description, for AMPT summaries
+// where their material and replicates came from (`origin`).
+Dataset read_fit_data(const FitRunOptions& opt, std::string* description, std::string* origin) {
+  if (!calibrate::is_glob(opt.data) && !calibrate::is_ampt_summary(io::read_text_file(opt.data)) &&
+      is_seed002_table(opt.data))
     return seed002_dataset(opt.data, opt.fit.material, opt.fit.Tref_C, description);
-  return calibrate::read_dataset(opt.data);
+  return calibrate::read_measured_data(opt.data, origin);
+}
+
+// The material's isotherms (measured temperatures grouped within --temp-tolerance).
+calibrate::IsothermGrouping isotherms_of(const Dataset& mine, double tolerance_C) {
+  std::vector<double> Ts;
+  for (const auto& p : mine.points) Ts.push_back(p.T_C);
+  return calibrate::group_isotherms(Ts, tolerance_C, mine.source, "--temp-tolerance");
 }
 
 // The options the fit runs with: the shift chosen from the data when not given, Tref checked.
@@ -36,7 +50,7 @@ calibrate::FitOptions effective_fit_options(const FitRunOptions& opt, const Data
   calibrate::FitOptions fo = opt.fit;
   if (!opt.shift_given) {
     const Dataset mine = data.select(fo.material);
-    fo.shift = mine.temperatures().size() > 1 ? "free" : "none";
+    fo.shift = isotherms_of(mine, fo.temp_tolerance_C).groups.size() > 1 ? "free" : "none";
   }
   if (fo.Tref_C) {
     const std::vector<double> Ts = data.select(fo.material).temperatures();
@@ -54,9 +68,18 @@ std::string data_description(const FitRunOptions& opt, const Dataset& data,
   const std::string name = mine.points.front().material.empty()
                                ? std::string("(no material column)")
                                : mine.points.front().material;
+  const calibrate::IsothermGrouping g = isotherms_of(mine, opt.fit.temp_tolerance_C);
+  if (!g.merged())
+    return opt.data + ": " + name + ", " + std::to_string(mine.points.size()) + " points at " +
+           std::to_string(mine.temperatures().size()) + " temperatures (" +
+           joined_values(mine.temperatures()) + " C)";
+  std::vector<double> labels;
+  for (const auto& x : g.groups) labels.push_back(x.label_C);
   return opt.data + ": " + name + ", " + std::to_string(mine.points.size()) + " points at " +
-         std::to_string(mine.temperatures().size()) + " temperatures (" +
-         joined_values(mine.temperatures()) + " C)";
+         std::to_string(labels.size()) + " isotherms (mean " + joined_values(labels) + " C; " +
+         std::to_string(mine.temperatures().size()) +
+         " measured temperatures grouped within --temp-tolerance " +
+         format_value(opt.fit.temp_tolerance_C) + " C)";
 }
 
 // delta of the fitted law on the delta scenario's specimen, at the data's reduced frequency range
@@ -109,10 +132,12 @@ FitRun run_fit(const FitRunOptions& opt) {
   out.options = &opt;
   out.started = std::chrono::steady_clock::now();
   FitRun run;
-  const Dataset data = read_fit_data(opt, &run.data_description);
+  std::string origin;
+  const Dataset data = read_fit_data(opt, &run.data_description, &origin);
   out.fit = effective_fit_options(opt, data);
   if (run.data_description.empty())
     run.data_description = data_description(opt, data, out.fit.material);
+  if (!origin.empty()) run.data_description += " [" + origin + "]";
   if (opt.progress)
     opt.progress("vedem fit: fitting " + run.data_description + " with model " + out.fit.model +
                  " ...");

@@ -22,8 +22,9 @@ namespace vedem {
 
 std::string master_curve_csv(const calibrate::FitResult& r) {
   std::ostringstream o;
-  o << "T_C,rep,omega_rad_s,aT,bT,omega_reduced_rad_s,freq_reduced_Hz,Gstar_reduced_Pa,phase_deg,"
-       "Gstar_model_Pa,phase_model_deg,used\n";
+  const std::string M = r.modulus == "axial" ? "Estar" : "Gstar";  // the data's modulus kind
+  o << "T_C,rep,omega_rad_s,aT,bT,omega_reduced_rad_s,freq_reduced_Hz," << M
+    << "_reduced_Pa,phase_deg," << M << "_model_Pa,phase_model_deg,used\n";
   for (const auto& p : r.points) {
     const double wr = p.aT * p.omega_rad_s;
     o << io::csv_number(p.T_C) << ',' << p.rep << ',' << io::csv_number(p.omega_rad_s) << ','
@@ -52,11 +53,14 @@ PlotOutcome draw_fit_plots(const calibrate::FitResult& r, const std::string& out
       "'master_curve.csv' every ::1 using 7:($12==0 ? $8 : 1/0) with points pt 6 ps 0.9 lc rgb "
       "'gray40' "
       "title 'data not fitted'";
+  const std::string sym = r.modulus_symbol();  // |E*| for axial data
   std::vector<PlotRequest> plots;
   plots.push_back({"master_Gstar.png",
                    "set title " + gnuplot_quote(title) +
                        "\nset logscale xy\nset format x '10^{%T}'\nset format y '10^{%T}'\n"
-                       "set xlabel 'reduced frequency a_T f (Hz)'\nset ylabel '|G*| / b_T (Pa)'\n"
+                       "set xlabel 'reduced frequency a_T f (Hz)'\nset ylabel '" +
+                       sym +
+                       " / b_T (Pa)'\n"
                        "set cblabel 'T (C)'\nplot " +
                        data_pts +
                        ", 'master_model.csv' every ::1 using 1:3 with lines lw 2 lc rgb 'black' "
@@ -75,7 +79,8 @@ PlotOutcome draw_fit_plots(const calibrate::FitResult& r, const std::string& out
   plots.push_back(
       {"black_diagram.png",
        "set title " + gnuplot_quote("Black diagram: " + title) +
-           "\nset logscale x\nset format x '10^{%T}'\nset xlabel '|G*| / b_T (Pa)'\n"
+           "\nset logscale x\nset format x '10^{%T}'\nset xlabel '" + sym +
+           " / b_T (Pa)'\n"
            "set ylabel 'phase angle (deg)'\nset cblabel 'T (C)'\nset key bottom left\nplot "
            "'master_curve.csv' every ::1 using ($12==1 ? $8 : 1/0):9:1 with points pt 7 ps 0.7 lc "
            "palette title 'data (colour: T, C)', 'master_model.csv' every ::1 using 3:4 with lines "
@@ -169,10 +174,10 @@ std::vector<std::string> fit_report(const FitRun& run, const FitRunOptions& opt,
   lines.push_back("vedem fit: " + run.data_description);
   lines.push_back("  model " + r.model_choice + "; shift " + r.shift.kind_name() + ", Tref " +
                   format_value(r.shift.Tref_C()) + " C" + (r.vertical ? " + vertical shifts" : ""));
-  lines.push_back("  overall: " + r.overall.text());
+  lines.push_back("  overall: " + r.overall.text(r.modulus_symbol()));
   for (const auto& t : r.per_temperature)
     lines.push_back("  " + format_significant(t.T_C, 3) + " C (log10 aT " +
-                    format_significant(t.log10_aT, 3) + "): " + t.errors.text());
+                    format_significant(t.log10_aT, 3) + "): " + t.errors.text(r.modulus_symbol()));
   {
     std::istringstream summary(r.replicates.summary());
     for (std::string line; std::getline(summary, line);)

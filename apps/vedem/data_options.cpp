@@ -1,0 +1,29 @@
+// The --data and --temp-tolerance options shared by `vedem fit` and `vedem diagnose`.
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "vedem/calibrate/data_files.hpp"
+
+namespace vedem::cli {
+
+void add_data_option(CLI::App* sub, std::string& data, const std::string& help) {
+  sub->add_option("--data", data, help)
+      ->required()
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            if (calibrate::is_glob(v)) return std::string();  // expanded when read
+            return CLI::ExistingFile(v);
+          },
+          "FILE or GLOB"));
+}
+
+void add_temp_tolerance_option(CLI::App* sub, double& tolerance_C) {
+  sub->add_option("--temp-tolerance", tolerance_C,
+                  "Measured temperatures differing by less than this (C) form one isotherm, "
+                  "labelled by their mean (a chain of neighbours; refused when it spans more than "
+                  "2x the tolerance); 0: every distinct temperature is an isotherm")
+      ->default_str("1")
+      ->check(CLI::NonNegativeNumber);
+}
+
+}  // namespace vedem::cli
