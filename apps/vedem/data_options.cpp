@@ -1,8 +1,11 @@
 // The --data and --temp-tolerance options shared by `vedem fit` and `vedem diagnose`.
 #include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
 
 #include "commands.hpp"
 #include "vedem/calibrate/data_files.hpp"
+#include "vedem/io/csv.hpp"
 
 namespace vedem::cli {
 
@@ -23,7 +26,13 @@ void add_temp_tolerance_option(CLI::App* sub, double& tolerance_C) {
                   "labelled by their mean (a chain of neighbours; refused when it spans more than "
                   "2x the tolerance); 0: every distinct temperature is an isotherm")
       ->default_str("1")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            const std::optional<double> t = io::parse_finite_double(v);
+            if (t && *t >= 0.0) return std::string();
+            return "--temp-tolerance = " + v + " must be a temperature difference >= 0 C";
+          },
+          "C >= 0"));
 }
 
 }  // namespace vedem::cli

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 
 namespace vedem::calibrate {
 
@@ -46,9 +47,10 @@ IsothermGrouping group_isotherms(const std::vector<double>& T, double tol,
         if (group_of[t] == i) list += (list.empty() ? "" : ", ") + format_value(t);
       throw Error((source.empty() ? std::string() : source + ": ") + "the temperatures " + list +
                   " C form one isotherm (neighbours closer than " + what + " = " +
-                  format_value(tol) + " C) spanning " + format_value(g.T_max_C - g.T_min_C) +
-                  " C, more than 2 x " + what +
-                  ": no clear test temperature; give a smaller tolerance or the test temperatures");
+                  format_value(tol) + " C) spanning " +
+                  format_significant(g.T_max_C - g.T_min_C, 3) + " C, more than 2 x " + what +
+                  ": no clear test temperature; give a tolerance larger than the spread within "
+                  "one test and smaller than the gap between tests");
     }
     // One distinct temperature: exactly it (no rounding of the mean).
     g.label_C = g.T_max_C > g.T_min_C ? sums[i] / g.n_points : g.T_min_C;

@@ -15,6 +15,7 @@
 #include "vedem/calibrate/isotherm_grouping.hpp"
 #include "vedem/commands/diagnose.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
 #include "vedem/diagnose/dem/dem_diagnosis.hpp"
 #include "vedem/scenario/scenario.hpp"
 
@@ -103,7 +104,10 @@ std::string check_data(const calibrate::Dataset& data, const DiagnoseRunOptions&
                 " must lie within the measured temperatures (" + format_value(Ts.front()) + " to " +
                 format_value(Ts.back()) + " C)");
   std::string t;
-  for (double T : Ts) t += (t.empty() ? "" : ", ") + format_value(T);
+  // A mean of measured temperatures (isotherm label) is printed to 4 significant digits.
+  for (double T : Ts)
+    t += (t.empty() ? "" : ", ") +
+         (format_value(T).size() > 8 ? format_significant(T, 4) : format_value(T));
   const std::string description =
       opt.data + ": " +
       (mine.points.front().material.empty() ? std::string("(no material column)")

@@ -73,10 +73,11 @@ std::string data_description(const FitRunOptions& opt, const Dataset& data,
     return opt.data + ": " + name + ", " + std::to_string(mine.points.size()) + " points at " +
            std::to_string(mine.temperatures().size()) + " temperatures (" +
            joined_values(mine.temperatures()) + " C)";
-  std::vector<double> labels;
-  for (const auto& x : g.groups) labels.push_back(x.label_C);
+  std::string labels;  // 4 significant digits: a mean of measured temperatures
+  for (const auto& x : g.groups)
+    labels += (labels.empty() ? "" : ", ") + format_significant(x.label_C, 4);
   return opt.data + ": " + name + ", " + std::to_string(mine.points.size()) + " points at " +
-         std::to_string(labels.size()) + " isotherms (mean " + joined_values(labels) + " C; " +
+         std::to_string(g.groups.size()) + " isotherms (mean " + labels + " C; " +
          std::to_string(mine.temperatures().size()) +
          " measured temperatures grouped within --temp-tolerance " +
          format_value(opt.fit.temp_tolerance_C) + " C)";
