@@ -690,12 +690,13 @@ io::MaterialFile to_material_file(const FitResult& r) {
 
 namespace {
 
-nlohmann::ordered_json errors_json(const ErrorSummary& e) {
+// `M`: "Gstar" (shear) or "Estar" (axial data), the key names of the modulus errors.
+nlohmann::ordered_json errors_json(const ErrorSummary& e, const std::string& M = "Gstar") {
   return {{"n", e.n},
-          {"Gstar_pct", e.Gstar_pct},
+          {M + "_pct", e.Gstar_pct},
           {"phase_pct", e.phase_pct},
           {"phase_deg", e.phase_deg},
-          {"max_Gstar_pct", e.max_Gstar_pct},
+          {"max_" + M + "_pct", e.max_Gstar_pct},
           {"max_phase_deg", e.max_phase_deg}};
 }
 
@@ -727,6 +728,7 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
   io::write_material_file((d / "material.toml").string(), to_material_file(r));
 
   using json = nlohmann::ordered_json;
+  const std::string M = r.modulus == "axial" ? "Estar" : "Gstar";  // key names of the modulus
   json j;
   j["material"] = r.material;
   j["source"] = r.source;
@@ -879,7 +881,7 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
                                    {"chi2", c.chi2},
                                    {"bic", c.bic},
                                    {"chosen", static_cast<int>(i) == sr.chosen},
-                                   {"errors", errors_json(c.errors)},
+                                   {"errors", errors_json(c.errors, M)},
                                    {"seconds", c.seconds}});
     }
     return sel;
@@ -890,13 +892,13 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
 
   json err;
   err["definition"] =
-      "seed 002: mean relative error of |G*| and of phase (%), and mean absolute phase error "
-      "(deg), "
-      "against the data at their own temperatures";
-  err["overall"] = errors_json(r.overall);
+      std::string("seed 002: mean relative error of ") + r.modulus_symbol() +
+      " and of phase (%), and mean absolute phase error (deg), against the data at their own "
+      "temperatures";
+  err["overall"] = errors_json(r.overall, M);
   err["per_temperature"] = json::array();
   for (const auto& t : r.per_temperature) {
-    json e = errors_json(t.errors);
+    json e = errors_json(t.errors, M);
     e["T_C"] = t.T_C;
     e["log10_aT"] = t.log10_aT;
     e["log10_bT"] = t.log10_bT;
@@ -910,7 +912,6 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
   j["notes"] = r.notes;
   io::write_file_atomic((d / "fit.json").string(), j.dump(2) + "\n");
 
-  const std::string M = r.modulus == "axial" ? "Estar" : "Gstar";
   std::ostringstream c;
   const bool merged = r.isotherms.merged();  // then a column T_iso_C, the isotherm's label
   c << "material,rep,T_C," << (merged ? "T_iso_C," : "")

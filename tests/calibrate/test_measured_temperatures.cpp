@@ -3,12 +3,15 @@
 // overlapping isotherms shifted jointly with the model, and |E*| for axial data.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "synthetic.hpp"
 #include "vedem/calibrate/fit_material.hpp"
 #include "vedem/calibrate/isotherm_grouping.hpp"
 #include "vedem/core/error.hpp"
+#include "vedem/io/atomic_file.hpp"
 
 using namespace vedem;
 using namespace vedem::calibrate;
@@ -122,4 +125,25 @@ TEST_CASE("fit_material: exact temperatures are unaffected by the tolerance", "[
   CHECK(ra.joint_shift_reason.empty());
   CHECK(ra.overall.Gstar_pct == rb.overall.Gstar_pct);
   CHECK(ra.master->log10_aT == rb.master->log10_aT);
+}
+
+TEST_CASE("write_fit_outputs for measured axial data: |E*| keys, isotherms and T_iso_C",
+          "[isotherms][fit_material]") {
+  FitOptions o;
+  o.shift = "wlf";
+  const FitResult r = fit_material(measured(), o);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "vedem_test_fit_measured";
+  std::filesystem::remove_all(dir);
+  write_fit_outputs(r, dir.string());
+  const auto j = nlohmann::json::parse(io::read_text_file((dir / "fit.json").string()));
+  CHECK(j["options"]["temp_tolerance_C"].get<double>() == 1.0);
+  CHECK(j["errors"]["overall"]["Estar_pct"].get<double>() == r.overall.Gstar_pct);
+  CHECK_FALSE(j["errors"]["overall"].contains("Gstar_pct"));
+  CHECK_THAT(j["errors"]["definition"].get<std::string>(), Contains("|E*|"));
+  REQUIRE(j["isotherms"]["groups"].size() == 3);
+  CHECK(j["shift"].contains("joint_with_model"));
+  const std::string csv = io::read_text_file((dir / "fit_points.csv").string());
+  CHECK(csv.rfind("material,rep,T_C,T_iso_C,freq_Hz", 0) == 0);
+  CHECK(j.dump().find("|G*|") == std::string::npos);
 }
