@@ -47,17 +47,19 @@ void run_diagnose_command(DiagnoseArgs& a, bool tref_given, bool noise_G_given,
   const double wall = seconds_since(t0);
   const auto& d = run.diagnosis;
   say("vedem diagnose: " + run.data_description);
-  say("  noise (" + d.noise.source + "): |G*| " +
+  say("  noise (" + d.noise.source + "): " + d.modulus_symbol + " " +
       format_significant(100 * std::expm1(d.noise.sigma_lnG), 3) + " %, phase " +
       format_significant(d.noise.sigma_phase_rad / kRadPerDeg, 3) + " deg");
-  say("  baseline " + d.baseline.model.describe() + ": " + d.baseline.quality.errors.text());
+  say("  baseline " + d.baseline.model.describe() + ": " +
+      d.baseline.quality.errors.text(d.modulus_symbol.c_str()));
   for (std::size_t i = 0; i < d.causes.size(); ++i) {
     const auto& c = d.causes[i];
     say("  cause " + std::to_string(i + 1) + ": " + c.id + " (BIC gain " +
         format_significant(c.score, 3) + "), where: " + c.where.text);
     if (!c.extension.empty()) say("    extension: " + c.extension);
   }
-  say("  extended " + d.extended.describe() + ": " + d.extended_quality.errors.text());
+  say("  extended " + d.extended.describe() + ": " +
+      d.extended_quality.errors.text(d.modulus_symbol.c_str()));
   for (const auto* dem : {&run.dem, &run.dem_uniaxial}) {
     if (!*dem) continue;
     const auto& m = **dem;

@@ -72,8 +72,8 @@ std::string CrossValidation::text() const {
     s += "; not held out:";
     for (double T : skipped_T_C) s += " " + format_significant(T, 3) + " C";
   }
-  return s + "); predicted |G*| " + format_significant(errors.Gstar_pct, 3) + " %, phase " +
-         format_significant(errors.phase_deg, 3) + " deg";
+  return s + "); predicted " + symbol + " " + format_significant(errors.Gstar_pct, 3) +
+         " %, phase " + format_significant(errors.phase_deg, 3) + " deg";
 }
 
 CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts,
@@ -83,6 +83,7 @@ CrossValidation leave_one_isotherm_out(const std::vector<DataPoint>& pts,
   const ExtendedModel& frame = frame_model ? *frame_model : model;
   const auto t0 = std::chrono::steady_clock::now();
   CrossValidation cv;
+  cv.symbol = modulus_symbol(pts);
   const std::size_t G = model.T_C.size();
   if (G < 2) {
     cv.reason = "one temperature";

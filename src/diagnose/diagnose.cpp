@@ -412,9 +412,10 @@ void report_remainder(const DiagnosisContext& cx, const Step& st, Diagnosis& D) 
                   " deg after the best vertical shifts";
         }
       c.evidence =
-          "the isotherms do not superpose: at equal |G*| their phase angles differ by up to " +
-          format_significant(ck.vgp->worst_rms_deg, 3) + " deg rms (van Gurp-Palmen, tolerance " +
-          format_significant(ck.vgp->tolerance_deg, 3) + " deg)" + after +
+          "the isotherms do not superpose: at equal " + modulus_symbol(*cx.points) +
+          " their phase angles differ by up to " + format_significant(ck.vgp->worst_rms_deg, 3) +
+          " deg rms (van Gurp-Palmen, tolerance " + format_significant(ck.vgp->tolerance_deg, 3) +
+          " deg)" + after +
           ", so neither time-temperature superposition nor vertical shift factors describe "
           "these data exactly (a thermorheologically complex material, or a "
           "temperature-dependent measurement effect); " +
@@ -561,6 +562,7 @@ Diagnosis diagnose(const calibrate::Dataset& data, const DiagnoseOptions& opt) {
       kinds.count(static_cast<int>(calibrate::ModulusKind::shear)) ? calibrate::ModulusKind::shear
                                                                    : calibrate::ModulusKind::axial;
   D.modulus = kinds.size() > 1 ? "shear+axial" : calibrate::modulus_kind_name(primary);
+  D.modulus_symbol = primary == calibrate::ModulusKind::shear ? "|G*|" : "|E*|";
 
   const std::vector<double> temps = mat.temperatures();
   const int flagged = select_points(mat, temps, D);
@@ -608,13 +610,14 @@ std::string Diagnosis::summary() const {
   std::ostringstream o;
   o << "material '" << material << "' (" << modulus << ", " << source << "), baseline "
     << model_name << "\n";
-  o << "  noise (" << noise.source << "): |G*| "
+  o << "  noise (" << noise.source << "): " << modulus_symbol << " "
     << format_significant(100 * std::expm1(noise.sigma_lnG), 3) << " %, phase "
     << format_significant(noise.sigma_phase_rad / kRadPerDeg, 3) << " deg; resolution floor "
     << format_significant(100 * noise.resolution_lnG, 3) << " %, "
     << format_significant(noise.resolution_phase_rad / kRadPerDeg, 3) << " deg\n";
-  o << "  baseline: " << baseline.model.describe() << "\n    " << baseline.quality.errors.text()
-    << "\n    " << baseline_residuals.text << "\n";
+  o << "  baseline: " << baseline.model.describe() << "\n    "
+    << baseline.quality.errors.text(modulus_symbol.c_str()) << "\n    " << baseline_residuals.text
+    << "\n";
   for (const auto& l : checks.lines) o << "  check: " << l << "\n";
   for (std::size_t i = 0; i < causes.size(); ++i) {
     const auto& c = causes[i];
@@ -636,8 +639,9 @@ std::string Diagnosis::summary() const {
       if (h.cv.done) o << "        " << h.cv.text() << "\n";
     }
   }
-  o << "  extended: " << extended.describe() << "\n    " << extended_quality.errors.text()
-    << "\n    " << extended_residuals.text << "\n";
+  o << "  extended: " << extended.describe() << "\n    "
+    << extended_quality.errors.text(modulus_symbol.c_str()) << "\n    " << extended_residuals.text
+    << "\n";
   o << "  BIC " << format_significant(baseline.quality.bic, 3) << " -> "
     << format_significant(extended_quality.bic, 3) << "; time " << format_significant(seconds, 3)
     << " s\n";

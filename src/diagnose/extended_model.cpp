@@ -158,6 +158,12 @@ double median_of(std::vector<double> v) {
 
 }  // namespace
 
+std::string modulus_symbol(const std::vector<DataPoint>& points) {
+  for (const auto& p : points)
+    if (p.kind == calibrate::ModulusKind::shear) return "|G*|";
+  return points.empty() ? "|G*|" : "|E*|";
+}
+
 std::pair<double, double> recorded_resolution(const std::vector<double>& modulus_Pa,
                                               const std::vector<double>& phase_deg) {
   // The double-precision evaluation of a law (sums of a few dozen complex terms, log, atan2).

@@ -266,12 +266,13 @@ std::optional<Hypothesis> test_tts_vertical_shift(const DiagnosisContext& cx, co
   h.evidence += "; after the vertical shifts: " + after.verdict;
   if (!(up || down) || !after.acceptable) {
     h.signature = false;
-    h.verdict =
-        std::string("rejected: the fitted factors ") +
-        (!(up || down) ? "do not change monotonically with temperature"
-                       : "leave the isotherms apart in phase at equal |G*| (van Gurp-Palmen rms " +
-                             format_significant(after.worst_rms_deg, 3) + " deg)") +
-        ", so they absorb another effect (BIC gain " + format_significant(h.delta_bic, 3) + ")";
+    h.verdict = std::string("rejected: the fitted factors ") +
+                (!(up || down) ? "do not change monotonically with temperature"
+                               : "leave the isotherms apart in phase at equal " +
+                                     modulus_symbol(*cx.points) + " (van Gurp-Palmen rms " +
+                                     format_significant(after.worst_rms_deg, 3) + " deg)") +
+                ", so they absorb another effect (BIC gain " + format_significant(h.delta_bic, 3) +
+                ")";
   }
   return h;
 }

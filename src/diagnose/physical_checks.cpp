@@ -207,7 +207,10 @@ void check_storage_and_booij_thoone(PhysicalChecks& c,
     c.lines.push_back(std::to_string(flagged) +
                       " point(s) with phase > 90 deg in the file (left out of the fits): "
                       "the measured torque is dominated by inertia there");
-  c.lines.push_back("Booij-Thoone (phase vs 90 deg x slope of log|G*|): rms deviation " +
+  bool has_shear = false;  // the modulus named: |G*| with shear sweeps, |E*| for axial only
+  for (const auto& kv : sw) has_shear = has_shear || kv.first.first == shear;
+  c.lines.push_back(std::string("Booij-Thoone (phase vs 90 deg x slope of log") +
+                    (has_shear || sw.empty() ? "|G*|" : "|E*|") + "): rms deviation " +
                     format_significant(c.booij_thoone_rms_deg, 3) +
                     " deg over all sweeps (first-order Kramers-Kronig; a few degrees is normal)");
 }

@@ -74,6 +74,7 @@ ResidualAnalysis analyse_residuals(const std::vector<DataPoint>& pts, const Exte
                                    const NoiseModel& nz, const ResidualOptions& opt) {
   opt.validate();
   ResidualAnalysis a;
+  a.symbol = modulus_symbol(pts);
   a.n = static_cast<int>(pts.size());
   a.k = m.parameter_count();
   const double sG = nz.sigma_lnG > 0 ? nz.sigma_lnG : 1.0,
@@ -158,11 +159,11 @@ ResidualAnalysis analyse_residuals(const std::vector<DataPoint>& pts, const Exte
   for (const auto& [T, v] : byT)
     a.temperature_bands.push_back(make_band("T_C", T, T, v, nz, opt.z_critical));
 
-  a.text = "chi2 |G*| " + format_significant(a.chi2_G, 3) + ", phase " +
+  a.text = "chi2 " + a.symbol + " " + format_significant(a.chi2_G, 3) + ", phase " +
            format_significant(a.chi2_phase, 3) + " for " + format_significant(a.expected, 3) +
            " +- " + format_significant(a.allowance, 3) +
            " expected from the noise; runs of one sign z = " + format_significant(a.runs_z_G, 3) +
-           " (|G*|), " + format_significant(a.runs_z_phase, 3) + " (phase): " +
+           " (" + a.symbol + "), " + format_significant(a.runs_z_phase, 3) + " (phase): " +
            (a.within_noise ? "within the noise"
                            : std::string(a.size_beyond_noise ? "misfit beyond the noise" : "") +
                                  (a.size_beyond_noise && a.structured ? ", " : "") +
@@ -185,14 +186,14 @@ std::string ResidualAnalysis::where() const {
     }
     s += (s.empty() ? "" : "; ") + std::string("aT f ") +
          format_significant(frequency_bands[i].lo, 3) + "-" +
-         format_significant(frequency_bands[j - 1].hi, 3) +
-         " Hz (mean model-minus-data up to |G*| " + format_significant(mg, 3) + " %, phase " +
-         format_significant(mp, 3) + " deg)";
+         format_significant(frequency_bands[j - 1].hi, 3) + " Hz (mean model-minus-data up to " +
+         symbol + " " + format_significant(mg, 3) + " %, phase " + format_significant(mp, 3) +
+         " deg)";
     i = j - 1;
   }
   for (const auto& b : temperature_bands)
     if (b.significant)
-      s += (s.empty() ? "" : "; ") + format_significant(b.lo, 3) + " C (|G*| " +
+      s += (s.empty() ? "" : "; ") + format_significant(b.lo, 3) + " C (" + symbol + " " +
            format_significant(b.mean_dG_pct, 3) + " %, phase " +
            format_significant(b.mean_dphase_deg, 3) + " deg)";
   return s.empty() ? "nowhere significant" : s;

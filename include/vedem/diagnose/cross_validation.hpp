@@ -49,6 +49,7 @@ struct CrossValidation {
   int n = 0;
   double chi2 = 0.0;
   calibrate::ErrorSummary errors;  // over every held-out point
+  std::string symbol = "|G*|";     // of the modulus: "|E*|" for axial rows only
   double seconds = 0.0;
   std::string text() const;  // one line
 };

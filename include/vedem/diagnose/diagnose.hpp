@@ -131,6 +131,8 @@ struct TemperatureErrorPair {
 
 struct Diagnosis {
   std::string material, source, modulus, model_name;
+  // "|G*|" when shear rows are present (they are primary), "|E*|" for axial-only data
+  std::string modulus_symbol = "|G*|";
   NoiseModel noise;
   calibrate::ReplicateReport replicates;
   PhysicalChecks checks;

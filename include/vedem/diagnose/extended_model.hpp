@@ -21,7 +21,6 @@
 #include <complex>
 #include <map>
 #include <optional>
-#include <string>
 #include <utility>
 #include <vector>
 
@@ -59,6 +58,10 @@ struct NoiseModel {
   double resolution_phase_rad = 0.0;  // [rad]
   std::string resolution_source;
 };
+
+// The modulus symbol of a point set: "|G*|" when it has a shear row (shear rows are primary),
+// "|E*|" for axial rows only.
+std::string modulus_symbol(const std::vector<DataPoint>& points);
 
 // The resolution floor of measured values (NoiseModel::resolution_*): {ln|X*| [-], phase [rad]}.
 std::pair<double, double> recorded_resolution(const std::vector<double>& modulus_Pa,

@@ -57,7 +57,8 @@ struct ResidualAnalysis {
   bool size_beyond_noise = false, structured = false;
   bool within_noise = true;  // neither
   std::vector<Band> frequency_bands, temperature_bands;
-  std::string text;  // two or three lines
+  std::string symbol = "|G*|";  // of the modulus: "|E*|" for axial rows only
+  std::string text;             // two or three lines
   // The significant bands as {"reduced_freq_Hz": [[lo, hi], ...], "T_C": [...]} text.
   std::string where() const;
 };

@@ -684,8 +684,8 @@ json summary_results(const json& j, const std::string& details) {
 
 // ---- report.md
 
-std::string errors_line(const calibrate::ErrorSummary& e) {
-  return "|G*| " + format_significant(e.Gstar_pct, 3) + " %, phase " +
+std::string errors_line(const calibrate::ErrorSummary& e, const std::string& symbol) {
+  return symbol + " " + format_significant(e.Gstar_pct, 3) + " %, phase " +
          format_significant(e.phase_pct, 3) + " % (" + format_significant(e.phase_deg, 3) + " deg)";
 }
 
@@ -714,8 +714,9 @@ void report_causes(const Diagnosis& d, std::ostringstream& o) {
     o << "   - where: " << c.where.text << "\n";
     if (!c.extension.empty()) o << "   - remedy: " << c.extension << "\n";
     if (c.id != "none" && c.id != "unexplained")
-      o << "   - error " << errors_line(c.errors_before) << " -> " << errors_line(c.errors_after)
-        << "; BIC gain " << format_significant(c.score, 3) << "\n";
+      o << "   - error " << errors_line(c.errors_before, d.modulus_symbol) << " -> "
+        << errors_line(c.errors_after, d.modulus_symbol) << "; BIC gain "
+        << format_significant(c.score, 3) << "\n";
     if (c.cv_done)
       o << "   - held-out temperatures (each predicted by the law fitted to the others): chi2 "
         << format_significant(c.cv_before, 4) << " -> " << format_significant(c.cv_after, 4)
@@ -731,8 +732,8 @@ void report_gain(const Diagnosis& d, std::ostringstream& o) {
   o << "\n## Gain\n\n| | baseline | extended |\n|---|---|---|\n";
   o << "| law | " << d.baseline.model.describe() << " | " << d.extended.describe() << " |\n";
   o << "| parameters | " << bq.k << " | " << eq.k << " |\n";
-  o << "| mean error of abs(G*) (%) | " << f3(bq.errors.Gstar_pct) << " | "
-    << f3(eq.errors.Gstar_pct) << " |\n";
+  o << "| mean error of abs(" << d.modulus_symbol.substr(1, 2) << ") (%) | "
+    << f3(bq.errors.Gstar_pct) << " | " << f3(eq.errors.Gstar_pct) << " |\n";
   o << "| mean error of phase (%) | " << f3(bq.errors.phase_pct) << " | " << f3(eq.errors.phase_pct)
     << " |\n";
   o << "| mean error of phase (deg) | " << f3(bq.errors.phase_deg) << " | "
@@ -740,7 +741,8 @@ void report_gain(const Diagnosis& d, std::ostringstream& o) {
   o << "| BIC | " << f3(bq.bic) << " | " << f3(eq.bic) << " |\n";
   o << "| residuals | " << (d.baseline_residuals.within_noise ? "within noise" : "beyond noise")
     << " | " << (d.extended_residuals.within_noise ? "within noise" : "beyond noise") << " |\n\n";
-  o << "Per temperature (mean |G*| error %, phase error deg, baseline -> extended):\n\n";
+  o << "Per temperature (mean " << d.modulus_symbol
+    << " error %, phase error deg, baseline -> extended):\n\n";
   for (const auto& t : d.per_temperature)
     o << "- " << f3(t.T_C) << " C: " << f3(t.before.Gstar_pct) << " % / " << f3(t.before.phase_deg)
       << " deg -> " << f3(t.after.Gstar_pct) << " % / " << f3(t.after.phase_deg) << " deg\n";
@@ -753,8 +755,9 @@ std::string report_md(const DiagnoseRun& run) {
     << " against a " << d.model_name << " law\n\n";
   o << "Data: " << run.data_description << ".\n\n";
   o << "Measurement noise (" << d.noise.source
-    << "): " << format_significant(100 * std::expm1(d.noise.sigma_lnG), 3) << " % in |G*|, "
-    << format_significant(d.noise.sigma_phase_rad / kRadPerDeg, 3) << " deg in phase; "
+    << "): " << format_significant(100 * std::expm1(d.noise.sigma_lnG), 3) << " % in "
+    << d.modulus_symbol << ", " << format_significant(d.noise.sigma_phase_rad / kRadPerDeg, 3)
+    << " deg in phase; "
     << "resolution floor " << format_significant(100 * d.noise.resolution_lnG, 3) << " % and "
     << format_significant(d.noise.resolution_phase_rad / kRadPerDeg, 3) << " deg ("
     << d.noise.resolution_source << "; smaller residuals have no sign).\n\n";
@@ -763,7 +766,8 @@ std::string report_md(const DiagnoseRun& run) {
   o << "\n## Checks that need no model\n\n";
   for (const auto& l : d.checks.lines) o << "- " << l << "\n";
   report_gain(d, o);
-  o << "\nErrors are seed 002's: mean relative error of |G*| and of the phase angle, and the mean "
+  o << "\nErrors are seed 002's: mean relative error of " << d.modulus_symbol
+    << " and of the phase angle, and the mean "
        "phase error "
        "in degrees, against every measured point at its own temperature. The causes are ranked by "
        "the "
@@ -953,13 +957,15 @@ PlotRequest budget_plot(const DemDiagnosis& dm, const std::string& title) {
   return r;
 }
 
-// The master curves and Black diagram: data (shear rows, |G*| / bT) against both laws.
-std::vector<PlotRequest> law_plots(const std::string& title) {
+// The master curves and Black diagram: data (the primary rows, |G*| / bT for shear or |E*| / bT
+// for axial-only data) against both laws.
+std::vector<PlotRequest> law_plots(const std::string& title, const std::string& symbol) {
   const auto& P = points_columns();
   const auto& C = curves_columns();
   auto p = [&](const char* name) { return P.number(name); };
   auto c = [&](const char* name) { return C.number(name); };
-  const std::string shear = "(strcol(" + p("kind") + ") eq 'shear' ? ";
+  const std::string primary = symbol == "|E*|" ? "axial" : "shear";
+  const std::string shear = "(strcol(" + p("kind") + ") eq '" + primary + "' ? ";
   const std::string modulus = "$" + p("modulus_Pa") + "/$" + p("bT");
   const std::string laws_tail = " lc palette title 'data', 'curves.csv' every ::1 using ";
   auto laws = [&](const std::string& base, const std::string& ext) {
@@ -976,8 +982,8 @@ std::vector<PlotRequest> law_plots(const std::string& title) {
       {"diagnose_Gstar.png",
        "set title " + gnuplot_quote(title) +
            " noenhanced\nset logscale xy\nset format x '10^{%T}'\nset format y '10^{%T}'\n"
-           "set xlabel 'reduced frequency a_T f (Hz), extended shifts'\nset ylabel '|G*| / b_T "
-           "(Pa)'\nset cblabel 'T (C)'\nplot 'points.csv' every ::1 using " +
+           "set xlabel 'reduced frequency a_T f (Hz), extended shifts'\nset ylabel '" +
+           symbol + " / b_T (Pa)'\nset cblabel 'T (C)'\nplot 'points.csv' every ::1 using " +
            p("reduced_freq_Hz") + ":" + shear + modulus + " : 1/0):" + p("T_C") +
            " with points pt 7 ps 0.6" +
            laws(fr + ":" + c("baseline_Gstar_Pa"), fr + ":" + c("extended_Gstar_Pa"))});
@@ -990,21 +996,22 @@ std::vector<PlotRequest> law_plots(const std::string& title) {
            p("reduced_freq_Hz") + ":" + shear + "$" + p("phase_deg") + " : 1/0):" + p("T_C") +
            " with points pt 7 ps 0.6" +
            laws(fr + ":" + c("baseline_phase_deg"), fr + ":" + c("extended_phase_deg"))});
-  plots.push_back(
-      {"diagnose_black.png",
-       "set title " + gnuplot_quote("Black diagram: " + title) +
-           " noenhanced\nset logscale x\nset format x '10^{%T}'\nset xlabel '|G*| / b_T (Pa)'\n"
-           "set ylabel 'phase angle (deg)'\nset cblabel 'T (C)'\nset key bottom left\n"
-           "plot 'points.csv' every ::1 using " +
-           shear + modulus + " : 1/0):" + p("phase_deg") + ":" + p("T_C") +
-           " with points pt 7 ps 0.6" +
-           laws(c("baseline_Gstar_Pa") + ":" + c("baseline_phase_deg"),
-                c("extended_Gstar_Pa") + ":" + c("extended_phase_deg"))});
+  plots.push_back({"diagnose_black.png",
+                   "set title " + gnuplot_quote("Black diagram: " + title) +
+                       " noenhanced\nset logscale x\nset format x '10^{%T}'\nset xlabel '" +
+                       symbol +
+                       " / b_T (Pa)'\nset ylabel 'phase angle (deg)'\nset cblabel 'T (C)'\nset key "
+                       "bottom left\n"
+                       "plot 'points.csv' every ::1 using " +
+                       shear + modulus + " : 1/0):" + p("phase_deg") + ":" + p("T_C") +
+                       " with points pt 7 ps 0.6" +
+                       laws(c("baseline_Gstar_Pa") + ":" + c("baseline_phase_deg"),
+                            c("extended_Gstar_Pa") + ":" + c("extended_phase_deg"))});
   return plots;
 }
 
 // The residuals of both laws by reduced frequency (each law's own shifts) and by temperature.
-std::vector<PlotRequest> residual_plots(const std::string& title) {
+std::vector<PlotRequest> residual_plots(const std::string& title, const std::string& symbol) {
   const auto& P = points_columns();
   auto p = [&](const char* name) { return P.number(name); };
   // One panel: baseline residuals at x_base, extended ones at x_ext, for the two columns.
@@ -1023,15 +1030,15 @@ std::vector<PlotRequest> residual_plots(const std::string& title) {
       {"residuals_frequency.png",
        "set title " + gnuplot_quote("residuals (model - data): " + title) +
            " noenhanced\nset multiplot layout 2,1\nset logscale x\nset format x '10^{%T}'\n"
-           "set ylabel '|G*| (%)'\n" +
-           panel(fb, fe, "baseline_dGstar_pct", "extended_dGstar_pct") +
+           "set ylabel '" +
+           symbol + " (%)'\n" + panel(fb, fe, "baseline_dGstar_pct", "extended_dGstar_pct") +
            "set xlabel 'reduced frequency a_T f (Hz), each law''s shifts'\nset ylabel 'phase "
            "(deg)'\nunset title\n" +
            panel(fb, fe, "baseline_dphase_deg", "extended_dphase_deg") + "unset multiplot"});
   plots.push_back(
       {"residuals_temperature.png",
        "set title " + gnuplot_quote("residuals (model - data) by temperature: " + title) +
-           " noenhanced\nset multiplot layout 2,1\nset ylabel '|G*| (%)'\n" +
+           " noenhanced\nset multiplot layout 2,1\nset ylabel '" + symbol + " (%)'\n" +
            panel(tb, te, "baseline_dGstar_pct", "extended_dGstar_pct") +
            "set xlabel 'T (C)'\nset ylabel 'phase (deg)'\nunset title\n" +
            panel(tb, te, "baseline_dphase_deg", "extended_dphase_deg") + "unset multiplot"});
@@ -1044,8 +1051,8 @@ void draw_diagnose_plots(const std::string& dir, DiagnoseRun& run) {
   const std::string title = (d.material.empty() ? std::string("material") : d.material) + ": " +
                             d.model_name + " baseline vs extended (" +
                             (d.causes.empty() ? "" : d.causes.front().id) + ")";
-  std::vector<PlotRequest> plots = law_plots(title);
-  for (auto& r : residual_plots(title)) plots.push_back(std::move(r));
+  std::vector<PlotRequest> plots = law_plots(title, d.modulus_symbol);
+  for (auto& r : residual_plots(title, d.modulus_symbol)) plots.push_back(std::move(r));
   if (run.dem) plots.push_back(budget_plot(*run.dem, title));
   if (run.dem_uniaxial) plots.push_back(budget_plot(*run.dem_uniaxial, title));
   const PlotOutcome po = draw_plots(dir, "diagnose_plots.gp", plots);
