@@ -42,6 +42,9 @@ void register_bench(CLI::App& app) {
                 "A small subset on a 500-particle specimen (under 2 minutes)");
   sub->add_option("--out", opt->out_dir, "Output directory (created if missing)")
       ->default_str("out/bench");
+  sub->add_flag("--overwrite", opt->overwrite,
+                "Replace a previous vedem run in --out: removes only the files its summary.json "
+                "lists (a directory holding one, or a bench.json, is refused without it)");
   sub->add_option("--sections", opt->sections,
                   "Only these sections: frequency, solvers, cvode, explicit, creep, sweep, "
                   "cvode_sweep, scaling")

@@ -49,7 +49,10 @@
 // Every measurement records the 1-minute load average (getloadavg) beside it: timings taken while
 // other jobs run are not reference timings. Output: DIR/bench.json (machine: CPU, cores, memory,
 // BLAS, OS; version; options; each section; status "running" / "complete"), rewritten atomically
-// after each section so a killed run keeps the finished ones; a table on the progress callback.
+// after each section so a killed run keeps the finished ones, and DIR/summary.json (listing
+// bench.json) at the end; a table on the progress callback. The directory follows
+// run/output_dir.hpp: a previous run (summary.json, or a bench.json alone) is refused unless
+// overwrite (--overwrite), and a bench that fails (throws) removes what it wrote.
 #pragma once
 
 #include <functional>
@@ -62,6 +65,9 @@ namespace vedem {
 struct BenchOptions {
   bool quick = false;
   std::string out_dir;
+  // Replace a previous run in out_dir (run/output_dir.hpp); without it a directory holding one
+  // (summary.json, or a bench.json) is refused.
+  bool overwrite = false;
   // Sections to run (names above); empty: all of the mode.
   std::vector<std::string> sections;
   // Particle counts of the scaling section (empty: 500, 3642, 15000, 60000; quick: 500, 3642).

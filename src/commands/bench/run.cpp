@@ -1,13 +1,19 @@
 // run_bench: `vedem bench` as a library function (commands/bench.hpp): the bench specimen and
-// system, then each section in turn, bench.json rewritten after each.
+// system, then each section in turn, bench.json rewritten after each; at the end summary.json
+// (listing bench.json). The output directory follows run/output_dir.hpp: a previous run is refused
+// without --overwrite, and a bench that fails leaves nothing new.
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 #include "commands/bench/context.hpp"
+#include "vedem/core/error.hpp"
 #include "vedem/core/timing.hpp"
 #include "vedem/core/version.hpp"
 #include "vedem/run/option_error.hpp"
+#include "vedem/run/output_dir.hpp"
+#include "vedem/run/run_summary.hpp"
 #include "vedem/run/work_queue.hpp"
 
 namespace vedem {
@@ -18,6 +24,19 @@ const std::vector<std::string> kSections{"frequency", "solvers", "cvode",       
                                          "creep",     "sweep",   "cvode_sweep", "scaling"};
 const std::set<std::string> kQuickSections{"frequency", "solvers", "cvode",
                                            "explicit",  "creep",   "scaling"};
+
+// A bench.json without a vedem summary.json beside it (a bench that was killed, or one from before
+// bench wrote summary.json) is a previous run as well: refused in OutputDir's words unless
+// --overwrite. Read-only, so every MPI rank checks it and all stop together.
+void refuse_previous_bench(const BenchOptions& o) {
+  const std::filesystem::path json = std::filesystem::path(o.out_dir) / "bench.json";
+  std::error_code ec;
+  if (o.overwrite || holds_vedem_run(o.out_dir) || !std::filesystem::exists(json, ec)) return;
+  throw Error("--out = \"" + o.out_dir + "\" holds the outputs of a previous vedem run (" +
+              json.string() +
+              "); vedem bench does not mix or delete them: rerun with --overwrite to replace it, "
+              "or choose another --out");
+}
 
 }  // namespace
 
@@ -45,7 +64,11 @@ void BenchOptions::validate() const {
 BenchRun run_bench(const BenchOptions& options) {
   options.validate();
   const bool root = process_world().rank == 0;
-  if (root) std::filesystem::create_directories(options.out_dir);
+  refuse_previous_bench(options);
+  // complete or absent: a failure (an exception out of a section) removes what this run wrote
+  std::optional<OutputDir> out;
+  if (root)
+    out.emplace(options.out_dir, "vedem bench", OutputDirPolicy{options.overwrite, false, false});
   const auto t0 = bench::Clock::now();
   BenchRun run;
   bench::json& rep = run.report;
@@ -124,6 +147,15 @@ BenchRun run_bench(const BenchOptions& options) {
   rep["ranks"] = process_world().size;
   rep["status"] = "complete";
   c.save();
+  if (root) {
+    nlohmann::ordered_json inputs = {{"quick", options.quick},
+                                     {"sections", options.sections},
+                                     {"specimen_particles", c.particles}};
+    nlohmann::ordered_json results = {{"status", "complete"}, {"ranks", process_world().size}};
+    write_run_summary(options.out_dir, "bench", inputs, results, run.wall_s,
+                      {(std::filesystem::path(options.out_dir) / "bench.json").string()});
+    out->commit();
+  }
   return run;
 }
 
