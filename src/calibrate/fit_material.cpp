@@ -719,14 +719,11 @@ nlohmann::ordered_json shift_fit_json(const ShiftFit& f) {
 
 }  // namespace
 
-void write_fit_outputs(const FitResult& r, const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw Error("cannot create output directory " + dir + ": " + ec.message());
-  const std::filesystem::path d(dir);
+namespace {
 
-  io::write_material_file((d / "material.toml").string(), to_material_file(r));
-
+// fit.json: the options, isotherms, model, shifts, checks, replicates, model-size choice, errors,
+// timings and notes of a fit.
+nlohmann::ordered_json fit_report_json(const FitResult& r) {
   using json = nlohmann::ordered_json;
   const std::string M = r.modulus == "axial" ? "Estar" : "Gstar";  // key names of the modulus
   json j;
@@ -910,8 +907,12 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
                     {"model_fit", r.timings.model_fit_s},
                     {"total", r.timings.total_s}};
   j["notes"] = r.notes;
-  io::write_file_atomic((d / "fit.json").string(), j.dump(2) + "\n");
+  return j;
+}
 
+// fit_points.csv: every point with its shifts, reduced frequency, data and fitted values.
+std::string fit_points_csv(const FitResult& r) {
+  const std::string M = r.modulus == "axial" ? "Estar" : "Gstar";  // key names of the modulus
   std::ostringstream c;
   const bool merged = r.isotherms.merged();  // then a column T_iso_C, the isotherm's label
   c << "material,rep,T_C," << (merged ? "T_iso_C," : "")
@@ -927,7 +928,21 @@ void write_fit_outputs(const FitResult& r, const std::string& dir) {
       << io::csv_number(p.phase_fit_deg) << "," << (p.used ? 1 : 0) << "," << io::csv_field(p.note)
       << "," << p.line << "\n";
   }
-  io::write_file_atomic((d / "fit_points.csv").string(), c.str());
+  return c.str();
+}
+
+}  // namespace
+
+void write_fit_outputs(const FitResult& r, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("cannot create output directory " + dir + ": " + ec.message());
+  const std::filesystem::path d(dir);
+
+  io::write_material_file((d / "material.toml").string(), to_material_file(r));
+
+  io::write_file_atomic((d / "fit.json").string(), fit_report_json(r).dump(2) + "\n");
+  io::write_file_atomic((d / "fit_points.csv").string(), fit_points_csv(r));
 }
 
 }  // namespace vedem::calibrate
