@@ -19,6 +19,7 @@
 #include <string>
 
 #include "program.hpp"
+#include "scratch_files.hpp"
 #include "vedem/commands/diagnose.hpp"
 #include "vedem/commands/fit.hpp"
 #include "vedem/commands/simulate.hpp"
@@ -37,18 +38,8 @@ using namespace vedem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("vedem_outdirs_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  io::write_file_atomic(p.string(), text);
-}
+using testing::fresh_dir;
+using testing::write;
 
 std::string read(const fs::path& p) { return io::read_text_file(p.string()); }
 

@@ -13,6 +13,7 @@
 #include <set>
 #include <string>
 
+#include "scratch_files.hpp"
 #include "vedem/commands/simulate.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/io/atomic_file.hpp"
@@ -27,18 +28,8 @@ using namespace vedem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("vedem_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  io::write_file_atomic(p.string(), text);
-}
+using testing::fresh_dir;
+using testing::write;
 
 json summary(const fs::path& out) {
   return json::parse(io::read_text_file((out / "summary.json").string()));
