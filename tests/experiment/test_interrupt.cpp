@@ -44,9 +44,8 @@ TEST_CASE(
   pol.progress_every_s = 0.2;
   pol.save = [&](const TestCheckpoint& c) { saved.push_back(c); };
   CHECK_THROWS_AS(frequency_point_time(sys, f, dyn, verlet, pol), TestStopped);
-  // Without the interrupt this call would run for hours; 10 s leaves ample room for a loaded
-  // machine.
-  CHECK(elapsed() < 10.0);
+  // Without the interrupt this call would run for hours; that it stopped inside the first advance
+  // is shown by the checkpoint below (no wall-time bound is asserted).
   // The stop came inside the first advance: one unscheduled checkpoint before the first sample,
   // with the state there (no sample read yet).
   REQUIRE(saved.size() == 1);

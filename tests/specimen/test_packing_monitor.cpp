@@ -46,22 +46,20 @@ TEST_CASE("packing monitor: a stop ends a large packing promptly with PackingSto
   };
   int calls = 0;
   double stop_asked_s = -1.0;
+  int calls_after_stop = 0;
   const PackingMonitor monitor = [&](const PackingProgress&) {
     ++calls;
+    if (stop_asked_s >= 0.0) ++calls_after_stop;
     if (since() < 0.3) return false;
     if (stop_asked_s < 0.0) stop_asked_s = since();
     return true;
   };
   CHECK_THROWS_AS(make_laguerre_packing(o, nullptr, monitor), PackingStopped);
-  const double ended_s = since();
   CHECK(calls >= 2);
   REQUIRE(stop_asked_s >= 0.3);
-  // The monitor runs at most every 0.2 s and the packing throws as soon as it returns true, so
-  // the packing ends right after the stop was asked; 3 s is 15x the poll interval (one FIRE step
-  // of 20,000 spheres takes milliseconds).
-  CHECK(ended_s - stop_asked_s < 3.0);
-  // The first call that saw 0.3 s came at most one poll interval (0.2 s) after it, plus one step.
-  CHECK(stop_asked_s < 0.3 + 3.0);
+  // The packing throws at the first true answer: the monitor is never asked again (no wall-time
+  // bound is asserted; times belong in the bench).
+  CHECK(calls_after_stop == 0);
   // The message says where it stopped.
   try {
     make_laguerre_packing(o, nullptr, [](const PackingProgress&) { return true; });
