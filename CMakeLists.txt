@@ -95,7 +95,7 @@ vedem_module(io         DEPS vedem_rheology tomlplusplus::tomlplusplus nlohmann_
 vedem_module(calibrate  DEPS vedem_io Eigen3::Eigen NLopt::nlopt)
 vedem_module(diagnose   DEPS vedem_calibrate vedem_experiment)
 # scenario: reading, validating and building scenario files (specimen, plates, bond laws).
-vedem_module(scenario   DEPS vedem_io vedem_system)
+vedem_module(scenario   DEPS vedem_io vedem_experiment)
 # run: the machinery every command shares (work queue over threads and MPI ranks, checkpoints,
 # summaries, plots, the assembled-system report).
 vedem_module(run        DEPS vedem_scenario vedem_experiment)

@@ -45,9 +45,10 @@ void register_bench(CLI::App& app) {
   sub->add_flag("--overwrite", opt->overwrite,
                 "Replace a previous vedem run in --out: removes only the files its summary.json "
                 "lists (a directory holding one, or a bench.json, is refused without it)");
-  sub->add_option("--sections", opt->sections,
-                  "Only these sections: frequency, solvers, cvode, explicit, creep, sweep, "
-                  "cvode_sweep, scaling")
+  sub->add_option(
+         "--sections", opt->sections,
+         "Only these sections: frequency, solvers, cvode, explicit, creep, peer, accuracy, sweep, "
+         "cvode_sweep, scaling")
       ->delimiter(',');
   sub->add_option("--scaling-particles", opt->scaling_particles,
                   "Particle counts of the scaling section")

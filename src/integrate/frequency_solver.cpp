@@ -30,6 +30,11 @@ void FrequencySolverOptions::validate() const {
   if (restart < 1) throw Error("restart = " + std::to_string(restart) + " must be at least 1");
 }
 
+void FrequencySolver::set_inertia_scale(double scale) {
+  require_positive_finite("FrequencySolver inertia scale", scale);
+  inertia_scale_ = scale;
+}
+
 struct FrequencySolver::Impl {
   SpMat K;                // A(w), full pattern (both triangles)
   std::vector<double> P;  // P(w) on K's pattern
@@ -189,7 +194,7 @@ void FrequencySolver::assemble(double omega) {
       }
   }
   if (inertia_) {
-    const double w2 = omega * omega;
+    const double w2 = omega * omega * inertia_scale_;
     for (const auto& [s, m] : impl_->mass) {
       kv[s] -= w2 * m;
       pv[s] += w2 * m;

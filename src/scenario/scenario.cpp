@@ -620,17 +620,46 @@ PlatesSpec read_plates(const Reader& r, const Table& t) {
   return p;
 }
 
+// A number satisfying `ok` (described by `rule`), or the string "auto" (then `is_auto` is set and
+// `fallback` returned).
+template <class Pred>
+double number_or_auto(const Reader& r, const Table& t, const std::string& key, double fallback,
+                      Pred ok, const std::string& rule, bool& is_auto) {
+  const toml::node* n = t.node->get(key);
+  is_auto = false;
+  if (n && n->is_string()) {
+    if (*n->value<std::string>() != "auto")
+      r.fail(t, key, key + " = " + Reader::show(*n) + " must be \"auto\" or a number " + rule);
+    is_auto = true;
+    return fallback;
+  }
+  return r.number(t, key, fallback, ok, rule);
+}
+
+}  // namespace
+
+AccuracyTarget IntegratorSpec::accuracy(bool history) const {
+  AccuracyTarget a;
+  if (!history) a.phase_deg = accuracy_deg;
+  a.rel = accuracy_rel;
+  return a;
+}
+
+namespace {
+
 IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& test) {
   IntegratorSpec s;
   // Creep and relaxation start with a step load that leaves the lightly damped inertial modes
   // ringing; BDF above order 2 is unstable for them (docs/DESIGN.md section 2; measured: order 5
   // takes steps of 4e-8 s after the ramp, order 2 finishes the 1e4 s creep case in ~2000 steps).
-  if (test.kind == TestKind::creep || test.kind == TestKind::relaxation) s.max_order = 2;
+  const bool history = test.kind == TestKind::creep || test.kind == TestKind::relaxation;
+  if (history) s.max_order = 2;
   if (!t.node) return s;
   const std::string kind =
       r.choice(t, "kind", {"cvode", "explicit", "frequency"}, false, "the integrator");
-  const std::vector<std::string> known{"kind",          "rtol",      "inertia", "mass_scale",
-                                       "linear_solver", "max_order", "safety"};
+  const std::vector<std::string> known{"kind",       "rtol",          "inertia",
+                                       "mass_scale", "linear_solver", "max_order",
+                                       "safety",     "accuracy_deg",  "accuracy_rel"};
   std::vector<std::string> used{"kind", "inertia", "mass_scale"};
   if (kind == "cvode") {
     s.kind = IntegratorKind::cvode;
@@ -641,11 +670,45 @@ IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& 
   } else {
     s.kind = IntegratorKind::frequency;
   }
-  r.check_keys(t, known, used, "kind = \"" + kind + "\"");
-  s.rtol = r.number(
-      t, "rtol", s.rtol, [](double x) { return x > 0.0 && x <= 1e-2; }, "in (0, 1e-2]");
+  // The "auto" values and the accuracy they are chosen for (read first: they decide which keys
+  // are in use).
+  s.rtol = number_or_auto(
+      r, t, "rtol", s.rtol, [](double x) { return x > 0.0 && x <= 1e-2; }, "in (0, 1e-2]",
+      s.rtol_auto);
+  s.mass_scale = number_or_auto(
+      r, t, "mass_scale", s.mass_scale, [](double x) { return x > 0.0 && std::isfinite(x); },
+      "that is positive and finite", s.mass_scale_auto);
+  const bool any_auto = (kind == "cvode" && s.rtol_auto) || s.mass_scale_auto;
+  if (any_auto) {
+    used.push_back("accuracy_rel");
+    if (!history) used.push_back("accuracy_deg");
+  }
+  std::string why_unused = "kind = \"" + kind + "\"";
+  if (!any_auto && (t.node->get("accuracy_deg") || t.node->get("accuracy_rel")))
+    why_unused +=
+        " without rtol = \"auto\" or mass_scale = \"auto\" (the accuracy is what an "
+        "\"auto\" value is chosen for)";
+  else if (history && t.node->get("accuracy_deg"))
+    why_unused += " and [test] kind = \"" + std::string(test_kind_name(test.kind)) +
+                  "\" (a history has no phase; its target is accuracy_rel)";
+  r.check_keys(t, known, used, why_unused);
+  if (s.mass_scale_auto && kind != "explicit")
+    r.fail(t, "mass_scale",
+           "mass_scale = \"auto\" (density scaling, chosen for the accuracy target) needs kind = "
+           "\"explicit\", not kind = \"" +
+               kind + "\" (an implicit or frequency-domain solve gains nothing from it)");
+  s.accuracy_deg = r.number(
+      t, "accuracy_deg", s.accuracy_deg, [](double x) { return x > 0.0 && x <= 10.0; },
+      "a phase error in (0, 10] deg");
+  if (history) s.accuracy_rel = 1e-3;
+  const auto rel = r.number(t, "accuracy_rel");
+  if (rel) {
+    if (!(*rel > 0.0 && *rel <= 0.1))
+      r.fail(t, "accuracy_rel",
+             "accuracy_rel = " + format_value(*rel) + " must be a relative error in (0, 0.1]");
+    s.accuracy_rel = *rel;
+  }
   s.inertia = r.boolean(t, "inertia", s.inertia);
-  s.mass_scale = r.positive(t, "mass_scale", s.mass_scale);
   s.linear_solver =
       r.choice(t, "linear_solver", {"klu", "condensed"}, false, "linear solver") == "klu"
           ? LinearSolverKind::klu
@@ -653,13 +716,14 @@ IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& 
   s.max_order = static_cast<int>(r.integer(t, "max_order", s.max_order, 1, 5));
   s.safety = r.number(
       t, "safety", s.safety, [](double x) { return x > 0.0 && x <= 1.0; }, "in (0, 1]");
+  if (s.rtol_auto && kind == "cvode")
+    s.rtol = cvode_rtol_for(s.accuracy(history), history ? std::vector<double>{} : test.freq_Hz);
   if (!s.inertia && s.kind != IntegratorKind::frequency)
     r.fail(t, "inertia",
            "inertia = false needs kind = \"frequency\" (a time-domain integrator "
            "needs the particle masses), not kind = \"" +
                kind + "\"");
-  if (s.kind == IntegratorKind::frequency &&
-      (test.kind == TestKind::creep || test.kind == TestKind::relaxation))
+  if (s.kind == IntegratorKind::frequency && history)
     r.fail(t, "kind",
            "kind = \"frequency\" gives steady oscillation only; it cannot run [test] kind = \"" +
                std::string(test_kind_name(test.kind)) + "\" (use \"cvode\" or \"explicit\")");
@@ -730,6 +794,10 @@ void check_friction(const Reader& r, const toml::table& root, const Scenario& s)
         head +
         "[integrator] linear_solver = \"condensed\" (built on constant chain blocks) cannot solve "
         "it; use linear_solver = \"klu\" or kind = \"explicit\"");
+  if (s.integrator.mass_scale_auto)
+    throw Error(head +
+                "[integrator] mass_scale = \"auto\" (chosen by frequency-domain solves, which need "
+                "a linear law) cannot be chosen for it; give a number");
   if (dynamic && s.output.vtk)
     throw Error(head +
                 "[output] vtk = true cannot be written (the VTK snapshot is the frequency-domain "

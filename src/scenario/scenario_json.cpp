@@ -165,9 +165,17 @@ nlohmann::json scenario_to_json(const Scenario& s) {
   const IntegratorSpec& in = s.integrator;
   json integ{{"kind", integrator_kind_name(in.kind)},
              {"inertia", in.inertia},
-             {"mass_scale", in.mass_scale}};
+             {"mass_scale", in.mass_scale_auto ? json("auto") : json(in.mass_scale)}};
+  const bool rtol_auto = in.kind == IntegratorKind::cvode && in.rtol_auto;
+  if (rtol_auto || in.mass_scale_auto) {
+    const bool history = s.test.kind == TestKind::creep || s.test.kind == TestKind::relaxation;
+    if (!history) integ["accuracy_deg"] = in.accuracy_deg;
+    integ["accuracy_rel"] = in.accuracy_rel ? json(*in.accuracy_rel) : json(nullptr);
+  }
   if (in.kind == IntegratorKind::cvode) {
-    integ["rtol"] = in.rtol;
+    integ["rtol"] = in.rtol_auto ? json("auto") : json(in.rtol);
+    // The tolerance chosen for "auto" (experiment/accuracy_target.hpp), which the run uses.
+    if (in.rtol_auto) integ["rtol_chosen"] = in.rtol;
     integ["linear_solver"] = linear_solver_name(in.linear_solver);
     integ["max_order"] = in.max_order;
   } else if (in.kind == IntegratorKind::explicit_verlet) {

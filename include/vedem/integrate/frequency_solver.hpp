@@ -93,6 +93,11 @@ class FrequencySolver {
   FrequencySolver& operator=(const FrequencySolver&) = delete;
 
   FrequencyResult solve(double omega_rad_s);
+  // Multiplies M in A(w) and P(w) from the next solve on (> 0, finite; default 1): the response of
+  // the same assembly with every mass and inertia times `scale`, as explicit mass scaling makes it
+  // (experiment/mass_scale_choice.hpp), without building another system.
+  void set_inertia_scale(double scale);
+  double inertia_scale() const { return inertia_scale_; }
   // Complex amplitudes of the free DOFs of the last solve, per unit s0 (layout of q).
   const std::vector<std::complex<double>>& displacement() const { return q_; }
   const FrequencySolverOptions& options() const { return options_; }
@@ -113,6 +118,7 @@ class FrequencySolver {
   std::unique_ptr<Impl> impl_;
   std::vector<std::complex<double>> q_;
   long factorizations_ = 0;
+  double inertia_scale_ = 1.0;
 };
 
 }  // namespace vedem

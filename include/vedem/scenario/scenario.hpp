@@ -32,6 +32,9 @@
 //   [plates]    contact = "rigid" | "elastic"; elastic: wall_E_Pa, wall_delta, wall_alpha.
 //   [integrator] kind = "cvode" | "explicit" | "frequency"; inertia, mass_scale (all kinds);
 //               cvode: rtol, linear_solver = "klu" | "condensed", max_order; explicit: safety.
+//               rtol = "auto" (cvode) and mass_scale = "auto" (explicit) are chosen for the target
+//               accuracy_deg (dsr, uniaxial; default 0.05) and accuracy_rel (optional; creep and
+//               relaxation: default 1e-3), keys allowed only with an "auto" value.
 //   [output]    vtk, plots (booleans).
 //   [run]       checkpoint_every_s: simulated time [s] between checkpoints of each time-domain
 //               run (cvode/explicit dsr/uniaxial points, creep, relaxation); 0 (default): none.
@@ -48,6 +51,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vedem/experiment/accuracy_target.hpp"
 #include "vedem/io/material_file.hpp"
 #include "vedem/specimen/cubic_array.hpp"
 #include "vedem/specimen/laguerre_packing.hpp"
@@ -147,9 +151,20 @@ enum class LinearSolverKind { klu, condensed };
 
 struct IntegratorSpec {
   IntegratorKind kind = IntegratorKind::cvode;
-  double rtol = 1e-6;       // cvode
+  double rtol = 1e-6;       // cvode (with rtol_auto: the one cvode_rtol_for chose)
   bool inertia = true;      // false (quasi-static) only with kind = frequency
-  double mass_scale = 1.0;  // every mass and inertia times this
+  double mass_scale = 1.0;  // every mass and inertia times this (1 with mass_scale_auto)
+  // rtol = "auto" (cvode): rtol from the accuracy target by experiment/accuracy_target.hpp.
+  bool rtol_auto = false;
+  // mass_scale = "auto" (explicit): every work item's scale chosen for the accuracy target on its
+  // own frequency (or first output time) by experiment/mass_scale_choice.hpp.
+  bool mass_scale_auto = false;
+  // The targets of the "auto" values: phase [deg] (dsr, uniaxial) and relative |G*|, |E*|, J or
+  // G(t) [-] (optional for dsr/uniaxial; default 1e-3 for creep and relaxation).
+  double accuracy_deg = 0.05;
+  std::optional<double> accuracy_rel;
+  // The target as the rules take it: no phase for a history (creep, relaxation).
+  AccuracyTarget accuracy(bool history) const;
   LinearSolverKind linear_solver = LinearSolverKind::klu;  // cvode
   int max_order = 5;    // cvode: BDF order limit, 1..5 (default 2 for creep and relaxation)
   double safety = 0.5;  // explicit: dt = safety * 2 / omega_max, in (0, 1]

@@ -87,6 +87,8 @@ json section_cvode(Context& c);        // sections_time.cpp
 json section_explicit(Context& c);     // sections_time.cpp
 json section_creep(Context& c);        // sections_time.cpp
 json section_cvode_sweep(Context& c);  // sections_time.cpp
+json section_peer(Context& c);         // sections_peer.cpp
+json section_accuracy(Context& c);     // sections_peer.cpp
 
 // ---- write.cpp: DIR/bench.json, atomically.
 void write_bench_json(const std::string& out_dir, const json& report);

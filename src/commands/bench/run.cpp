@@ -20,8 +20,9 @@ namespace vedem {
 
 namespace {
 
-const std::vector<std::string> kSections{"frequency", "solvers", "cvode",       "explicit",
-                                         "creep",     "sweep",   "cvode_sweep", "scaling"};
+const std::vector<std::string> kSections{"frequency",   "solvers", "cvode",    "explicit",
+                                         "creep",       "peer",    "accuracy", "sweep",
+                                         "cvode_sweep", "scaling"};
 const std::set<std::string> kQuickSections{"frequency", "solvers", "cvode",
                                            "explicit",  "creep",   "scaling"};
 
@@ -46,8 +47,8 @@ void BenchOptions::validate() const {
   for (const auto& name : sections)
     if (std::find(kSections.begin(), kSections.end(), name) == kSections.end())
       throw_option_error({"BenchOptions::sections", "--sections"}, "\"" + name + "\"",
-                         "be one of frequency, solvers, cvode, explicit, creep, sweep, "
-                         "cvode_sweep, scaling");
+                         "be one of frequency, solvers, cvode, explicit, creep, peer, "
+                         "accuracy, sweep, cvode_sweep, scaling");
   if (specimen_particles != 0 && specimen_particles < 50)
     throw_option_error({"BenchOptions::specimen_particles", "--particles"},
                        std::to_string(specimen_particles), "be at least 50 (or 0: the default)");
@@ -125,6 +126,10 @@ BenchRun run_bench(const BenchOptions& options) {
       s = bench::section_explicit(c);
     else if (name == "creep")
       s = bench::section_creep(c);
+    else if (name == "peer")
+      s = bench::section_peer(c);
+    else if (name == "accuracy")
+      s = bench::section_accuracy(c);
     else if (name == "scaling")
       s = bench::section_scaling(c);
     else if (name == "sweep")

@@ -35,11 +35,50 @@ void Study::point_progress(const WorkItem& w, CheckpointPolicy& pol) const {
   };
 }
 
+namespace {
+json mass_scale_choice_json(const MassScaleChoice& c) {
+  json j{{"mass_scale", c.mass_scale},
+         {"measured_at_Hz", c.freq_Hz},
+         {"predicted_phase_error_deg", c.phase_error_deg},
+         {"predicted_modulus_error_rel", c.modulus_error_rel},
+         {"capped_at_max_scale", c.capped},
+         {"frequency_solves", c.solves},
+         {"wall_s", c.wall_s}};
+  if (!c.capped)
+    j["first_failing"] = {{"mass_scale", c.failed_scale},
+                          {"phase_error_deg", c.failed_phase_error_deg},
+                          {"modulus_error_rel", c.failed_modulus_error_rel}};
+  return j;
+}
+
+// `sys` with every mass and inertia times `scale` (same specimen and bonds).
+std::unique_ptr<DemSystem> scaled_system(const CaseSystem& S, double scale) {
+  SystemOptions o = S.sys->options();
+  o.mass_scale = scale;
+  return std::make_unique<DemSystem>(S.built->specimen, S.materials, o);
+}
+}  // namespace
+
+MassScaleOptions Study::mass_scale_options(bool history) const {
+  MassScaleOptions o;
+  o.target = sc_.integrator.accuracy(history);
+  if (history) o.budget_fraction = kHistoryInertiaBudget;
+  return o;
+}
+
 json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol,
                             json& r) {
-  const DemSystem& sys = *S.sys;
   const MaterialAtTemperature& macro = macros_[w.temp_k];
   const double f = w.freq_Hz;
+  // mass_scale = "auto": the scale chosen on the physical system at this frequency, and a system
+  // with it for the run.
+  std::optional<MassScaleChoice> choice;
+  std::unique_ptr<DemSystem> scaled;
+  if (sc_.integrator.mass_scale_auto) {
+    choice = choose_mass_scale(*S.sys, f, mass_scale_options(false));
+    scaled = scaled_system(S, choice->mass_scale);
+  }
+  const DemSystem& sys = scaled ? *scaled : *S.sys;
   const FrequencyPoint p = time_domain_
                                ? frequency_point_time(sys, f, dyn_, factories_[w.temp_k], pol)
                                : frequency_point_exact(sys, f, sc_.integrator.inertia);
@@ -57,6 +96,7 @@ json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
          {"steps", time_domain_ ? p.summary.steps : 0L},
          {"wall_s", p.wall_s}};
   if (ensemble_) e["seed"] = w.seed;
+  if (choice) e["mass_scale_choice"] = mass_scale_choice_json(*choice);
   if (delta_scales_) e["delta_for_macro"] = delta_ * mG / p.modulus_Pa;
   if (time_domain_) {
     e["counters"] = integrator_summary_to_json(p.summary);
@@ -71,7 +111,26 @@ json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
 
 json Study::history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol,
                             json& r) {
-  const DemSystem& sys = *S.sys;
+  // mass_scale = "auto": chosen at the first output time's equivalent frequency on a
+  // prescribed-plate system of the same specimen (the frequency-domain solver drives the plate),
+  // with creep's loaded plate added through its inertia.
+  std::optional<MassScaleChoice> choice;
+  std::unique_ptr<DemSystem> scaled;
+  if (sc_.integrator.mass_scale_auto) {
+    MassScaleOptions mo = mass_scale_options(true);
+    const double f = history_equivalent_frequency_Hz(sc_.test.output_times_s.front());
+    if (S.sys->plate_node() >= 0) {
+      mo.loaded_plate_inertia = S.sys->plate_inertia();
+      SystemOptions po = S.sys->options();
+      po.drive = PlateDrive::prescribed;
+      const DemSystem probe(S.built->specimen, S.materials, po);
+      choice = choose_mass_scale(probe, f, mo);
+    } else {
+      choice = choose_mass_scale(*S.sys, f, mo);
+    }
+    scaled = scaled_system(S, choice->mass_scale);
+  }
+  const DemSystem& sys = scaled ? *scaled : *S.sys;
   const MaterialAtTemperature& macro = macros_[w.temp_k];
   const IntegratorFactory no_factory;  // frequency kind: the test names the missing integrator
   const IntegratorFactory& factory = time_domain_ ? factories_[w.temp_k] : no_factory;
@@ -105,6 +164,7 @@ json Study::history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
            {"steps", s.steps},
            {"wall_s", s.wall_s}};
     if (ensemble_) e["seed"] = w.seed;
+    if (choice) e["mass_scale_choice"] = mass_scale_choice_json(*choice);
     entries.push_back(e);
   }
   r["counters"] = integrator_summary_to_json(s);

@@ -62,13 +62,17 @@ Study::Study(const Scenario& sc, std::string out_dir, std::string label, const S
   axial_ = sc.test.kind == TestKind::uniaxial || (!dynamic_ && sc.test.mode == PlateMode::axial);
   mod_ = axial_ ? "Estar_Pa" : "Gstar_Pa";
   // The strain that sets the tolerance scales: the test's amplitude, or for creep the macroscopic
-  // creep strain at the end of the run (the DEM's differs from it by the factor delta absorbs).
+  // creep strain at the end of the run (the DEM's differs from it by the factor delta absorbs);
+  // with rtol = "auto" at the first output time instead, which the accuracy target is promised
+  // from (experiment/accuracy_target.hpp).
   if (time_domain_)
     for (const auto& macro : macros_) {
-      const double strain_scale =
-          sc.test.kind == TestKind::creep
-              ? *sc.test.stress_Pa * macro.model.creep_compliance(*sc.test.duration_s)
-              : sc.test.strain;
+      double strain_scale = sc.test.strain;
+      if (sc.test.kind == TestKind::creep) {
+        const double at_s =
+            sc.integrator.rtol_auto ? sc.test.output_times_s.front() : *sc.test.duration_s;
+        strain_scale = *sc.test.stress_Pa * macro.model.creep_compliance(at_s);
+      }
       factories_.push_back(integrator_factory(sc.integrator, strain_scale));
     }
   dyn_.strain = sc.test.strain;

@@ -16,6 +16,7 @@
 
 #include "commands/simulate/write.hpp"
 #include "vedem/commands/simulate.hpp"
+#include "vedem/experiment/mass_scale_choice.hpp"
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/run/work_queue.hpp"
 #include "vedem/scenario/build.hpp"
@@ -127,6 +128,8 @@ class Study {
   void identity_headline();
   // work(): the entries of a dynamic point and of a creep / relaxation run (item.cpp).
   json dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol, json& r);
+  // The [integrator] accuracy target as the mass-scale choice takes it (mass_scale = "auto").
+  MassScaleOptions mass_scale_options(bool history) const;
   json history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol, json& r);
   void point_progress(const WorkItem& w, CheckpointPolicy& pol) const;
 
