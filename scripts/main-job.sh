@@ -8,7 +8,10 @@
 # the DEM of a small cubic specimen (causes, extension, error budget, gain), vedem verify --quick, vedem specimen of seed 002's 3642-particle specimen (state size,
 # Jacobian nonzeros, assembly time), and frequency-domain DSR sweeps (vedem simulate) with GK and
 # Burgers contacts on a small cubic specimen and at 10 Hz on the seed 002 specimen (each of those
-# two given at most VEDEM_SEED002_TIMEOUT_S seconds, default 120). A few minutes on 2 cores.
+# two given at most VEDEM_SEED002_TIMEOUT_S seconds, default 120), a 0.01 Hz DSR point at equal
+# accuracy by CVODE (rtol = "auto") and by the density-scaled explicit peer (mass_scale = "auto")
+# beside the exact answer, and a creep run against the closed-form Burgers compliance. A few
+# minutes on 2 cores.
 # Environment: VEDEM_BUILD_DIR (default build) is the CMake build directory.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -84,6 +87,15 @@ run simulate_seed002_10Hz_gk "$seed002_timeout" "$vedem" simulate examples/seed0
 run simulate_seed002_10Hz_burgers "$seed002_timeout" "$vedem" simulate examples/seed002_dsr_m0_30C_10Hz_burgers.toml \
   --out "$out/simulate_seed002_10Hz_burgers"
 
+# ---- the implicit core against the explicit practice: one 0.01 Hz DSR point at equal accuracy
+# (0.05 deg, 0.1 % |G*|), CVODE at rtol = "auto" against explicit Verlet at mass_scale = "auto"
+# (density scaling), the frequency-domain answer beside them; and a creep run against the
+# closed-form Burgers compliance
+for k in frequency cvode explicit; do
+  run "peer_0p01Hz_$k" 0 "$vedem" simulate "examples/peer_500_0p01Hz_$k.toml" --out "$out/peer_0p01Hz_$k"
+done
+run creep_cubic_burgers 0 "$vedem" simulate examples/creep_cubic_burgers_cvode.toml --out "$out/creep_cubic_burgers"
+
 # ---- the index
 wall=$(( $(date +%s) - t_start ))
 {
@@ -110,6 +122,10 @@ wall=$(( $(date +%s) - t_start ))
       simulate_cubic_burgers) what="same, Burgers contacts" ;;
       simulate_seed002_10Hz_gk) what="DSR at 10 Hz on the seed 002 specimen, GK contacts, frequency domain" ;;
       simulate_seed002_10Hz_burgers) what="same, Burgers contacts" ;;
+      peer_0p01Hz_frequency) what="DSR at 0.01 Hz, 500-particle random specimen, GK contacts: the exact (frequency-domain) answer" ;;
+      peer_0p01Hz_cvode) what="same point, CVODE at rtol = \"auto\" for 0.05 deg and 0.1 % |G*|" ;;
+      peer_0p01Hz_explicit) what="same point, explicit Verlet with mass_scale = \"auto\" (density scaling) for the same target" ;;
+      creep_cubic_burgers) what="creep 1 kPa for 100 s, cubic array, Burgers contacts, CVODE rtol = \"auto\": J(t) against the closed-form Burgers compliance (results.png)" ;;
       *) what="" ;;
     esac
     echo "| [\`$name\`]($name/) | $status | $dt | $what |"
@@ -129,7 +145,8 @@ wall=$(( $(date +%s) - t_start ))
       diagnose_*) head -n 20 "$out/$name/report.md" 2>/dev/null || tail -n 5 "$log" ;;
       verify) grep -E "vedem verify" "$log" ;;
       specimen_*) grep -E "^vedem specimen|  system:|  state size|  system construction" "$log" ;;
-      simulate_*) grep -E "point [0-9]+/|results in|DEM / macro" "$log" ;;
+      simulate_* | peer_*) grep -E "point [0-9]+/|results in|DEM / macro" "$log" ;;
+      creep_*) grep -E "creep,|results in|DEM / macro|plots" "$log" ;;
     esac
     echo '```'
     echo

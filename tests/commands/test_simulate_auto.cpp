@@ -1,6 +1,7 @@
 // vedem simulate with the "auto" values of [integrator]: the explicit peer at the automatic mass
 // scale and CVODE at the automatic rtol, each point within its accuracy target against the exact
 // (frequency-domain, physical-mass) answer, and the choice reported in summary.json.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
@@ -94,4 +95,25 @@ TEST_CASE("cvode with rtol = \"auto\": the chosen rtol is reported and meets the
   const auto& r = x["results"][0];
   CHECK(std::abs(e["phase_deg"].get<double>() - r["phase_deg"].get<double>()) <= 0.05);
   CHECK(std::abs(e["Gstar_Pa"].get<double>() / r["Gstar_Pa"].get<double>() - 1) <= 1e-3);
+}
+
+TEST_CASE("creep with rtol = \"auto\" follows the closed-form Burgers compliance to the target",
+          "[commands][simulate]") {
+  // One Burgers law on every bond (alpha 1): the DEM compliance is the law's, ramp included, times
+  // one geometric factor, so ratio_to_macro_ramped is constant up to the integration error, which
+  // rtol = "auto" keeps within accuracy_rel = 1e-3 from the first output time on.
+  const auto d = testing::fresh_dir("simulate_auto_creep_cvode");
+  const auto s = run(scenario(d, "kind = \"creep\"\nstress_Pa = 1000.0\nduration_s = 100.0",
+                              "kind = \"cvode\"\nrtol = \"auto\""),
+                     d / "creep");
+  const auto& r = s["results"];
+  REQUIRE(r.size() == 21);
+  double lo = 1e300, hi = 0.0;
+  for (const auto& e : r) {
+    const double q = e["ratio_to_macro_ramped"].get<double>();
+    lo = std::min(lo, q);
+    hi = std::max(hi, q);
+  }
+  INFO("ratio to the ramped closed form: " << lo << " .. " << hi);
+  CHECK(hi / lo - 1.0 <= 1e-3);
 }

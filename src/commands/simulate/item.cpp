@@ -1,12 +1,14 @@
 // One work item of a simulate study (study.hpp): a dsr / uniaxial point, or a creep / relaxation
 // run, on the system of its seed and temperature, its result as JSON text.
 #include <filesystem>
+#include <functional>
 #include <optional>
 
 #include "commands/simulate/study.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
 #include "vedem/core/timing.hpp"
+#include "vedem/experiment/ramp_convolution.hpp"
 #include "vedem/rheology/prony.hpp"
 #include "vedem/run/checkpoint.hpp"
 #include "vedem/run/finite_results.hpp"
@@ -97,6 +99,7 @@ json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
          {"wall_s", p.wall_s}};
   if (ensemble_) e["seed"] = w.seed;
   if (choice) e["mass_scale_choice"] = mass_scale_choice_json(*choice);
+  if (rtol_auto()) e["rtol"] = sc_.integrator.rtol;
   if (delta_scales_) e["delta_for_macro"] = delta_ * mG / p.modulus_Pa;
   if (time_domain_) {
     e["counters"] = integrator_summary_to_json(p.summary);
@@ -150,9 +153,14 @@ json Study::history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
   }
   const PronySeries prony = creep ? PronySeries{} : to_prony(macro.model);
   json entries = json::array();
+  // The macroscopic law's response to the same smooth load ramp (experiment/ramp_convolution.hpp),
+  // from the ramp's end on: what a DEM that carries the law exactly gives, up to a constant factor.
+  const double ramp_s = creep ? CreepOptions{}.ramp_s : RelaxationOptions{}.ramp_s;
+  const std::function<double(double)> step = [&](double t) {
+    return creep ? macro.model.creep_compliance(t) : prony.relaxation_modulus_Pa(t);
+  };
   for (const auto& p : h) {
-    const double m =
-        creep ? macro.model.creep_compliance(p.t_s) : prony.relaxation_modulus_Pa(p.t_s);
+    const double m = step(p.t_s);
     json e{{"t_s", p.t_s},
            {"temp_C", temp_json(macro.T_C)},
            {creep ? "J_1_Pa" : "G_Pa", p.value},
@@ -164,7 +172,13 @@ json Study::history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
            {"steps", s.steps},
            {"wall_s", s.wall_s}};
     if (ensemble_) e["seed"] = w.seed;
+    if (p.t_s >= ramp_s) {
+      const double mr = ramp_convolution(step, p.t_s, ramp_s);
+      e[creep ? "macro_ramped_J_1_Pa" : "macro_ramped_G_Pa"] = mr;
+      e["ratio_to_macro_ramped"] = p.value / mr;
+    }
     if (choice) e["mass_scale_choice"] = mass_scale_choice_json(*choice);
+    if (rtol_auto()) e["rtol"] = sc_.integrator.rtol;
     entries.push_back(e);
   }
   r["counters"] = integrator_summary_to_json(s);

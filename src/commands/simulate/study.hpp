@@ -130,6 +130,10 @@ class Study {
   json dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol, json& r);
   // The [integrator] accuracy target as the mass-scale choice takes it (mass_scale = "auto").
   MassScaleOptions mass_scale_options(bool history) const;
+  // rtol = "auto" on a cvode run: every entry reports the rtol it used.
+  bool rtol_auto() const {
+    return sc_.integrator.kind == IntegratorKind::cvode && sc_.integrator.rtol_auto;
+  }
   json history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol, json& r);
   void point_progress(const WorkItem& w, CheckpointPolicy& pol) const;
 
