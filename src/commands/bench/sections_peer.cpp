@@ -17,6 +17,7 @@
 #include "vedem/io/atomic_file.hpp"
 #include "vedem/run/integrator_factory.hpp"
 #include "vedem/run/integrator_json.hpp"
+#include "vedem/run/mass_scale_json.hpp"
 
 namespace vedem::bench {
 
@@ -46,17 +47,6 @@ json point_json(const FrequencyPoint& p, const json& exact) {
   j["meets_target"] = std::abs(j["phase_error_deg"].get<double>()) <= *kTarget.phase_deg &&
                       std::abs(j["modulus_error_rel"].get<double>()) <= *kTarget.rel;
   return j;
-}
-
-json choice_json(const MassScaleChoice& c) {
-  return {{"mass_scale", c.mass_scale},
-          {"measured_at_Hz", c.freq_Hz},
-          {"predicted_phase_error_deg", c.phase_error_deg},
-          {"predicted_modulus_error_rel", c.modulus_error_rel},
-          {"first_failing_scale", c.failed_scale},
-          {"capped", c.capped},
-          {"frequency_solves", c.solves},
-          {"wall_s", c.wall_s}};
 }
 
 MassScaleChoice dsr_choice(const Context& c, double f) {
@@ -115,7 +105,7 @@ json section_peer(Context& c) {
     r["cvode"] = point_json(cv, ex);
     r["cvode"]["rtol"] = rtol;
     const MassScaleChoice ch = dsr_choice(c, f);
-    r["mass_scale_choice"] = choice_json(ch);
+    r["mass_scale_choice"] = mass_scale_choice_to_json(ch);
     const double steps_needed = 5.0 / f / explicit_dt(*c.sys, ch.mass_scale);
     r["explicit_steps_at_choice"] = steps_needed;
     if (run_explicit) {
@@ -234,7 +224,7 @@ json section_peer(Context& c) {
     ei.advance(nsteps * ei.dt(), y);
     const double per_step = seconds_since(t0) / nsteps;
     const double steps = 1e4 / ei.dt();
-    cr["explicit"] = {{"mass_scale_choice", choice_json(ch)},
+    cr["explicit"] = {{"mass_scale_choice", mass_scale_choice_to_json(ch)},
                       {"dt_s", ei.dt()},
                       {"steps", steps},
                       {"cost_per_step_s", per_step},
@@ -270,7 +260,7 @@ json section_accuracy(Context& c) {
     const json ex = exact_point(*c.sys, f);
     fj["exact"] = ex;
     const MassScaleChoice ch = dsr_choice(c, f);
-    fj["mass_scale_choice"] = choice_json(ch);
+    fj["mass_scale_choice"] = mass_scale_choice_to_json(ch);
     json rows = json::array();
     const std::vector<double> rtols = c.opt.quick
                                           ? std::vector<double>{1e-4, 1e-6}

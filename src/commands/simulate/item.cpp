@@ -13,6 +13,7 @@
 #include "vedem/run/checkpoint.hpp"
 #include "vedem/run/finite_results.hpp"
 #include "vedem/run/integrator_json.hpp"
+#include "vedem/run/mass_scale_json.hpp"
 #include "vedem/run/thread_cpu.hpp"
 #include "vedem/specimen/specimen_stats.hpp"
 
@@ -38,21 +39,6 @@ void Study::point_progress(const WorkItem& w, CheckpointPolicy& pol) const {
 }
 
 namespace {
-json mass_scale_choice_json(const MassScaleChoice& c) {
-  json j{{"mass_scale", c.mass_scale},
-         {"measured_at_Hz", c.freq_Hz},
-         {"predicted_phase_error_deg", c.phase_error_deg},
-         {"predicted_modulus_error_rel", c.modulus_error_rel},
-         {"capped_at_max_scale", c.capped},
-         {"frequency_solves", c.solves},
-         {"wall_s", c.wall_s}};
-  if (!c.capped)
-    j["first_failing"] = {{"mass_scale", c.failed_scale},
-                          {"phase_error_deg", c.failed_phase_error_deg},
-                          {"modulus_error_rel", c.failed_modulus_error_rel}};
-  return j;
-}
-
 // `sys` with every mass and inertia times `scale` (same specimen and bonds).
 std::unique_ptr<DemSystem> scaled_system(const CaseSystem& S, double scale) {
   SystemOptions o = S.sys->options();
@@ -98,7 +84,7 @@ json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
          {"steps", time_domain_ ? p.summary.steps : 0L},
          {"wall_s", p.wall_s}};
   if (ensemble_) e["seed"] = w.seed;
-  if (choice) e["mass_scale_choice"] = mass_scale_choice_json(*choice);
+  if (choice) e["mass_scale_choice"] = mass_scale_choice_to_json(*choice);
   if (rtol_auto()) e["rtol"] = sc_.integrator.rtol;
   if (delta_scales_) e["delta_for_macro"] = delta_ * mG / p.modulus_Pa;
   if (time_domain_) {
@@ -177,7 +163,7 @@ json Study::history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
       e[creep ? "macro_ramped_J_1_Pa" : "macro_ramped_G_Pa"] = mr;
       e["ratio_to_macro_ramped"] = p.value / mr;
     }
-    if (choice) e["mass_scale_choice"] = mass_scale_choice_json(*choice);
+    if (choice) e["mass_scale_choice"] = mass_scale_choice_to_json(*choice);
     if (rtol_auto()) e["rtol"] = sc_.integrator.rtol;
     entries.push_back(e);
   }
