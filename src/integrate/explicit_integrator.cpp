@@ -62,7 +62,11 @@ void ExplicitIntegrator::step(double h) {
     v[k] += 0.5 * h * a_[k];
     q[k] += h * v[k];
   }
-  if (coeffs_h_ != h) {
+  // Consecutive advances to equally spaced outputs give steps equal up to the rounding of
+  // tout - t (a few ulps): recomputing every law's exponentials for those (0.15 s per output on
+  // the seed 002 specimen, more than the steps between two outputs at 100 Hz) changes nothing
+  // that matters, so coefficients are kept while h stays within 1e-12 of theirs.
+  if (!(std::abs(h - coeffs_h_) <= 1e-12 * h)) {
     coeffs_.clear();
     for (const auto& law : sys_.laws())
       coeffs_.push_back({law.normal.step_coefficients(h), law.tangential.step_coefficients(h)});
