@@ -25,6 +25,19 @@
 //              cheaper).
 //   creep      1e4 s of creep (loaded plate, 1 kPa, ramp 1e-3 s), CVODE condensed, BDF order <= 2:
 //              steps and wall, vs the explicit steps 1e4 s / dt and their projected time.
+//   peer       (full: 0.01, 0.1, 1, 10, 100 Hz; quick: 1 and 100 Hz) equal accuracy, side by side:
+//              CVODE (condensed) at rtol = "auto" against explicit Verlet (safety 0.9) at the
+//              automatic mass scale, both for 0.05 deg and 0.1 % |G*| against the frequency-domain
+//              answer at the physical masses; the explicit side measured at 0.01, 1 and 100 Hz
+//              (quick: 100 Hz) and projected elsewhere from the mean measured cost per step (each
+//              measured point also projected from the others: projection_agreement); the
+//              physical-density explicit figures beside them (projected, labelled); creep
+//              1e-3 .. 1e4 s (CVODE at the automatic rtol, checked against rtol / 10; explicit at
+//              its automatic scale, projected from 2000 measured steps). Not in the quick set.
+//   accuracy   (full: 100, 1, 0.01 Hz; quick: 100 Hz) error against wall time of one DSR point:
+//              CVODE at rtol 3e-4 .. 1e-6, explicit at 1/4, 1, 4, 16 times the automatic mass
+//              scale (0.01 Hz: 16 and 64 times only; below that a run takes hours);
+//              DIR/accuracy_<f>Hz.csv and, with gnuplot, .png. Not in the quick set.
 //   solvers    the Newton matrix I - gamma J at gamma = 1e-3 s: KLU on the full Jacobian (AMD),
 //              and the condensed SPD matrix S (condensed_solver.hpp) by KLU (AMD, COLAMD) and
 //              CHOLMOD supernodal (AMD, METIS nested dissection): analyse, factor, solve times and
