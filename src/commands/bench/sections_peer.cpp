@@ -69,11 +69,12 @@ FrequencyPoint cvode_at(const DemSystem& sys, double f, double rtol) {
   return frequency_point_time(sys, f, DynamicTestOptions{}, cvode_factory(o, kStrain));
 }
 
-// The explicit stable step at mass scale s: dt(1) sqrt(s) (w_max ~ 1 / sqrt(mass)).
-double explicit_dt(const DemSystem& physical, double s) {
+// The explicit stable step at the physical masses (mass scale s gives dt sqrt(s): w_max ~ 1 /
+// sqrt(mass)).
+double explicit_dt(const DemSystem& physical) {
   const ExplicitIntegrator ei(
       physical, [](double) { return 0.0; }, peer_explicit());
-  return ei.dt() * std::sqrt(s);
+  return ei.dt();
 }
 
 }  // namespace
@@ -91,7 +92,7 @@ json section_peer(Context& c) {
       c.opt.quick ? std::vector<double>{100.0} : std::vector<double>{100.0, 1.0, 0.01};
   const std::vector<double> all = c.opt.quick ? std::vector<double>{1.0, 100.0}
                                               : std::vector<double>{0.01, 0.1, 1.0, 10.0, 100.0};
-  const double dt1 = explicit_dt(*c.sys, 1.0);
+  const double dt1 = explicit_dt(*c.sys);
   s["explicit_dt_physical_s"] = dt1;
   json rows = json::array();
   std::vector<double> cost_per_step;  // of each measured explicit point
@@ -106,7 +107,7 @@ json section_peer(Context& c) {
     r["cvode"]["rtol"] = rtol;
     const MassScaleChoice ch = dsr_choice(c, f);
     r["mass_scale_choice"] = mass_scale_choice_to_json(ch);
-    const double steps_needed = 5.0 / f / explicit_dt(*c.sys, ch.mass_scale);
+    const double steps_needed = 5.0 / f / (dt1 * std::sqrt(ch.mass_scale));
     r["explicit_steps_at_choice"] = steps_needed;
     if (run_explicit) {
       const DemSystem sys = scaled(*c.specimen, ch.mass_scale);
