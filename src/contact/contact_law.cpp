@@ -86,7 +86,9 @@ Vec3 ContactLaw::force(const Vec3& u, const double* z, bool broken) const {
 void ContactLaw::rates(const Vec3& u, const double* z, bool broken, double* dz) const {
   const Vec3 f = force(u, z, broken);
   normal_.rates_at_force(f[0], z, dz);
-  for (int k = 1; k <= 2; ++k) tangential_.rates_at_force(f[k], z + offset(k), dz + offset(k));
+  const double rt = tangential_memory_rate(f);  // one rate for both tangents (0 without memory)
+  for (int k = 1; k <= 2; ++k)
+    tangential_.rates_at_force_and_rate(f[k], rt, z + offset(k), dz + offset(k));
   if (has_friction()) {
     double* ds = dz + slip_offset();
     const double ft = std::hypot(f[1], f[2]);
@@ -136,6 +138,30 @@ void ContactLaw::jacobian(const Vec3& u, const double* z, bool broken, ContactJa
     }
     if (ch.has_dashpot()) add_force_row(o + ch.kelvin_count(), d, 1.0 / ch.c_m());  // f_d / c_m
   }
+  // Flow memory: dq_i -= r q_i, dp_i = r q_i, r = sqrt(F^2 + eps^2) / (c_m u_c) over the force
+  // components F of the chain's group (f_n; or f_t1 and f_t2), dr/df_g = f_g / ((c_m u_c)^2 r):
+  //   d(r q_i) = r dq_i + q_i sum_g dr/df_g (force row g).
+  for (int grp = 0; grp < 2; ++grp) {
+    const GKChain& ch = grp == 0 ? normal_ : tangential_;
+    if (!ch.has_memory()) continue;
+    const double r = grp == 0 ? normal_memory_rate(f) : tangential_memory_rate(f);
+    const double cu = ch.c_m() * ch.memory_displacement_m();
+    const int first = grp == 0 ? 0 : 1, last = grp == 0 ? 0 : 2;
+    for (int d = first; d <= last; ++d) {
+      const int o = offset(d);
+      for (int i = 0; i < ch.kelvin_count(); ++i) {
+        const int qi = o + i, pi = o + ch.memory_offset() + i;
+        const double q = z[qi];
+        for (int g = first; g <= last; ++g) {
+          const double a = q * f[g] / (cu * cu * r);
+          add_force_row(qi, g, -a);
+          add_force_row(pi, g, a);
+        }
+        J.dz_dz[static_cast<std::size_t>(qi) * m + qi] -= r;
+        J.dz_dz[static_cast<std::size_t>(pi) * m + qi] += r;
+      }
+    }
+  }
   if (has_friction()) {
     // ds = (1/eta) (f_t - cap f_t/|f_t|), cap = mu max(0, -f_n), while |f_t| > cap:
     //   d ds / d f_t = (1/eta) (I - cap/|f_t| (I - e e^T)),  e = f_t / |f_t|,
@@ -183,6 +209,17 @@ void ContactLaw::jacobian_pattern(ContactJacobian& P) const {
       mark_row(offset(d) + i, d);
       P.dz_dz[static_cast<std::size_t>(offset(d) + i) * m + offset(d) + i] = 1.0;
     }
+    if (!ch.has_memory()) continue;
+    // Memory: q_i and p_i rows depend on the force rows of the chain's group (the other tangent's
+    // too, through the shared rate) and p_i on q_i.
+    for (int i = 0; i < ch.kelvin_count(); ++i) {
+      const int qi = offset(d) + i, pi = offset(d) + ch.memory_offset() + i;
+      for (int g = (d == 0 ? 0 : 1); g <= (d == 0 ? 0 : 2); ++g) {
+        mark_row(qi, g);
+        mark_row(pi, g);
+      }
+      P.dz_dz[static_cast<std::size_t>(pi) * m + qi] = 1.0;
+    }
   }
   if (has_friction())
     for (int a = 0; a < 2; ++a)
@@ -227,6 +264,12 @@ Vec3 ContactLaw::step(const Vec3& u0, const Vec3& u1, const GKChain::StepCoeffic
                       const GKChain::StepCoefficients& ct, double* z, bool& broken) const {
   const Vec3 f0 = force(u0, z, broken);
   Vec3 f1;
+  // Memory (Strang splitting): the first half of the transfer at the start force's rates.
+  if (has_memory()) {
+    normal_.transfer_memory(normal_memory_rate(f0), 0.5 * cn.dt, z);
+    const double rt = tangential_memory_rate(f0);
+    for (int k = 1; k <= 2; ++k) tangential_.transfer_memory(rt, 0.5 * ct.dt, z + offset(k));
+  }
 
   // Normal direction, with the tension cut-off.
   f1[0] = normal_.trial_force(f0[0], u1[0], cn, z);
@@ -267,6 +310,13 @@ Vec3 ContactLaw::step(const Vec3& u0, const Vec3& u1, const GKChain::StepCoeffic
     // The chain now sits at displacement(f1, z); what u_t has beyond that is slip (along f_t,
     // because the step is affine in the end force with the same stiffness in t1 and t2).
     if (slipping) slip[k - 1] = u1[k] - tangential_.displacement(f1[k], z + offset(k));
+  }
+  // The second half of the memory transfer at the end force's rates (it keeps every q_i + p_i,
+  // so the force and the slips above stay as they are).
+  if (has_memory()) {
+    normal_.transfer_memory(normal_memory_rate(f1), 0.5 * cn.dt, z);
+    const double rt = tangential_memory_rate(f1);
+    for (int k = 1; k <= 2; ++k) tangential_.transfer_memory(rt, 0.5 * ct.dt, z + offset(k));
   }
   return f1;
 }

@@ -45,6 +45,40 @@ GKChain GKChain::from_macro(const GKModel& macro, double area_m2, double length_
   return GKChain(macro.scaled(area_m2 / length_m * delta));
 }
 
+GKChain GKChain::from_macro(const GKModel& macro, double area_m2, double length_m, double delta,
+                            std::optional<double> memory_strain) {
+  GKChain c = from_macro(macro, area_m2, length_m, delta);
+  if (!memory_strain) return c;
+  require_positive_finite("memory_strain", *memory_strain);
+  return c.with_memory(*memory_strain * length_m);
+}
+
+GKChain GKChain::with_memory(double u_c) const {
+  require_positive_finite("memory_displacement_m", u_c);
+  GKChain out = *this;
+  // Only where it acts (a free dashpot that flows, Kelvin elements that store): elsewhere the
+  // chain stays exactly the linear one.
+  out.u_c_ = has_dashpot() && kelvin_count() > 0 ? u_c : 0.0;
+  return out;
+}
+
+double GKChain::memory_rate(double f1, double f2) const {
+  if (!has_memory()) return 0.0;
+  const double eps = kMemoryForceEpsilon * k_m_ * u_c_;
+  return std::sqrt(f1 * f1 + f2 * f2 + eps * eps) / (c_m_ * u_c_);
+}
+
+void GKChain::transfer_memory(double r, double dt, double* z) const {
+  if (!has_memory()) return;
+  const double one_minus_e = -std::expm1(-r * dt);
+  const int n = kelvin_count(), o = memory_offset();
+  for (int i = 0; i < n; ++i) {
+    const double moved = z[i] * one_minus_e;
+    z[i] -= moved;
+    z[o + i] += moved;
+  }
+}
+
 GKChain GKChain::scaled(double factor) const {
   require_positive_finite("GKChain::scaled factor", factor);
   GKChain out = *this;
@@ -76,9 +110,21 @@ double GKChain::displacement(double f, const double* z) const {
 }
 
 void GKChain::rates_at_force(double f, const double* z, double* dz) const {
+  rates_at_force_and_rate(f, memory_rate(f), z, dz);
+}
+
+void GKChain::rates_at_force_and_rate(double f, double r, const double* z, double* dz) const {
   const int n = kelvin_count();
   for (int i = 0; i < n; ++i) dz[i] = (f - k_[i] * z[i]) / c_[i];
   if (has_dashpot()) dz[n] = f / c_m_;
+  if (has_memory()) {
+    const int o = memory_offset();
+    for (int i = 0; i < n; ++i) {
+      const double moved = r * z[i];
+      dz[i] -= moved;
+      dz[o + i] = moved;
+    }
+  }
 }
 
 void GKChain::rates(double u, const double* z, double* dz) const {
@@ -86,6 +132,10 @@ void GKChain::rates(double u, const double* z, double* dz) const {
 }
 
 void GKChain::rate_jacobian(double* dz_du, double* dz_dz) const {
+  if (has_memory())
+    throw Error("GKChain::rate_jacobian: the chain has flow memory (memory_displacement_m = " +
+                format_value(u_c_) +
+                "), whose Jacobian depends on the state; use ContactLaw::jacobian at the state");
   const int n = kelvin_count();
   const int m = internal_count();
   for (int i = 0; i < n; ++i) {
@@ -147,6 +197,8 @@ double GKChain::trial_force(double f0, double u1, const StepCoefficients& s,
   double a = 0.0;
   for (int i = 0; i < n; ++i) a += s.e[i] * z[i] + s.w0[i] * f0;
   if (has_dashpot()) a += z[n] + s.half_dt_over_cm * f0;
+  if (has_memory())  // the permanent offsets do not move during the linear step
+    for (int i = 0; i < n; ++i) a += z[memory_offset() + i];
   return s.stiffness * (u1 - a);
 }
 
@@ -158,8 +210,10 @@ void GKChain::advance(double f0, double f1, const StepCoefficients& s, double* z
 
 double GKChain::step(double u0, double u1, const StepCoefficients& s, double* z) const {
   const double f0 = force(u0, z);
+  transfer_memory(memory_rate(f0), 0.5 * s.dt, z);  // Strang: half the transfer at r(f0)
   const double f1 = trial_force(f0, u1, s, z);
   advance(f0, f1, s, z);
+  transfer_memory(memory_rate(f1), 0.5 * s.dt, z);  // and half at r(f1)
   return f1;
 }
 
@@ -169,6 +223,7 @@ double GKChain::step(double u0, double u1, double dt, double* z) const {
   require_non_negative_finite("dt", dt);
   const int n = kelvin_count();
   const double f0 = force(u0, z);
+  transfer_memory(memory_rate(f0), 0.5 * dt, z);  // Strang splitting, as in the other step()
   double a = 0.0, compliance = 1.0 / k_m_;
   for (int i = 0; i < n; ++i) {
     const double h = dt * k_[i] / c_[i];
@@ -184,9 +239,12 @@ double GKChain::step(double u0, double u1, double dt, double* z) const {
     a += z[n];
     compliance += half;
   }
+  if (has_memory())
+    for (int i = 0; i < n; ++i) a += z[memory_offset() + i];
   const double f1 = (u1 - a) / compliance;
   for (int i = 0; i < n; ++i) z[i] += end_weight(dt * k_[i] / c_[i]) / k_[i] * f1;
   if (has_dashpot()) z[n] += half * f1;
+  transfer_memory(memory_rate(f1), 0.5 * dt, z);
   return f1;
 }
 

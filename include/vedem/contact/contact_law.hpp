@@ -27,10 +27,19 @@
 //   only; use friction with it for a contact that loses its tangential force when it opens.
 // - A purely linear elastic law (k_n, k_s [N/m]; seed 002's particle-wall law): chains that are
 //   one free spring each, with no internal states.
+// - Flow memory, carried by the chains (GKChain::with_memory, gk_chain.hpp): each Kelvin
+//   element's stored displacement q_i turns into a permanent offset p_i at the rate r while the
+//   free dashpot flows, dq_i/dt = ... - r q_i, dp_i/dt = r q_i. The normal chain's rate is its
+//   own, r_n = sqrt(f_n^2 + f_eps^2) / (c_m,n u_c); the two tangential chains share ONE rate from
+//   the tangential force vector, r_t = sqrt(f_t1^2 + f_t2^2 + f_eps^2) / (c_m,t u_c), so the law
+//   is invariant to the choice of (t1, t2). The ODE form's Jacobian then depends on the state
+//   (through r and dr/df); the incremental form splits the memory transfer around the chains'
+//   linear step (Strang: half at the start force, half at the end force; second order).
 //
 // State layout of a contact (internal_count() entries): the normal chain's states (its Kelvin
-// displacements, then its free dashpot's), then the t1 chain's, then the t2 chain's, then the
-// slips s_1, s_2 [m] when friction is on. The ODE and incremental forms share it.
+// displacements, then its free dashpot's, then, with memory, its permanent offsets), then the t1
+// chain's, then the t2 chain's, then the slips s_1, s_2 [m] when friction is on. The ODE and
+// incremental forms share it.
 #pragma once
 
 #include <array>
@@ -89,6 +98,12 @@ class ContactLaw {
   const ContactOptions& options() const { return options_; }
   bool has_friction() const { return options_.friction_mu.has_value(); }
   bool has_tension_cutoff() const { return options_.tensile_strength_N.has_value(); }
+  // Either chain carries flow memory (then the ODE form is nonlinear).
+  bool has_memory() const { return normal_.has_memory() || tangential_.has_memory(); }
+  // The memory rates [1/s] at the force f: r_n = normal().memory_rate(f_n), r_t =
+  // tangential().memory_rate(f_t1, f_t2) (0 for a chain without memory).
+  double normal_memory_rate(const Vec3& f) const { return normal_.memory_rate(f[0]); }
+  double tangential_memory_rate(const Vec3& f) const { return tangential_.memory_rate(f[1], f[2]); }
   double eta_slip() const { return eta_slip_; }  // [N s/m], meaningful with friction
 
   // State layout.
@@ -101,8 +116,8 @@ class ContactLaw {
   Vec3 force(const Vec3& u, const double* z, bool broken = false) const;
   void rates(const Vec3& u, const double* z, bool broken, double* dz) const;
   void jacobian(const Vec3& u, const double* z, bool broken, ContactJacobian& J) const;
-  // Every entry that may be nonzero in some regime (stick or slip, intact, closed or open) set to
-  // 1, the others to 0: a fixed sparsity pattern for the assembled Jacobian.
+  // Every entry that may be nonzero in some regime (stick or slip, intact, closed or open, any
+  // memory rate) set to 1, the others to 0: a fixed sparsity pattern for the assembled Jacobian.
   void jacobian_pattern(ContactJacobian& P) const;
   // Bond breaking for an implicit integrator: margin = tensile strength - normal chain force,
   // continuous, negative when the bond must break (a CVODE root function); 1 when there is no
@@ -119,8 +134,10 @@ class ContactLaw {
   // Coulomb return mapping (if |f_t| > mu max(0, -f_n) at the end of the step, f_t is scaled back
   // onto the cap along its own direction, the chains advance at that force and the difference
   // goes into the slip; with slip_viscosity_N_s_m given, f_t is scaled back only to the cap plus
-  // the relaxed excess, see the header). Afterwards force(u1, s.z, s.broken) equals the returned
-  // force.
+  // the relaxed excess, see the header). With memory, half of the memory transfer
+  // (GKChain::transfer_memory) at the rates of the start force before all that and half at the
+  // rates of the end force after it (Strang splitting; the transfer does not change the force).
+  // Afterwards force(u1, s.z, s.broken) equals the returned force.
   struct StepCoefficients {
     GKChain::StepCoefficients normal, tangential;
   };
