@@ -1,6 +1,7 @@
 #include "vedem/system/bond_material.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "vedem/core/error.hpp"
 
@@ -22,6 +23,10 @@ void BondMaterial::validate() const {
       throw Error("slip_time_s = " + format_value(*slip_time_s) +
                   " is set but friction_mu is not: the slip time only acts with friction");
   }
+  if (memory_strain && !(*memory_strain > 0.0 && std::isfinite(*memory_strain)))
+    throw Error("memory_strain = " + format_value(*memory_strain) +
+                " must be positive and finite (gamma_c [-], the flow strain over which a Kelvin "
+                "element forgets 1 - 1/e of its stored strain)");
 }
 
 void WallLaw::validate() const {

@@ -194,7 +194,7 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
       return;
     }
     c.law = static_cast<int>(laws_.size());
-    laws_.push_back({n, t, std::nullopt});
+    laws_.push_back({n, t, std::nullopt, std::nullopt});
     if (mat && mat->friction_mu) {
       // eta_slip = k_m,t x slip time, so every contact's excess force relaxes in the same time.
       // No slip time given: ContactLaw's default eta (k_m,t x 1e-6 s) in the ODE form and the
@@ -204,7 +204,10 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
       if (mat->slip_time_s) co.slip_viscosity_N_s_m = t.k_m() * *mat->slip_time_s;
       laws_.back().frictional = ContactLaw::model_I(n, t, co);
       ++layout_.frictional_contacts;
+    } else if (n.has_memory() || t.has_memory()) {
+      laws_.back().memory = ContactLaw::model_I(n, t);
     }
+    if (n.has_memory() || t.has_memory()) ++layout_.memory_contacts;
     c.z_offset = z;
     z += n.internal_count() + 2 * t.internal_count() + laws_.back().slip_count();
     for (int e = 0; e < c.entries; ++e)
@@ -231,10 +234,13 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
       ++layout_.inactive_contacts;
       continue;
     }
-    const GKChain n = GKChain::from_macro(mat.normal, bd.area_m2, bd.length_m, mat.delta);
-    const GKChain t = mat.tangential
-                          ? GKChain::from_macro(*mat.tangential, bd.area_m2, bd.length_m, mat.delta)
-                          : n.scaled(mat.alpha);
+    // Flow memory: u_c = memory_strain x L for every chain of the bond (the tangential chain of
+    // Model II is alpha x the normal one, u_c included).
+    const GKChain n =
+        GKChain::from_macro(mat.normal, bd.area_m2, bd.length_m, mat.delta, mat.memory_strain);
+    const GKChain t = mat.tangential ? GKChain::from_macro(*mat.tangential, bd.area_m2, bd.length_m,
+                                                           mat.delta, mat.memory_strain)
+                                     : n.scaled(mat.alpha);
     Contact c;
     c.i = bd.i;
     c.j = bd.j;
@@ -329,7 +335,7 @@ std::array<double, 3> DemSystem::contact_force(int ci, const double* y, double s
   const auto u = contact_displacement(ci, y, s);
   const ChainPair& law = laws_[c.law];
   const double* z = y + 2 * layout_.dof + c.z_offset;
-  if (law.frictional) return law.frictional->force(u, z);
+  if (const ContactLaw* cl = law.contact_law()) return cl->force(u, z);
   const int nn = law.normal.internal_count(), nt = law.tangential.internal_count();
   return {law.normal.force(u[0], z), law.tangential.force(u[1], z + nn),
           law.tangential.force(u[2], z + nn + nt)};
@@ -337,13 +343,19 @@ std::array<double, 3> DemSystem::contact_force(int ci, const double* y, double s
 
 void DemSystem::require_linear(const std::string& who) const {
   if (is_linear()) return;
-  throw Error(
-      who + ": the system has " + std::to_string(layout_.frictional_contacts) +
-      " frictional contacts (friction_mu set); friction makes it nonlinear (state-dependent "
-      "Jacobian), and " +
-      who +
-      " assumes a linear system with constant per-law chain blocks; "
-      "use CVODE with the KLU linear solver (linear_solver = \"klu\") or the explicit integrator");
+  if (layout_.frictional_contacts > 0)
+    throw Error(
+        who + ": the system has " + std::to_string(layout_.frictional_contacts) +
+        " frictional contacts (friction_mu set); friction makes it nonlinear (state-dependent "
+        "Jacobian), and " +
+        who +
+        " assumes a linear system with constant per-law chain blocks; "
+        "use CVODE with the KLU linear solver (linear_solver = \"klu\") or the explicit "
+        "integrator");
+  throw Error(who + " needs a linear system; bonds with memory_strain are nonlinear (" +
+              std::to_string(layout_.memory_contacts) +
+              " contacts with flow memory: a state-dependent Jacobian): use kind = \"cvode\" "
+              "with linear_solver = \"klu\", or kind = \"explicit\"");
 }
 
 void DemSystem::accelerations(const double* f, double plate_input, double* Q) const {
@@ -377,10 +389,10 @@ void DemSystem::rhs(const double* y, double plate_input, double* ydot) const {
     const ChainPair& law = laws_[c.law];
     const int nn = law.normal.internal_count(), nt = law.tangential.internal_count();
     const std::int64_t o = c.z_offset;
-    if (law.frictional) {
-      const Vec3 fc = law.frictional->force(u, z + o);
+    if (const ContactLaw* cl = law.contact_law()) {  // friction or memory
+      const Vec3 fc = cl->force(u, z + o);
       for (int d = 0; d < 3; ++d) f[3 * ci + d] = fc[d];
-      law.frictional->rates(u, z + o, false, zdot + o);
+      cl->rates(u, z + o, false, zdot + o);
       continue;
     }
     f[3 * ci] = law.normal.force(u[0], z + o);

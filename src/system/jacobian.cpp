@@ -4,8 +4,9 @@
 //   d(dv/dt)/dq = -M^-1 sum_c B_c^T diag(k_m) B_c          d(dv/dt)/dz = M^-1 B_c^T k_m (per chain)
 //   d(dz/dt)/dq = (dz/du) B_c                              d(dz/dt)/dz = per-chain dense blocks
 // The diagonal is always present (explicit zeros where structurally empty), as CVODE adds I there.
-// A frictional contact uses its ContactLaw's blocks at the current state instead (df/du, df/dz,
-// dz/du, dz/dz over all its internal states, slips included): d(dv/dt)/dq = -M^-1 B^T (df/du) B,
+// A nonlinear contact (friction or flow memory: DemSystem::ChainPair::contact_law()) uses its
+// ContactLaw's blocks at the current state instead (df/du, df/dz, dz/du, dz/dz over all its
+// internal states, slips and permanent offsets included): d(dv/dt)/dq = -M^-1 B^T (df/du) B,
 // d(dv/dt)/dz = -M^-1 B^T df/dz, d(dz/dt)/dq = (dz/du) B; every entry of its fixed pattern
 // (ContactLaw::jacobian_pattern) is stored, zero or not, so the pattern never changes.
 #include <algorithm>
@@ -87,21 +88,22 @@ void DemSystem::assemble_jacobian(const double* y, double plate_input, CscMatrix
   std::vector<std::array<RateBlocks, 2>> rates(laws_.size());
   for (std::size_t l = 0; l < laws_.size(); ++l)
     for (int t = 0; t < 2; ++t) {
+      if (laws_[l].contact_law()) continue;  // blocks at the state, below
       const GKChain& ch = t == 0 ? laws_[l].normal : laws_[l].tangential;
       const int m = ch.internal_count();
       rates[l][t].dzdu.resize(m);
       rates[l][t].dzdz.resize(static_cast<std::size_t>(m) * m);
       if (m) ch.rate_jacobian(rates[l][t].dzdu.data(), rates[l][t].dzdz.data());
     }
-  // Blocks of the frictional contacts at the state (y == nullptr: the reference state, all zero),
+  // Blocks of the nonlinear contacts at the state (y == nullptr: the reference state, all zero),
   // and their fixed patterns.
   std::vector<int> fric(contacts_.size(), -1);
   std::vector<ContactJacobian> fj, fp;
   if (!is_linear()) {
     std::vector<double> zero;
     for (std::size_t ci = 0; ci < contacts_.size(); ++ci) {
-      const ChainPair& law = laws_[contacts_[ci].law];
-      if (!law.frictional) continue;
+      const ContactLaw* cl = laws_[contacts_[ci].law].contact_law();
+      if (!cl) continue;
       fric[ci] = static_cast<int>(fj.size());
       fj.emplace_back();
       fp.emplace_back();
@@ -111,11 +113,11 @@ void DemSystem::assemble_jacobian(const double* y, double plate_input, CscMatrix
         u = contact_displacement(static_cast<int>(ci), y, plate_input);
         z = y + 2 * nd + contacts_[ci].z_offset;
       } else {
-        zero.assign(static_cast<std::size_t>(law.frictional->internal_count()), 0.0);
+        zero.assign(static_cast<std::size_t>(cl->internal_count()), 0.0);
         z = zero.data();
       }
-      law.frictional->jacobian(u, z, false, fj.back());
-      law.frictional->jacobian_pattern(fp.back());
+      cl->jacobian(u, z, false, fj.back());
+      cl->jacobian_pattern(fp.back());
     }
   }
   // Reserve an upper bound of the nonzeros (growing the arrays by doubling costs more than the
@@ -125,8 +127,8 @@ void DemSystem::assemble_jacobian(const double* y, double plate_input, CscMatrix
   std::int64_t bound = 2 * nd;
   for (const Contact& c : contacts_) {
     std::int64_t mz = 0;
-    if (laws_[c.law].frictional) {
-      mz = laws_[c.law].frictional->internal_count();
+    if (const ContactLaw* cl = laws_[c.law].contact_law()) {
+      mz = cl->internal_count();
       bound += mz * (mz + 1 + 6 * c.entries);
     } else {
       for (int d = 0; d < 3; ++d) {
@@ -205,7 +207,7 @@ void DemSystem::assemble_jacobian(const double* y, double plate_input, CscMatrix
   // z columns, contact by contact, chain by chain.
   for (std::size_t ci = 0; ci < contacts_.size(); ++ci) {
     const Contact& c = contacts_[ci];
-    if (fric[ci] >= 0) {  // all internal columns of a frictional contact, slips included
+    if (fric[ci] >= 0) {  // all internal columns of a nonlinear contact, slips included
       const ContactJacobian& F = fj[fric[ci]];
       const ContactJacobian& P = fp[fric[ci]];
       const int m = F.m;

@@ -17,16 +17,18 @@ namespace {
 // Internal states of the normal and of one tangential chain, and the slip states, of a bond law.
 struct ChainSizes {
   int normal = 0, tangential = 0, slip = 0;
+  bool whole_contact = false;  // one dense block per contact (friction or memory: ContactLaw)
 };
 
 ChainSizes chain_sizes(const BondMaterial& m) {
   ChainSizes c;
-  const GKChain n = GKChain::from_macro(m.normal, 1.0, 1.0, m.delta);
+  const GKChain n = GKChain::from_macro(m.normal, 1.0, 1.0, m.delta, m.memory_strain);
+  const GKChain t =
+      m.tangential ? GKChain::from_macro(*m.tangential, 1.0, 1.0, m.delta, m.memory_strain) : n;
   c.normal = n.internal_count();
-  c.tangential = m.tangential
-                     ? GKChain::from_macro(*m.tangential, 1.0, 1.0, m.delta).internal_count()
-                     : n.internal_count();
+  c.tangential = t.internal_count();
   c.slip = m.friction_mu ? 2 : 0;
+  c.whole_contact = c.slip > 0 || n.has_memory() || t.has_memory();
   return c;
 }
 
@@ -34,7 +36,7 @@ ChainSizes chain_sizes(const BondMaterial& m) {
 void add_contact(const ChainSizes& c, int ends, double& states, double& nnz) {
   const double mz = c.normal + 2.0 * c.tangential + c.slip;
   states += mz;
-  if (c.slip > 0) {
+  if (c.whole_contact) {
     nnz += mz * (mz + 1 + 6.0 * ends);
   } else {
     for (int m : {c.normal, c.tangential, c.tangential})
@@ -83,7 +85,7 @@ SystemSizeEstimate estimate_system_size(const Specimen& s, const BondMaterials& 
     add_contact(it->second, 2, e.states, e.jacobian_nonzeros);
   }
   if (!rigid) {
-    const ChainSizes wall{0, 0, 0};  // the elastic wall law: a spring, no internal state
+    const ChainSizes wall{0, 0, 0, false};  // the elastic wall law: a spring, no internal state
     for (std::size_t k = 0; k < s.plate_contacts.size(); ++k)
       add_contact(wall, 1, e.states, e.jacobian_nonzeros);
   }

@@ -13,6 +13,13 @@
 // form uses 1e-6 s and the incremental form the rate-independent Coulomb return mapping (the limit
 // slip_time_s -> 0). Friction makes the assembled system nonlinear (its Jacobian depends on the
 // state). Wall contacts have none.
+// Optional flow memory (rheology/flow_memory_law.hpp at contact level, contact/gk_chain.hpp): with
+// memory_strain = gamma_c [-], every chain of the bond (normal and tangential) gets the memory
+// displacement u_c = gamma_c L [m] (L the bond length), and each Kelvin element's stored
+// displacement turns into a permanent offset at the rate |flow rate| / u_c while the free dashpot
+// flows. It acts only on laws with a free dashpot and Kelvin elements (otherwise the bond is the
+// linear one); where it acts the assembled system is nonlinear, like with friction. Wall contacts
+// have none.
 #pragma once
 
 #include <map>
@@ -37,8 +44,9 @@ struct BondMaterial {
   double alpha = 1.0;                 // tangential / normal stiffness ratio [-] (Model II)
   std::optional<double> friction_mu;  // Coulomb coefficient [-], >= 0; absent: no friction
   std::optional<double> slip_time_s;  // eta_slip / k_m,t [s], > 0 (needs friction_mu); see above
+  std::optional<double> memory_strain;  // gamma_c [-], > 0; absent: no flow memory (see above)
   // delta, alpha positive and finite; friction_mu >= 0 and finite; slip_time_s > 0, only with
-  // friction.
+  // friction; memory_strain positive and finite.
   void validate() const;
 };
 

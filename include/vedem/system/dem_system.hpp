@@ -5,7 +5,9 @@
 // Jacobian constant. (A geometric update for large motion is not implemented.) Bonds with Coulomb
 // friction (BondMaterial::friction_mu) make it nonlinear: their tangential force is capped at
 // mu max(0, -f_n) through a regularised slip (contact/contact_law.hpp), so the Jacobian depends on
-// the state (stick or slip, the sign of f_n); its sparsity pattern does not.
+// the state (stick or slip, the sign of f_n); its sparsity pattern does not. So do bonds with flow
+// memory (BondMaterial::memory_strain): their memory rate and its derivatives depend on the
+// contact force.
 //
 // Degrees of freedom. Particles that touch the bottom plate are fixed and those that touch the top
 // plate move rigidly with it when the plates are rigidly bonded; all others are free, with 6 DOF
@@ -19,8 +21,10 @@
 //   q: 6 per free particle (ux, uy, uz, thx, thy, thz), in particle order, then s when loaded;
 //   v = dq/dt, same layout;
 //   z: per active contact, the internal states of its normal chain, then of tangent 1, then of
-//      tangent 2 (see GKChain for the order inside a chain), then, for a frictional contact only,
-//      its slips s_1, s_2 [m] (ContactLaw's layout). Without friction the layout has no slips.
+//      tangent 2 (see GKChain for the order inside a chain: with memory the permanent offsets
+//      p_1..p_N follow the free dashpot), then, for a frictional contact only, its slips s_1, s_2
+//      [m] (ContactLaw's layout). Without friction the layout has no slips, without memory no
+//      permanent offsets.
 // Equations: dq/dt = v;  M dv/dt = -sum_c B_c^T f_c (+ applied plate load);  dz/dt = rates(u_c,
 // z_c) (for a frictional contact the chains' rates and the slip law, ContactLaw::rates), with u_c =
 // B_c q + b_c s(t) the contact's relative displacement (particle j relative to i) in its frame (n,
@@ -69,6 +73,7 @@ struct SystemLayout {
   int free_particles = 0, fixed_particles = 0, plate_particles = 0;
   int active_contacts = 0, inactive_contacts = 0, wall_contacts = 0;
   int frictional_contacts = 0;  // active contacts with Coulomb friction (2 slip states each)
+  int memory_contacts = 0;      // active contacts whose chains carry flow memory
   std::int64_t dof = 0;         // length of q
   std::int64_t internal = 0;    // length of z (slips included)
   std::int64_t state = 0;       // 2 dof + internal
@@ -96,9 +101,17 @@ class DemSystem {
   struct ChainPair {
     GKChain normal, tangential;
     // Set for a bond with Coulomb friction: the whole contact law (these chains, mu, eta_slip),
-    // whose ODE form gives the forces, rates and Jacobian blocks of the contact.
+    // whose ODE form gives the forces, rates and Jacobian blocks of the contact (its chains may
+    // carry memory too).
     std::optional<ContactLaw> frictional;
+    // Set for a bond with flow memory and no friction: the whole contact law (these chains, which
+    // carry the memory; the tangential pair shares one memory rate), used like `frictional`.
+    std::optional<ContactLaw> memory;
     int slip_count() const { return frictional ? 2 : 0; }
+    // The whole law of a nonlinear contact (frictional or with memory), nullptr for a linear one.
+    const ContactLaw* contact_law() const {
+      return frictional ? &*frictional : (memory ? &*memory : nullptr);
+    }
   };
 
   DemSystem(const Specimen& specimen, const BondMaterials& materials, const SystemOptions& options);
@@ -138,9 +151,12 @@ class DemSystem {
   // Assembles the same Jacobian into J, reusing J's storage (what a re-assembly costs once the
   // memory exists; the constructor's first assembly also pays for first-touch page faults).
   void assemble_jacobian(CscMatrix& J) const;
-  // true without frictional contacts: then the Jacobian is constant. With friction, jacobian() and
-  // assemble_jacobian(J) give it at the reference state y = 0 (every contact sticking).
-  bool is_linear() const { return layout_.frictional_contacts == 0; }
+  // true without frictional contacts and without memory contacts: then the Jacobian is constant.
+  // Otherwise jacobian() and assemble_jacobian(J) give it at the reference state y = 0 (every
+  // contact sticking, every memory rate at its floor).
+  bool is_linear() const {
+    return layout_.frictional_contacts == 0 && layout_.memory_contacts == 0;
+  }
   // Throws vedem::Error naming `who`, the rule and the alternatives when the system is not linear
   // (for solvers built on constant per-law chain blocks: condensed, frequency domain).
   void require_linear(const std::string& who) const;
