@@ -79,9 +79,11 @@ void ExplicitIntegrator::step(double h) {
     const auto u1 = sys_.contact_displacement(static_cast<int>(c), y_.data(), p1);
     const int nn = law.normal.internal_count(), nt = law.tangential.internal_count();
     double* zc = z + ct.z_offset;
-    if (law.frictional) {  // the chains' steps with the Coulomb friction update (ContactLaw::step)
+    // Friction or flow memory: the whole contact's step (ContactLaw::step: the chains' steps with
+    // the Coulomb update and/or the Strang-split memory transfer at the shared tangential rate).
+    if (const ContactLaw* cl = law.contact_law()) {
       bool broken = false;
-      const Vec3 fc = law.frictional->step(u0[c], u1, k[0], k[1], zc, broken);
+      const Vec3 fc = cl->step(u0[c], u1, k[0], k[1], zc, broken);
       for (int d = 0; d < 3; ++d) f_[3 * c + d] = fc[d];
       continue;
     }

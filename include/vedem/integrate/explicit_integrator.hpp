@@ -5,6 +5,12 @@
 // Critical step dt_crit = 2 / w_max with w_max the largest natural frequency of the glassy
 // (instantaneous) stiffness; dt = safety * dt_crit. Mass scaling, when used, is set on the
 // DemSystem (SystemOptions::mass_scale) and reported in the summary.
+// Nonlinear contacts take their whole law's step (ContactLaw::step): Coulomb friction by its
+// return mapping; flow memory (BondMaterial::memory_strain) by Strang splitting of the memory
+// transfer around the exact linear chain step, half of it at the rates of the start force and
+// half at those of the end force (each half exact at its frozen rate: q <- q e^{-r dt/2},
+// p <- p + q (1 - e^{-r dt/2})), so the contact update stays second order in dt (measured in
+// tests/integrate/test_flow_memory_integration.cpp).
 #pragma once
 
 #include <array>
