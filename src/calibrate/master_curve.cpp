@@ -205,11 +205,25 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
     mc.log10_bT[k] = mc.log10_bT[k + 1] + step_b[k];
   }
   mc.Tref_C = opt.Tref_C ? *opt.Tref_C : mc.T_C[(n - 1) / 2];
+  // The shift at a Tref between isotherms: the Lagrange polynomial through the (up to) four
+  // isotherms nearest to it. Shifts curve with T (WLF), so a straight line between the two
+  // neighbours is biased: on a WLF law (C1 10, C2 100 C) with isotherms 12 C apart it put
+  // log aT 0.036 decades (9 % in time) off at the midpoint, the cubic 0.001.
   auto interp = [&](const std::vector<double>& y, double T) {
-    std::size_t k = 0;
-    while (k + 2 < n && T > mc.T_C[k + 1]) ++k;
-    const double w = (T - mc.T_C[k]) / (mc.T_C[k + 1] - mc.T_C[k]);
-    return y[k] + w * (y[k + 1] - y[k]);
+    std::vector<std::size_t> idx(n);
+    for (std::size_t i = 0; i < n; ++i) idx[i] = i;
+    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+      return std::abs(mc.T_C[a] - T) < std::abs(mc.T_C[b] - T);
+    });
+    idx.resize(std::min<std::size_t>(n, 4));
+    double v = 0.0;
+    for (std::size_t a : idx) {
+      double w = 1.0;
+      for (std::size_t b : idx)
+        if (b != a) w *= (T - mc.T_C[b]) / (mc.T_C[a] - mc.T_C[b]);
+      v += w * y[a];
+    }
+    return v;
   };
   const double a0 = interp(mc.log10_aT, mc.Tref_C), b0 = interp(mc.log10_bT, mc.Tref_C);
   for (std::size_t i = 0; i < n; ++i) {
