@@ -1,0 +1,104 @@
+#include "vedem/calibrate/mscr_prediction.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "vedem/core/error.hpp"
+
+namespace vedem::calibrate {
+
+MscrConstants read_mscr_constants(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(path + ": cannot open the MSCR constants file");
+  std::ostringstream s;
+  s << f.rdbuf();
+  toml::table root;
+  try {
+    root = toml::parse(s.str(), path);
+  } catch (const toml::parse_error& e) {
+    throw Error(path + ":" + std::to_string(e.source().begin.line) +
+                ": TOML syntax: " + std::string(e.description()));
+  }
+  MscrConstants c;
+  c.source = path;
+  const auto v = root["memory_strain"].value<double>();
+  if (!v)
+    throw Error(path + ": key 'memory_strain' (a number, the memory strain gamma_c) is missing");
+  if (!(*v > 0.0 && std::isfinite(*v)))
+    throw Error(path + ": memory_strain = " + format_value(*v) + " must be positive and finite");
+  c.memory_strain = *v;
+  c.fitted_on = root["fitted_on"].value_or(std::string());
+  for (const auto& [k, node] : root) {
+    const std::string key(k.str());
+    if (key != "memory_strain" && key != "fitted_on" && key != "fit")
+      throw Error(path + ": unknown key '" + key +
+                  "' (allowed: memory_strain, fitted_on, [fit] with the fit's record)");
+    (void)node;
+  }
+  return c;
+}
+
+void MscrPredictionOptions::validate() const {
+  protocol.validate();
+  require_finite("temp_C", temp_C);
+  if (!(memory_strain > 0.0 && std::isfinite(memory_strain)))
+    throw Error("memory_strain = " + format_value(memory_strain) +
+                " must be positive and finite (the shipped constant gamma_c)");
+  for (double T : exclude_T_C) require_finite("exclude_T_C", T);
+}
+
+namespace {
+
+Dataset without_isotherms(const Dataset& d, const std::vector<double>& T, double tol) {
+  if (T.empty()) return d;
+  Dataset out = d;
+  out.points.clear();
+  for (const auto& m : d.points) {
+    bool drop = false;
+    for (double x : T) drop = drop || std::abs(m.T_C - x) < tol;
+    if (!drop) out.points.push_back(m);
+  }
+  if (out.points.empty()) throw Error("leaving out the isotherms leaves no data");
+  return out;
+}
+
+}  // namespace
+
+MscrPrediction predict_mscr_from_sweeps(const Dataset& sweeps, const MscrPredictionOptions& opt) {
+  opt.validate();
+  MscrPrediction p;
+  const Dataset mine = without_isotherms(sweeps.select(opt.material, opt.replicates),
+                                         opt.exclude_T_C, std::max(opt.fit.temp_tolerance_C, 0.5));
+  FitOptions fo = opt.fit;
+  fo.material = opt.material;
+  fo.Tref_C = opt.temp_C;
+  std::vector<int> reps = mine.replicates(opt.material);
+  if (opt.drop_outliers && reps.size() >= 3) {
+    p.outliers = consensus_outliers(analyse_replicates(mine, fo.replicate_options));
+    for (const auto& o : p.outliers)
+      reps.erase(std::remove(reps.begin(), reps.end(), o.rep), reps.end());
+  }
+  p.replicates_used = reps;
+  fo.replicates = reps;
+  p.fit = fit_material(mine, fo);
+  p.linear = FlowMemoryLaw{p.fit.model, std::nullopt, std::nullopt};
+  p.extended = FlowMemoryLaw{p.fit.model, opt.memory_strain, std::nullopt};
+  p.linear_result = predict_mscr(p.linear, opt.protocol);
+  p.extended_result = predict_mscr(p.extended, opt.protocol);
+  p.data_omega_min = INFINITY;
+  p.data_omega_max = 0.0;
+  for (const FitPoint& f : p.fit.points) {
+    if (!f.used) continue;
+    p.data_omega_min = std::min(p.data_omega_min, f.omega_rad_s * f.aT);
+    p.data_omega_max = std::max(p.data_omega_max, f.omega_rad_s * f.aT);
+  }
+  p.protocol_omega_min = 1.0 / (opt.protocol.cycles * opt.protocol.period_s());
+  p.protocol_omega_max = 10.0 / opt.protocol.creep_s;
+  return p;
+}
+
+}  // namespace vedem::calibrate
