@@ -105,6 +105,9 @@ vedem_module(diagnose_dem DIR diagnose/dem DEPS vedem_run vedem_diagnose)
 # commands: one folder per command (src/commands/<command>/), each running it and writing its
 # outputs; the program in apps/vedem only parses command lines into their options.
 vedem_module(commands   RECURSE DEPS vedem_run vedem_diagnose_dem)
+# `vedem mscr` reads the shipped constants (data/mscr_constants.toml) from the source tree unless
+# --constants names another file.
+target_compile_definitions(vedem_commands PRIVATE VEDEM_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Optional MPI (Debian libopenmpi-dev): `mpirun -n N vedem simulate ...` spreads the work items over
 # the ranks (run/work_queue.hpp). Without it the program runs on one process.
 option(VEDEM_MPI "Use MPI when it is found" ON)

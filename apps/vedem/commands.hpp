@@ -38,5 +38,6 @@ void register_simulate(CLI::App& app);
 void register_diagnose(CLI::App& app);
 void register_verify(CLI::App& app);
 void register_bench(CLI::App& app);
+void register_mscr(CLI::App& app);
 
 }  // namespace vedem::cli

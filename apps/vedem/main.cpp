@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   vedem::cli::register_diagnose(app);
   vedem::cli::register_verify(app);
   vedem::cli::register_bench(app);
+  vedem::cli::register_mscr(app);
 
   try {
     app.parse(argc, argv);
