@@ -1,0 +1,123 @@
+// `vedem mscr` on the TFHRC binders (data/): the contract of mscr.json, the issue's targets on
+// lanes 1-5 where they are met (the ones that are not are stated in the README, not asserted
+// away), the constant's leave-one-out, and bad input.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "program.hpp"
+#include "scratch_files.hpp"
+#include "vedem/commands/mscr.hpp"
+#include "vedem/core/error.hpp"
+
+using namespace vedem;
+using json = nlohmann::json;
+
+namespace {
+
+const std::string kData = std::string(VEDEM_SOURCE_DIR) + "/data/";
+
+json run_lane(int lane, const std::filesystem::path& dir) {
+  MscrRunOptions o;
+  o.data = kData + "tfhrc_ptf_binders_lanes1-5.csv";
+  o.material = "ptf-lane-" + std::to_string(lane);
+  o.measured = kData + "tfhrc_ptf_mscr_lanes1-5.csv";
+  o.out_dir = (dir / ("lane" + std::to_string(lane))).string();
+  o.plots = false;
+  run_mscr(o);
+  std::ifstream f(o.out_dir + "/mscr.json");
+  return json::parse(f);
+}
+
+}  // namespace
+
+TEST_CASE("vedem mscr predicts lanes 1-5 from their sweeps: contract and targets") {
+  const auto dir = testing::fresh_dir("mscr_lanes");
+  int lin_J01 = 0, ext_J32 = 0, ext_R32 = 0;
+  double lin_err32 = 0.0, ext_err32 = 0.0, lin_errR32 = 0.0, ext_errR32 = 0.0;
+  for (int lane = 1; lane <= 5; ++lane) {
+    const json j = run_lane(lane, dir);
+    // The contract: the data file's names under predicted.linear / predicted.extended.
+    for (const char* law : {"linear", "extended"})
+      for (const char* k :
+           {"R_0.1kPa_fraction", "R_3.2kPa_fraction", "Jnr_0.1kPa_1_kPa", "Jnr_3.2kPa_1_kPa"})
+        REQUIRE(j["predicted"][law].contains(k));
+    REQUIRE(j["measured"]["replicates"] == 3);
+    const json& L = j["errors"]["linear"];
+    const json& E = j["errors"]["extended"];
+    lin_J01 += std::abs(L["Jnr_0.1kPa_rel"].get<double>()) <= 0.2;
+    ext_J32 += std::abs(E["Jnr_3.2kPa_rel"].get<double>()) <= 0.2;
+    ext_R32 += std::abs(E["R_3.2kPa_abs"].get<double>()) <= 0.03;
+    lin_err32 += std::abs(L["Jnr_3.2kPa_rel"].get<double>()) / 5;
+    ext_err32 += std::abs(E["Jnr_3.2kPa_rel"].get<double>()) / 5;
+    lin_errR32 += std::abs(L["R_3.2kPa_abs"].get<double>()) / 5;
+    ext_errR32 += std::abs(E["R_3.2kPa_abs"].get<double>()) / 5;
+    // The extended law raises Jnr at 3.2 kPa above 0.1 kPa on every lane (as measured).
+    CHECK(j["predicted"]["extended"]["Jnr_3.2kPa_1_kPa"].get<double>() >
+          j["predicted"]["extended"]["Jnr_0.1kPa_1_kPa"].get<double>());
+    // The measured stress dependence is named as flow-induced memory loss on every lane.
+    bool memory = false;
+    for (const auto& c : j["diagnosis"]["causes"]) memory = memory || c["id"] == "flow_memory_loss";
+    CHECK(memory);
+    // Lanes 2-5: replicate 1 is outvoted by replicates 2 and 3 and left out.
+    if (lane >= 2) CHECK(j["calibration"]["replicates_used"] == json::array({2, 3}));
+  }
+  // Targets (issue 17) that the shipped constant meets on lanes 1-5:
+  CHECK(lin_J01 >= 4);  // linear Jnr(0.1 kPa) within 20 %
+  CHECK(ext_J32 >= 4);  // extended Jnr(3.2 kPa) within 20 %
+  CHECK(ext_R32 >= 4);  // extended R(3.2 kPa) within 0.03
+  CHECK(ext_errR32 <= 2.0 / 3.0 * lin_errR32);
+  // The mean Jnr(3.2 kPa) error falls, but by less than the asked 2/3 (README): asserted as
+  // measured so that a regression shows.
+  CHECK(ext_err32 < lin_err32);
+}
+
+TEST_CASE("vedem mscr --fit-constants reproduces the shipped constant and its leave-one-out") {
+  const auto dir = testing::fresh_dir("mscr_constants");
+  MscrRunOptions o;
+  o.data = kData + "tfhrc_ptf_binders_lanes1-5.csv";
+  o.measured = kData + "tfhrc_ptf_mscr_lanes1-5.csv";
+  o.fit_constants = true;
+  o.out_dir = dir.string();
+  const MscrRun run = run_mscr(o);
+  const calibrate::MscrConstants shipped =
+      calibrate::read_mscr_constants(kData + "mscr_constants.toml");
+  // The shipped file is this fit's output (golden-section tolerance 1e-4 in log10).
+  CHECK(run.constants_fit->memory_strain == Approx(shipped.memory_strain).epsilon(1e-3));
+  REQUIRE(run.constants_fit->leave_one_out.size() == 5u);
+  for (const auto& l : run.constants_fit->leave_one_out) {
+    // Each binder left out moves the constant by less than a factor 1.5 (it is common, not
+    // carried by one binder).
+    CHECK(l.memory_strain / shipped.memory_strain > 1.0 / 1.5);
+    CHECK(l.memory_strain / shipped.memory_strain < 1.5);
+  }
+}
+
+TEST_CASE("vedem mscr refuses bad input with the file, line, key and rule") {
+  const auto dir = testing::fresh_dir("mscr_bad");
+  testing::write(dir / "pct.csv",
+                 "material,rep,T_C,R_0.1kPa_fraction,R_3.2kPa_fraction,Jnr_0.1kPa_1_kPa,"
+                 "Jnr_3.2kPa_1_kPa\nptf-lane-1,1,64,43.0,36.7,0.189,0.211\n");
+  MscrRunOptions o;
+  o.data = kData + "tfhrc_ptf_binders_lanes1-5.csv";
+  o.material = "ptf-lane-1";
+  o.measured = (dir / "pct.csv").string();
+  o.out_dir = (dir / "out").string();
+  CHECK_THROWS_WITH(run_mscr(o), Catch::Contains("pct.csv:2: column 'R_0.1kPa_fraction' = 43") &&
+                                     Catch::Contains("fraction in [0, 1)"));
+  CHECK_FALSE(std::filesystem::exists(dir / "out" / "mscr.json"));
+  testing::write(dir / "nocol.csv", "material,rep,T_C\nptf-lane-1,1,64\n");
+  o.measured = (dir / "nocol.csv").string();
+  CHECK_THROWS_WITH(run_mscr(o), Catch::Contains("need a column 'R_0.1kPa_fraction'"));
+  o.measured = kData + "tfhrc_ptf_mscr_lanes1-5.csv";
+  o.material = "ptf-lane-9";
+  CHECK_THROWS_WITH(run_mscr(o), Catch::Contains("ptf-lane-9"));
+  o.material = "ptf-lane-1";
+  o.temp_C = 90.0;
+  CHECK_THROWS_WITH(run_mscr(o), Catch::Contains("--temp = 90"));
+  // The program: --fit-constants needs --measured.
+  CHECK(testing::sh(testing::vedem_program() + " mscr --data " + kData +
+                    "tfhrc_ptf_binders_lanes1-5.csv --fit-constants --out " + (dir / "p").string() +
+                    " 2>/dev/null") == 1);
+}
