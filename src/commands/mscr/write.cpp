@@ -377,8 +377,45 @@ void write_outputs(MscrRun& run, const MscrRunOptions& opt,
                  std::to_string(b) +
                  " ? $8 : 1/0) with lines lw 2 dt 2 title 'extended (flow-memory) law'"});
       }
-      (void)s0;
-      (void)s1;
+      if (d.measured) {
+        // mscr_summary.csv: the four values of T 350, predicted by both laws and measured.
+        const auto& m = *d.measured;
+        const auto& L = B.linear_result;
+        const auto& E = B.extended_result;
+        const double S0 = po.protocol.stresses_Pa.front(), S1 = po.protocol.stresses_Pa.back();
+        std::ostringstream t;
+        t << "quantity,linear,extended,measured,measured_sd\n"
+          << "R_" << s0 << "kPa," << io::csv_number(L.at(S0).R_fraction) << ','
+          << io::csv_number(E.at(S0).R_fraction) << ',' << io::csv_number(m.R_01) << ','
+          << io::csv_number(m.sd_R_01) << "\nR_" << s1 << "kPa,"
+          << io::csv_number(L.at(S1).R_fraction) << ',' << io::csv_number(E.at(S1).R_fraction)
+          << ',' << io::csv_number(m.R_32) << ',' << io::csv_number(m.sd_R_32) << "\nJnr_" << s0
+          << "kPa," << io::csv_number(L.at(S0).Jnr_1_kPa()) << ','
+          << io::csv_number(E.at(S0).Jnr_1_kPa()) << ',' << io::csv_number(m.Jnr_01) << ','
+          << io::csv_number(m.sd_Jnr_01) << "\nJnr_" << s1 << "kPa,"
+          << io::csv_number(L.at(S1).Jnr_1_kPa()) << ',' << io::csv_number(E.at(S1).Jnr_1_kPa())
+          << ',' << io::csv_number(m.Jnr_32) << ',' << io::csv_number(m.sd_Jnr_32) << '\n';
+        const std::string sf = (dir / "mscr_summary.csv").string();
+        require_finite_csv(t.str(), sf);
+        io::write_file_atomic(sf, t.str());
+        run.files.push_back(sf);
+        const std::string bars =
+            "set datafile separator ','\nset style data histograms\nset style histogram "
+            "errorbars gap 2 lw 1\nset style fill solid 0.6 border -1\n"
+            "set grid ytics\n";
+        plots.push_back({"mscr_summary.png",
+                         "set termoption noenhanced\nset multiplot layout 1,2 title " +
+                             gnuplot_quote(title + ": predicted from the sweeps vs measured "
+                                                   "(replicate mean and sd)") +
+                             "\n" + bars +
+                             "set key below\nset ylabel 'R (fraction)'\nset yrange [0:*]\nplot "
+                             "'mscr_summary.csv' every ::1::2 using 2:(0):xtic(1) title 'linear', "
+                             "'' every ::1::2 using 3:(0) title 'extended', '' every ::1::2 using "
+                             "4:5 title 'measured'\nset ylabel 'Jnr (1/kPa)'\nplot "
+                             "'mscr_summary.csv' every ::3::4 using 2:(0):xtic(1) title 'linear', "
+                             "'' every ::3::4 using 3:(0) title 'extended', '' every ::3::4 using "
+                             "4:5 title 'measured'\nunset multiplot"});
+      }
       const PlotOutcome po2 = draw_plots(opt.out_dir, "mscr_plots.gp", plots);
       j["plots"] = po2.note;
       for (const auto& f : po2.files) run.files.push_back(f);
