@@ -5,7 +5,8 @@
 # Steps: vedem fit of TFHRC PTF lane 1 (model auto = GK with N by BIC, and Burgers; disagreeing
 # replicates scaled onto the reference, the fit's default), vedem fit of seed 002's M-0 GK master
 # curve at 30 C (auto and Burgers), vedem diagnose of lane 1 with a Burgers baseline, also through
-# the DEM of a small cubic specimen (causes, extension, error budget, gain), vedem verify --quick, vedem specimen of seed 002's 3642-particle specimen (state size,
+# the DEM of a small cubic specimen (causes, extension, error budget, gain), vedem mscr of lane 1
+# (the MSCR test predicted from the sweeps against its measurement), vedem verify --quick, vedem specimen of seed 002's 3642-particle specimen (state size,
 # Jacobian nonzeros, assembly time), and frequency-domain DSR sweeps (vedem simulate) with GK and
 # Burgers contacts on a small cubic specimen and at 10 Hz on the seed 002 specimen (each of those
 # two given at most VEDEM_SEED002_TIMEOUT_S seconds, default 120), a 0.01 Hz DSR point at equal
@@ -96,6 +97,11 @@ for k in frequency cvode explicit; do
 done
 run creep_cubic_burgers 0 "$vedem" simulate examples/creep_cubic_burgers_cvode.toml --out "$out/creep_cubic_burgers"
 
+# ---- real creep: the MSCR test (T 350) of lane 1 predicted from its sweeps alone, linear and
+# extended (flow-memory) law, against the measured MSCR results of the same binder
+run mscr_lane1 0 "$vedem" mscr --data "$lanes" --material ptf-lane-1 --measured data/tfhrc_ptf_mscr_lanes1-5.csv \
+  --out "$out/mscr_lane1"
+
 # ---- the index
 wall=$(( $(date +%s) - t_start ))
 {
@@ -125,6 +131,7 @@ wall=$(( $(date +%s) - t_start ))
       peer_0p01Hz_frequency) what="DSR at 0.01 Hz, 500-particle random specimen, GK contacts: the exact (frequency-domain) answer" ;;
       peer_0p01Hz_cvode) what="same point, CVODE at rtol = \"auto\" for 0.05 deg and 0.1 % |G*|" ;;
       peer_0p01Hz_explicit) what="same point, explicit Verlet with mass_scale = \"auto\" (density scaling) for the same target" ;;
+      mscr_lane1) what="MSCR (T 350-19) of TFHRC lane 1 predicted from its sweeps, linear and flow-memory law, vs its measured R and Jnr (mscr_summary.png)" ;;
       creep_cubic_burgers) what="creep 1 kPa for 100 s, cubic array, Burgers contacts, CVODE rtol = \"auto\": J(t) against the closed-form Burgers compliance (results.png)" ;;
       *) what="" ;;
     esac
@@ -147,6 +154,7 @@ wall=$(( $(date +%s) - t_start ))
       specimen_*) grep -E "^vedem specimen|  system:|  state size|  system construction" "$log" ;;
       simulate_* | peer_*) grep -E "point [0-9]+/|results in|DEM / macro" "$log" ;;
       creep_*) grep -E "creep,|results in|DEM / macro|plots" "$log" ;;
+      mscr_*) grep -E "^vedem mscr: ptf|  linear:|  extended:|  measured:|  named cause" "$log" ;;
     esac
     echo '```'
     echo
@@ -160,6 +168,8 @@ wall=$(( $(date +%s) - t_start ))
   echo "- \`diagnose_*/\`: diagnosis.json (baseline, ranked causes, extended law, gain), report.md,"
   echo "  extended_material.toml, points.csv, curves.csv and PNG plots (data vs baseline vs extended, residuals)."
   echo "- \`verify/\`: summary.json and verify.csv (each check's measured value and bound)."
+  echo "- \`mscr_*/\`: mscr.json (predicted.linear/extended, measured, errors, diagnosis), report.md,"
+  echo "  mscr_curve.csv, mscr_cycles.csv, mscr_summary.csv and the plots mscr_summary.png, mscr_strain_*.png."
   echo "- \`specimen_*/\`: specimen.txt, specimen.vtk, summary.json (\"system\": state size and split,"
   echo "  Jacobian nonzeros, assembly and RHS wall times)."
   echo "- \`simulate_*/\`: summary.json (per frequency: DEM and macro |G*| and phase, integrator, steps,"
