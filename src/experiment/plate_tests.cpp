@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 
 #include "vedem/core/constants.hpp"
@@ -25,20 +26,23 @@ void check_times(const std::vector<double>& t, const char* what) {
   }
 }
 // A time-domain run in segments: advances the integrator, takes the scheduled checkpoints
-// (CheckpointPolicy, plate_tests.hpp) on the way and answers stop requests. With no checkpoints
-// and no resume it is one integrator from rest, exactly the plain run.
+// (CheckpointPolicy, plate_tests.hpp) on the way, restarts at the restart times
+// (LoadHistoryOptions, plate_tests.hpp) and answers stop requests. With no checkpoints, no
+// restart times and no resume it is one integrator from rest, exactly the plain run.
 class SegmentedRun {
  public:
-  // end_s: the simulated time the test ends at (for progress reports).
+  // end_s: the simulated time the test ends at (for progress reports). restarts: increasing
+  // times > 0 at which the integrator restarts, each seeing the input held beyond the next one.
   SegmentedRun(const DemSystem& sys, PlateInput input, const IntegratorFactory& make,
                const CheckpointPolicy& pol, std::string test, double end_s,
-               std::function<void(TestCheckpoint&)> fill)
+               std::function<void(TestCheckpoint&)> fill, std::vector<double> restarts = {})
       : sys_(sys),
         input_(std::move(input)),
         make_(make),
         pol_(pol),
         test_(std::move(test)),
         fill_(std::move(fill)),
+        restarts_(std::move(restarts)),
         end_s_(end_s),
         wall0_(std::chrono::steady_clock::now()),
         last_report_(wall0_) {
@@ -58,6 +62,8 @@ class SegmentedRun {
       done_ = c.counters;
     }
     t_start_ = t0;
+    next_restart_ = static_cast<std::size_t>(
+        std::upper_bound(restarts_.begin(), restarts_.end(), t0) - restarts_.begin());
     integ_ = start(t0);
     if (pol_.every_s > 0.0) {
       next_k_ = static_cast<long>(std::floor(t0 / pol_.every_s)) + 1;
@@ -65,22 +71,37 @@ class SegmentedRun {
     }
   }
   const std::vector<double>& y() const { return y_; }
-  // Advances to t, taking the checkpoints due strictly before t (the caller's position, as its fill
-  // reads it, is "t not yet reached").
+  // Advances to t, taking the checkpoints and restarts due strictly before t (the caller's
+  // position, as its fill reads it, is "t not yet reached"); a restart due at t follows in after().
   void advance(double t) {
-    while (pol_.every_s > 0.0 && next_time() < t) {
-      const double tc = next_time();
-      advance_to(tc);
-      report(tc);
-      take(tc, true);
-      poll(tc);
+    for (;;) {
+      const double tc = pol_.every_s > 0.0 ? next_time() : kNever;
+      const double tr = next_restart_ < restarts_.size() ? restarts_[next_restart_] : kNever;
+      const double te = std::min(tc, tr);
+      if (!(te < t)) break;
+      advance_to(te);
+      report(te);
+      if (tc == te) {
+        take(te, true);  // restarts there too
+        skip_restarts(te);
+        poll(te);
+      } else {
+        skip_restarts(te);
+        restart(te);
+      }
     }
     advance_to(t);
     report(t);
   }
-  // After the caller recorded what it reads at t: the checkpoint due at t, then a stop request.
+  // After the caller recorded what it reads at t: the checkpoint due at t (or else the restart due
+  // at t), then a stop request.
   void after(double t) {
-    if (pol_.every_s > 0.0 && next_time() == t) take(t, true);
+    const bool restart_due = next_restart_ < restarts_.size() && restarts_[next_restart_] == t;
+    skip_restarts(t);
+    if (pol_.every_s > 0.0 && next_time() == t)
+      take(t, true);
+    else if (restart_due)
+      restart(t);
     poll(t);
   }
   IntegratorSummary summary() const {
@@ -90,12 +111,29 @@ class SegmentedRun {
   }
 
  private:
+  static constexpr double kNever = std::numeric_limits<double>::infinity();
   double next_time() const { return static_cast<double>(next_k_) * pol_.every_s; }
+  void skip_restarts(double t) {
+    while (next_restart_ < restarts_.size() && restarts_[next_restart_] <= t) ++next_restart_;
+  }
+  // The input an integrator started at t0 sees: input_ held beyond the first restart time after
+  // t0 (input_ itself without restart times).
+  PlateInput segment_input(double t0) const {
+    const auto it = std::upper_bound(restarts_.begin(), restarts_.end(), t0);
+    if (it == restarts_.end()) return input_;
+    const double hold = *it;
+    return [in = input_, hold](double t) { return in(std::min(t, hold)); };
+  }
+  // A restart at t without a checkpoint (LoadHistoryOptions::restart_times_s).
+  void restart(double t) {
+    add_integrator_counters(done_, integ_->summary());
+    integ_ = start(t);
+  }
   // A new integrator from (t0, y_), with an interrupt that reports progress and answers a stop
   // request within kInterruptEvery_s of wall time even inside one long advance.
   static constexpr double kInterruptEvery_s = 0.2;
   std::unique_ptr<Integrator> start(double t0) {
-    std::unique_ptr<Integrator> in = make_(sys_, input_);
+    std::unique_ptr<Integrator> in = make_(sys_, segment_input(t0));
     in->reset(t0, y_);
     if (pol_.stop_requested || pol_.progress) {
       Integrator* raw = in.get();
@@ -174,6 +212,8 @@ class SegmentedRun {
   const CheckpointPolicy& pol_;
   std::string test_;
   std::function<void(TestCheckpoint&)> fill_;
+  std::vector<double> restarts_;
+  std::size_t next_restart_ = 0;
   std::unique_ptr<Integrator> integ_;
   std::vector<double> y_;
   IntegratorSummary done_;
@@ -340,7 +380,8 @@ std::vector<HistoryPoint> history_run(
     const DemSystem& system, const std::vector<double>& times, PlateInput input,
     const IntegratorFactory& make, IntegratorSummary* summary, const CheckpointPolicy& checkpoints,
     const std::string& test,
-    const std::function<HistoryPoint(double, const std::vector<double>&)>& read) {
+    const std::function<HistoryPoint(double, const std::vector<double>&)>& read,
+    std::vector<double> restarts = {}) {
   std::vector<HistoryPoint> out;
   long next = 0;
   if (checkpoints.resume) {
@@ -351,11 +392,13 @@ std::vector<HistoryPoint> history_run(
                   std::to_string(times.size()) + " output times (" + std::to_string(out.size()) +
                   " recorded)");
   }
-  SegmentedRun run(system, std::move(input), make, checkpoints, test, times.back(),
-                   [&](TestCheckpoint& c) {
-                     c.next = next;
-                     c.history = out;
-                   });
+  SegmentedRun run(
+      system, std::move(input), make, checkpoints, test, times.back(),
+      [&](TestCheckpoint& c) {
+        c.next = next;
+        c.history = out;
+      },
+      std::move(restarts));
   for (long i = next; i < static_cast<long>(times.size()); ++i) {
     const double t = times[static_cast<std::size_t>(i)];
     run.advance(t);
@@ -368,15 +411,48 @@ std::vector<HistoryPoint> history_run(
 }
 }  // namespace
 
+namespace {
+// A loaded-plate run: the plate load `input`, the nominal stress it gives `stress` (for the
+// readings), the strain read at each output time (creep_test, load_history_test).
+std::vector<HistoryPoint> loaded_plate_run(
+    const DemSystem& system, const std::vector<double>& times, PlateInput input,
+    std::function<double(double)> stress, double reference_stress_Pa, const IntegratorFactory& make,
+    IntegratorSummary* summary, const CheckpointPolicy& checkpoints, const std::string& test,
+    std::vector<double> restarts) {
+  const double r = system.radius_m(), h = system.height_m();
+  const bool torsion = system.options().mode == PlateMode::torsion;
+  const std::int64_t ps = system.node_offset(system.plate_node());
+  return history_run(
+      system, times, std::move(input), make, summary, checkpoints, test,
+      [&](double t, const std::vector<double>& y) {
+        HistoryPoint p;
+        p.t_s = t;
+        p.strain = torsion ? y[ps] * r / h : y[ps] / h;
+        p.stress_Pa = stress(t);
+        p.value = p.strain / reference_stress_Pa;
+        return p;
+      },
+      std::move(restarts));
+}
+
+// The plate load per unit nominal stress: T = tau pi r^3 / 2, or F = sigma pi r^2.
+double load_per_Pa(const DemSystem& system) {
+  const double r = system.radius_m();
+  return system.options().mode == PlateMode::torsion ? kPi * r * r * r / 2.0 : kPi * r * r;
+}
+
+}  // namespace
+
 std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions& opt,
                                      const IntegratorFactory& make, IntegratorSummary* summary,
                                      const CheckpointPolicy& checkpoints) {
   opt.validate();
   if (system.plate_node() < 0)
     throw Error("a creep test needs a loaded plate (PlateDrive::loaded)");
-  const double r = system.radius_m(), h = system.height_m();
+  const double r = system.radius_m();
   const bool torsion = system.options().mode == PlateMode::torsion;
-  // Load that gives the nominal stress: T = tau pi r^3 / 2, or F = sigma pi r^2.
+  // Load that gives the nominal stress: T = tau pi r^3 / 2, or F = sigma pi r^2 (the same
+  // arithmetic as load_per_Pa x stress_Pa, kept as it was).
   const double load = torsion ? opt.stress_Pa * kPi * r * r * r / 2.0 : opt.stress_Pa * kPi * r * r;
   const double Tr = opt.ramp_s, tu = opt.unload_at_s;
   // r(t) - r(t - tu): smooth_ramp is 0 for negative times.
@@ -384,16 +460,38 @@ std::vector<HistoryPoint> creep_test(const DemSystem& system, const CreepOptions
     return smooth_ramp(t, Tr) - (tu > 0.0 ? smooth_ramp(t - tu, Tr) : 0.0);
   };
   const PlateInput input = [=](double t) { return load * level(t); };
-  const std::int64_t ps = system.node_offset(system.plate_node());
-  return history_run(system, opt.output_times_s, input, make, summary, checkpoints, "creep",
-                     [&](double t, const std::vector<double>& y) {
-                       HistoryPoint p;
-                       p.t_s = t;
-                       p.strain = torsion ? y[ps] * r / h : y[ps] / h;
-                       p.stress_Pa = opt.stress_Pa * level(t);
-                       p.value = p.strain / opt.stress_Pa;
-                       return p;
-                     });
+  const double s0 = opt.stress_Pa;
+  return loaded_plate_run(system, opt.output_times_s, input,
+                          [=](double t) { return s0 * level(t); }, s0, make, summary, checkpoints,
+                          "creep", {});
+}
+
+void LoadHistoryOptions::validate() const {
+  if (test.empty()) throw Error("load history: test name is empty");
+  if (!stress_Pa) throw Error("load history " + test + ": stress_Pa(t) is not set");
+  require_positive_finite(test + " reference_stress_Pa", reference_stress_Pa);
+  check_times(output_times_s, test.c_str());
+  for (std::size_t i = 0; i < restart_times_s.size(); ++i) {
+    require_positive_finite(test + " restart_times_s[" + std::to_string(i) + "]",
+                            restart_times_s[i]);
+    if (i > 0 && !(restart_times_s[i] > restart_times_s[i - 1]))
+      throw Error(test + " restart_times_s[" + std::to_string(i) + "] = " +
+                  format_value(restart_times_s[i]) + " must be greater than the one before");
+  }
+}
+
+std::vector<HistoryPoint> load_history_test(const DemSystem& system, const LoadHistoryOptions& opt,
+                                            const IntegratorFactory& make,
+                                            IntegratorSummary* summary,
+                                            const CheckpointPolicy& checkpoints) {
+  opt.validate();
+  if (system.plate_node() < 0)
+    throw Error("a " + opt.test + " test needs a loaded plate (PlateDrive::loaded)");
+  const double per_Pa = load_per_Pa(system);
+  const std::function<double(double)> stress = opt.stress_Pa;
+  const PlateInput input = [stress, per_Pa](double t) { return stress(t) * per_Pa; };
+  return loaded_plate_run(system, opt.output_times_s, input, stress, opt.reference_stress_Pa, make,
+                          summary, checkpoints, opt.test, opt.restart_times_s);
 }
 
 std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const RelaxationOptions& opt,

@@ -119,7 +119,9 @@ BondMaterials make_bond_materials(const Scenario& s, const Specimen& specimen) {
 SystemOptions make_system_options(const Scenario& s) {
   SystemOptions o;
   o.mode = s.test.mode;
-  o.drive = s.test.kind == TestKind::creep ? PlateDrive::loaded : PlateDrive::prescribed;
+  o.drive = s.test.kind == TestKind::creep || s.test.kind == TestKind::mscr
+                ? PlateDrive::loaded
+                : PlateDrive::prescribed;
   o.plates = s.plates.contact;
   if (o.plates == PlateBonding::elastic)
     o.wall = WallLaw{s.plates.wall_E_Pa, s.plates.wall_delta, s.plates.wall_alpha};

@@ -497,14 +497,55 @@ MaterialSpec read_material(const Reader& r, const Table& t, const std::string& b
 
 // ---------------------------------------------------------------- [test]
 
+// The mscr keys of [test] (scenario.hpp): the protocol, its ramp and the curve's sampling.
+void read_mscr(const Reader& r, const Table& t, TestSpec& s) {
+  MscrProtocol& p = s.mscr;
+  if (auto st = r.numbers(t, "stresses_Pa", positive_finite, "positive and finite (Pa)")) {
+    const toml::array& a = *t.node->get("stresses_Pa")->as_array();
+    for (std::size_t i = 0; i < st->size(); ++i)
+      for (std::size_t k = 0; k < i; ++k)
+        if ((*st)[i] == (*st)[k])
+          throw Error(r.at(a.get(i)) + t.name + " stresses_Pa[" + std::to_string(i) +
+                      "] = " + format_value((*st)[i]) + " repeats stresses_Pa[" +
+                      std::to_string(k) + "] (each stress is evaluated once)");
+    p.stresses_Pa = *st;
+  }
+  p.cycles = static_cast<int>(r.integer(t, "cycles", p.cycles, 1, 100000));
+  p.conditioning_cycles =
+      static_cast<int>(r.integer(t, "conditioning_cycles", p.conditioning_cycles, 0, 100000));
+  p.creep_s = r.positive(t, "creep_s", p.creep_s);
+  p.recovery_s = r.positive(t, "recovery_s", p.recovery_s);
+  const double shorter = std::min(p.creep_s, p.recovery_s);
+  s.ramp_s = r.number(
+      t, "ramp_s", s.ramp_s, [&](double x) { return x > 0.0 && x < shorter; },
+      "positive and below creep_s = " + format_value(p.creep_s) +
+          " and recovery_s = " + format_value(p.recovery_s) +
+          " (each pulse reaches its plateau before it is removed, and is removed before the next)");
+  s.samples_per_phase =
+      static_cast<int>(r.integer(t, "samples_per_phase", s.samples_per_phase, 2, 10000));
+  const int total = p.total_cycles();
+  if (total > 100000)
+    r.fail(t, t.node->get("cycles") ? "cycles" : "stresses_Pa",
+           "gives " + std::to_string(total) + " cycles in all (conditioning_cycles + cycles x " +
+               std::to_string(p.stresses_Pa.size()) + " stresses); at most 100000");
+  const std::string mode = r.choice(t, "mode", {"torsion", "axial"}, false, "plate motion");
+  if (mode != "torsion")
+    r.fail(t, "mode",
+           "mode = \"" + mode +
+               "\" is not supported with kind = \"mscr\": the MSCR test (AASHTO T 350) is a shear "
+               "test; use mode = \"torsion\" (the default)");
+  s.mode = PlateMode::torsion;
+}
+
 TestSpec read_test(const Reader& r, const Table& t) {
   if (!t.node)
     throw Error(
         r.source() +
-        ": [test] table is required (kind = \"dsr\" | \"uniaxial\" | \"creep\" | \"relaxation\")");
+        ": [test] table is required (kind = \"dsr\" | \"uniaxial\" | \"creep\" | \"relaxation\" | "
+        "\"mscr\")");
   TestSpec s;
   const std::string kind =
-      r.choice(t, "kind", {"dsr", "uniaxial", "creep", "relaxation"}, true, "the test");
+      r.choice(t, "kind", {"dsr", "uniaxial", "creep", "relaxation", "mscr"}, true, "the test");
   const std::vector<std::string> known{"kind",
                                        "temp_C",
                                        "freq_Hz",
@@ -516,7 +557,13 @@ TestSpec read_test(const Reader& r, const Table& t) {
                                        "duration_s",
                                        "output_times_s",
                                        "mode",
-                                       "temperatures_C"};
+                                       "temperatures_C",
+                                       "stresses_Pa",
+                                       "creep_s",
+                                       "recovery_s",
+                                       "conditioning_cycles",
+                                       "ramp_s",
+                                       "samples_per_phase"};
   std::vector<std::string> used{"kind", "temp_C", "temperatures_C"};
   if (kind == "dsr" || kind == "uniaxial") {
     s.kind = kind == "dsr" ? TestKind::dsr : TestKind::uniaxial;
@@ -525,6 +572,10 @@ TestSpec read_test(const Reader& r, const Table& t) {
   } else if (kind == "creep") {
     s.kind = TestKind::creep;
     used.insert(used.end(), {"stress_Pa", "duration_s", "output_times_s", "mode"});
+  } else if (kind == "mscr") {
+    s.kind = TestKind::mscr;
+    used.insert(used.end(), {"stresses_Pa", "cycles", "creep_s", "recovery_s",
+                             "conditioning_cycles", "ramp_s", "samples_per_phase", "mode"});
   } else {
     s.kind = TestKind::relaxation;
     used.insert(used.end(), {"strain", "duration_s", "output_times_s", "mode"});
@@ -558,7 +609,9 @@ TestSpec read_test(const Reader& r, const Table& t) {
   s.strain = r.number(
       t, "strain", s.strain, [](double x) { return x > 0.0 && x <= 0.1; },
       "in (0, 0.1] (a small-strain model)");
-  if (s.kind == TestKind::dsr || s.kind == TestKind::uniaxial) {
+  if (s.kind == TestKind::mscr) {
+    read_mscr(r, t, s);
+  } else if (s.kind == TestKind::dsr || s.kind == TestKind::uniaxial) {
     auto f = r.numbers(t, "freq_Hz", positive_finite, "positive and finite (Hz)");
     if (!f) r.missing(t, "freq_Hz", "an array of frequencies in Hz, e.g. freq_Hz = [1.0, 10.0]");
     s.freq_Hz = *f;
@@ -652,7 +705,7 @@ IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& 
   // Creep and relaxation start with a step load that leaves the lightly damped inertial modes
   // ringing; BDF above order 2 is unstable for them (docs/DESIGN.md section 2; measured: order 5
   // takes steps of 4e-8 s after the ramp, order 2 finishes the 1e4 s creep case in ~2000 steps).
-  const bool history = test.kind == TestKind::creep || test.kind == TestKind::relaxation;
+  const bool history = is_history_test(test.kind);
   if (history) s.max_order = 2;
   if (!t.node) return s;
   const std::string kind =
@@ -723,6 +776,10 @@ IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& 
            "inertia = false needs kind = \"frequency\" (a time-domain integrator "
            "needs the particle masses), not kind = \"" +
                kind + "\"");
+  if (s.kind == IntegratorKind::frequency && test.kind == TestKind::mscr)
+    r.fail(t, "kind",
+           "kind = \"frequency\" cannot run [test] kind = \"mscr\": mscr is a time-domain test "
+           "(creep and recovery pulses from rest); use \"cvode\" or \"explicit\"");
   if (s.kind == IntegratorKind::frequency && history)
     r.fail(t, "kind",
            "kind = \"frequency\" gives steady oscillation only; it cannot run [test] kind = \"" +
@@ -760,6 +817,7 @@ void check_checkpoint_count(const Reader& r, const Table& t, const Scenario& s) 
   if (!(s.run.checkpoint_every_s > 0.0)) return;
   double end_s = 0.0;
   if (s.test.duration_s) end_s = *s.test.duration_s;
+  if (s.test.kind == TestKind::mscr) end_s = s.test.mscr.duration_s();
   for (double f : s.test.freq_Hz) end_s = std::max(end_s, (s.test.ramp_cycles + s.test.cycles) / f);
   const double n = end_s / s.run.checkpoint_every_s;
   if (n > kMaxCheckpoints)
@@ -899,8 +957,14 @@ const char* test_kind_name(TestKind k) {
       return "creep";
     case TestKind::relaxation:
       return "relaxation";
+    case TestKind::mscr:
+      return "mscr";
   }
   return "?";
+}
+
+bool is_history_test(TestKind k) {
+  return k == TestKind::creep || k == TestKind::relaxation || k == TestKind::mscr;
 }
 const char* plate_mode_name(PlateMode m) { return m == PlateMode::torsion ? "torsion" : "axial"; }
 const char* plate_bonding_name(PlateBonding b) {
@@ -957,6 +1021,12 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   s.test = read_test(r, r.table(top, "test", "[test]"));
   s.plates = read_plates(r, r.table(top, "plates", "[plates]"));
   s.integrator = read_integrator(r, r.table(top, "integrator", "[integrator]"), s.test);
+  if (s.test.kind == TestKind::mscr && !s.specimen.seeds.empty()) {
+    const toml::node* n = root.at_path("specimen.seeds").node();
+    throw Error(r.at(n) + "[specimen] seeds = " + Reader::show(*n) +
+                " (an ensemble) is not supported with [test] kind = \"mscr\" yet; give one seed "
+                "(seed = ...) per scenario");
+  }
   s.output = read_output(r, r.table(top, "output", "[output]"));
   s.run = read_run(r, r.table(top, "run", "[run]"));
   check_checkpoint_count(r, r.table(top, "run", "[run]"), s);

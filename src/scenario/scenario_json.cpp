@@ -113,6 +113,14 @@ json test_to_json(const TestSpec& t) {
     j["cycles"] = t.cycles;
     j["ramp_cycles"] = t.ramp_cycles;
     j["samples_per_cycle"] = t.samples_per_cycle;
+  } else if (t.kind == TestKind::mscr) {
+    j["stresses_Pa"] = t.mscr.stresses_Pa;
+    j["cycles"] = t.mscr.cycles;
+    j["creep_s"] = t.mscr.creep_s;
+    j["recovery_s"] = t.mscr.recovery_s;
+    j["conditioning_cycles"] = t.mscr.conditioning_cycles;
+    j["ramp_s"] = t.ramp_s;
+    j["samples_per_phase"] = t.samples_per_phase;
   } else {
     if (t.kind == TestKind::creep) j["stress_Pa"] = *t.stress_Pa;
     if (t.kind == TestKind::relaxation) j["strain"] = t.strain;
@@ -168,7 +176,7 @@ nlohmann::json scenario_to_json(const Scenario& s) {
              {"mass_scale", in.mass_scale_auto ? json("auto") : json(in.mass_scale)}};
   const bool rtol_auto = in.kind == IntegratorKind::cvode && in.rtol_auto;
   if (rtol_auto || in.mass_scale_auto) {
-    const bool history = s.test.kind == TestKind::creep || s.test.kind == TestKind::relaxation;
+    const bool history = is_history_test(s.test.kind);
     if (!history) integ["accuracy_deg"] = in.accuracy_deg;
     integ["accuracy_rel"] = in.accuracy_rel ? json(*in.accuracy_rel) : json(nullptr);
   }

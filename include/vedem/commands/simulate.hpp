@@ -3,7 +3,9 @@
 //   dsr / uniaxial: one point per [test] freq_Hz, by [integrator] kind: "frequency" -> the exact
 //     steady state (experiment/plate_tests.hpp frequency_point_exact, inertia per [integrator]),
 //     "cvode" / "explicit" -> a time-domain run from rest (frequency_point_time);
-//   creep / relaxation: creep_test / relaxation_test (time domain) at the output times.
+//   creep / relaxation: creep_test / relaxation_test (time domain) at the output times;
+//   mscr: mscr_test (experiment/mscr_test.hpp), one item per seed and temperature, beside the law's
+//     exact response to the same ramped load (macro_ramped) and to ideal steps (macro_ideal).
 // Each result sits beside the macroscopic law (the [material] law at the test temperature): its
 // |G*| (or |E*|) and phase at that frequency, or J(t) / G(t) at that time. With bonded plates and
 // one law everywhere the DEM/macro modulus ratio is one constant and the phases agree
@@ -16,8 +18,11 @@
 //                 integrator, steps, wall_s, counters; per time for creep/relaxation), integrator
 //                 totals, "status" ("running" while points remain, then "complete" or "failed:
 //                 ...")
-//   results.csv   the results table
-//   results.png   DEM vs macro |G*| and phase (or J(t) / G(t)), when [output] plots (gnuplot)
+//   results.csv   the results table (mscr: per stress; also mscr_cycles.csv, the three strains of
+//                 every cycle, and mscr_curve.csv, the strain-time curve, DEM and law; the item
+//                 file holds the curve, summary.json does not)
+//   results.png   DEM vs macro |G*| and phase (or J(t) / G(t), or the mscr strain against time),
+//                 when [output] plots (gnuplot)
 //   particles.vtk when [output] vtk, dsr/uniaxial: every particle's phase, displacement [m] and
 //                 average stress tensor [Pa] in the steady state at the last frequency, at the
 //                 instant of peak plate motion (from the frequency-domain solution)

@@ -171,6 +171,37 @@ std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const Relaxat
                                           const IntegratorFactory& make, IntegratorSummary* summary,
                                           const CheckpointPolicy& checkpoints);
 
+// ---- A loaded-plate test under a general stress history: creep_test is one (a held or a held and
+// removed load), the MSCR test (mscr_test.hpp) another (a train of creep and recovery pulses).
+// The plate load gives the nominal stress stress_Pa(t) (T = tau pi r^3 / 2 in torsion, F = sigma
+// pi r^2 axially); the strain (gamma at the rim, or axial) is read at each output time.
+// restart_times_s are the times at which the stress starts to change after being constant (the
+// start of each load or unload ramp after t = 0). At each one the integrator is discarded and a
+// new one started from (t, y) (a cold BDF restart, as at a checkpoint), and every integrator sees
+// the stress held beyond the next restart time at its value there, stress_Pa(min(t, t_next)).
+// Why: CVODE's normal mode steps past an output time and interpolates back, so without this a
+// run that has grown its steps over a constant-load phase steps into the next ramp with them and
+// must reject and shrink them there; held beyond t_next, the load it sees is smooth across t_next
+// (constant before it), the solution up to t_next is the true one, and each ramp is taken from a
+// fresh start with small steps, like the first (measured on a shortened MSCR of a 1838-state
+// cubic Burgers assembly, rtol 1e-6: 5483 steps and 56 error-test failures against 5993 and 97
+// without restarts, the same errors). Checkpoints and resumes restart at the same times, so a
+// resumed run equals the uninterrupted one to round-off, as for creep.
+struct LoadHistoryOptions {
+  std::string test = "creep";               // its name in checkpoints and progress reports
+  std::function<double(double)> stress_Pa;  // nominal stress at t [Pa]; 0 at t = 0 (from rest)
+  double reference_stress_Pa = 1.0;         // HistoryPoint::value = strain / this [1/Pa]
+  std::vector<double> output_times_s;       // increasing, > 0
+  std::vector<double> restart_times_s;      // increasing, > 0 (may be empty: one integrator)
+  void validate() const;
+};
+// Needs a DemSystem with a loaded plate. HistoryPoint: t_s, strain, stress_Pa = stress_Pa(t),
+// value = strain / reference_stress_Pa.
+std::vector<HistoryPoint> load_history_test(const DemSystem& system, const LoadHistoryOptions& opt,
+                                            const IntegratorFactory& make,
+                                            IntegratorSummary* summary,
+                                            const CheckpointPolicy& checkpoints);
+
 // The smooth ramp x^4 (35 - 84 x + 70 x^2 - 20 x^3), x = t / T, for t < T, 1 after: its first
 // three derivatives vanish at both ends, so a load ramped over many inertial periods excites the
 // lightly damped inertial modes only at order (w_drive / w_inertial)^4 (a C1 ramp such as

@@ -46,9 +46,9 @@ double specimen_density(const SpecimenSpec& spec);
 // in [[material.pairs]]). Needs the materials loaded (read_scenario default).
 BondMaterials make_bond_materials(const Scenario& scenario, const Specimen& specimen);
 
-// Plate mode from the test (dsr: torsion, uniaxial: axial, creep/relaxation: [test] mode),
-// drive = prescribed for dsr/uniaxial/relaxation and loaded for creep, plate bonding and wall law
-// from [plates], mass scale and density from the scenario.
+// Plate mode from the test (dsr, mscr: torsion, uniaxial: axial, creep/relaxation: [test] mode),
+// drive = prescribed for dsr/uniaxial/relaxation and loaded for creep and mscr, plate bonding and
+// wall law from [plates], mass scale and density from the scenario.
 SystemOptions make_system_options(const Scenario& scenario);
 
 }  // namespace vedem

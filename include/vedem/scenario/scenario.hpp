@@ -24,17 +24,24 @@
 //               them). Friction makes the system nonlinear: it needs a time-domain integrator
 //               (cvode with linear_solver = "klu", or explicit) and, for dsr/uniaxial, [output] vtk
 //               = false.
-//   [test]      kind = "dsr" | "uniaxial" | "creep" | "relaxation"; temp_C, or temperatures_C =
-//               [T1, T2, ...] (distinct; one set of work items per temperature; not both);
+//   [test]      kind = "dsr" | "uniaxial" | "creep" | "relaxation" | "mscr"; temp_C, or
+//               temperatures_C = [T1, T2, ...] (distinct; one set of work items per temperature;
+//               not both);
 //               dsr/uniaxial: freq_Hz (array), strain, cycles, ramp_cycles, samples_per_cycle;
 //               creep: stress_Pa, duration_s, output_times_s, mode; relaxation: strain,
-//               duration_s, output_times_s, mode (mode = "torsion" | "axial").
+//               duration_s, output_times_s, mode (mode = "torsion" | "axial");
+//               mscr (multiple stress creep and recovery, experiment/mscr_test.hpp): stresses_Pa
+//               (distinct, default [100, 3200]), cycles (per stress, default 10), creep_s (1),
+//               recovery_s (9), conditioning_cycles (0), ramp_s (1e-3, below creep_s and
+//               recovery_s), samples_per_phase (16: curve samples per creep and per recovery
+//               phase), mode (torsion only: T 350 is a shear test); no ensemble (seeds) yet.
 //   [plates]    contact = "rigid" | "elastic"; elastic: wall_E_Pa, wall_delta, wall_alpha.
 //   [integrator] kind = "cvode" | "explicit" | "frequency"; inertia, mass_scale (all kinds);
 //               cvode: rtol, linear_solver = "klu" | "condensed", max_order; explicit: safety.
 //               rtol = "auto" (cvode) and mass_scale = "auto" (explicit) are chosen for the target
-//               accuracy_deg (dsr, uniaxial; default 0.05) and accuracy_rel (optional; creep and
-//               relaxation: default 1e-3), keys allowed only with an "auto" value.
+//               accuracy_deg (dsr, uniaxial; default 0.05) and accuracy_rel (optional; creep,
+//               relaxation and mscr: default 1e-3), keys allowed only with an "auto" value.
+//               mscr runs with cvode or explicit only (a time-domain test).
 //   [output]    vtk, plots (booleans).
 //   [run]       checkpoint_every_s: simulated time [s] between checkpoints of each time-domain
 //               run (cvode/explicit dsr/uniaxial points, creep, relaxation); 0 (default): none.
@@ -53,6 +60,7 @@
 
 #include "vedem/experiment/accuracy_target.hpp"
 #include "vedem/io/material_file.hpp"
+#include "vedem/rheology/mscr.hpp"
 #include "vedem/specimen/cubic_array.hpp"
 #include "vedem/specimen/laguerre_packing.hpp"
 #include "vedem/system/dem_system.hpp"
@@ -115,7 +123,11 @@ struct MaterialSpec {
   std::vector<PairSpec> pairs;
 };
 
-enum class TestKind { dsr, uniaxial, creep, relaxation };
+enum class TestKind { dsr, uniaxial, creep, relaxation, mscr };
+
+// Creep, relaxation and mscr: histories read at output times from rest (integrator defaults and
+// accuracy targets as histories: BDF order <= 2, accuracy_rel).
+bool is_history_test(TestKind kind);
 
 struct TestSpec {
   TestKind kind = TestKind::dsr;
@@ -125,7 +137,7 @@ struct TestSpec {
   // [test] temperatures_C = [T1, T2, ...] (instead of temp_C): the test at each temperature, as
   // separate work items (temp_C = the first); empty: one temperature, temp_C.
   std::vector<double> temperatures_C;
-  int cycles = 3;       // steady cycles read per frequency
+  int cycles = 3;       // steady cycles read per frequency (mscr: mscr.cycles)
   int ramp_cycles = 2;  // cycles of smoothly ramped amplitude before them
   int samples_per_cycle = 64;
   std::optional<double> stress_Pa;   // creep: required (shear stress, or axial with mode axial)
@@ -133,7 +145,12 @@ struct TestSpec {
   // creep, relaxation: increasing, in (0, duration_s]; default: default_output_times(duration_s).
   std::vector<double> output_times_s;
   bool output_times_default = true;     // output_times_s was filled in by the reader
-  PlateMode mode = PlateMode::torsion;  // creep, relaxation; dsr: torsion, uniaxial: axial
+  PlateMode mode = PlateMode::torsion;  // creep, relaxation; dsr, mscr: torsion, uniaxial: axial
+  // mscr: the protocol (rheology/mscr.hpp defaults), its load ramp [s] and the curve's samples
+  // per creep and per recovery phase (experiment/mscr_test.hpp MscrTestOptions).
+  MscrProtocol mscr;
+  double ramp_s = 1e-3;
+  int samples_per_phase = 16;
 };
 
 // 21 log-spaced times from 1e-4 duration to duration (5 per decade), both included.
@@ -195,8 +212,8 @@ struct Scenario {
 
 // Names of the enum values as written in the file.
 const char* specimen_kind_name(SpecimenSpec::Kind k);  // "cubic" | "random"
-const char* test_kind_name(TestKind k);              // "dsr" | "uniaxial" | "creep" | "relaxation"
-const char* plate_mode_name(PlateMode m);            // "torsion" | "axial"
+const char* test_kind_name(TestKind k);    // "dsr" | "uniaxial" | "creep" | "relaxation" | "mscr"
+const char* plate_mode_name(PlateMode m);  // "torsion" | "axial"
 const char* plate_bonding_name(PlateBonding b);      // "rigid" | "elastic"
 const char* integrator_kind_name(IntegratorKind k);  // "cvode" | "explicit" | "frequency"
 const char* linear_solver_name(LinearSolverKind k);  // "klu" | "condensed"

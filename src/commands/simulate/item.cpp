@@ -1,5 +1,5 @@
 // One work item of a simulate study (study.hpp): a dsr / uniaxial point, or a creep / relaxation
-// run, on the system of its seed and temperature, its result as JSON text.
+// / mscr run, on the system of its seed and temperature, its result as JSON text.
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -98,27 +98,34 @@ json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
   return json::array({e});
 }
 
+std::optional<MassScaleChoice> Study::history_mass_scale(const CaseSystem& S, double t1_s,
+                                                         std::unique_ptr<DemSystem>& scaled) const {
+  // mass_scale = "auto": chosen at t1's equivalent frequency on a prescribed-plate system of the
+  // same specimen (the frequency-domain solver drives the plate), with a loaded plate (creep,
+  // mscr) added through its inertia.
+  std::optional<MassScaleChoice> choice;
+  if (!sc_.integrator.mass_scale_auto) return choice;
+  MassScaleOptions mo = mass_scale_options(true);
+  const double f = history_equivalent_frequency_Hz(t1_s);
+  if (S.sys->plate_node() >= 0) {
+    mo.loaded_plate_inertia = S.sys->plate_inertia();
+    SystemOptions po = S.sys->options();
+    po.drive = PlateDrive::prescribed;
+    const DemSystem probe(S.built->specimen, S.materials, po);
+    choice = choose_mass_scale(probe, f, mo);
+  } else {
+    choice = choose_mass_scale(*S.sys, f, mo);
+  }
+  scaled = scaled_system(S, choice->mass_scale);
+  return choice;
+}
+
 json Study::history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol,
                             json& r) {
-  // mass_scale = "auto": chosen at the first output time's equivalent frequency on a
-  // prescribed-plate system of the same specimen (the frequency-domain solver drives the plate),
-  // with creep's loaded plate added through its inertia.
-  std::optional<MassScaleChoice> choice;
+  // mass_scale = "auto": chosen at the first output time (history_mass_scale).
   std::unique_ptr<DemSystem> scaled;
-  if (sc_.integrator.mass_scale_auto) {
-    MassScaleOptions mo = mass_scale_options(true);
-    const double f = history_equivalent_frequency_Hz(sc_.test.output_times_s.front());
-    if (S.sys->plate_node() >= 0) {
-      mo.loaded_plate_inertia = S.sys->plate_inertia();
-      SystemOptions po = S.sys->options();
-      po.drive = PlateDrive::prescribed;
-      const DemSystem probe(S.built->specimen, S.materials, po);
-      choice = choose_mass_scale(probe, f, mo);
-    } else {
-      choice = choose_mass_scale(*S.sys, f, mo);
-    }
-    scaled = scaled_system(S, choice->mass_scale);
-  }
+  const std::optional<MassScaleChoice> choice =
+      history_mass_scale(S, sc_.test.output_times_s.front(), scaled);
   const DemSystem& sys = scaled ? *scaled : *S.sys;
   const MaterialAtTemperature& macro = macros_[w.temp_k];
   const IntegratorFactory no_factory;  // frequency kind: the test names the missing integrator
@@ -171,6 +178,128 @@ json Study::history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
   return entries;
 }
 
+namespace {
+
+// "0.1", "3.2", "1.6": a stress in kPa, shortest, as the MSCR data file's column names carry it.
+std::string kPa_label(double stress_Pa) { return format_value(stress_Pa / 1e3); }
+
+// R and Jnr per stress under the data file's names (R_0.1kPa_fraction, Jnr_0.1kPa_1_kPa), and the
+// two differences.
+json mscr_named_values(const MscrResult& m) {
+  json j = json::object();
+  for (const MscrStressResult& s : m.per_stress) {
+    const std::string k = kPa_label(s.stress_Pa);
+    j["R_" + k + "kPa_fraction"] = s.R_fraction;
+    j["Jnr_" + k + "kPa_1_kPa"] = s.Jnr_1_kPa();
+  }
+  j["R_diff_fraction"] = m.R_diff_fraction;
+  j["Jnr_diff_fraction"] = m.Jnr_diff_fraction;
+  return j;
+}
+
+}  // namespace
+
+json Study::mscr_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol, json& r) {
+  MscrTestOptions opt;
+  opt.protocol = sc_.test.mscr;
+  opt.ramp_s = sc_.test.ramp_s;
+  opt.samples_per_phase = sc_.test.samples_per_phase;
+  // mass_scale = "auto": chosen as for a creep run read from t1 = ramp_s on (the rule's
+  // calibration: t1 = ramp_s = 1e-3 s). Every ramp must span many periods of the scaled inertial
+  // modes, or each pulse leaves ringing at the readings; chosen at t1 = min(creep_s, recovery_s)
+  // instead (1e5 on a 148-particle cubic array, 20 ms pulses) the strains read were 8-19 % off.
+  std::unique_ptr<DemSystem> scaled;
+  const std::optional<MassScaleChoice> choice = history_mass_scale(S, opt.ramp_s, scaled);
+  const DemSystem& sys = scaled ? *scaled : *S.sys;
+  const MaterialAtTemperature& macro = macros_[w.temp_k];
+  const MscrTestResult dem = mscr_test(sys, opt, factories_[w.temp_k], pol);
+  // The macroscopic law under the same ramped load (exact: ramp convolutions superposed), and
+  // under T 350's ideal steps.
+  FlowMemoryLaw law;
+  law.model = macro.model;
+  const MscrPrediction ramped = mscr_ramped_prediction(law, opt);
+  const MscrResult ideal = predict_mscr(law, opt.protocol);
+
+  json e = mscr_named_values(dem.mscr);
+  e["temp_C"] = temp_json(macro.T_C);
+  e["stresses_Pa"] = opt.protocol.stresses_Pa;
+  json per = json::array();
+  for (std::size_t i = 0; i < dem.mscr.per_stress.size(); ++i) {
+    const MscrStressResult& d = dem.mscr.per_stress[i];
+    const MscrStressResult& m = ramped.mscr.per_stress[i];
+    const MscrStressResult& s = ideal.per_stress[i];
+    per.push_back({{"stress_Pa", d.stress_Pa},
+                   {"R_fraction", d.R_fraction},
+                   {"Jnr_1_kPa", d.Jnr_1_kPa()},
+                   {"macro_ramped_R_fraction", m.R_fraction},
+                   {"macro_ramped_Jnr_1_kPa", m.Jnr_1_kPa()},
+                   {"Jnr_ratio_to_macro_ramped", d.Jnr_1_Pa / m.Jnr_1_Pa},
+                   {"macro_ideal_R_fraction", s.R_fraction},
+                   {"macro_ideal_Jnr_1_kPa", s.Jnr_1_kPa()}});
+  }
+  e["per_stress"] = per;
+  json mr = mscr_named_values(ramped.mscr);
+  mr["what"] =
+      "the [material] law at the test temperature under the same smoothly ramped load "
+      "(ramp_s), exact (ramp convolutions superposed); with one law in every bond and rigid "
+      "plates the DEM gives its strains times one constant (R equal, Jnr_ratio_to_macro_ramped "
+      "constant)";
+  e["macro_ramped"] = mr;
+  json mi = mscr_named_values(ideal);
+  mi["what"] = "the same law under T 350's ideal load steps (predict_mscr)";
+  e["macro_ideal"] = mi;
+  // Every reading against the ramped law (e0 of the first cycle is the rest state, 0 in both).
+  double rmin = 0.0, rmax = 0.0;
+  bool first = true;
+  json cycles = json::array();
+  for (std::size_t k = 0; k < dem.mscr.cycles.size(); ++k) {
+    const MscrCycle& c = dem.mscr.cycles[k];
+    const MscrCycle& m = ramped.mscr.cycles[k];
+    const std::pair<double, double> readings[2] = {{c.ec, m.ec}, {c.er, m.er}};
+    for (const auto& [a, b] : readings) {
+      const double q = a / b;
+      rmin = first ? q : std::min(rmin, q);
+      rmax = first ? q : std::max(rmax, q);
+      first = false;
+    }
+    cycles.push_back({{"cycle", c.k + 1},
+                      {"stress_Pa", c.stress_Pa},
+                      {"conditioning", c.stress_index < 0},
+                      {"e0", c.e0},
+                      {"ec", c.ec},
+                      {"er", c.er},
+                      {"R_fraction", c.R()},
+                      {"Jnr_1_kPa", c.Jnr_1_Pa() * 1e3},
+                      {"macro_ramped_e0", m.e0},
+                      {"macro_ramped_ec", m.ec},
+                      {"macro_ramped_er", m.er}});
+  }
+  e["strain_ratio_to_macro_ramped"] = {
+      {"what", "DEM / macro_ramped strain at every ec and er reading"},
+      {"min", rmin},
+      {"max", rmax}};
+  e["cycles"] = cycles;
+  e["ramp_s"] = opt.ramp_s;
+  e["integrator"] = dem.summary.integrator;
+  e["steps"] = dem.summary.steps;
+  e["wall_s"] = dem.wall_s;
+  e["counters"] = integrator_summary_to_json(dem.summary);
+  if (ensemble_) e["seed"] = w.seed;
+  if (choice) e["mass_scale_choice"] = mass_scale_choice_to_json(*choice);
+  if (rtol_auto()) e["rtol"] = sc_.integrator.rtol;
+  // The strain-time curve (the item file keeps it for mscr_curve.csv; summary.json does not).
+  json t = json::array(), g = json::array(), st = json::array(), mg = json::array();
+  for (std::size_t i = 0; i < dem.curve.size(); ++i) {
+    t.push_back(dem.curve[i].t_s);
+    g.push_back(dem.curve[i].strain);
+    st.push_back(dem.curve[i].stress_Pa);
+    mg.push_back(i == 0 ? 0.0 : ramped.strain[i - 1]);
+  }
+  r["mscr_curve"] = {{"t_s", t}, {"strain", g}, {"stress_Pa", st}, {"macro_ramped_strain", mg}};
+  r["counters"] = integrator_summary_to_json(dem.summary);
+  return json::array({e});
+}
+
 std::string Study::work(std::size_t idx) {
   const WorkItem& w = items_[idx];
   json r{{"id", w.id}, {"inputs", w.inputs}, {"rank", world_.rank}};
@@ -210,8 +339,11 @@ std::string Study::work(std::size_t idx) {
       return (opt_.stop_requested && opt_.stop_requested()) || stop_requested_by_root();
     };
     if (opt_.progress) point_progress(w, pol);
-    r["entries"] = dynamic_ ? dynamic_entries(w, S, pol, r) : history_entries(w, S, pol, r);
+    r["entries"] = dynamic_ ? dynamic_entries(w, S, pol, r)
+                   : mscr_  ? mscr_entries(w, S, pol, r)
+                            : history_entries(w, S, pol, r);
     require_finite_json(r["entries"], "item " + w.id + " results");
+    if (mscr_) require_finite_json(r["mscr_curve"], "item " + w.id + " mscr_curve");
     r["status"] = "ok";
     std::error_code ec;
     std::filesystem::remove(ck_path, ec);

@@ -37,6 +37,9 @@ Study::Study(const Scenario& sc, std::string out_dir, std::string label, const S
   else
     temps_.push_back(sc.test.temp_C);
   dynamic_ = sc.test.kind == TestKind::dsr || sc.test.kind == TestKind::uniaxial;
+  mscr_ = sc.test.kind == TestKind::mscr;
+  if (mscr_ && ensemble_)  // the scenario reader refuses it; a programmatic Scenario may not
+    throw Error(sc.source + ": [test] kind = \"mscr\" does not run an ensemble ([specimen] seeds)");
 
   make_items();
 
@@ -64,7 +67,8 @@ Study::Study(const Scenario& sc, std::string out_dir, std::string label, const S
   // The strain that sets the tolerance scales: the test's amplitude, or for creep the macroscopic
   // creep strain at the end of the run (the DEM's differs from it by the factor delta absorbs);
   // with rtol = "auto" at the first output time instead, which the accuracy target is promised
-  // from (experiment/accuracy_target.hpp).
+  // from (experiment/accuracy_target.hpp). mscr: the smallest strain it reads, one creep phase at
+  // the lowest stress (the accumulated strain is larger: there rtol governs).
   if (time_domain_)
     for (const auto& macro : macros_) {
       double strain_scale = sc.test.strain;
@@ -72,6 +76,11 @@ Study::Study(const Scenario& sc, std::string out_dir, std::string label, const S
         const double at_s =
             sc.integrator.rtol_auto ? sc.test.output_times_s.front() : *sc.test.duration_s;
         strain_scale = *sc.test.stress_Pa * macro.model.creep_compliance(at_s);
+      }
+      if (mscr_) {
+        const auto& st = sc.test.mscr.stresses_Pa;
+        strain_scale = *std::min_element(st.begin(), st.end()) *
+                       macro.model.creep_compliance(sc.test.mscr.creep_s);
       }
       factories_.push_back(integrator_factory(sc.integrator, strain_scale));
     }
@@ -90,6 +99,8 @@ Study::Study(const Scenario& sc, std::string out_dir, std::string label, const S
   summary_path_ = (dir_ / "summary.json").string();
   csv_path_ = (dir_ / "results.csv").string();
   ens_path_ = (dir_ / "ensemble.csv").string();
+  cycles_path_ = (dir_ / "mscr_cycles.csv").string();
+  curve_path_ = (dir_ / "mscr_curve.csv").string();
   inputs_ = scenario_to_json(sc);
   results_.resize(items_.size());
 }
@@ -156,6 +167,7 @@ void Study::prepare() {
                 "\": cannot create items/ or checkpoints/: " + ec.message());
   files_ = {summary_path_, csv_path_};
   if (ensemble_) files_.push_back(ens_path_);
+  if (mscr_) files_.insert(files_.end(), {cycles_path_, curve_path_});
   summary_head();
   const SystemLayout& L = first_->sys->layout();
   say(head() + std::to_string(specimen_stats(first_->built->specimen).particles) + " particles, " +
@@ -253,6 +265,18 @@ bool Study::accept(std::size_t idx, const json& r, const std::string& time_left)
         ", " + std::to_string(e["steps"].get<long>()) + " steps, " +
         format_significant(e["wall_s"], 4) + " s" +
         (e.value("steady", true) ? "" : " (NOT steady)") + time_left);
+  } else if (mscr_) {
+    const json& e = r["entries"][0];
+    std::string vals;
+    for (const json& p : e["per_stress"])
+      vals += (vals.empty() ? "" : "; ") + format_significant(p["stress_Pa"], 4) + " Pa: R " +
+              format_significant(p["R_fraction"], 4) + " (macro " +
+              format_significant(p["macro_ramped_R_fraction"], 4) + "), Jnr " +
+              format_significant(p["Jnr_1_kPa"], 4) + " 1/kPa (macro " +
+              format_significant(p["macro_ramped_Jnr_1_kPa"], 4) + ")";
+    say(head() + "mscr" + at_T + ", " + who + vals + "; " +
+        std::to_string(r["counters"]["steps"].get<long>()) + " steps, " +
+        format_significant(r["wall_s"], 4) + " s" + time_left);
   } else {
     const json& es = r["entries"];
     say(head() + std::string(test_kind_name(sc_.test.kind)) + at_T + ", " + who +
@@ -296,10 +320,17 @@ void Study::finish() {
   rebuild_summary(
       "running");  // results and failed_items of every item (the last flush may be older)
   write_vtk();
-  // the plot draws results.csv: complete before it (flush() below rewrites it with summary.json)
-  io::write_file_atomic(csv_path_, results_csv(results_table()));
-  if (sc_.output.plots) write_plot();
+  // the plot draws results.csv (mscr: mscr_curve.csv): complete before it (flush() below rewrites
+  // it with summary.json)
+  write_tables();
+  if (sc_.output.plots) {
+    if (mscr_)
+      write_mscr_plot();
+    else
+      write_plot();
+  }
   if (dynamic_ && !j_["results"].empty() && !ensemble_) identity_headline();
+  if (mscr_ && !j_["results"].empty()) mscr_headline();
   const std::size_t nfailed = j_["failed_items"].size();
   flush(nfailed ? "complete: " + std::to_string(nfailed) + " of " + std::to_string(items_.size()) +
                       " items failed"
@@ -379,6 +410,19 @@ void Study::write_vtk() {
   if (multi_T_) j_["vtk"]["temp_C"] = *temps_[0];
 }
 
+void Study::write_mscr_plot() {
+  std::vector<double> temps;
+  if (multi_T_)
+    for (const auto& T : temps_) temps.push_back(*T);
+  const std::string title =
+      "vedem simulate: mscr, " + std::string(integrator_kind_name(sc_.integrator.kind)) + ", " +
+      std::to_string(specimen_stats(first_->built->specimen).particles) + " particles";
+  const PlotOutcome po = draw_mscr_plot(opt_dir_, temps, title);
+  for (const auto& f : po.files) files_.push_back(f);
+  j_["plots"] = po.note;
+  lines_.push_back("  " + po.note);
+}
+
 void Study::write_plot() {
   ResultsPlot p;
   p.kind = dynamic_ ? TableKind::dynamic
@@ -394,6 +438,28 @@ void Study::write_plot() {
   for (const auto& f : po.files) files_.push_back(f);
   j_["plots"] = po.note;
   lines_.push_back("  " + po.note);
+}
+
+// The headline of an mscr run: DEM / macro strain ratio over every reading of every item (one
+// constant when the DEM carries one law with rigid plates), the largest |R - macro R|.
+void Study::mscr_headline() {
+  double rmin = 0, rmax = 0, dR = 0;
+  for (std::size_t i = 0; i < j_["results"].size(); ++i) {
+    const json& e = j_["results"][i];
+    const double lo = e["strain_ratio_to_macro_ramped"]["min"].get<double>();
+    const double hi = e["strain_ratio_to_macro_ramped"]["max"].get<double>();
+    rmin = i == 0 ? lo : std::min(rmin, lo);
+    rmax = i == 0 ? hi : std::max(rmax, hi);
+    for (const json& p : e["per_stress"])
+      dR = std::max(
+          dR, std::abs(p["R_fraction"].get<double>() - p["macro_ramped_R_fraction"].get<double>()));
+  }
+  j_["identity"] = {{"strain_ratio_to_macro_ramped_min", rmin},
+                    {"strain_ratio_to_macro_ramped_max", rmax},
+                    {"max_abs_R_minus_macro_ramped_fraction", dR}};
+  lines_.push_back("  DEM / macro strain ratio " + format_significant(rmin, 6) +
+                   (rmax != rmin ? " to " + format_significant(rmax, 6) : std::string()) +
+                   " over every reading, largest |R - macro R| " + format_significant(dR, 3));
 }
 
 // The headline of the DEM identity: one DEM/macro modulus ratio, equal phases.

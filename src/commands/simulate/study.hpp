@@ -1,6 +1,6 @@
 // One scenario of a `vedem simulate` run (commands/simulate.hpp): its specimens and DEM systems,
-// its work items (seeds x temperatures x frequencies, or one creep / relaxation run per seed and
-// temperature), the running of one item and, on rank 0, its outputs in its own directory.
+// its work items (seeds x temperatures x frequencies, or one creep / relaxation / mscr run per
+// seed and temperature), the running of one item and, on rank 0, its outputs in its own directory.
 // Internal to the simulate command.
 #pragma once
 
@@ -17,6 +17,7 @@
 #include "commands/simulate/write.hpp"
 #include "vedem/commands/simulate.hpp"
 #include "vedem/experiment/mass_scale_choice.hpp"
+#include "vedem/experiment/mscr_test.hpp"
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/run/work_queue.hpp"
 #include "vedem/scenario/build.hpp"
@@ -126,6 +127,7 @@ class Study {
   void write_vtk();
   void write_plot();
   void identity_headline();
+  void mscr_headline();
   // work(): the entries of a dynamic point and of a creep / relaxation run (item.cpp).
   json dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol, json& r);
   // The [integrator] accuracy target as the mass-scale choice takes it (mass_scale = "auto").
@@ -135,6 +137,18 @@ class Study {
     return sc_.integrator.kind == IntegratorKind::cvode && sc_.integrator.rtol_auto;
   }
   json history_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol, json& r);
+  // mass_scale = "auto" for a history read from t1_s on (creep, relaxation, mscr): the choice and
+  // a system with it in `scaled` (item.cpp).
+  std::optional<MassScaleChoice> history_mass_scale(const CaseSystem& S, double t1_s,
+                                                    std::unique_ptr<DemSystem>& scaled) const;
+  // An mscr run: one entry (R and Jnr per stress, the cycles, the macroscopic law's ramped and
+  // ideal predictions); the strain-time curve goes into r["mscr_curve"] (item.cpp).
+  json mscr_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolicy& pol, json& r);
+  // mscr: results.csv (per stress), mscr_cycles.csv, mscr_curve.csv from the finished items, and
+  // the curve's plot (tables.cpp, study.cpp).
+  MscrTables mscr_tables() const;
+  void write_tables();
+  void write_mscr_plot();
   void point_progress(const WorkItem& w, CheckpointPolicy& pol) const;
 
   const Scenario& sc_;
@@ -143,6 +157,7 @@ class Study {
   const ProcessWorld& world_;
   bool root_ = true;
   bool ensemble_ = false, multi_T_ = false, dynamic_ = false, time_domain_ = false, axial_ = false;
+  bool mscr_ = false;
   bool delta_scales_ = false;
   double delta_ = 1.0;
   std::string mod_;
@@ -157,6 +172,7 @@ class Study {
   DynamicTestOptions dyn_;
   std::filesystem::path dir_, items_dir_, ck_dir_;
   std::string summary_path_, csv_path_, ens_path_;
+  std::string cycles_path_, curve_path_;  // mscr
   json inputs_;
   std::vector<std::optional<json>> results_;  // by item index
   bool resuming_ = false;

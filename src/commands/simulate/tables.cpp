@@ -114,9 +114,46 @@ EnsembleTable Study::ensemble_table() const {
   return t;
 }
 
+MscrTables Study::mscr_tables() const {
+  MscrTables t;
+  t.temp_column = multi_T_;
+  for (std::size_t i = 0; i < items_.size(); ++i) {
+    if (!results_[i] || (*results_[i])["status"] != "ok") continue;
+    const json& r = *results_[i];
+    const json& e = r["entries"][0];
+    MscrItemTables it;
+    if (multi_T_) it.temp_C = *items_[i].temp_C;
+    for (const json& p : e["per_stress"])
+      it.stresses.push_back({p["stress_Pa"], p["R_fraction"], p["Jnr_1_kPa"],
+                             p["macro_ramped_R_fraction"], p["macro_ramped_Jnr_1_kPa"],
+                             p["Jnr_ratio_to_macro_ramped"]});
+    for (const json& c : e["cycles"])
+      it.cycles.push_back({c["cycle"].get<int>(), c["stress_Pa"], c["conditioning"].get<bool>(),
+                           c["e0"], c["ec"], c["er"], c["R_fraction"], c["Jnr_1_kPa"],
+                           c["macro_ramped_e0"], c["macro_ramped_ec"], c["macro_ramped_er"]});
+    const json& cv = r["mscr_curve"];
+    for (std::size_t k = 0; k < cv["t_s"].size(); ++k)
+      it.curve.push_back(
+          {cv["t_s"][k], cv["strain"][k], cv["stress_Pa"][k], cv["macro_ramped_strain"][k]});
+    t.items.push_back(std::move(it));
+  }
+  return t;
+}
+
+void Study::write_tables() {
+  if (!mscr_) {
+    io::write_file_atomic(csv_path_, results_csv(results_table()));
+    return;
+  }
+  const MscrTables t = mscr_tables();
+  io::write_file_atomic(csv_path_, mscr_results_csv(t));
+  io::write_file_atomic(cycles_path_, mscr_cycles_csv(t));
+  io::write_file_atomic(curve_path_, mscr_curve_csv(t));
+}
+
 void Study::flush(const std::string& status) {
   rebuild_summary(status);
-  io::write_file_atomic(csv_path_, results_csv(results_table()));
+  write_tables();
   write_json_file(summary_path_, j_);
   ++summary_writes_;
   t_flush_ = std::chrono::steady_clock::now();

@@ -56,6 +56,80 @@ std::string results_csv(const ResultsTable& t) {
   return csv.str();
 }
 
+std::string mscr_results_csv(const MscrTables& t) {
+  std::ostringstream csv;
+  auto n = [](double x) { return io::csv_number(x); };
+  csv << (t.temp_column ? "temp_C," : "")
+      << "stress_Pa,R_fraction,Jnr_1_kPa,macro_R_fraction,macro_Jnr_1_kPa,Jnr_ratio_to_macro\n";
+  for (const MscrItemTables& it : t.items)
+    for (const MscrStressRow& r : it.stresses) {
+      if (t.temp_column) csv << n(it.temp_C) << ',';
+      csv << n(r.stress_Pa) << ',' << n(r.R_fraction) << ',' << n(r.Jnr_1_kPa) << ','
+          << n(r.macro_R_fraction) << ',' << n(r.macro_Jnr_1_kPa) << ',' << n(r.Jnr_ratio_to_macro)
+          << '\n';
+    }
+  return csv.str();
+}
+
+std::string mscr_cycles_csv(const MscrTables& t) {
+  std::ostringstream csv;
+  auto n = [](double x) { return io::csv_number(x); };
+  csv << (t.temp_column ? "temp_C," : "")
+      << "cycle,stress_Pa,conditioning,e0,ec,er,R_fraction,Jnr_1_kPa,macro_e0,macro_ec,macro_er\n";
+  for (const MscrItemTables& it : t.items)
+    for (const MscrCycleRow& r : it.cycles) {
+      if (t.temp_column) csv << n(it.temp_C) << ',';
+      csv << r.cycle << ',' << n(r.stress_Pa) << ',' << (r.conditioning ? 1 : 0) << ',' << n(r.e0)
+          << ',' << n(r.ec) << ',' << n(r.er) << ',' << n(r.R_fraction) << ',' << n(r.Jnr_1_kPa)
+          << ',' << n(r.macro_e0) << ',' << n(r.macro_ec) << ',' << n(r.macro_er) << '\n';
+    }
+  return csv.str();
+}
+
+std::string mscr_curve_csv(const MscrTables& t) {
+  std::ostringstream csv;
+  auto n = [](double x) { return io::csv_number(x); };
+  csv << (t.temp_column ? "temp_C," : "") << "t_s,strain,stress_Pa,macro_strain\n";
+  for (const MscrItemTables& it : t.items)
+    for (const MscrCurveRow& r : it.curve) {
+      if (t.temp_column) csv << n(it.temp_C) << ',';
+      csv << n(r.t_s) << ',' << n(r.strain) << ',' << n(r.stress_Pa) << ',' << n(r.macro_strain)
+          << '\n';
+    }
+  return csv.str();
+}
+
+PlotOutcome draw_mscr_plot(const std::string& dir, const std::vector<double>& temps,
+                           const std::string& title) {
+  // mscr_curve.csv columns: [temp_C,] t_s, strain, stress_Pa, macro_strain
+  const int lead = temps.empty() ? 0 : 1;
+  auto col = [&](int c) { return std::to_string(c + lead); };
+  auto series = [&](int y, const std::string& style, const std::string& name) {
+    if (temps.empty())
+      return "'mscr_curve.csv' every ::1 using " + col(1) + ":" + col(y) + " " + style +
+             " title '" + name + "'";
+    std::string out;
+    for (std::size_t k = 0; k < temps.size(); ++k) {
+      if (!out.empty()) out += ", ";
+      out += "'mscr_curve.csv' every ::1 using " + col(1) +
+             ":(column(1) == " + io::csv_number(temps[k]) + " ? column(" + col(y) + ") : 1/0) " +
+             style + " lc " + std::to_string(k + 1) + " title '" + name + " " +
+             format_significant(temps[k], 4) + " C'";
+    }
+    return out;
+  };
+  // Two panels: linear strain (the high-stress cycles) and logarithmic (the low-stress ones).
+  const std::string curves = series(2, "with linespoints pt 7 ps 0.5 lw 2", "DEM") + ", " +
+                             series(4, "with lines dt 2 lw 1", "macro law (same ramped load)");
+  PlotRequest p{"results.png",
+                "set multiplot layout 2,1 title " + gnuplot_quote(title) +
+                    "\nset xlabel 't (s)'\nset ylabel 'shear strain (-)'\nplot " + curves +
+                    "\nset logscale y\nset format y '10^{%T}'\nset ylabel 'shear strain (-), "
+                    "log scale'\nplot " +
+                    curves + "\nunset multiplot"};
+  return draw_plots(dir, "results_plot.gp", {p});
+}
+
 std::string ensemble_csv(const EnsembleTable& t) {
   std::ostringstream ec;
   const std::string& v = t.value_key;

@@ -1,7 +1,7 @@
 // The outputs of `vedem simulate` (commands/simulate.hpp) from plain results: results.csv,
-// ensemble.csv and summary.json's "ensemble", particles.vtk, contacts.vtk, the results plot, the
-// batch summary.json and the item files. The writers format; what they write is computed by the
-// study (study.hpp). Internal to the simulate command.
+// ensemble.csv and summary.json's "ensemble", the mscr tables, particles.vtk, contacts.vtk, the
+// results plot, the batch summary.json and the item files. The writers format; what they write is
+// computed by the study (study.hpp). Internal to the simulate command.
 #pragma once
 
 #include <array>
@@ -48,6 +48,42 @@ struct ResultsTable {
   bool seed_column = false, temp_column = false;
   std::vector<ResultRow> rows;
 };
+
+// An mscr run's tables (one item per temperature): per stress (results.csv), per cycle
+// (mscr_cycles.csv) and the strain-time curve (mscr_curve.csv), the DEM beside the macroscopic
+// law's response to the same ramped load ("macro": mscr_ramped_prediction). R [-], Jnr [1/kPa],
+// strains [-], stresses [Pa], times [s].
+struct MscrStressRow {
+  double stress_Pa = 0, R_fraction = 0, Jnr_1_kPa = 0;
+  double macro_R_fraction = 0, macro_Jnr_1_kPa = 0, Jnr_ratio_to_macro = 0;
+};
+struct MscrCycleRow {
+  int cycle = 0;  // 1-based over all cycles, conditioning included
+  double stress_Pa = 0;
+  bool conditioning = false;
+  double e0 = 0, ec = 0, er = 0, R_fraction = 0, Jnr_1_kPa = 0;
+  double macro_e0 = 0, macro_ec = 0, macro_er = 0;
+};
+struct MscrCurveRow {
+  double t_s = 0, strain = 0, stress_Pa = 0, macro_strain = 0;
+};
+struct MscrItemTables {
+  double temp_C = 0;  // written with MscrTables::temp_column
+  std::vector<MscrStressRow> stresses;
+  std::vector<MscrCycleRow> cycles;
+  std::vector<MscrCurveRow> curve;
+};
+struct MscrTables {
+  bool temp_column = false;
+  std::vector<MscrItemTables> items;
+};
+std::string mscr_results_csv(const MscrTables& t);  // results.csv of an mscr run
+std::string mscr_cycles_csv(const MscrTables& t);
+std::string mscr_curve_csv(const MscrTables& t);
+// results.png of an mscr run: strain against time, DEM and macroscopic law, from mscr_curve.csv
+// (one series per temperature with several), on a linear and a logarithmic strain axis.
+PlotOutcome draw_mscr_plot(const std::string& dir, const std::vector<double>& temperatures_C,
+                           const std::string& title);
 
 // mean, standard deviation (n - 1 denominator; 0 for one), min, max.
 struct Spread {
