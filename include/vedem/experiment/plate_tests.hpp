@@ -115,7 +115,7 @@ std::vector<HistoryPoint> relaxation_test(const DemSystem& system, const Relaxat
 // unscheduled checkpoint at the current time; resuming from it is a restart there (within the
 // integrator tolerance of the uninterrupted run).
 struct TestCheckpoint {
-  std::string test;       // "creep" | "relaxation" | "dynamic"
+  std::string test;       // "creep" | "relaxation" | "dynamic" | LoadHistoryOptions::test
   double t_s = 0.0;       // simulated time of y
   std::vector<double> y;  // full state at t_s
   long next = 0;  // creep/relaxation: index of the next output time; dynamic: next sample (0-based)
@@ -131,7 +131,7 @@ struct TestCheckpoint {
 // (0, or the checkpoint it resumed from): the wall time per simulated second so far times the
 // simulated time still to run (a rough estimate: a step's size changes as the run goes on).
 struct TestProgress {
-  std::string test;     // "dynamic" | "creep" | "relaxation"
+  std::string test;     // "dynamic" | "creep" | "relaxation" | LoadHistoryOptions::test
   double t_s = 0.0;     // simulated time reached [s]
   double end_s = 0.0;   // simulated time the test ends at [s]
   long steps = 0;       // integrator steps so far (with those before a resume)
