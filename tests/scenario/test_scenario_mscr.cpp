@@ -89,7 +89,7 @@ TEST_CASE("mscr: defaults are T 350's, the system has a loaded plate in torsion"
   CHECK(j["test"]["mode"] == "torsion");
 }
 
-TEST_CASE("mscr: every key read; rtol = auto is a history's", "[scenario][mscr]") {
+TEST_CASE("mscr: every key read, and rtol = auto as for a history", "[scenario][mscr]") {
   const Scenario s = parse(kHead +
                            "temp_C = 30\nstresses_Pa = [100, 1600, 3200.0]\ncycles = 2\n"
                            "creep_s = 0.5\nrecovery_s = 4\nconditioning_cycles = 3\nramp_s = 2e-3\n"
