@@ -20,6 +20,7 @@ BondMaterial bond_material(const ContactLawSpec& law, std::optional<double> T_C,
                  std::nullopt, law.delta, law.alpha};
   b.friction_mu = law.friction_mu;
   b.slip_time_s = law.slip_time_s;
+  b.memory_strain = law.memory_strain;
   if (law.tangential) {
     if (!law.tangential->data)
       throw Error(what + ": material file \"" + law.tangential->file + "\" was not loaded");

@@ -458,6 +458,8 @@ ContactLawSpec read_law(const Reader& r, const Table& t, const std::string& base
                  " is set but friction_mu is not: the slip time only acts with friction");
     law.slip_time_s = r.positive(t, "slip_time_s", 0.0);
   }
+  // The flow-memory extension: each table its own (not inherited), like friction.
+  if (t.node->get("memory_strain")) law.memory_strain = r.positive(t, "memory_strain", 0.0);
   return law;
 }
 
@@ -465,14 +467,14 @@ MaterialSpec read_material(const Reader& r, const Table& t, const std::string& b
                            const std::vector<std::string>& phase_names) {
   if (!t.node)
     throw Error(r.source() + ": [material] table is required (file = \"<material>.toml\")");
-  r.check_keys(
-      t, {"file", "delta", "alpha", "tangential_file", "friction_mu", "slip_time_s", "pairs"});
+  r.check_keys(t, {"file", "delta", "alpha", "tangential_file", "friction_mu", "slip_time_s",
+                   "memory_strain", "pairs"});
   MaterialSpec m;
   m.law = read_law(r, t, base_dir, nullptr);
   const auto pairs = r.tables(t, "pairs", "material.pairs");
   for (const Table& pt : pairs) {
     r.check_keys(pt, {"phase_a", "phase_b", "file", "delta", "alpha", "tangential_file",
-                      "friction_mu", "slip_time_s"});
+                      "friction_mu", "slip_time_s", "memory_strain"});
     PairSpec p;
     for (const char* key : {"phase_a", "phase_b"}) {
       const std::string name = r.nonempty_string(pt, key);
@@ -862,6 +864,35 @@ void check_friction(const Reader& r, const toml::table& root, const Scenario& s)
                 "steady state, which a frictional system does not have); set vtk = false");
 }
 
+// What the flow-memory extension rules out: like friction, a nonlinear system (no frequency-domain
+// steady state, no constant chain blocks for the condensed solver). mass_scale = "auto" is chosen
+// on the bonds' linear law (inertia is a property of the linear dynamics).
+void check_memory(const Reader& r, const toml::table& root, const Scenario& s) {
+  std::string where;
+  if (s.material.law.memory_strain) where = "material.memory_strain";
+  for (std::size_t i = 0; i < s.material.pairs.size() && where.empty(); ++i)
+    if (s.material.pairs[i].law.memory_strain)
+      where = "material.pairs[" + std::to_string(i) + "].memory_strain";
+  if (where.empty()) return;
+  const std::string head = r.at(root.at_path(where).node()) + "[material] " + where.substr(9) +
+                           " = " + Reader::show(*root.at_path(where).node()) +
+                           ": the flow-memory bonds make the system nonlinear, so ";
+  const bool dynamic = s.test.kind == TestKind::dsr || s.test.kind == TestKind::uniaxial;
+  if (s.integrator.kind == IntegratorKind::frequency)
+    throw Error(head +
+                "[integrator] kind = \"frequency\" (a linear steady state) cannot run it; use "
+                "kind = \"cvode\" (linear_solver = \"klu\") or \"explicit\"");
+  if (s.integrator.kind == IntegratorKind::cvode &&
+      s.integrator.linear_solver == LinearSolverKind::condensed)
+    throw Error(head +
+                "[integrator] linear_solver = \"condensed\" (built on constant chain blocks) "
+                "cannot solve it; use linear_solver = \"klu\" or kind = \"explicit\"");
+  if (dynamic && s.output.vtk)
+    throw Error(head +
+                "[output] vtk = true cannot be written (the VTK snapshot is the frequency-domain "
+                "steady state of a linear system); set vtk = false");
+}
+
 // ---------------------------------------------------------------- materials
 
 void load(const Reader& r, const toml::table& root, MaterialRef& ref, const std::string& where) {
@@ -1031,6 +1062,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   s.run = read_run(r, r.table(top, "run", "[run]"));
   check_checkpoint_count(r, r.table(top, "run", "[run]"), s);
   check_friction(r, root, s);
+  check_memory(r, root, s);
   if (options.load_materials) load_materials(r, root, s);
   return s;
 }

@@ -53,6 +53,7 @@ json law_to_json(const ContactLawSpec& l) {
     j["alpha_source"] = l.alpha_source;
     j["model"] = "II";
   }
+  if (l.memory_strain) j["memory_strain"] = *l.memory_strain;
   if (l.friction_mu) {
     j["friction_mu"] = *l.friction_mu;
     j["slip_time_s"] = l.slip_time_s ? json(*l.slip_time_s)

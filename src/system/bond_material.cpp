@@ -56,4 +56,18 @@ const BondMaterial& BondMaterials::get(int a, int b, const std::string& name_a,
   throw Error("no bond law is set for the pair " + label(a, name_a) + " - " + label(b, name_b));
 }
 
+BondMaterials BondMaterials::without_memory() const {
+  BondMaterials out = *this;
+  if (out.default_) out.default_->memory_strain.reset();
+  for (auto& [k, law] : out.pairs_) law.memory_strain.reset();
+  return out;
+}
+
+bool BondMaterials::has_memory() const {
+  if (default_ && default_->memory_strain) return true;
+  for (const auto& [k, law] : pairs_)
+    if (law.memory_strain) return true;
+  return false;
+}
+
 }  // namespace vedem

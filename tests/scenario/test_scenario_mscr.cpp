@@ -172,3 +172,30 @@ TEST_CASE("mscr: bad values name file, line, key, value and rule", "[scenario][m
   CHECK_THAT(error_of(kHead + "[run]\ncheckpoint_every_s = 1e-4\n"),
              Contains("checkpoint_every_s = 0.0001 gives 2e+06 checkpoints over the 200 s"));
 }
+
+TEST_CASE("memory_strain: flow-memory bonds from the scenario, and what they rule out",
+          "[scenario][mscr]") {
+  const std::string mat =
+      "[specimen]\nkind = \"cubic\"\n[material]\nfile = \"burgers.toml\"\nmemory_strain = 3.5\n";
+  const Scenario s = parse(mat + "[test]\nkind = \"mscr\"\n[integrator]\nkind = \"cvode\"\n");
+  REQUIRE(s.material.law.memory_strain);
+  CHECK(*s.material.law.memory_strain == 3.5);
+  CHECK(scenario_to_json(s)["material"]["memory_strain"] == 3.5);
+  const BuiltSpecimen b = build_specimen(s);
+  const BondMaterials m = make_bond_materials(s, b.specimen);
+  CHECK(m.has_memory());
+  CHECK(*m.get(0, 0).memory_strain == 3.5);
+  CHECK_FALSE(m.without_memory().has_memory());
+  // Line 5 holds memory_strain: each refusal names it and the rule.
+  CHECK_THAT(error_of(mat + "[test]\nkind = \"dsr\"\nfreq_Hz = [1.0]\n[integrator]\nkind = "
+                            "\"frequency\"\n"),
+             Contains("case.toml:5") && Contains("memory_strain = 3.5") &&
+                 Contains("kind = \"frequency\""));
+  CHECK_THAT(error_of(mat + "[test]\nkind = \"mscr\"\n[integrator]\nkind = \"cvode\"\n"
+                            "linear_solver = \"condensed\"\n"),
+             Contains("memory_strain = 3.5") && Contains("linear_solver = \"condensed\""));
+  CHECK_THAT(error_of("[specimen]\nkind = \"cubic\"\n[material]\nfile = \"burgers.toml\"\n"
+                      "memory_strain = -1.0\n" +
+                      std::string("[test]\nkind = \"mscr\"\n")),
+             Contains("case.toml:5") && Contains("memory_strain"));
+}

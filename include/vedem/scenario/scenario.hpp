@@ -24,6 +24,11 @@
 //               them). Friction makes the system nonlinear: it needs a time-domain integrator
 //               (cvode with linear_solver = "klu", or explicit) and, for dsr/uniaxial, [output] vtk
 //               = false.
+//               memory_strain (gamma_c > 0, in either table, each its own): the flow-memory
+//               extension of the bonds' law (rheology/flow_memory_law.hpp, e.g. the constant of
+//               data/mscr_constants.toml). Nonlinear like friction: cvode with linear_solver =
+//               "klu" or explicit (mass_scale = "auto" is chosen on the bonds' linear law); for
+//               dsr/uniaxial [output] vtk = false.
 //   [test]      kind = "dsr" | "uniaxial" | "creep" | "relaxation" | "mscr"; temp_C, or
 //               temperatures_C = [T1, T2, ...] (distinct; one set of work items per temperature;
 //               not both);
@@ -109,6 +114,9 @@ struct ContactLawSpec {
   double alpha = 1.0;                     // tangential / normal (Model II)
   std::optional<double> friction_mu;      // Coulomb coefficient of the bonds' tangential force
   std::optional<double> slip_time_s;      // eta_slip / k_m,t [s] (with friction_mu only)
+  // The flow-memory extension of the bonds (rheology/flow_memory_law.hpp): gamma_c [-], the
+  // bonds' memory displacement is gamma_c L (system/bond_material.hpp). Absent: linear bonds.
+  std::optional<double> memory_strain;
   // Where delta and alpha came from: "scenario" | "material" (its [dem] table) | "default".
   std::string delta_source = "default", alpha_source = "default";
 };

@@ -66,6 +66,10 @@ class BondMaterials {
   // Throws vedem::Error naming the pair (with phase names when given) if no law is set.
   const BondMaterial& get(int phase_a, int phase_b, const std::string& name_a = "",
                           const std::string& name_b = "") const;
+  // The same laws without the flow-memory extension (memory_strain cleared): the linear part, on
+  // which the frequency-domain solver can work (e.g. to choose a density scale).
+  BondMaterials without_memory() const;
+  bool has_memory() const;  // some law carries memory_strain
 
  private:
   std::optional<BondMaterial> default_;

@@ -63,7 +63,13 @@ json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
   std::optional<MassScaleChoice> choice;
   std::unique_ptr<DemSystem> scaled;
   if (sc_.integrator.mass_scale_auto) {
-    choice = choose_mass_scale(*S.sys, f, mass_scale_options(false));
+    // Flow-memory bonds: chosen on their linear law (inertia acts through the linear dynamics).
+    if (S.materials.has_memory())
+      choice = choose_mass_scale(
+          DemSystem(S.built->specimen, S.materials.without_memory(), S.sys->options()), f,
+          mass_scale_options(false));
+    else
+      choice = choose_mass_scale(*S.sys, f, mass_scale_options(false));
     scaled = scaled_system(S, choice->mass_scale);
   }
   const DemSystem& sys = scaled ? *scaled : *S.sys;
@@ -107,11 +113,15 @@ std::optional<MassScaleChoice> Study::history_mass_scale(const CaseSystem& S, do
   if (!sc_.integrator.mass_scale_auto) return choice;
   MassScaleOptions mo = mass_scale_options(true);
   const double f = history_equivalent_frequency_Hz(t1_s);
+  // Flow-memory bonds: chosen on their linear law (inertia acts through the linear dynamics).
   if (S.sys->plate_node() >= 0) {
     mo.loaded_plate_inertia = S.sys->plate_inertia();
     SystemOptions po = S.sys->options();
     po.drive = PlateDrive::prescribed;
-    const DemSystem probe(S.built->specimen, S.materials, po);
+    const DemSystem probe(S.built->specimen, S.materials.without_memory(), po);
+    choice = choose_mass_scale(probe, f, mo);
+  } else if (S.materials.has_memory()) {
+    const DemSystem probe(S.built->specimen, S.materials.without_memory(), S.sys->options());
     choice = choose_mass_scale(probe, f, mo);
   } else {
     choice = choose_mass_scale(*S.sys, f, mo);
@@ -217,6 +227,7 @@ json Study::mscr_entries(const WorkItem& w, const CaseSystem& S, CheckpointPolic
   // under T 350's ideal steps.
   FlowMemoryLaw law;
   law.model = macro.model;
+  law.memory_strain = sc_.material.law.memory_strain;  // the [material] law's extension
   const MscrPrediction ramped = mscr_ramped_prediction(law, opt);
   const MscrResult ideal = predict_mscr(law, opt.protocol);
 
