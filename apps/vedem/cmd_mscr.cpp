@@ -44,6 +44,10 @@ void register_mscr(CLI::App& app) {
   sub->add_option("--measured", args->run.measured,
                   "Measured MSCR results (CSV with R_0.1kPa_fraction ... Jnr_3.2kPa_1_kPa)")
       ->check(CLI::ExistingFile);
+  sub->add_option("--dem", args->run.dem,
+                  "Scenario ([test] kind = \"mscr\"): also run the protocol through its DEM "
+                  "specimen with the fitted law in every bond, linear and flow-memory bonds")
+      ->check(CLI::ExistingFile);
   sub->add_option("--constants", args->run.constants,
                   "Constants file (default: data/mscr_constants.toml of the source tree)")
       ->check(CLI::ExistingFile);

@@ -10,6 +10,9 @@
 //                    diagnosis (causes, sensitivities, reduced-time shares)
 //   mscr_curve.csv   strain-time curves of both laws; mscr_cycles.csv: per-cycle strains, R, Jnr
 //   mscr_strain.png, mscr_cycles.png (gnuplot), report.md, summary.json
+// With dem: the same protocol through the DEM of that scenario's specimen with the fitted law in
+// every bond, linear and flow-memory bonds (mscr.json "dem": R, Jnr, steps, wall time, and the
+// macroscopic law under the same ramped load).
 // With fit_constants: gamma_c fitted on every binder of the measured file (each from its own
 // sweeps) with leave-one-out predictions (calibrate/memory_strain_fit.hpp); writes
 // mscr_constants.toml (the file to ship in data/), constants_fit.json, report.md, summary.json.
@@ -23,6 +26,7 @@
 
 #include "vedem/calibrate/memory_strain_fit.hpp"
 #include "vedem/diagnose/mscr_diagnosis.hpp"
+#include "vedem/experiment/mscr_test.hpp"
 
 namespace vedem {
 
@@ -31,6 +35,7 @@ struct MscrRunOptions {
   std::string material;          // required unless fit_constants
   std::optional<double> temp_C;  // default: the measured file's temperature, else 64 C
   std::string measured;          // MSCR results CSV ("" = none)
+  std::string dem;               // scenario ([test] kind = "mscr") for the DEM run ("" = none)
   std::string constants;         // "" = data/mscr_constants.toml of the source tree
   int conditioning_cycles = 0;   // 10 reproduces T 350-14
   bool fit_constants = false;
@@ -42,10 +47,28 @@ struct MscrRunOptions {
   void validate() const;  // names the option, the value and the rule
 };
 
+// --dem: the protocol through the DEM of a scenario's specimen with the fitted law in its bonds
+// (src/commands/mscr/dem.hpp says how).
+struct MscrDemLawRun {
+  std::string law;  // "linear" | "extended"
+  MscrTestResult dem;
+  MscrResult macro_ramped;  // the law's exact response to the same ramped load
+};
+struct MscrDemRun {
+  std::string scenario;
+  std::size_t particles = 0, contacts = 0;
+  double delta = 0.0, alpha = 1.0, delta_spread = 0.0;
+  std::string integrator;  // "cvode" | "explicit"
+  double rtol = 0.0;
+  double build_s = 0.0;  // specimen and delta calibration [s]
+  MscrDemLawRun linear, extended;
+};
+
 struct MscrRun {
   std::optional<diagnose::MscrDiagnosis> diagnosis;         // prediction mode
   std::optional<calibrate::MemoryStrainFit> constants_fit;  // fit_constants mode
   calibrate::MscrConstants constants;
+  std::optional<MscrDemRun> dem;
   std::vector<std::string> files;
   std::vector<std::string> lines;  // the report printed on stdout
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "commands/mscr/dem.hpp"
 #include "commands/mscr/write.hpp"
 #include "vedem/calibrate/data_files.hpp"
 #include "vedem/commands/mscr.hpp"
@@ -33,6 +34,9 @@ void MscrRunOptions::validate() const {
   if (fit_constants && !material.empty())
     throw_option_error({"MscrRunOptions::material", "--material"}, material,
                        "be left out with --fit-constants (every binder of --measured is used)");
+  if (fit_constants && !dem.empty())
+    throw_option_error({"MscrRunOptions::dem", "--dem"}, dem,
+                       "be left out with --fit-constants (it runs one binder's prediction)");
   if (temp_C && !std::isfinite(*temp_C))
     throw_option_error({"MscrRunOptions::temp_C", "--temp"}, format_value(*temp_C),
                        "be a finite temperature in C");
@@ -84,6 +88,9 @@ MscrRun run_mscr(const MscrRunOptions& opt) {
       opt.progress("vedem mscr: " + opt.material + " at " + format_value(po.temp_C) +
                    " C: fitting the sweeps, predicting and diagnosing (about 20 fits) ...");
     run.diagnosis = diagnose::diagnose_mscr(sweeps, po, m);
+    if (!opt.dem.empty())
+      run.dem =
+          mscr_command::run_mscr_dem(opt.dem, run.diagnosis->baseline, po.protocol, opt.progress);
   }
   OutputDir dir(opt.out_dir, "vedem mscr", OutputDirPolicy{opt.overwrite, false, false});
   mscr_command::write_outputs(run, opt, po, seconds_since(started));

@@ -134,6 +134,45 @@ ojson diagnosis_json(const diagnose::MscrDiagnosis& d) {
   return j;
 }
 
+ojson dem_json(const MscrDemRun& d) {
+  const auto law = [&](const MscrDemLawRun& r) {
+    ojson j = result_json(r.dem.mscr);
+    ojson ratio = ojson::object();
+    for (std::size_t i = 0; i < r.dem.mscr.per_stress.size(); ++i)
+      ratio["Jnr_" + kpa_label(r.dem.mscr.per_stress[i].stress_Pa) + "kPa"] =
+          r.dem.mscr.per_stress[i].Jnr_1_Pa / r.macro_ramped.per_stress[i].Jnr_1_Pa;
+    j["Jnr_ratio_to_macro_ramped"] = ratio;
+    j["macro_ramped"] = result_json(r.macro_ramped);
+    const IntegratorSummary& s = r.dem.summary;
+    j["integrator"] = {{"kind", s.integrator},
+                       {"linear_solver", s.linear_solver},
+                       {"steps", s.steps},
+                       {"rhs_evals", s.rhs_evals},
+                       {"jac_evals", s.jac_evals},
+                       {"factorizations", s.factorizations},
+                       {"newton_conv_fails", s.newton_conv_fails},
+                       {"mass_scale", s.mass_scale}};
+    j["wall_s"] = r.dem.wall_s;
+    return j;
+  };
+  return {{"scenario", d.scenario},
+          {"particles", d.particles},
+          {"contacts", d.contacts},
+          {"delta", d.delta},
+          {"delta_spread", d.delta_spread},
+          {"alpha", d.alpha},
+          {"rtol", d.rtol},
+          {"build_and_delta_s", d.build_s},
+          {"what",
+           "the fitted law in every bond (Model II, delta calibrated at 0.01 and 1 Hz); "
+           "macro_ramped: the law under the same ramped load. Linear bonds reproduce the "
+           "law up to the factor delta absorbs (R equal, Jnr ratio constant); with "
+           "flow-memory bonds the bond strains differ from the plate strain (torsion), so "
+           "the DEM's memory loss is its own"},
+          {"linear", law(d.linear)},
+          {"extended", law(d.extended)}};
+}
+
 ojson calibration_json(const calibrate::MscrPrediction& p) {
   ojson outl = ojson::array();
   for (const auto& o : p.outliers)
@@ -234,6 +273,23 @@ std::string report_md(const MscrRun& run, const MscrRunOptions& opt, const MscrP
     o << "| measured (mean of " << d.measured->replicates << ") | " << fmt(d.measured->R_01)
       << " | " << fmt(d.measured->R_32) << " | " << fmt(d.measured->Jnr_01) << " | "
       << fmt(d.measured->Jnr_32) << " |\n";
+  if (run.dem) {
+    const auto& D = *run.dem;
+    o << "\n## Through the DEM (" << D.scenario << ": " << D.particles << " particles, delta "
+      << fmt(D.delta) << ")\n\n| bonds | R " << kpa_label(P.stresses_Pa.front()) << " | R "
+      << kpa_label(P.stresses_Pa.back()) << " | Jnr / macro " << kpa_label(P.stresses_Pa.front())
+      << " | Jnr / macro " << kpa_label(P.stresses_Pa.back())
+      << " | macro R (same ramps) | steps | wall s |\n|---|---|---|---|---|---|---|---|\n";
+    for (const MscrDemLawRun* r : {&D.linear, &D.extended}) {
+      const auto& a = r->dem.mscr.per_stress;
+      const auto& m = r->macro_ramped.per_stress;
+      o << "| " << r->law << " | " << fmt(a.front().R_fraction) << " | " << fmt(a.back().R_fraction)
+        << " | " << fmt(a.front().Jnr_1_Pa / m.front().Jnr_1_Pa) << " | "
+        << fmt(a.back().Jnr_1_Pa / m.back().Jnr_1_Pa) << " | " << fmt(m.front().R_fraction) << " / "
+        << fmt(m.back().R_fraction) << " | " << r->dem.summary.steps << " | " << fmt(r->dem.wall_s)
+        << " |\n";
+    }
+  }
   o << "\n## Causes (ranked)\n\n";
   for (const auto& c : d.causes)
     o << "- **" << c.id << "** (score " << fmt(c.score) << ")"
@@ -273,6 +329,7 @@ void write_outputs(MscrRun& run, const MscrRunOptions& opt,
                    const calibrate::MscrPredictionOptions& po, double wall_s) {
   const fs::path dir(opt.out_dir);
   ojson inputs = {{"data", opt.data},
+                  {"dem", opt.dem},
                   {"material", opt.material},
                   {"temp_C", opt.fit_constants ? ojson(nullptr) : ojson(po.temp_C)},
                   {"measured", opt.measured},
@@ -354,6 +411,7 @@ void write_outputs(MscrRun& run, const MscrRunOptions& opt,
                      {"extended", error_json(B.extended_result, *d.measured)}};
     }
     j["diagnosis"] = diagnosis_json(d);
+    if (run.dem) j["dem"] = dem_json(*run.dem);
     write_tables(d, po.protocol, dir, run.files);
     if (opt.plots) {
       const std::string s0 = kpa_label(po.protocol.stresses_Pa.front()),
@@ -434,6 +492,11 @@ void write_outputs(MscrRun& run, const MscrRunOptions& opt,
     results = {{"material", opt.material}, {"predicted", j["predicted"]}};
     if (d.measured) results["errors"] = j["errors"];
     results["named_cause"] = d.causes.front().id;
+    if (run.dem) {
+      results["dem"] = {{"linear", result_json(run.dem->linear.dem.mscr)},
+                        {"extended", result_json(run.dem->extended.dem.mscr)},
+                        {"wall_s", run.dem->linear.dem.wall_s + run.dem->extended.dem.wall_s}};
+    }
     results["details"] = jf;
   }
   if (run.constants_fit) run.files.push_back((dir / "summary.json").string());
@@ -480,6 +543,24 @@ std::vector<std::string> report_lines(const MscrRun& run, const MscrRunOptions& 
       L.push_back("  measured: R " + fmt(d.measured->R_01) + " / " + fmt(d.measured->R_32) +
                   ", Jnr " + fmt(d.measured->Jnr_01) + " / " + fmt(d.measured->Jnr_32) + " 1/kPa");
     L.push_back("  named cause: " + d.causes.front().id);
+    if (run.dem) {
+      const auto& D = *run.dem;
+      for (const MscrDemLawRun* r : {&D.linear, &D.extended})
+        L.push_back(
+            "  DEM " + r->law + " bonds (" + std::to_string(D.particles) + " particles, " +
+            r->dem.summary.integrator +
+            (r->dem.summary.linear_solver.empty() ? "" : " " + r->dem.summary.linear_solver) +
+            "): R " + fmt(r->dem.mscr.per_stress.front().R_fraction) + " / " +
+            fmt(r->dem.mscr.per_stress.back().R_fraction) + ", Jnr/macro " +
+            fmt(r->dem.mscr.per_stress.front().Jnr_1_Pa /
+                r->macro_ramped.per_stress.front().Jnr_1_Pa) +
+            " / " +
+            fmt(r->dem.mscr.per_stress.back().Jnr_1_Pa /
+                r->macro_ramped.per_stress.back().Jnr_1_Pa) +
+            " (macro R " + fmt(r->macro_ramped.per_stress.front().R_fraction) + " / " +
+            fmt(r->macro_ramped.per_stress.back().R_fraction) + "); " +
+            std::to_string(r->dem.summary.steps) + " steps, " + fmt(r->dem.wall_s) + " s");
+    }
   }
   L.push_back("  wrote " + opt.out_dir + " (" + std::to_string(run.files.size()) + " files) in " +
               fmt(wall_s) + " s");
