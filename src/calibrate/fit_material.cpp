@@ -227,8 +227,21 @@ std::string joint_shift_reason(const MasterCurve& mc) {
 }
 
 ShiftFunction free_shift_table(const ShiftTable& st, const FitResult& r) {
+  // A Tref between isotherms is a node of the table (log10 aT = 0 there, as the master curve put
+  // it by its cubic interpolation), so that the table's own piecewise-linear interpolation has
+  // its zero at Tref too and the fitted law is the law at Tref.
+  std::vector<double> T = st.T_C, a = st.log10_aT;
+  if (r.master) {
+    const double Tr = r.master->Tref_C;
+    const auto it = std::lower_bound(T.begin(), T.end(), Tr);
+    if (it != T.begin() && it != T.end() && *it != Tr) {
+      const auto k = it - T.begin();
+      T.insert(it, Tr);
+      a.insert(a.begin() + k, 0.0);
+    }
+  }
   try {
-    return ShiftFunction::table(st.T_C, st.log10_aT);
+    return ShiftFunction::table(T, a);
   } catch (const Error& e) {
     throw Error(r.source + ": material '" + r.material +
                 "': the free shift factors do not fall steadily with temperature, so TTS does "
