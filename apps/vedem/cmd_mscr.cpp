@@ -54,6 +54,10 @@ void register_mscr(CLI::App& app) {
   sub->add_option("--conditioning-cycles", args->run.conditioning_cycles,
                   "Conditioning cycles at the first stress (T 350-19: 0, T 350-14: 10)");
   add_temp_tolerance_option(sub, args->run.temp_tolerance_C);
+  sub->add_option("--isotherms", args->run.isotherms,
+                  "all (every isotherm, default) | bracket (only those bracketing the MSCR "
+                  "temperature: a local TTS window)")
+      ->check(CLI::IsMember({"all", "bracket"}));
   sub->add_flag("--fit-constants", args->run.fit_constants,
                 "Fit gamma_c on every binder of --measured instead of predicting one");
   sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");

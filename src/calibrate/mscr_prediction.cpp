@@ -71,8 +71,27 @@ Dataset without_isotherms(const Dataset& d, const std::vector<double>& T, double
 MscrPrediction predict_mscr_from_sweeps(const Dataset& sweeps, const MscrPredictionOptions& opt) {
   opt.validate();
   MscrPrediction p;
-  const Dataset mine = without_isotherms(sweeps.select(opt.material, opt.replicates),
-                                         opt.exclude_T_C, std::max(opt.fit.temp_tolerance_C, 0.5));
+  const double tol = std::max(opt.fit.temp_tolerance_C, 0.5);
+  std::vector<double> drop = opt.exclude_T_C;
+  if (opt.bracket_isotherms) {
+    const std::vector<double> Ts = sweeps.select(opt.material, opt.replicates).temperatures();
+    double lo = -INFINITY, hi = INFINITY;
+    for (double T : Ts) {
+      if (T <= opt.temp_C + tol) lo = std::max(lo, T);
+      if (T >= opt.temp_C - tol) hi = std::min(hi, T);
+    }
+    if (std::abs(hi - lo) <= tol) {  // temp_C is measured: it and its two neighbours
+      const double at = lo;
+      for (double T : Ts) {
+        if (T < at - tol) lo = T;
+        if (T > at + tol && hi <= at + tol) hi = T;
+      }
+      lo = std::min(lo, at);
+    }
+    for (double T : Ts)
+      if (T < lo - tol || T > hi + tol) drop.push_back(T);
+  }
+  const Dataset mine = without_isotherms(sweeps.select(opt.material, opt.replicates), drop, tol);
   FitOptions fo = opt.fit;
   fo.material = opt.material;
   fo.Tref_C = opt.temp_C;

@@ -121,3 +121,38 @@ TEST_CASE("vedem mscr refuses bad input with the file, line, key and rule") {
                     "tfhrc_ptf_binders_lanes1-5.csv --fit-constants --out " + (dir / "p").string() +
                     " 2>/dev/null") == 1);
 }
+
+TEST_CASE("vedem mscr --isotherms bracket: a local TTS window of the isotherms around 64 C") {
+  // The isotherms that bracket 64 C are 58 and 70 C: the sensitivities list exactly those, and
+  // the linear law from them meets both 0.1 kPa targets on >= 4 of 5 lanes (measured: 5 and 5;
+  // with every isotherm R misses on 3 lanes, docs/mscr.md).
+  const auto dir = testing::fresh_dir("mscr_bracket");
+  int J = 0, R = 0;
+  for (int lane = 1; lane <= 5; ++lane) {
+    MscrRunOptions o;
+    o.data = kData + "tfhrc_ptf_binders_lanes1-5.csv";
+    o.material = "ptf-lane-" + std::to_string(lane);
+    o.measured = kData + "tfhrc_ptf_mscr_lanes1-5.csv";
+    o.isotherms = "bracket";
+    o.out_dir = (dir / ("lane" + std::to_string(lane))).string();
+    o.plots = false;
+    const MscrRun run = run_mscr(o);
+    std::vector<std::string> iso;
+    for (const auto& s : run.diagnosis->sensitivities)
+      if (s.kind == "isotherm") iso.push_back(s.what);
+    CHECK(iso ==
+          std::vector<std::string>{"without the 58 C isotherm", "without the 70 C isotherm"});
+    const auto& L = run.diagnosis->baseline.linear_result;
+    const auto& M = *run.diagnosis->measured;
+    J += std::abs(L.at(100).Jnr_1_kPa() / M.Jnr_01 - 1.0) <= 0.2;
+    R += std::abs(L.at(100).R_fraction - M.R_01) <= 0.03;
+  }
+  CHECK(J >= 4);
+  CHECK(R >= 4);
+  MscrRunOptions bad;
+  bad.data = kData + "tfhrc_ptf_binders_lanes1-5.csv";
+  bad.material = "ptf-lane-1";
+  bad.isotherms = "near";
+  bad.out_dir = (dir / "bad").string();
+  CHECK_THROWS_WITH(run_mscr(bad), Catch::Contains("--isotherms") && Catch::Contains("near"));
+}

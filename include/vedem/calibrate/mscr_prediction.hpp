@@ -39,6 +39,10 @@ struct MscrPredictionOptions {
   std::vector<int> replicates;
   // Isotherms to leave out of the fit (for the sensitivity study), by their temperature [C].
   std::vector<double> exclude_T_C;
+  // Fit only the isotherms that bracket temp_C (the nearest measured temperature at or below it
+  // and the nearest at or above; when temp_C is measured, it and its two neighbours): a local
+  // TTS window, for sweeps whose isotherms do not superpose (see docs/mscr.md).
+  bool bracket_isotherms = false;
   double memory_strain = 0.0;  // gamma_c for the extended law (> 0)
   FitOptions fit;              // material, Tref_C and replicates are set from the fields above
   void validate() const;

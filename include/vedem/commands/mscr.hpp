@@ -38,6 +38,9 @@ struct MscrRunOptions {
   std::string dem;               // scenario ([test] kind = "mscr") for the DEM run ("" = none)
   std::string constants;         // "" = data/mscr_constants.toml of the source tree
   int conditioning_cycles = 0;   // 10 reproduces T 350-14
+  // "all": every isotherm of the sweeps; "bracket": only those bracketing the MSCR temperature
+  // (calibrate::MscrPredictionOptions::bracket_isotherms).
+  std::string isotherms = "all";
   bool fit_constants = false;
   bool plots = true;
   bool overwrite = false;
