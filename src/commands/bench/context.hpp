@@ -89,6 +89,7 @@ json section_creep(Context& c);        // sections_time.cpp
 json section_cvode_sweep(Context& c);  // sections_time.cpp
 json section_peer(Context& c);         // sections_peer.cpp
 json section_accuracy(Context& c);     // sections_peer.cpp
+json section_mscr(Context& c);         // sections_peer.cpp: MSCR, CVODE vs the density-scaled peer
 
 // ---- write.cpp: DIR/bench.json, atomically.
 void write_bench_json(const std::string& out_dir, const json& report);

@@ -12,6 +12,7 @@
 #include "vedem/core/timing.hpp"
 #include "vedem/experiment/accuracy_target.hpp"
 #include "vedem/experiment/mass_scale_choice.hpp"
+#include "vedem/experiment/mscr_test.hpp"
 #include "vedem/experiment/reference_cases.hpp"
 #include "vedem/integrate/explicit_integrator.hpp"
 #include "vedem/io/atomic_file.hpp"
@@ -241,10 +242,85 @@ json section_peer(Context& c) {
           fmt("%.3g", steps * per_step / wall) + load_tag());
     s["creep"] = cr;
   }
-  s["mscr"] =
-      "not run: the MSCR protocol (the real-creep issue) is not built yet, so there is no MSCR "
-      "comparison";
+  s["mscr"] = "see the section mscr (vedem bench --sections mscr)";
   return s;
+}
+
+json section_mscr(Context& c) {
+  // The MSCR protocol (T 350-19, 200 s, 40 load ramps of 1 ms) on the same specimen with the
+  // loaded plate, at the history target (1e-3 on the strains read): CVODE measured over the
+  // whole protocol (and again at rtol / 10 for its error); explicit at its automatic mass scale
+  // (chosen from t1 = ramp_s, as vedem simulate does for mscr), its cost per step measured and
+  // projected to the protocol's 200 s (a fixed step: the projection is steps x cost per step).
+  json mr;
+  SystemOptions lo = c.sys->options();
+  lo.drive = PlateDrive::loaded;
+  const DemSystem loaded(*c.specimen, seed002_bonds(), lo);
+  MscrTestOptions mo;
+  if (c.opt.quick) mo.protocol.cycles = 1;
+  const double strain_scale =
+      mo.protocol.stresses_Pa.front() * m0_30C().creep_compliance(mo.protocol.creep_s);
+  const double rtol = cvode_rtol_for(AccuracyTarget{std::nullopt, *kTarget.rel}, {});
+  auto run = [&](double tol) {
+    CvodeOptions o;
+    o.rtol = tol;
+    o.max_order = 2;
+    o.linear_solver = LinearSolver::condensed;
+    return mscr_test(loaded, mo, cvode_factory(o, strain_scale));
+  };
+  const MscrTestResult a = run(rtol);
+  const MscrTestResult b = run(rtol / 10.0);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.mscr.cycles.size(); ++k) {
+    worst = std::max(worst, std::abs(a.mscr.cycles[k].ec / b.mscr.cycles[k].ec - 1));
+    worst = std::max(worst, std::abs(a.mscr.cycles[k].er / b.mscr.cycles[k].er - 1));
+  }
+  mr["protocol"] = {{"cycles_per_stress", mo.protocol.cycles},
+                    {"stresses_Pa", mo.protocol.stresses_Pa},
+                    {"duration_s", mo.protocol.duration_s()},
+                    {"ramp_s", mo.ramp_s}};
+  mr["cvode"] = {
+      {"rtol", rtol},
+      {"wall_s", a.wall_s},
+      {"steps", a.summary.steps},
+      {"counters", integrator_summary_to_json(a.summary)},
+      {"R_fraction", {a.mscr.per_stress.front().R_fraction, a.mscr.per_stress.back().R_fraction}},
+      {"max_rel_change_vs_rtol_over_10", worst},
+      {"rtol_over_10_wall_s", b.wall_s},
+      {"rtol_over_10_steps", b.summary.steps},
+      {"load_1min", load1()}};
+  MassScaleOptions so;
+  so.target = AccuracyTarget{std::nullopt, *kTarget.rel};
+  so.budget_fraction = kHistoryInertiaBudget;
+  so.loaded_plate_inertia = loaded.plate_inertia();
+  const MassScaleChoice ch =
+      choose_mass_scale(*c.sys, history_equivalent_frequency_Hz(mo.ramp_s), so);
+  const DemSystem heavy = scaled(*c.specimen, ch.mass_scale, PlateDrive::loaded);
+  ExplicitIntegrator ei(
+      heavy, [](double) { return 0.0; }, peer_explicit());
+  std::vector<double> y(static_cast<std::size_t>(heavy.state_size()), 0.0);
+  ei.reset(0.0, y);
+  const int nsteps = c.opt.quick ? 500 : 2000;
+  const auto t0 = Clock::now();
+  ei.advance(nsteps * ei.dt(), y);
+  const double per_step = seconds_since(t0) / nsteps;
+  const double steps = mo.protocol.duration_s() / ei.dt();
+  mr["explicit"] = {{"mass_scale_choice", mass_scale_choice_to_json(ch)},
+                    {"dt_s", ei.dt()},
+                    {"steps", steps},
+                    {"cost_per_step_s", per_step},
+                    {"measured_steps", nsteps},
+                    {"projected_wall_s", steps * per_step},
+                    {"how", "projected: duration / dt x the cost per step measured over " +
+                                std::to_string(nsteps) + " steps on the scaled system"}};
+  mr["speedup_projected"] = steps * per_step / a.wall_s;
+  c.say("  peer mscr " + fmt("%g", mo.protocol.duration_s()) + " s: CVODE rtol " +
+        fmt("%.2g", rtol) + " " + fmt("%.1f", a.wall_s) + " s (" + std::to_string(a.summary.steps) +
+        " steps, change at rtol/10 " + fmt("%.2g", worst) + "); explicit at mass scale " +
+        fmt("%.3g", ch.mass_scale) + ": " + fmt("%.3g", steps) + " steps, " +
+        fmt("%.3g", steps * per_step) + " s projected; speedup " +
+        fmt("%.3g", steps * per_step / a.wall_s) + load_tag());
+  return mr;
 }
 
 json section_accuracy(Context& c) {
