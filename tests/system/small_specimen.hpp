@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "vedem/core/jacobian_check.hpp"
 #include "vedem/specimen/specimen.hpp"
 #include "vedem/system/bond_material.hpp"
 #include "vedem/system/dem_system.hpp"
@@ -110,6 +111,32 @@ inline std::vector<SystemOptions> all_plate_options() {
         all.push_back(o);
       }
   return all;
+}
+
+// The assembled Jacobian J at state y against central differences of the rhs
+// (core/jacobian_check.hpp: the error of an entry relative to the largest |J| in its row). Rows,
+// not columns: a column of a normal-chain state holds the particles' accelerations (~1e13) beside
+// the slip or memory rates (~1e6), so a column scale would hide an error in those rows. Step
+// h = 1e-4 of the state's size 1e-7 = 1e-11. Where the rhs is smooth around the state (no regime
+// change within h) the error is the truncation O((h / |y|)^2) ~ 1e-8 (for the memory terms
+// ~ (h / elongation)^2 = 4e-8 at the smallest elongations) plus round-off: the magnitudes of a
+// row's terms sum to about S_i sum |y_j| over its nonzeros (~100 x 1e-7 = 1e-5), giving
+// eps x 1e-5 / h ~ 2e-10 of the row. The bound 1e-6 leaves a factor 25-100 over the truncation.
+inline JacobianCheckResult jacobian_fd_check(const DemSystem& sys, const std::vector<double>& y,
+                                             double plate_input, const CscMatrix& J) {
+  const JacobianFunction rhs = [&](const std::vector<double>& x, std::vector<double>& ydot) {
+    sys.rhs(x.data(), plate_input, ydot.data());
+  };
+  JacobianCheckOptions o;
+  o.scale = 1e-7;
+  o.relative_step = 1e-4;
+  o.tolerance = 1e-6;
+  return check_jacobian_csc(rhs, y, sys.state_size(), J.col_ptr, J.row_ind, J.values, o);
+}
+
+// Two sparse matrices with the same sparsity pattern.
+inline bool same_pattern(const CscMatrix& a, const CscMatrix& b) {
+  return a.rows == b.rows && a.cols == b.cols && a.col_ptr == b.col_ptr && a.row_ind == b.row_ind;
 }
 
 }  // namespace vedem::testing

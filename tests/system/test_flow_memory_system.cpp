@@ -67,27 +67,6 @@ std::vector<double> memory_state(const DemSystem& sys, double plate_input, unsig
   return y;
 }
 
-// The assembled Jacobian at y against central differences of the rhs, the error of an entry
-// relative to the largest |J| of its row (core/jacobian_check.hpp). Step h = 1e-4 x 1e-7 m. The
-// truncation of the memory terms is ~ (h / elongation)^2 ~ (1e-11 / 5e-8)^2 = 4e-8 of the row at
-// the smallest elongations; round-off ~2e-10 of the row (test_friction.cpp). Bound 1e-6 (measured
-// 8e-9..1.3e-8 over the plate options).
-JacobianCheckResult jacobian_fd_check(const DemSystem& sys, const std::vector<double>& y,
-                                      double plate_input, const CscMatrix& J) {
-  const JacobianFunction rhs = [&](const std::vector<double>& x, std::vector<double>& ydot) {
-    sys.rhs(x.data(), plate_input, ydot.data());
-  };
-  JacobianCheckOptions o;
-  o.scale = 1e-7;
-  o.relative_step = 1e-4;
-  o.tolerance = 1e-6;
-  return check_jacobian_csc(rhs, y, sys.state_size(), J.col_ptr, J.row_ind, J.values, o);
-}
-
-bool same_pattern(const CscMatrix& a, const CscMatrix& b) {
-  return a.rows == b.rows && a.cols == b.cols && a.col_ptr == b.col_ptr && a.row_ind == b.row_ind;
-}
-
 }  // namespace
 
 TEST_CASE("memory bonds: chains with u_c = gamma_c L, the layout with the permanent offsets") {

@@ -76,30 +76,6 @@ std::vector<double> regime_state(const DemSystem& sys, double plate_input, unsig
   return y;
 }
 
-// The assembled Jacobian J at state y against central differences of the rhs
-// (core/jacobian_check.hpp: the error of an entry relative to the largest |J| in its row). Rows,
-// not columns: a column of a normal-chain state holds the particles' accelerations (~1e13) beside
-// the slip rates (~1e6), so a column scale would hide an error in the slip rows. Step h = 1e-4 of
-// the state's size 1e-7 = 1e-11. The rhs is smooth around the state (no regime change within h),
-// so the error is the truncation O((h / |y|)^2) ~ 1e-8 plus round-off: the magnitudes of a row's
-// terms sum to about S_i sum |y_j| over its nonzeros (~100 x 1e-7 = 1e-5), giving
-// eps x 1e-5 / h ~ 2e-10 of the row. The bound 1e-6 leaves a factor 100 over the truncation.
-JacobianCheckResult jacobian_fd_check(const DemSystem& sys, const std::vector<double>& y,
-                                      double plate_input, const CscMatrix& J) {
-  const JacobianFunction rhs = [&](const std::vector<double>& x, std::vector<double>& ydot) {
-    sys.rhs(x.data(), plate_input, ydot.data());
-  };
-  JacobianCheckOptions o;
-  o.scale = 1e-7;
-  o.relative_step = 1e-4;
-  o.tolerance = 1e-6;
-  return check_jacobian_csc(rhs, y, sys.state_size(), J.col_ptr, J.row_ind, J.values, o);
-}
-
-bool same_pattern(const CscMatrix& a, const CscMatrix& b) {
-  return a.rows == b.rows && a.cols == b.cols && a.col_ptr == b.col_ptr && a.row_ind == b.row_ind;
-}
-
 }  // namespace
 
 TEST_CASE(
