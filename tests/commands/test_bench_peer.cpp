@@ -46,3 +46,24 @@ TEST_CASE("bench peer and accuracy: both sides meet the same target", "[commands
   CHECK(expl == 2);
   CHECK(std::filesystem::exists(d / "out" / acc[0]["csv"].get<std::string>()));
 }
+
+TEST_CASE("bench mscr: CVODE at the history target against the projected density-scaled peer",
+          "[commands][bench]") {
+  const auto d = testing::fresh_dir("bench_mscr");
+  BenchOptions o;
+  o.quick = true;  // one cycle per stress (20 s)
+  o.sections = {"mscr"};
+  o.specimen_particles = 300;
+  o.out_dir = (d / "out").string();
+  const BenchRun run = run_bench(o);
+  const auto& m = run.report["sections"]["mscr"];
+  INFO(m.dump());
+  CHECK(m["protocol"]["duration_s"] == 20.0);
+  // CVODE at the automatic rtol meets the 1e-3 history target: its readings move by less than
+  // that at rtol / 10.
+  CHECK(m["cvode"]["max_rel_change_vs_rtol_over_10"].get<double>() <= 1e-3);
+  CHECK(m["explicit"]["mass_scale_choice"]["mass_scale"].get<double>() > 1.0);
+  CHECK(m["explicit"]["how"].get<std::string>().find("projected") == 0);
+  CHECK(m["explicit"]["steps"].get<double>() ==
+        Approx(20.0 / m["explicit"]["dt_s"].get<double>()).epsilon(1e-12));
+}

@@ -80,6 +80,46 @@ double explicit_dt(const DemSystem& physical) {
 
 }  // namespace
 
+// The density-scaled explicit peer of a history test (creep, mscr) on the loaded plate: its mass
+// scale chosen for the history target from the first reading t1_s on (as vedem simulate does),
+// its cost per step measured over 2000 steps (500 quick) on the scaled system and projected to
+// duration_s (a fixed step: steps x cost per step). Sets "explicit"; returns the projected wall s.
+struct ExplicitProjection {
+  json j;
+  double steps = 0.0, wall_s = 0.0, mass_scale = 0.0;
+};
+ExplicitProjection explicit_history_projection(Context& c, const DemSystem& loaded, double t1_s,
+                                               double duration_s) {
+  MassScaleOptions mo;
+  mo.target = AccuracyTarget{std::nullopt, *kTarget.rel};
+  mo.budget_fraction = kHistoryInertiaBudget;
+  mo.loaded_plate_inertia = loaded.plate_inertia();
+  const MassScaleChoice ch = choose_mass_scale(*c.sys, history_equivalent_frequency_Hz(t1_s), mo);
+  const DemSystem heavy = scaled(*c.specimen, ch.mass_scale, PlateDrive::loaded);
+  ExplicitIntegrator ei(
+      heavy, [](double) { return 0.0; }, peer_explicit());
+  std::vector<double> y(static_cast<std::size_t>(heavy.state_size()), 0.0);
+  ei.reset(0.0, y);
+  const int nsteps = c.opt.quick ? 500 : 2000;
+  const auto t0 = Clock::now();
+  ei.advance(nsteps * ei.dt(), y);
+  const double per_step = seconds_since(t0) / nsteps;
+  ExplicitProjection p;
+  p.steps = duration_s / ei.dt();
+  p.wall_s = p.steps * per_step;
+  p.mass_scale = ch.mass_scale;
+  p.j = {
+      {"mass_scale_choice", mass_scale_choice_to_json(ch)},
+      {"dt_s", ei.dt()},
+      {"steps", p.steps},
+      {"cost_per_step_s", per_step},
+      {"measured_steps", nsteps},
+      {"projected_wall_s", p.wall_s},
+      {"how", "projected: " + fmt("%g", duration_s) + " s / dt x the cost per step measured over " +
+                  std::to_string(nsteps) + " steps on the scaled system"}};
+  return p;
+}
+
 json section_peer(Context& c) {
   json s;
   s["what"] =
@@ -210,36 +250,15 @@ json section_peer(Context& c) {
                    {"rtol_over_10_wall_s", wall_ref},
                    {"rtol_over_10_steps", s2.steps},
                    {"load_1min", load1()}};
-    MassScaleOptions mo;
-    mo.target = AccuracyTarget{std::nullopt, *kTarget.rel};
-    mo.budget_fraction = kHistoryInertiaBudget;
-    mo.loaded_plate_inertia = loaded.plate_inertia();
-    const MassScaleChoice ch =
-        choose_mass_scale(*c.sys, history_equivalent_frequency_Hz(co.output_times_s.front()), mo);
-    const DemSystem heavy = scaled(*c.specimen, ch.mass_scale, PlateDrive::loaded);
-    ExplicitIntegrator ei(
-        heavy, [](double) { return 0.0; }, peer_explicit());
-    std::vector<double> y(static_cast<std::size_t>(heavy.state_size()), 0.0);
-    ei.reset(0.0, y);
-    const int nsteps = c.opt.quick ? 500 : 2000;
-    t0 = Clock::now();
-    ei.advance(nsteps * ei.dt(), y);
-    const double per_step = seconds_since(t0) / nsteps;
-    const double steps = 1e4 / ei.dt();
-    cr["explicit"] = {{"mass_scale_choice", mass_scale_choice_to_json(ch)},
-                      {"dt_s", ei.dt()},
-                      {"steps", steps},
-                      {"cost_per_step_s", per_step},
-                      {"measured_steps", nsteps},
-                      {"projected_wall_s", steps * per_step},
-                      {"how", "projected: 1e4 s / dt x the cost per step measured over " +
-                                  std::to_string(nsteps) + " steps on the scaled system"}};
-    cr["speedup_projected"] = steps * per_step / wall;
+    const ExplicitProjection ex =
+        explicit_history_projection(c, loaded, co.output_times_s.front(), 1e4);
+    cr["explicit"] = ex.j;
+    cr["speedup_projected"] = ex.wall_s / wall;
     c.say("  peer creep 1e4 s: CVODE rtol " + fmt("%.2g", rtol) + " " + fmt("%.1f", wall) + " s (" +
           std::to_string(s1.steps) + " steps, change at rtol/10 " + fmt("%.2g", worst) +
-          "); explicit at mass scale " + fmt("%.3g", ch.mass_scale) + ": " + fmt("%.3g", steps) +
-          " steps, " + fmt("%.3g", steps * per_step) + " s projected; speedup " +
-          fmt("%.3g", steps * per_step / wall) + load_tag());
+          "); explicit at mass scale " + fmt("%.3g", ex.mass_scale) + ": " + fmt("%.3g", ex.steps) +
+          " steps, " + fmt("%.3g", ex.wall_s) + " s projected; speedup " +
+          fmt("%.3g", ex.wall_s / wall) + load_tag());
     s["creep"] = cr;
   }
   s["mscr"] = "see the section mscr (vedem bench --sections mscr)";
@@ -289,37 +308,16 @@ json section_mscr(Context& c) {
       {"rtol_over_10_wall_s", b.wall_s},
       {"rtol_over_10_steps", b.summary.steps},
       {"load_1min", load1()}};
-  MassScaleOptions so;
-  so.target = AccuracyTarget{std::nullopt, *kTarget.rel};
-  so.budget_fraction = kHistoryInertiaBudget;
-  so.loaded_plate_inertia = loaded.plate_inertia();
-  const MassScaleChoice ch =
-      choose_mass_scale(*c.sys, history_equivalent_frequency_Hz(mo.ramp_s), so);
-  const DemSystem heavy = scaled(*c.specimen, ch.mass_scale, PlateDrive::loaded);
-  ExplicitIntegrator ei(
-      heavy, [](double) { return 0.0; }, peer_explicit());
-  std::vector<double> y(static_cast<std::size_t>(heavy.state_size()), 0.0);
-  ei.reset(0.0, y);
-  const int nsteps = c.opt.quick ? 500 : 2000;
-  const auto t0 = Clock::now();
-  ei.advance(nsteps * ei.dt(), y);
-  const double per_step = seconds_since(t0) / nsteps;
-  const double steps = mo.protocol.duration_s() / ei.dt();
-  mr["explicit"] = {{"mass_scale_choice", mass_scale_choice_to_json(ch)},
-                    {"dt_s", ei.dt()},
-                    {"steps", steps},
-                    {"cost_per_step_s", per_step},
-                    {"measured_steps", nsteps},
-                    {"projected_wall_s", steps * per_step},
-                    {"how", "projected: duration / dt x the cost per step measured over " +
-                                std::to_string(nsteps) + " steps on the scaled system"}};
-  mr["speedup_projected"] = steps * per_step / a.wall_s;
+  const ExplicitProjection ex =
+      explicit_history_projection(c, loaded, mo.ramp_s, mo.protocol.duration_s());
+  mr["explicit"] = ex.j;
+  mr["speedup_projected"] = ex.wall_s / a.wall_s;
   c.say("  peer mscr " + fmt("%g", mo.protocol.duration_s()) + " s: CVODE rtol " +
         fmt("%.2g", rtol) + " " + fmt("%.1f", a.wall_s) + " s (" + std::to_string(a.summary.steps) +
         " steps, change at rtol/10 " + fmt("%.2g", worst) + "); explicit at mass scale " +
-        fmt("%.3g", ch.mass_scale) + ": " + fmt("%.3g", steps) + " steps, " +
-        fmt("%.3g", steps * per_step) + " s projected; speedup " +
-        fmt("%.3g", steps * per_step / a.wall_s) + load_tag());
+        fmt("%.3g", ex.mass_scale) + ": " + fmt("%.3g", ex.steps) + " steps, " +
+        fmt("%.3g", ex.wall_s) + " s projected; speedup " + fmt("%.3g", ex.wall_s / a.wall_s) +
+        load_tag());
   return mr;
 }
 
