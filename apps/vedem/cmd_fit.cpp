@@ -98,6 +98,11 @@ void register_fit(CLI::App& app) {
   sub->add_option("--replicate-policy", args->run.fit.replicate_policy,
                   "Disagreeing replicates: scale (onto the reference, default) | exclude")
       ->check(CLI::IsMember({"scale", "exclude"}));
+  sub->add_option("--predict", args->run.predict,
+                  "Other measured points of the material (same CSV columns) to predict with the "
+                  "fitted law, e.g. data/tfhrc_ptf_htpg_lanes1-5.csv: predicted_points.csv and "
+                  "fit.json \"predicted\" (errors per temperature, fit shift and WLF)")
+      ->check(CLI::ExistingFile);
   sub->add_option(
          "--delta-scenario", args->run.delta_scenario,
          "Scenario whose specimen and plates calibrate delta (one frequency-domain solve at the "

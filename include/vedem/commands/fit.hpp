@@ -27,6 +27,7 @@
 
 #include "vedem/calibrate/dataset.hpp"
 #include "vedem/calibrate/fit_material.hpp"
+#include "vedem/calibrate/point_prediction.hpp"
 #include "vedem/experiment/delta_calibration.hpp"
 
 namespace vedem {
@@ -43,6 +44,11 @@ struct FitRunOptions {
   // Scenario whose specimen and plates calibrate delta ("" = no delta calibration; material.toml
   // then has no [dem] table). Its [material] is not read.
   std::string delta_scenario;
+  // Other measured points of the material to predict with the fitted law ("" = none), e.g. the
+  // grading checks data/tfhrc_ptf_htpg_lanes1-5.csv: DIR/predicted_points.csv and fit.json
+  // "predicted" (errors per temperature with the fit's shift and with WLF; points beyond the
+  // fitted temperatures marked extrapolated; calibrate/point_prediction.hpp).
+  std::string predict;
   // Tangential / normal ratio for the delta calibration (default: the scenario's [material] alpha
   // when it gives one, else 1).
   std::optional<double> alpha;
@@ -61,7 +67,8 @@ struct FitRun {
   // Set when delta was calibrated (FitRunOptions::delta_scenario).
   std::optional<DeltaCalibration> delta;
   std::size_t delta_particles = 0;
-  std::vector<std::string> lines;  // the report the command prints
+  std::optional<calibrate::PointPrediction> prediction;  // FitRunOptions::predict
+  std::vector<std::string> lines;                        // the report the command prints
   // Plausibility warnings on the data (calibrate::Dataset::warnings: unused columns, inertia-
   // affected points, phases that look like radians); the program prints them on stderr, and
   // fit.json and summary.json list them as "warnings".

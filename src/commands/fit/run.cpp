@@ -157,6 +157,9 @@ FitRun run_fit(const FitRunOptions& opt) {
   out.omega_reduced_hi_rad_s = whi;
 
   // delta on the scenario's specimen (still before anything is written)
+  if (!opt.predict.empty())
+    run.prediction =
+        calibrate::predict_points(run.result, calibrate::read_measured_data(opt.predict));
   io::MaterialFile material = calibrate::to_material_file(run.result);
   if (!opt.delta_scenario.empty()) calibrate_fit_delta(opt, wlo, whi, run, material);
 

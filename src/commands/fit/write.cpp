@@ -122,6 +122,30 @@ ojson fit_json(const FitRun& run, const FitOutputInputs& in, const ojson& report
                      {"max_phase_difference_deg", d.max_phase_difference_deg},
                      {"wall_s", d.wall_s}};
   }
+  if (run.prediction) {
+    const calibrate::PointPrediction& P = *run.prediction;
+    const auto err = [](const calibrate::ErrorSummary& e) {
+      return ojson{{"n", e.n},
+                   {"Gstar_pct", e.Gstar_pct},
+                   {"phase_pct", e.phase_pct},
+                   {"phase_deg", e.phase_deg},
+                   {"max_Gstar_pct", e.max_Gstar_pct},
+                   {"max_phase_deg", e.max_phase_deg}};
+    };
+    ojson per = ojson::array();
+    for (const auto& t : P.per_temperature) {
+      ojson x = {{"T_C", t.T_C}, {"extrapolated", t.extrapolated}, {"fit_shift", err(t.fit_shift)}};
+      if (t.wlf_shift.n > 0) x["wlf_shift"] = err(t.wlf_shift);
+      per.push_back(x);
+    }
+    head["predicted"] = {
+        {"file", opt.predict},
+        {"fit_shift", P.fit_shift_name},
+        {"wlf_shift", P.wlf_shift_name},
+        {"overall",
+         {{"fit_shift", err(P.overall_fit_shift)}, {"wlf_shift", err(P.overall_wlf_shift)}}},
+        {"per_temperature", per}};
+  }
   head["plots"] = run.plot_note;
   head["files"] = run.files;
   return head;
@@ -157,6 +181,22 @@ void write_fit_outputs(FitRun& run, const FitOutputInputs& in, const io::Materia
     run.plot_note = "plots not requested";
   }
 
+  if (run.prediction) {
+    const calibrate::PointPrediction& P = *run.prediction;
+    std::ostringstream c;
+    c << "line,rep,T_C,omega_rad_s,extrapolated,modulus_Pa,phase_deg,modulus_fit_shift_Pa,"
+         "phase_fit_shift_deg,modulus_wlf_Pa,phase_wlf_deg\n";
+    for (const auto& q : P.points)
+      c << q.line << ',' << q.rep << ',' << io::csv_number(q.T_C) << ','
+        << io::csv_number(q.omega_rad_s) << ',' << (q.extrapolated ? 1 : 0) << ','
+        << io::csv_number(q.modulus_Pa) << ',' << io::csv_number(q.phase_deg) << ','
+        << io::csv_number(q.modulus_fit_Pa) << ',' << io::csv_number(q.phase_fit_deg) << ','
+        << io::csv_number(q.modulus_wlf_Pa) << ',' << io::csv_number(q.phase_wlf_deg) << '\n';
+    const std::string pf = (dir / "predicted_points.csv").string();
+    require_finite_csv(c.str(), pf);
+    io::write_file_atomic(pf, c.str());
+    run.files.push_back(pf);
+  }
   const std::string fit_json_path = (dir / "fit.json").string();
   run.files.push_back((dir / "summary.json").string());
   const ojson head = fit_json(run, in, ojson::parse(io::read_text_file(fit_json_path)));
@@ -206,6 +246,17 @@ std::vector<std::string> fit_report(const FitRun& run, const FitRunOptions& opt,
                     format_significant(run.delta->spread, 3) + ", DEM-macro phase <= " +
                     format_significant(run.delta->max_phase_difference_deg, 3) + " deg (" +
                     format_significant(run.delta->wall_s, 3) + " s)");
+  if (run.prediction) {
+    const calibrate::PointPrediction& P = *run.prediction;
+    lines.push_back("  predicted " + std::to_string(P.points.size()) + " points of " + opt.predict +
+                    " (shift: " + P.fit_shift_name +
+                    (P.wlf_shift_name.empty() ? "" : "; and " + P.wlf_shift_name) + ")");
+    for (const auto& t : P.per_temperature)
+      lines.push_back("    " + format_significant(t.T_C, 4) + " C" +
+                      (t.extrapolated ? " (extrapolated)" : "") + ": fit shift " +
+                      t.fit_shift.text(r.modulus_symbol()) +
+                      (t.wlf_shift.n > 0 ? "; WLF " + t.wlf_shift.text(r.modulus_symbol()) : ""));
+  }
   lines.push_back("  " + run.plot_note);
   bool png = false;
   for (const auto& f : run.files)
