@@ -295,6 +295,25 @@ MscrDiagnosis diagnose_mscr(const calibrate::Dataset& sweeps, const MscrPredicti
           "The linear law from the sweeps misses the small-stress MSCR values by more "
           "than the targets (20 % Jnr, 0.03 R), after the replicate rule; no hypothesis "
           "of this diagnosis acts at the small stress (the extensions vanish there).";
+      // What moves the miss most among the alternatives of what the prediction rests on.
+      std::vector<const MscrSensitivity*> alt;
+      for (const auto& x : d.sensitivities)
+        if (x.error.empty()) alt.push_back(&x);
+      const bool r_miss = std::abs(eR) >= std::abs(eJ);
+      std::sort(alt.begin(), alt.end(), [&](const MscrSensitivity* a, const MscrSensitivity* b) {
+        return r_miss ? std::abs(a->dR_01) > std::abs(b->dR_01)
+                      : std::abs(a->dJnr_01_pct) > std::abs(b->dJnr_01_pct);
+      });
+      if (!alt.empty()) {
+        c.evidence +=
+            std::string(" The alternatives that move ") + (r_miss ? "R" : "Jnr") + " most:";
+        for (std::size_t i = 0; i < std::min<std::size_t>(2, alt.size()); ++i)
+          c.evidence +=
+              (i ? ";" : "") + std::string(" ") + alt[i]->what + " (" +
+              (r_miss ? "dR " + num(alt[i]->dR_01) : "dJnr " + num(alt[i]->dJnr_01_pct) + " %") +
+              ")";
+        c.evidence += ".";
+      }
       d.causes.push_back(c);
     }
   }
