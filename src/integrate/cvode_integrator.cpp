@@ -45,9 +45,9 @@ struct CvodeIntegrator::Impl {
   sundials::LinearSolver ls;
   sundials::CvodeMemory mem;
   std::unique_ptr<CondensedSolver> condensed;  // linear_solver == condensed
-  CscMatrix jac_at_y;          // a nonlinear (frictional) system's Jacobian at the current state
-  std::string callback_error;  // an exception caught inside a callback
-  std::string cvode_message;   // the last message of CVODE's error handler
+  CscMatrix jac_at_y;                          // a nonlinear system's Jacobian at the state
+  std::string callback_error;                  // an exception caught inside a callback
+  std::string cvode_message;                   // the last message of CVODE's error handler
   double wall_s = 0.0;
 
   Impl(const DemSystem& s, PlateInput in, const CvodeOptions& o)
@@ -156,7 +156,7 @@ struct CvodeIntegrator::Impl {
   static int jac(realtype t, N_Vector yv, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector,
                  N_Vector) {
     auto* self = static_cast<Impl*>(user);
-    if (!self->sys.is_linear()) {  // friction: re-assembled at y, same pattern as jacobian()
+    if (!self->sys.is_linear()) {  // friction, memory: re-assembled at y, same pattern
       try {
         self->sys.assemble_jacobian(N_VGetArrayPointer(yv), self->input(t), self->jac_at_y);
       } catch (const std::exception& e) {
@@ -291,7 +291,7 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input,
     sundials::check_flag(CVodeSetDeltaGammaMaxLSetup(cv, options.delta_gamma_max_lsetup),
                          "CVodeSetDeltaGammaMaxLSetup");
   // The Jacobian is constant: re-evaluating it never improves Newton convergence. (With friction
-  // it is not: CVODE's default re-evaluation frequency is kept.)
+  // or flow-memory bonds it is not: CVODE's default re-evaluation frequency is kept.)
   if (options.linear_solver == LinearSolver::klu && system.is_linear())
     sundials::check_flag(CVodeSetJacEvalFrequency(cv, 1000000), "CVodeSetJacEvalFrequency");
 }
