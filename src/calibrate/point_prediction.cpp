@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "vedem/calibrate/isotherm_grouping.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
 
@@ -30,21 +31,14 @@ PointPrediction predict_points(const FitResult& fit, const Dataset& data) {
                                  format_value(Tlo) + ".." + format_value(Thi) + " C)"
                            : fit.shift.kind_name();
   if (fit.wlf) out.wlf_shift_name = fit.wlf->text();
-  // Temperatures within the fit's temp_tolerance_C of a neighbour are one group (measured
-  // temperatures of one isotherm), labelled by their mean.
+  // Measured temperatures of one isotherm (within the fit's temp_tolerance_C) are one group,
+  // labelled by their mean (isotherm_grouping.hpp, as the fit groups its own data).
   std::vector<double> Ts;
   for (const auto& m : mine.points) Ts.push_back(m.T_C);
-  std::sort(Ts.begin(), Ts.end());
-  Ts.erase(std::unique(Ts.begin(), Ts.end()), Ts.end());
+  const IsothermGrouping g =
+      group_isotherms(Ts, fit.options.temp_tolerance_C, data.source, "temp_tolerance_C");
   std::map<double, double> label;
-  for (std::size_t i = 0; i < Ts.size();) {
-    std::size_t j = i + 1;
-    while (j < Ts.size() && Ts[j] - Ts[j - 1] < std::max(fit.options.temp_tolerance_C, 1e-9)) ++j;
-    double mean = 0.0;
-    for (std::size_t k = i; k < j; ++k) mean += Ts[k] / static_cast<double>(j - i);
-    for (std::size_t k = i; k < j; ++k) label[Ts[k]] = mean;
-    i = j;
-  }
+  for (std::size_t i = 0; i < Ts.size(); ++i) label[Ts[i]] = g.label_of_point[i];
   std::map<double, std::pair<ErrorAccumulator, ErrorAccumulator>> byT;
   std::map<double, bool> ext;
   ErrorAccumulator all_fit, all_wlf;
