@@ -28,12 +28,13 @@ void register_mscr(CLI::App& app) {
   sub->footer(
       "Protocol: AASHTO T 350-19, 10 cycles (1 s creep, 9 s recovery) at 0.1 then 3.2 kPa.\n"
       "The binder's GK law is fitted to its sweeps at the MSCR temperature (replicates the others\n"
-      "outvote are left out); the extended law adds flow-induced memory loss with the constant\n"
-      "gamma_c shipped in data/mscr_constants.toml. --measured results are compared, never "
-      "fitted.\n"
+      "outvote are left out; only the isotherms bracketing it when the isotherms fail the van\n"
+      "Gurp-Palmen check); the extended law adds flow-induced memory loss with the constant\n"
+      "gamma_cr (a memory strain counted in creep-recovery flow) shipped in\n"
+      "data/mscr_constants.toml. --measured results are compared, never fitted.\n"
       "Writes DIR/mscr.json (predicted.linear, predicted.extended, measured, errors, diagnosis),\n"
       "report.md, mscr_curve.csv, mscr_cycles.csv, mscr_strain_*.png, summary.json.\n"
-      "--fit-constants fits gamma_c on every binder of --measured (leave-one-out included) and\n"
+      "--fit-constants fits gamma_cr on every binder of --measured (leave-one-out included) and\n"
       "writes DIR/mscr_constants.toml and constants_fit.json.\n"
       "Example: vedem mscr --data data/tfhrc_ptf_binders_lanes1-5.csv --material ptf-lane-1\n"
       "         --measured data/tfhrc_ptf_mscr_lanes1-5.csv --out out/mscr_lane1");
@@ -55,11 +56,12 @@ void register_mscr(CLI::App& app) {
                   "Conditioning cycles at the first stress (T 350-19: 0, T 350-14: 10)");
   add_temp_tolerance_option(sub, args->run.temp_tolerance_C);
   sub->add_option("--isotherms", args->run.isotherms,
-                  "all (every isotherm, default) | bracket (only those bracketing the MSCR "
-                  "temperature: a local TTS window)")
-      ->check(CLI::IsMember({"all", "bracket"}));
+                  "auto (default: the bracketing isotherms when the isotherms fail the van "
+                  "Gurp-Palmen check, else all) | all (every isotherm) | bracket (only those "
+                  "bracketing the MSCR temperature: a local TTS window)")
+      ->check(CLI::IsMember({"auto", "all", "bracket"}));
   sub->add_flag("--fit-constants", args->run.fit_constants,
-                "Fit gamma_c on every binder of --measured instead of predicting one");
+                "Fit gamma_cr on every binder of --measured instead of predicting one");
   sub->add_flag("--no-plots", args->no_plots, "Do not draw the PNG plots");
   sub->add_option("--out", args->run.out_dir, "Output directory (created if missing)")->required();
   sub->add_flag("--overwrite", args->run.overwrite, "Replace a previous vedem run in --out");

@@ -24,8 +24,7 @@ double best_gamma(const std::vector<MscrBinderFit>& b, const std::vector<std::si
   const auto S = [&](double lg) {
     double s = 0.0;
     for (std::size_t i : use) {
-      FlowMemoryLaw law = b[i].prediction.linear;
-      law.memory_strain = std::pow(10.0, lg);
+      const FlowMemoryLaw law = b[i].prediction.extended_at(std::pow(10.0, lg));
       s += mscr_high_stress_misfit(predict_mscr(law, protocol), b[i].measured, high);
     }
     return s;
@@ -80,7 +79,7 @@ MemoryStrainFit fit_memory_strain(const Dataset& sweeps,
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   out.memory_strain = best_gamma(out.binders, all, base.protocol, &out.objective);
   for (auto& b : out.binders) {
-    b.prediction.extended.memory_strain = out.memory_strain;
+    b.prediction.extended = b.prediction.extended_at(out.memory_strain);
     b.prediction.extended_result = predict_mscr(b.prediction.extended, base.protocol);
   }
   for (std::size_t i = 0; i < out.binders.size(); ++i) {
@@ -90,9 +89,8 @@ MemoryStrainFit fit_memory_strain(const Dataset& sweeps,
     LeaveOneOut l;
     l.material = out.binders[i].material;
     l.memory_strain = best_gamma(out.binders, others, base.protocol, nullptr);
-    FlowMemoryLaw law = out.binders[i].prediction.linear;
-    law.memory_strain = l.memory_strain;
-    l.predicted = predict_mscr(law, base.protocol);
+    l.predicted =
+        predict_mscr(out.binders[i].prediction.extended_at(l.memory_strain), base.protocol);
     out.leave_one_out.push_back(l);
   }
   return out;

@@ -68,29 +68,48 @@ Dataset without_isotherms(const Dataset& d, const std::vector<double>& T, double
 
 }  // namespace
 
-MscrPrediction predict_mscr_from_sweeps(const Dataset& sweeps, const MscrPredictionOptions& opt) {
-  opt.validate();
+FlowMemoryLaw MscrPrediction::extended_at(double gamma_cr) const {
+  if (!(gamma_cr > 0.0 && std::isfinite(gamma_cr)))
+    throw Error("memory_strain = " + format_value(gamma_cr) + " must be positive and finite");
+  FlowMemoryLaw law = linear;
+  if (memory_scale > 0.0) law.memory_strain = gamma_cr * memory_scale;
+  return law;
+}
+
+namespace {
+
+// The isotherms outside the window that brackets temp_C (MscrPredictionOptions::Isotherms).
+std::vector<double> outside_bracket(const std::vector<double>& Ts, double temp_C, double tol) {
+  double lo = -INFINITY, hi = INFINITY;
+  for (double T : Ts) {
+    if (T <= temp_C + tol) lo = std::max(lo, T);
+    if (T >= temp_C - tol) hi = std::min(hi, T);
+  }
+  if (std::abs(hi - lo) <= tol) {  // temp_C is measured: it and its two neighbours
+    const double at = lo;
+    for (double T : Ts) {
+      if (T < at - tol) lo = T;
+      if (T > at + tol && hi <= at + tol) hi = T;
+    }
+    lo = std::min(lo, at);
+  }
+  std::vector<double> drop;
+  for (double T : Ts)
+    if (T < lo - tol || T > hi + tol) drop.push_back(T);
+  return drop;
+}
+
+MscrPrediction predict_in_window(const Dataset& sweeps, const MscrPredictionOptions& opt,
+                                 bool bracket) {
   MscrPrediction p;
   const double tol = std::max(opt.fit.temp_tolerance_C, 0.5);
   std::vector<double> drop = opt.exclude_T_C;
-  if (opt.bracket_isotherms) {
-    const std::vector<double> Ts = sweeps.select(opt.material, opt.replicates).temperatures();
-    double lo = -INFINITY, hi = INFINITY;
-    for (double T : Ts) {
-      if (T <= opt.temp_C + tol) lo = std::max(lo, T);
-      if (T >= opt.temp_C - tol) hi = std::min(hi, T);
-    }
-    if (std::abs(hi - lo) <= tol) {  // temp_C is measured: it and its two neighbours
-      const double at = lo;
-      for (double T : Ts) {
-        if (T < at - tol) lo = T;
-        if (T > at + tol && hi <= at + tol) hi = T;
-      }
-      lo = std::min(lo, at);
-    }
-    for (double T : Ts)
-      if (T < lo - tol || T > hi + tol) drop.push_back(T);
+  if (bracket) {
+    const std::vector<double> out = outside_bracket(
+        sweeps.select(opt.material, opt.replicates).temperatures(), opt.temp_C, tol);
+    drop.insert(drop.end(), out.begin(), out.end());
   }
+  p.bracketed = bracket;
   const Dataset mine = without_isotherms(sweeps.select(opt.material, opt.replicates), drop, tol);
   FitOptions fo = opt.fit;
   fo.material = opt.material;
@@ -105,7 +124,10 @@ MscrPrediction predict_mscr_from_sweeps(const Dataset& sweeps, const MscrPredict
   fo.replicates = reps;
   p.fit = fit_material(mine, fo);
   p.linear = FlowMemoryLaw{p.fit.model, std::nullopt, std::nullopt};
-  p.extended = FlowMemoryLaw{p.fit.model, opt.memory_strain, std::nullopt};
+  p.flow_viscosity_Pa_s =
+      creep_recovery_flow_viscosity(p.fit.model, opt.protocol.creep_s, opt.protocol.recovery_s);
+  p.memory_scale = p.fit.model.is_solid() ? 0.0 : p.flow_viscosity_Pa_s / p.fit.model.Cm_Pa_s();
+  p.extended = p.extended_at(opt.memory_strain);
   p.linear_result = predict_mscr(p.linear, opt.protocol);
   p.extended_result = predict_mscr(p.extended, opt.protocol);
   p.data_omega_min = INFINITY;
@@ -118,6 +140,32 @@ MscrPrediction predict_mscr_from_sweeps(const Dataset& sweeps, const MscrPredict
   p.protocol_omega_min = 1.0 / (opt.protocol.cycles * opt.protocol.period_s());
   p.protocol_omega_max = 10.0 / opt.protocol.creep_s;
   return p;
+}
+
+}  // namespace
+
+MscrPrediction predict_mscr_from_sweeps(const Dataset& sweeps, const MscrPredictionOptions& opt) {
+  opt.validate();
+  using W = MscrPredictionOptions::Isotherms;
+  if (opt.isotherms == W::bracket) {
+    MscrPrediction p = predict_in_window(sweeps, opt, true);
+    p.window_reason = "the isotherms bracketing " + format_value(opt.temp_C) + " C (as asked)";
+    return p;
+  }
+  MscrPrediction all = predict_in_window(sweeps, opt, false);
+  if (opt.isotherms == W::all) {
+    all.window_reason = "every isotherm (as asked)";
+    return all;
+  }
+  if (all.fit.vgp && !all.fit.vgp->acceptable) {
+    MscrPrediction p = predict_in_window(sweeps, opt, true);
+    p.window_reason = "the isotherms bracketing " + format_value(opt.temp_C) +
+                      " C, since over every isotherm " + all.fit.vgp->verdict;
+    return p;
+  }
+  all.window_reason = all.fit.vgp ? "every isotherm: " + all.fit.vgp->verdict
+                                  : "every isotherm (one isotherm: no superposition to check)";
+  return all;
 }
 
 }  // namespace vedem::calibrate

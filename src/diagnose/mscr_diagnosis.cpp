@@ -81,13 +81,18 @@ double match_jnr_diff(const std::function<FlowMemoryLaw(double)>& make,
 
 }  // namespace
 
-MscrDiagnosis diagnose_mscr(const calibrate::Dataset& sweeps, const MscrPredictionOptions& opt,
+MscrDiagnosis diagnose_mscr(const calibrate::Dataset& sweeps, const MscrPredictionOptions& asked,
                             const std::optional<MscrSummary>& measured,
                             const MscrDiagnoseOptions& dopt) {
   MscrDiagnosis d;
   d.measured = measured;
-  d.baseline = calibrate::predict_mscr_from_sweeps(sweeps, opt);
+  d.baseline = calibrate::predict_mscr_from_sweeps(sweeps, asked);
   const MscrPrediction& B = d.baseline;
+  // The alternatives keep the baseline's isotherm window (an automatic choice made again on a
+  // replicate alone could change the window and the replicate's effect with it).
+  using W = MscrPredictionOptions::Isotherms;
+  MscrPredictionOptions opt = asked;
+  opt.isotherms = B.bracketed ? W::bracket : W::all;
   const MscrProtocol& P = opt.protocol;
   const double s0 = P.stresses_Pa.front(), s1 = P.stresses_Pa.back();
 
@@ -117,6 +122,14 @@ MscrDiagnosis diagnose_mscr(const calibrate::Dataset& sweeps, const MscrPredicti
       o.exclude_T_C = {T};
       try_alternative(sweeps, o, "isotherm", "without the " + num(T) + " C isotherm", B, s0,
                       d.sensitivities);
+    }
+    {
+      MscrPredictionOptions o = opt;
+      o.isotherms = B.bracketed ? W::all : W::bracket;
+      try_alternative(sweeps, o, "window",
+                      B.bracketed ? "every isotherm instead of the bracketing ones"
+                                  : "only the isotherms bracketing " + num(opt.temp_C) + " C",
+                      B, s0, d.sensitivities);
     }
     MscrProtocol p14 = P;
     p14.conditioning_cycles = P.conditioning_cycles == 0 ? 10 : 0;
@@ -266,10 +279,12 @@ MscrDiagnosis diagnose_mscr(const calibrate::Dataset& sweeps, const MscrPredicti
         << ") gives R_diff " << pct(mem.R_diff_fraction) << ", stress thinning (sigma_t " << num(st)
         << " Pa) " << pct(thin.R_diff_fraction) << " against " << pct(rd_m) << " measured. ";
       if (c.id == "flow_memory_loss")
-        e << "Extension: the flow-memory law with the shipped gamma_c = "
-          << num(B.extended.memory_strain.value_or(0.0))
-          << " (not fitted to this binder) takes the " << num(s1 / 1e3) << " kPa misfit from "
-          << num(S_lin) << " to " << num(*c.error_after)
+        e << "Extension: the flow-memory law with the shipped constant gamma_cr = "
+          << num(B.memory_scale > 0.0 ? B.extended.memory_strain.value_or(0.0) / B.memory_scale
+                                      : 0.0)
+          << " (not fitted to this binder; gamma_c = "
+          << num(B.extended.memory_strain.value_or(0.0)) << " for its law) takes the "
+          << num(s1 / 1e3) << " kPa misfit from " << num(S_lin) << " to " << num(*c.error_after)
           << " (target units, see memory_strain_fit.hpp).";
       else if (c.id == "stress_dependent_viscosity")
         e << "Extension: a stress-thinning free dashpot (sigma_t fitted to Jnr_diff) takes the "
@@ -281,8 +296,9 @@ MscrDiagnosis diagnose_mscr(const calibrate::Dataset& sweeps, const MscrPredicti
       c.evidence = e.str();
       if (r_sig || jnr_sig) d.causes.push_back(c);
     }
-    // The linear law's remaining miss at the first stress.
-    const double eJ = std::log(L.at(s0).Jnr_1_kPa() / M.Jnr_01) / std::log(1.2);
+    // The linear law's remaining miss at the first stress, in units of the targets as
+    // errors.within_targets reads them (relative Jnr error over 20 %, R error over 0.03).
+    const double eJ = (L.at(s0).Jnr_1_kPa() / M.Jnr_01 - 1.0) / 0.2;
     const double eR = (L.at(s0).R_fraction - M.R_01) / 0.03;
     if (std::abs(eJ) > 1.0 || std::abs(eR) > 1.0) {
       MscrCause c;

@@ -84,4 +84,30 @@ void advance_stress_history(const FlowMemoryLaw& law, FlowMemoryState& s,
   }
 }
 
+double creep_recovery_flow_viscosity(const GKModel& model, double creep_s, double recovery_s) {
+  if (!(creep_s > 0.0 && std::isfinite(creep_s)))
+    throw Error("creep_recovery_flow_viscosity: creep_s = " + format_value(creep_s) +
+                " must be positive and finite");
+  if (!(recovery_s > 0.0 && std::isfinite(recovery_s)))
+    throw Error("creep_recovery_flow_viscosity: recovery_s = " + format_value(recovery_s) +
+                " must be positive and finite");
+  // J(tc + tr) - J(tr) term by term (the difference of the sums loses digits when the free spring
+  // dominates): tc / C_m + sum_i (e^{-tr/tau_i} - e^{-(tc+tr)/tau_i}) / E_i.
+  double unrecovered = model.has_free_dashpot() ? creep_s / model.Cm_Pa_s() : 0.0;
+  for (const KelvinElement& k : model.kelvin()) {
+    const double tau = k.tau_s();
+    unrecovered += std::exp(-recovery_s / tau) * -std::expm1(-creep_s / tau) / k.E_Pa;
+  }
+  return unrecovered > 0.0 ? creep_s / unrecovered : INFINITY;
+}
+
+std::optional<double> memory_strain_from_cycle_constant(const GKModel& model, double gamma_cr,
+                                                        double creep_s, double recovery_s) {
+  if (!(gamma_cr > 0.0 && std::isfinite(gamma_cr)))
+    throw Error("memory_strain_from_cycle_constant: gamma_cr = " + format_value(gamma_cr) +
+                " must be positive and finite");
+  if (model.is_solid()) return std::nullopt;
+  return gamma_cr * creep_recovery_flow_viscosity(model, creep_s, recovery_s) / model.Cm_Pa_s();
+}
+
 }  // namespace vedem

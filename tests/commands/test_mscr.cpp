@@ -34,7 +34,7 @@ json run_lane(int lane, const std::filesystem::path& dir) {
 
 TEST_CASE("vedem mscr predicts lanes 1-5 from their sweeps: contract and targets") {
   const auto dir = testing::fresh_dir("mscr_lanes");
-  int lin_J01 = 0, ext_J32 = 0, ext_R32 = 0;
+  int lin_J01 = 0, lin_R01 = 0, ext_J32 = 0, ext_R32 = 0;
   double lin_err32 = 0.0, ext_err32 = 0.0, lin_errR32 = 0.0, ext_errR32 = 0.0;
   for (int lane = 1; lane <= 5; ++lane) {
     const json j = run_lane(lane, dir);
@@ -47,6 +47,7 @@ TEST_CASE("vedem mscr predicts lanes 1-5 from their sweeps: contract and targets
     const json& L = j["errors"]["linear"];
     const json& E = j["errors"]["extended"];
     lin_J01 += std::abs(L["Jnr_0.1kPa_rel"].get<double>()) <= 0.2;
+    lin_R01 += std::abs(L["R_0.1kPa_abs"].get<double>()) <= 0.03;
     ext_J32 += std::abs(E["Jnr_3.2kPa_rel"].get<double>()) <= 0.2;
     ext_R32 += std::abs(E["R_3.2kPa_abs"].get<double>()) <= 0.03;
     lin_err32 += std::abs(L["Jnr_3.2kPa_rel"].get<double>()) / 5;
@@ -60,17 +61,23 @@ TEST_CASE("vedem mscr predicts lanes 1-5 from their sweeps: contract and targets
     bool memory = false;
     for (const auto& c : j["diagnosis"]["causes"]) memory = memory || c["id"] == "flow_memory_loss";
     CHECK(memory);
+    // The isotherms fail the van Gurp-Palmen check on every lane (1.6-2.5 deg rms), so the law
+    // comes from the two that bracket 64 C.
+    CHECK(j["calibration"]["isotherm_window"]["bracketed"] == true);
+    CHECK(j["calibration"]["isotherms_C"] == json::array({58.0, 70.0}));
     // Lanes 2-5: replicate 1 is outvoted by replicates 2 and 3 and left out.
     if (lane >= 2) CHECK(j["calibration"]["replicates_used"] == json::array({2, 3}));
   }
-  // Targets (issue 17) that the shipped constant meets on lanes 1-5:
-  CHECK(lin_J01 >= 4);  // linear Jnr(0.1 kPa) within 20 %
-  CHECK(ext_J32 >= 4);  // extended Jnr(3.2 kPa) within 20 %
-  CHECK(ext_R32 >= 4);  // extended R(3.2 kPa) within 0.03
-  CHECK(ext_errR32 <= 2.0 / 3.0 * lin_errR32);
-  // The mean Jnr(3.2 kPa) error falls, but by less than the asked 2/3 (README): asserted as
-  // measured so that a regression shows.
-  CHECK(ext_err32 < lin_err32);
+  // Targets (issue 17) that the shipped constant meets on lanes 1-5 (measured 5, 5, 5, 4):
+  CHECK(lin_J01 >= 4);                          // linear Jnr(0.1 kPa) within 20 %
+  CHECK(lin_R01 >= 4);                          // linear R(0.1 kPa) within 0.03
+  CHECK(ext_J32 >= 4);                          // extended Jnr(3.2 kPa) within 20 %
+  CHECK(ext_R32 >= 4);                          // extended R(3.2 kPa) within 0.03
+  CHECK(ext_errR32 <= 2.0 / 3.0 * lin_errR32);  // measured 0.39
+  // The mean Jnr(3.2 kPa) error falls, but by less than the asked 2/3 (measured 0.71; docs/mscr.md
+  // says why: the linear law's 0.1 kPa error alone is 0.64 of it): asserted as measured so that
+  // a regression shows.
+  CHECK(ext_err32 < 0.75 * lin_err32);
 }
 
 TEST_CASE("vedem mscr --fit-constants reproduces the shipped constant and its leave-one-out") {

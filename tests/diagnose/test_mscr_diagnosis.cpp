@@ -19,8 +19,11 @@ const ShiftFunction kShift = ShiftFunction::wlf(64.0, 10.0, 100.0);
 
 // Sweeps at 46..82 C: replicate 1 at every temperature, 2 and 3 at 58..82 (the TFHRC layout);
 // replicate 1's |G*| times f1 at 58..82. A deterministic jitter of 0.3 % |G*| and 0.05 deg per
-// point and replicate stands for the measurement noise.
-Dataset sweeps(double f1 = 1.0) {
+// point and replicate stands for the measurement noise. dphase_deg_per_C != 0 makes the material
+// thermorheologically complex: each isotherm's phase offset by dphase (T - 64 C), so adjacent
+// isotherms lie 12 |dphase| apart at equal |G*| (the TFHRC sweeps show 1.3-2.1 deg, the warmer
+// one higher; the tests lower it, since this binder's 82 C phase is within 0.3 deg of 90).
+Dataset sweeps(double f1 = 1.0, double dphase_deg_per_C = 0.0) {
   Dataset d;
   d.source = "generated";
   const GKModel truth = binder_64C();
@@ -35,7 +38,7 @@ Dataset sweeps(double f1 = 1.0) {
         const double wr = kShift.aT(T) * m.omega_rad_s;
         const double j = std::sin(1.7 * i + 2.3 * rep + 0.11 * T);
         m.modulus_Pa = f * truth.modulus_abs_Pa(wr) * (1.0 + 0.003 * j);
-        m.phase_deg = truth.phase_deg(wr) + 0.05 * j;
+        m.phase_deg = truth.phase_deg(wr) + 0.05 * j + dphase_deg_per_C * (T - 64.0);
         m.line = d.points.size() + 2;
         d.points.push_back(m);
       }
@@ -151,4 +154,32 @@ TEST_CASE("MSCR diagnosis finds an inconsistent replicate among the sweeps") {
         Approx(t.at(100).Jnr_1_kPa()).epsilon(0.05));
   CHECK_FALSE(has_cause(d, "stress_dependent_viscosity"));
   CHECK_FALSE(has_cause(d, "flow_memory_loss"));
+}
+
+TEST_CASE("MSCR prediction: the isotherm window follows the van Gurp-Palmen check") {
+  // A thermorheologically simple binder keeps every isotherm; the same binder with its
+  // isotherms 1.8 deg apart in phase at equal |G*| (beyond the 1 deg tolerance) is fitted to the
+  // two that bracket 64 C only, and the diagnosis reports the other window's effect.
+  const MscrPredictionOptions o = options();
+  const MscrPrediction simple = predict_mscr_from_sweeps(sweeps(), o);
+  CHECK_FALSE(simple.bracketed);
+  CHECK(simple.fit.per_temperature.size() == 4u);
+  CHECK_THAT(simple.window_reason, Catch::Contains("every isotherm"));
+  const FlowMemoryLaw truth{binder_64C(), {}, {}};
+  const auto d = diagnose::diagnose_mscr(sweeps(1.0, -0.15), o, measured_from(truth));
+  CHECK(d.baseline.bracketed);
+  REQUIRE(d.baseline.fit.per_temperature.size() == 2u);
+  CHECK(d.baseline.fit.per_temperature[0].T_C == Approx(58.0));
+  CHECK(d.baseline.fit.per_temperature[1].T_C == Approx(70.0));
+  CHECK_THAT(d.baseline.window_reason, Catch::Contains("van Gurp-Palmen"));
+  bool other = false;
+  for (const auto& s : d.sensitivities) other = other || s.kind == "window";
+  CHECK(other);
+  // Asked for explicitly, each window is used whatever the check says.
+  MscrPredictionOptions all = o;
+  all.isotherms = MscrPredictionOptions::Isotherms::all;
+  CHECK_FALSE(predict_mscr_from_sweeps(sweeps(1.0, -0.15), all).bracketed);
+  MscrPredictionOptions br = o;
+  br.isotherms = MscrPredictionOptions::Isotherms::bracket;
+  CHECK(predict_mscr_from_sweeps(sweeps(), br).bracketed);
 }

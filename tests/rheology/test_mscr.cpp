@@ -192,3 +192,54 @@ TEST_CASE("Sub-stepped stress history converges to the exact solution at second 
   CHECK(order1 == Approx(2.0).margin(0.2));
   CHECK(order2 == Approx(2.0).margin(0.2));
 }
+
+TEST_CASE("The creep-recovery flow viscosity is what one cycle leaves unrecovered") {
+  const double tc = 1.0, tr = 9.0;
+  // Maxwell: everything but the spring stays, eta_cr = C_m (the sum is one term: exact).
+  CHECK(creep_recovery_flow_viscosity(GKModel::maxwell(kEm, kCm), tc, tr) ==
+        Approx(kCm).epsilon(1e-14));
+  // Burgers: tc / (J(tc + tr) - J(tr)) from the hand-written closed form; the difference of two
+  // compliances of size J(10) loses J(10) / (J(10) - J(9)) ~ 10 ulps, hence 1e-13.
+  const double hand = tc / (burgers_J(tc + tr) - burgers_J(tr));
+  CHECK(creep_recovery_flow_viscosity(GKModel::burgers(kEm, kCm, kE1, kC1), tc, tr) ==
+        Approx(hand).epsilon(1e-13));
+  // A solid flows only by what its slow elements do not give back: finite and above a Burgers
+  // with the same elements and a dashpot.
+  const GKModel solid = GKModel::solid(kEm, {{kE1, kC1}, {1e3, 1e7}});
+  const double solid_eta = creep_recovery_flow_viscosity(solid, tc, tr);
+  CHECK(std::isfinite(solid_eta));
+  CHECK(solid_eta > 0.0);
+  CHECK_FALSE(memory_strain_from_cycle_constant(solid, 2.0, tc, tr).has_value());
+  CHECK_THROWS_WITH(creep_recovery_flow_viscosity(solid, 0.0, tr),
+                    Catch::Contains("creep_s = 0") && Catch::Contains("positive"));
+  CHECK_THROWS_WITH(memory_strain_from_cycle_constant(solid, -1.0, tc, tr),
+                    Catch::Contains("gamma_cr = -1"));
+}
+
+TEST_CASE("Memory loss counted in creep-recovery flow does not depend on which element flows") {
+  // Law A flows through its free dashpot C_f. Law B carries the same flow in a Kelvin element
+  // far slower than the test (tau 1e5 s, C = C_f; creep at sigma / C_f within 1e-3 over the
+  // 200 s of the protocol) and has a free dashpot 1e3 times stiffer: fitted to data that end
+  // within tau, both look alike. With gamma_c from the cycle constant the two lose memory at
+  // the same rate; with the constant taken as gamma_c itself, B hardly loses any.
+  const double Cf = kCm, gamma_cr = 1.5;
+  const GKModel A = GKModel::burgers(kEm, Cf, kE1, kC1);
+  const GKModel B(kEm, 1e3 * Cf, {{kE1, kC1}, {Cf / 1e5, Cf}});
+  const MscrProtocol p;
+  const auto with = [&](const GKModel& m, double g) { return FlowMemoryLaw{m, g, {}}; };
+  const MscrResult a =
+      predict_mscr(with(A, *memory_strain_from_cycle_constant(A, gamma_cr, 1.0, 9.0)), p);
+  const MscrResult b =
+      predict_mscr(with(B, *memory_strain_from_cycle_constant(B, gamma_cr, 1.0, 9.0)), p);
+  const MscrResult b_raw = predict_mscr(with(B, gamma_cr), p);
+  REQUIRE(a.Jnr_diff_fraction > 0.05);  // the memory acts at 3.2 kPa
+  INFO("A: Jnr_diff " << a.Jnr_diff_fraction << " R_diff " << a.R_diff_fraction
+                      << "; B: " << b.Jnr_diff_fraction << ", " << b.R_diff_fraction << "; B raw "
+                      << b_raw.Jnr_diff_fraction);
+  // The laws differ by the slow element's spring and the stiff dashpot (2e-3 and 1e-3 of the
+  // flow over the protocol) and by the slow element losing its memory too (its stored strain is
+  // the flow, so its "recovery" becomes permanent): measured 0.4 % and 0.6 %, bound 2 %.
+  CHECK(b.Jnr_diff_fraction == Approx(a.Jnr_diff_fraction).epsilon(0.02));
+  CHECK(b.R_diff_fraction == Approx(a.R_diff_fraction).epsilon(0.02));
+  CHECK(b_raw.Jnr_diff_fraction < 0.01 * a.Jnr_diff_fraction);
+}

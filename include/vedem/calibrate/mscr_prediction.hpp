@@ -5,8 +5,10 @@
 // temperature as reference (GK, N by BIC, free shifts: the law at T_test itself) -> the MSCR
 // protocol (rheology/mscr.hpp) on
 //   linear:   the fitted GK law
-//   extended: the same law with flow-induced memory loss, gamma_c = the shipped constant
-//             (data/mscr_constants.toml; FlowMemoryLaw)
+//   extended: the same law with flow-induced memory loss; the shipped constant
+//             (data/mscr_constants.toml) is counted in creep-recovery flow strain, so the law
+//             takes gamma_c = constant * eta_cr / C_m (memory_strain_from_cycle_constant), and
+//             its memory loss does not depend on which element of the fit carries the flow
 // SI in code (Pa, 1/Pa); the MSCR data file's 1/kPa only where results are written.
 #pragma once
 
@@ -39,20 +41,34 @@ struct MscrPredictionOptions {
   std::vector<int> replicates;
   // Isotherms to leave out of the fit (for the sensitivity study), by their temperature [C].
   std::vector<double> exclude_T_C;
-  // Fit only the isotherms that bracket temp_C (the nearest measured temperature at or below it
-  // and the nearest at or above; when temp_C is measured, it and its two neighbours): a local
-  // TTS window, for sweeps whose isotherms do not superpose (see docs/mscr.md).
-  bool bracket_isotherms = false;
-  double memory_strain = 0.0;  // gamma_c for the extended law (> 0)
+  // Which isotherms the law is fitted to:
+  //   all:       every isotherm (time-temperature superposition over the whole range);
+  //   bracket:   only those that bracket temp_C (the nearest measured temperature at or below it
+  //              and the nearest at or above; when temp_C is measured, it and its two
+  //              neighbours): a local TTS window;
+  //   automatic: bracket when the isotherms of the full fit fail the van Gurp-Palmen check
+  //              (fit.vgp_tolerance_deg: adjacent isotherms apart in phase at equal |G*|, so
+  //              superposing distant ones carries their mismatch into the law at temp_C), else
+  //              all. The rule reads the sweeps only (docs/mscr.md).
+  enum class Isotherms { automatic, all, bracket };
+  Isotherms isotherms = Isotherms::automatic;
+  double memory_strain = 0.0;  // the shipped constant gamma_cr for the extended law (> 0)
   FitOptions fit;              // material, Tref_C and replicates are set from the fields above
   void validate() const;
 };
 
 struct MscrPrediction {
   FitResult fit;
+  bool bracketed = false;     // the fit used the bracketing isotherms only
+  std::string window_reason;  // why (the rule and, for automatic, the van Gurp-Palmen verdict)
   std::vector<ReplicateOutlier> outliers;  // found (and left out when drop_outliers)
   std::vector<int> replicates_used;
   FlowMemoryLaw linear, extended;
+  // eta_cr of the linear law over one cycle of the protocol [Pa s] and eta_cr / C_m (0 for a
+  // solid), the factor from the shipped constant to the law's memory_strain.
+  double flow_viscosity_Pa_s = 0.0, memory_scale = 0.0;
+  // The extended law at a trial constant gamma_cr (the fit of the constant scans it).
+  FlowMemoryLaw extended_at(double gamma_cr) const;
   MscrResult linear_result, extended_result;
   // The reduced-frequency range of the fitted data at the test temperature [rad/s] and the
   // band the MSCR protocol probes, from one block of cycles at a stress to a tenth of the creep

@@ -38,9 +38,10 @@ struct MscrRunOptions {
   std::string dem;               // scenario ([test] kind = "mscr") for the DEM run ("" = none)
   std::string constants;         // "" = data/mscr_constants.toml of the source tree
   int conditioning_cycles = 0;   // 10 reproduces T 350-14
-  // "all": every isotherm of the sweeps; "bracket": only those bracketing the MSCR temperature
-  // (calibrate::MscrPredictionOptions::bracket_isotherms).
-  std::string isotherms = "all";
+  // "auto": the local window when the isotherms fail the van Gurp-Palmen check, else every
+  // isotherm; "all": every isotherm of the sweeps; "bracket": only those bracketing the MSCR
+  // temperature (calibrate::MscrPredictionOptions::isotherms).
+  std::string isotherms = "auto";
   bool fit_constants = false;
   bool plots = true;
   bool overwrite = false;

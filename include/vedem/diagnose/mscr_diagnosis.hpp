@@ -41,7 +41,7 @@ namespace vedem::diagnose {
 
 // One alternative calibration and how far it moves the linear prediction at the first stress.
 struct MscrSensitivity {
-  std::string kind;                       // "replicate" | "isotherm" | "protocol"
+  std::string kind;                       // "replicate" | "isotherm" | "window" | "protocol"
   std::string what;                       // e.g. "replicate 1 alone", "without the 82 C isotherm"
   double R_01 = 0.0, Jnr_01 = 0.0;        // the linear prediction, fraction and 1/kPa
   double dR_01 = 0.0, dJnr_01_pct = 0.0;  // against the baseline prediction

@@ -66,4 +66,20 @@ void advance_stress_history(const FlowMemoryLaw& law, FlowMemoryState& s,
                             const std::function<double(double)>& sigma_Pa, double t0_s, double t1_s,
                             int substeps);
 
+// The flow viscosity of a linear law on the time scale of one creep-recovery cycle [Pa s]: the
+// stress times the creep time over the strain a single cycle leaves unrecovered,
+//   eta_cr = creep_s / (J(creep_s + recovery_s) - J(recovery_s)).
+// It counts as flow whatever the law does not give back within the cycle, whichever element
+// carries it: C_m itself when every Kelvin element recovers within recovery_s, less when a slow
+// Kelvin element also creeps (a fit to data that end within that element's retardation time
+// cannot tell it from a dashpot). Throws vedem::Error for non-positive times.
+double creep_recovery_flow_viscosity(const GKModel& model, double creep_s, double recovery_s);
+
+// The memory strain of a law from a constant counted in creep-recovery flow strain: memory is
+// lost at the rate |sigma| / (eta_cr gamma_cr) whichever element flows, which the law's own
+// rate |sigma| / (C_m gamma_c) gives with gamma_c = gamma_cr eta_cr / C_m (<= gamma_cr).
+// nullopt for a solid (no free dashpot: the law stays linear).
+std::optional<double> memory_strain_from_cycle_constant(const GKModel& model, double gamma_cr,
+                                                        double creep_s, double recovery_s);
+
 }  // namespace vedem

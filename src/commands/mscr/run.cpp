@@ -37,9 +37,9 @@ void MscrRunOptions::validate() const {
   if (fit_constants && !dem.empty())
     throw_option_error({"MscrRunOptions::dem", "--dem"}, dem,
                        "be left out with --fit-constants (it runs one binder's prediction)");
-  if (isotherms != "all" && isotherms != "bracket")
+  if (isotherms != "auto" && isotherms != "all" && isotherms != "bracket")
     throw_option_error({"MscrRunOptions::isotherms", "--isotherms"}, isotherms,
-                       "be \"all\" or \"bracket\"");
+                       "be \"auto\", \"all\" or \"bracket\"");
   if (temp_C && !std::isfinite(*temp_C))
     throw_option_error({"MscrRunOptions::temp_C", "--temp"}, format_value(*temp_C),
                        "be a finite temperature in C");
@@ -63,7 +63,10 @@ MscrRun run_mscr(const MscrRunOptions& opt) {
   calibrate::MscrPredictionOptions po;
   po.protocol.conditioning_cycles = opt.conditioning_cycles;
   po.fit.temp_tolerance_C = opt.temp_tolerance_C;
-  po.bracket_isotherms = opt.isotherms == "bracket";
+  using W = calibrate::MscrPredictionOptions::Isotherms;
+  po.isotherms = opt.isotherms == "all"       ? W::all
+                 : opt.isotherms == "bracket" ? W::bracket
+                                              : W::automatic;
   if (opt.fit_constants) {
     po.memory_strain = 1.0;  // replaced by the fit
     run.constants_fit = calibrate::fit_memory_strain(sweeps, measured, po, opt.progress);

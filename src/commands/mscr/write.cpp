@@ -173,6 +173,12 @@ ojson dem_json(const MscrDemRun& d) {
           {"extended", law(d.extended)}};
 }
 
+std::vector<double> isotherm_temperatures(const calibrate::FitResult& f) {
+  std::vector<double> T;
+  for (const auto& t : f.per_temperature) T.push_back(t.T_C);
+  return T;
+}
+
 ojson calibration_json(const calibrate::MscrPrediction& p) {
   ojson outl = ojson::array();
   for (const auto& o : p.outliers)
@@ -188,7 +194,12 @@ ojson calibration_json(const calibrate::MscrPrediction& p) {
         {"phase_pct", p.fit.overall.phase_pct},
         {"phase_deg", p.fit.overall.phase_deg}}},
       {"Cm_Pa_s", p.fit.model.has_free_dashpot() ? ojson(p.fit.model.Cm_Pa_s()) : ojson(nullptr)},
-      {"kelvin_elements", p.fit.model.kelvin_count()}};
+      {"kelvin_elements", p.fit.model.kelvin_count()},
+      {"isotherms_C", isotherm_temperatures(p.fit)},
+      {"isotherm_window", {{"bracketed", p.bracketed}, {"why", p.window_reason}}},
+      {"flow_viscosity_Pa_s", p.flow_viscosity_Pa_s},
+      {"memory_strain_law",
+       p.extended.memory_strain ? ojson(*p.extended.memory_strain) : ojson(nullptr)}};
 }
 
 // Curve and cycle tables of both laws.
@@ -255,8 +266,15 @@ std::string report_md(const MscrRun& run, const MscrRunOptions& opt, const MscrP
     << " s recovery per stress. Law from the sweeps of " << opt.data << ": " << B.fit.model_choice
     << ", replicates used:";
   for (int r : B.replicates_used) o << " " << r;
-  o << ". Extended law: flow-memory loss with gamma_c = " << fmt(run.constants.memory_strain)
-    << " (" << run.constants.source << ").\n\n";
+  o << "; isotherms:";
+  for (double T : isotherm_temperatures(B.fit)) o << " " << fmt(T);
+  o << " C (" << B.window_reason
+    << "). Extended law: flow-memory loss with gamma_cr = " << fmt(run.constants.memory_strain)
+    << " (" << run.constants.source
+    << "), counted in creep-recovery flow strain (flow viscosity over one cycle eta_cr = "
+    << fmt(B.flow_viscosity_Pa_s) << " Pa s), so gamma_c = "
+    << (B.extended.memory_strain ? fmt(*B.extended.memory_strain) : std::string("none"))
+    << " for this law.\n\n";
   for (const auto& x : B.outliers) o << "Left out: " << x.text << ".\n\n";
   o << "| | R " << kpa_label(P.stresses_Pa.front()) << " kPa | R "
     << kpa_label(P.stresses_Pa.back()) << " kPa | Jnr " << kpa_label(P.stresses_Pa.front())
@@ -340,11 +358,13 @@ void write_outputs(MscrRun& run, const MscrRunOptions& opt,
   if (run.constants_fit) {
     const auto& F = *run.constants_fit;
     std::ostringstream t;
-    t << "# vedem MSCR constants: the memory strain gamma_c [-] of the flow-memory law\n"
-      << "# (include/vedem/rheology/flow_memory_law.hpp), common to all binders. Fitted by\n"
-      << "# `vedem mscr --fit-constants` (calibrate/memory_strain_fit.hpp): each binder's law "
-         "from\n"
-      << "# its own sweeps, gamma_c minimising the 3.2 kPa misfit in target units.\n"
+    t << "# vedem MSCR constants: the memory strain gamma_cr [-] of the flow-memory law\n"
+      << "# (include/vedem/rheology/flow_memory_law.hpp), counted in creep-recovery flow strain\n"
+      << "# and common to all binders: a binder's law takes gamma_c = gamma_cr eta_cr / C_m\n"
+      << "# (memory_strain_from_cycle_constant). Fitted by `vedem mscr --fit-constants`\n"
+      << "# (calibrate/memory_strain_fit.hpp): each binder's law from its own sweeps\n"
+      << "# (--isotherms " << opt.isotherms << "), gamma_cr minimising the 3.2 kPa misfit in\n"
+      << "# target units.\n"
       << "memory_strain = " << format_value(F.memory_strain) << "\n"
       << "fitted_on = \"";
     for (std::size_t i = 0; i < F.binders.size(); ++i)
@@ -508,7 +528,7 @@ std::vector<std::string> report_lines(const MscrRun& run, const MscrRunOptions& 
   std::vector<std::string> L;
   if (run.constants_fit) {
     const auto& F = *run.constants_fit;
-    L.push_back("vedem mscr: memory_strain gamma_c = " + fmt(F.memory_strain) + " fitted on " +
+    L.push_back("vedem mscr: memory_strain gamma_cr = " + fmt(F.memory_strain) + " fitted on " +
                 std::to_string(F.binders.size()) + " binders (misfit " + fmt(F.objective) + ")");
     for (std::size_t i = 0; i < F.binders.size(); ++i) {
       const auto& b = F.binders[i];
@@ -519,7 +539,7 @@ std::vector<std::string> report_lines(const MscrRun& run, const MscrRunOptions& 
           " Jnr " + fmt(b.measured.Jnr_01) + "/" + fmt(b.measured.Jnr_32) + "; linear R " +
           fmt(lin.per_stress.front().R_fraction) + "/" + fmt(lin.per_stress.back().R_fraction) +
           " Jnr " + fmt(lin.per_stress.front().Jnr_1_kPa()) + "/" +
-          fmt(lin.per_stress.back().Jnr_1_kPa()) + "; left out: gamma_c " + fmt(l.memory_strain) +
+          fmt(lin.per_stress.back().Jnr_1_kPa()) + "; left out: gamma_cr " + fmt(l.memory_strain) +
           " -> R3.2 " + fmt(l.predicted.per_stress.back().R_fraction) + " Jnr3.2 " +
           fmt(l.predicted.per_stress.back().Jnr_1_kPa()));
     }
