@@ -151,6 +151,8 @@ void register_diagnose(CLI::App& app) {
                   "Measured data (CSV), or AMPT summary file(s) (a quoted glob such as "
                   "'DIR/*_Sum.csv' is expanded by vedem)");
   add_temp_tolerance_option(sub, args->run.temp_tolerance_C);
+  add_replicates_option(sub, args->run.replicates,
+                        "Diagnose only these replicates, e.g. 1 or 2,3 (default: all)");
   sub->add_option("--material", args->run.diagnose.material,
                   "Material (the CSV's material column)");
   sub->add_option("--model", args->run.diagnose.model,

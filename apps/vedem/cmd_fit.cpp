@@ -78,19 +78,8 @@ void register_fit(CLI::App& app) {
   add_temp_tolerance_option(sub, args->run.fit.temp_tolerance_C);
   sub->add_flag("--vertical-shift", args->run.fit.vertical,
                 "Fit vertical shift factors bT as well");
-  sub->add_option("--replicates", args->run.fit.replicates,
-                  "Replicates to fit, e.g. 1 or 1,2 (default: all)")
-      ->delimiter(',')
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            // CLI11's PositiveNumber would print its bound, the largest double (309 digits).
-            char* end = nullptr;
-            const long n = std::strtol(v.c_str(), &end, 10);
-            if (v.empty() || *end != '\0' || n < 1)
-              return v + " must be a whole number >= 1 (replicates are numbered from 1)";
-            return std::string();
-          },
-          "INT>=1"));
+  add_replicates_option(sub, args->run.fit.replicates,
+                        "Replicates to fit, e.g. 1 or 1,2 (default: all)");
   sub->add_flag("--refine-shifts", args->run.fit.refine_shifts,
                 "Refine the free (and vertical) shifts jointly with the model, and with N by BIC "
                 "choose N again "

@@ -30,6 +30,8 @@ void warn(const std::string& command, const std::string& text);
 void add_data_option(CLI::App* sub, std::string& data, const std::string& help);
 // --temp-tolerance [C]: measured temperatures closer than this form one isotherm (>= 0).
 void add_temp_tolerance_option(CLI::App* sub, double& tolerance_C);
+// --replicates LIST: replicate numbers (whole numbers >= 1, comma-separated).
+void add_replicates_option(CLI::App* sub, std::vector<int>& replicates, const std::string& help);
 
 void register_curve(CLI::App& app);
 void register_specimen(CLI::App& app);

@@ -1,7 +1,10 @@
-// The --data and --temp-tolerance options shared by `vedem fit` and `vedem diagnose`.
+// The --data, --temp-tolerance and --replicates options shared by `vedem fit` and
+// `vedem diagnose`.
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "vedem/calibrate/data_files.hpp"
@@ -33,6 +36,21 @@ void add_temp_tolerance_option(CLI::App* sub, double& tolerance_C) {
             return "--temp-tolerance = " + v + " must be a temperature difference >= 0 C";
           },
           "C >= 0"));
+}
+
+void add_replicates_option(CLI::App* sub, std::vector<int>& replicates, const std::string& help) {
+  sub->add_option("--replicates", replicates, help)
+      ->delimiter(',')
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            // CLI11's PositiveNumber would print its bound, the largest double (309 digits).
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end != '\0' || n < 1)
+              return v + " must be a whole number >= 1 (replicates are numbered from 1)";
+            return std::string();
+          },
+          "INT>=1"));
 }
 
 }  // namespace vedem::cli

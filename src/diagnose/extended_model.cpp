@@ -19,9 +19,9 @@ constexpr double kLn10 = 2.302585092994046;
 
 std::complex<double> law_modulus(const GKModel& m, double w) { return 1.0 / m.compliance(w); }
 
-// Log-parameters of one law: ln J_m, [ln F_m], (ln J_k, ln tau_k) per element.
+// Log-parameters of one law: [ln J_m], [ln F_m], (ln J_k, ln tau_k) per element.
 void pack_law(const GKModel& m, std::vector<double>& p) {
-  p.push_back(std::log(1.0 / m.Em_Pa()));
+  if (m.has_free_spring()) p.push_back(std::log(1.0 / m.Em_Pa()));
   if (m.has_free_dashpot()) p.push_back(std::log(1.0 / m.Cm_Pa_s()));
   for (const auto& k : m.kelvin()) {
     p.push_back(std::log(1.0 / k.E_Pa));
@@ -30,7 +30,8 @@ void pack_law(const GKModel& m, std::vector<double>& p) {
 }
 
 GKModel unpack_law(const GKModel& form, const double*& q) {
-  const double Em = std::exp(-*q++);
+  std::optional<double> Em;
+  if (form.has_free_spring()) Em = std::exp(-*q++);
   std::optional<double> Cm;
   if (form.has_free_dashpot()) Cm = std::exp(-*q++);
   std::vector<KelvinElement> ks;
@@ -60,6 +61,10 @@ std::vector<double> pack(const ExtendedModel& m) {
   if (m.vertical)
     for (int g = 0; g < G; ++g)
       if (g != m.ref_group) p.push_back(m.log10_bT[static_cast<std::size_t>(g)]);
+  if (m.second) {
+    pack_law(*m.second, p);
+    p.push_back(m.d2_slope_per_10C);
+  }
   return p;
 }
 
@@ -84,6 +89,14 @@ bool unpack(const ExtendedModel& form, const std::vector<double>& p, ExtendedMod
   if (form.vertical)
     for (int g = 0; g < G; ++g)
       if (g != form.ref_group) out.log10_bT[static_cast<std::size_t>(g)] = *q++;
+  if (form.second) {
+    try {
+      out.second = unpack_law(*form.second, q);
+    } catch (const Error&) {
+      return false;
+    }
+    out.d2_slope_per_10C = *q++;
+  }
   return true;
 }
 
@@ -101,7 +114,7 @@ Layout bounds(const std::vector<DataPoint>& pts, const ExtendedModel& m,
   }
   const double margin = o.tau_margin_decades * kLn10;
   auto law_bounds = [&](const GKModel& law, std::size_t& i) {
-    i += law.has_free_dashpot() ? 2 : 1;
+    i += (law.has_free_spring() ? 1 : 0) + (law.has_free_dashpot() ? 1 : 0);
     for (std::size_t k = 0; k < law.kelvin_count(); ++k, i += 2) {
       L.lo[i + 1] = std::log(1.0 / whi) - margin;
       L.hi[i + 1] = std::log(1.0 / wlo) + margin;
@@ -110,6 +123,19 @@ Layout bounds(const std::vector<DataPoint>& pts, const ExtendedModel& m,
   std::size_t i = 0;
   law_bounds(m.shear, i);
   if (m.axial) law_bounds(*m.axial, i);
+  if (m.second) {
+    // past the axial ratio, K, aT and bT to the second law (its times in the reduced time of the
+    // first mechanism at the reference, so the same bounds)
+    if (!m.axial && m.has_axial_rows) i += 1;
+    if (m.inertia) i += 1;
+    const std::size_t G = m.T_C.size();
+    i += (G > 0 ? G - 1 : 0) * (m.vertical ? 2 : 1);
+    law_bounds(*m.second, i);
+    // the relative shift's slope within +-3 decades per 10 C (a bound that only keeps the search
+    // finite)
+    L.lo[i] = -3.0;
+    L.hi[i] = 3.0;
+  }
   return L;
 }
 
@@ -187,13 +213,42 @@ std::complex<double> ExtendedModel::predict(const DataPoint& p) const {
   const double wr = aT * p.omega_rad_s;
   if (p.kind == calibrate::ModulusKind::axial && has_axial_rows) {  // axial rows beside shear rows
     const std::complex<double> E =
-        axial ? law_modulus(*axial, wr) : axial_ratio * law_modulus(shear, wr);
+        axial    ? law_modulus(*axial, wr)
+        : second ? axial_ratio / (shear.compliance(wr) +
+                                  second->compliance(wr * std::pow(10.0, log10_d2(p.group))))
+                 : axial_ratio * law_modulus(shear, wr);
     return f * bT * E;
   }
-  std::complex<double> G = bT * law_modulus(shear, wr);
+  std::complex<double> G =
+      bT * (second ? 1.0 / (shear.compliance(wr) +
+                            second->compliance(wr * std::pow(10.0, log10_d2(p.group))))
+                   : law_modulus(shear, wr));
   if (inertia && p.kind == calibrate::ModulusKind::shear)
     G -= inertia_Pa_s2 * p.omega_rad_s * p.omega_rad_s;
   return f * G;
+}
+
+double ExtendedModel::log10_d2(int group) const {
+  if (!second) return 0.0;
+  return d2_slope_per_10C * (T_C[static_cast<std::size_t>(group)] - d2_T0_C) / 10.0;
+}
+
+GKModel ExtendedModel::shear_law_at(int group) const {
+  if (!second) return shear;
+  const double d = std::pow(10.0, log10_d2(group));
+  // J*_second(d w): every retardation time and the dashpot's time scale times d, i.e. the
+  // second law time_scaled by d (C -> d C at equal E).
+  const GKModel s = second->time_scaled(d);
+  std::vector<KelvinElement> k = shear.kelvin();
+  k.insert(k.end(), s.kelvin().begin(), s.kelvin().end());
+  std::optional<double> Cm;
+  if (shear.has_free_dashpot() && s.has_free_dashpot())
+    Cm = 1.0 / (1.0 / shear.Cm_Pa_s() + 1.0 / s.Cm_Pa_s());
+  else if (shear.has_free_dashpot())
+    Cm = shear.Cm_Pa_s();
+  else if (s.has_free_dashpot())
+    Cm = s.Cm_Pa_s();
+  return GKModel(shear.free_spring(), Cm, k);
 }
 
 int ExtendedModel::parameter_count() const {
@@ -205,6 +260,7 @@ int ExtendedModel::parameter_count() const {
   if (inertia) k += 1;
   const int G = static_cast<int>(T_C.size());
   if (G > 1) k += (G - 1) * (vertical ? 2 : 1);
+  if (second) k += second->parameter_count() + 1;
   k += static_cast<int>(replicate_factor.size());
   return k;
 }
@@ -224,6 +280,9 @@ std::string ExtendedModel::describe() const {
     std::snprintf(buf, sizeof buf, " + inertia K = %.3g Pa s^2", inertia_Pa_s2);
     s += buf;
   }
+  if (second)
+    s += " + second mechanism (" + std::to_string(second->kelvin_count()) + " element(s)" +
+         (second->has_free_dashpot() ? " and the free dashpot" : "") + ", own shifts)";
   if (!replicate_factor.empty())
     s += " + " + std::to_string(replicate_factor.size()) + " replicate factor(s)";
   return s;
@@ -374,6 +433,7 @@ ExtendedFit fit_extended(const std::vector<DataPoint>& pts, const ExtendedModel&
     if (cur.vertical)
       for (int g = 0; g < G; ++g)
         if (g != cur.ref_group) out.log10_bT_se[static_cast<std::size_t>(g)] = se[i++];
+    if (cur.second) out.d2_slope_se = se.back();  // the last parameter (pack)
   }
   return out;
 }

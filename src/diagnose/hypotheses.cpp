@@ -4,9 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <map>
+#include <nlopt.hpp>
 #include <set>
 
+#include "vedem/calibrate/nnls.hpp"
 #include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
@@ -416,6 +419,261 @@ std::optional<Hypothesis> test_normal_shear_mismatch(const DiagnosisContext& cx,
   return h;
 }
 
+// ---- thermorheological_complexity: adjacent isotherms differ in shape in the van Gurp-Palmen
+// plane (phase against log |G*|), which no horizontal shift (the plane ignores it) and no vertical
+// shift (it slides an isotherm along log |G*|) removes; two relaxation mechanisms in series, the
+// second with its own shift relative to the first.
+
+// Per adjacent pair of isotherms: the van Gurp-Palmen rms left after the vertical offset of the
+// warmer one that minimises it (a scan of +-0.6 decades in steps of 0.005) [deg].
+struct ShapeMismatch {
+  std::vector<std::pair<double, double>> pair_T_C;  // (cold, warm)
+  std::vector<double> rms_deg;
+  double worst_deg = 0.0;
+};
+
+ShapeMismatch vgp_shape_mismatch(const std::vector<DataPoint>& pts, const std::vector<double>& T,
+                                 double tol) {
+  ShapeMismatch s;
+  for (std::size_t g = 0; g + 1 < T.size(); ++g) {
+    double best = std::numeric_limits<double>::infinity();
+    bool overlap = false;
+    for (int i = -120; i <= 120; ++i) {
+      std::vector<double> lb(T.size(), 0.0);
+      for (std::size_t h = g + 1; h < T.size(); ++h) lb[h] = 0.005 * i;
+      const calibrate::VgpCheck c = vgp_after_vertical(pts, T, lb, tol);
+      for (const auto& pr : c.pairs)
+        if (pr.T_cold_C == T[g] && pr.overlap) {
+          overlap = true;
+          best = std::min(best, pr.rms_deg);
+        }
+    }
+    if (!overlap) continue;
+    s.pair_T_C.push_back({T[g], T[g + 1]});
+    s.rms_deg.push_back(best);
+    s.worst_deg = std::max(s.worst_deg, best);
+  }
+  return s;
+}
+
+// The two spectra at given shifts by non-negative least squares: with the horizontal shifts
+// log10_aT and the relative slope fixed (vertical shifts, inertia and replicate factors of `cur`
+// kept), the shear law's compliance J_law = 1 / G_law of every shear point (G_meas = f (bT G_law -
+// K w^2)) is fitted, weighted by 1 / |J_law|, as
+//   J_m + sum_k J_Ak / (1 + i w_r tau_k) + sum_k J_Bk / (1 + i w_r d tau_k) + F_B / (i w_r d)
+// with every compliance >= 0 on one grid of retardation times (2 per decade over the reduced
+// range and one decade beyond it on each side), w_r = aT w, log10 d = slope (T - T_ref) / 10.
+// Zero compliances are dropped; nullopt when a mechanism is left empty.
+std::optional<ExtendedModel> nnls_two_mechanism(const DiagnosisContext& cx,
+                                                const ExtendedModel& cur,
+                                                const std::vector<double>& log10_aT, double slope) {
+  ExtendedModel t = cur;
+  t.log10_aT = log10_aT;
+  std::vector<const DataPoint*> pts;
+  for (const auto& p : *cx.points)
+    if (p.kind == calibrate::ModulusKind::shear) pts.push_back(&p);
+  const auto [wlo, whi] = reduced_omega_range(*cx.points, t);
+  const double t_lo = 0.1 / whi, t_hi = 10.0 / wlo;
+  const int nt = std::max(2, static_cast<int>(std::ceil(2.0 * std::log10(t_hi / t_lo))) + 1);
+  std::vector<double> tau(static_cast<std::size_t>(nt));
+  for (int i = 0; i < nt; ++i)
+    tau[static_cast<std::size_t>(i)] = t_lo * std::pow(t_hi / t_lo, double(i) / (nt - 1));
+  const double T0 = cx.T_C[static_cast<std::size_t>(cur.ref_group)];
+  const Eigen::Index rows = static_cast<Eigen::Index>(2 * pts.size()), cols = 2 * nt + 2;
+  Eigen::MatrixXd A(rows, cols);
+  Eigen::VectorXd b(rows);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const DataPoint& p = *pts[i];
+    const std::size_t g = static_cast<std::size_t>(p.group);
+    const double bT = cur.vertical ? std::pow(10.0, cur.log10_bT[g]) : 1.0;
+    double f = 1.0;
+    if (auto it = cur.replicate_factor.find({p.rep, p.group}); it != cur.replicate_factor.end())
+      f = it->second;
+    const std::complex<double> Gm = std::polar(p.modulus_Pa, p.phase_deg * kRadPerDeg);
+    const double K = cur.inertia ? cur.inertia_Pa_s2 * p.omega_rad_s * p.omega_rad_s : 0.0;
+    const std::complex<double> J = bT / (Gm / f + K);
+    const double wt = 1.0 / std::abs(J);
+    const double wr = std::pow(10.0, log10_aT[g]) * p.omega_rad_s;
+    const double d = std::pow(10.0, slope * (p.T_C - T0) / 10.0);
+    const Eigen::Index r = static_cast<Eigen::Index>(2 * i);
+    const auto put = [&](Eigen::Index k, std::complex<double> c) {
+      A(r, k) = wt * c.real();
+      A(r + 1, k) = wt * c.imag();
+    };
+    put(0, 1.0);
+    for (int k = 0; k < nt; ++k) {
+      const double tk = tau[static_cast<std::size_t>(k)];
+      put(1 + k, 1.0 / std::complex<double>(1.0, wr * tk));
+      put(1 + nt + k, 1.0 / std::complex<double>(1.0, wr * d * tk));
+    }
+    put(cols - 1, 1.0 / std::complex<double>(0.0, wr * d));
+    b[r] = wt * J.real();
+    b[r + 1] = wt * J.imag();
+  }
+  const Eigen::VectorXd scale = A.colwise().norm().transpose();
+  for (Eigen::Index k = 0; k < cols; ++k)
+    if (scale[k] > 0) A.col(k) /= scale[k];
+  Eigen::VectorXd x = calibrate::nnls(A, b).x;
+  for (Eigen::Index k = 0; k < cols; ++k)
+    if (scale[k] > 0) x[k] /= scale[k];
+  std::vector<KelvinElement> ka, kb;
+  for (int i = 0; i < nt; ++i) {
+    const double Ja = x[1 + i], Jb = x[1 + nt + i], tk = tau[static_cast<std::size_t>(i)];
+    if (Ja > 0) ka.push_back(KelvinElement{1.0 / Ja, tk / Ja});
+    if (Jb > 0) kb.push_back(KelvinElement{1.0 / Jb, tk / Jb});
+  }
+  if (!(x[0] > 0) || ka.empty() || kb.empty()) return std::nullopt;
+  try {
+    t.shear = GKModel(1.0 / x[0], std::nullopt, ka);
+    std::optional<double> Cm;
+    if (x[cols - 1] > 0) Cm = 1.0 / x[cols - 1];
+    t.second = GKModel(std::nullopt, Cm, kb);
+  } catch (const Error&) {
+    return std::nullopt;  // a compliance under- or overflowed
+  }
+  t.d2_T0_C = T0;
+  t.d2_slope_per_10C = slope;
+  return t;
+}
+
+// Two-mechanism starts searched globally: the horizontal shifts (but the reference's) and the
+// relative slope by Nelder-Mead (NLopt), each trial's spectra by nnls_two_mechanism, on the chi2
+// of evaluate(); from the current shifts with slopes -0.2 and +0.2 per 10 C (steps 0.1 decade,
+// 0.05 per 10 C; at most 1500 evaluations each). The split starts of the LM fit alone end in the
+// local minimum nearest to the one-mechanism law, whose shifts are a compromise between the two
+// mechanisms'.
+std::vector<ExtendedModel> two_mechanism_starts(const DiagnosisContext& cx,
+                                                const ExtendedModel& cur) {
+  const std::size_t G = cx.T_C.size();
+  std::vector<ExtendedModel> out;
+  for (double slope0 : {-0.2, 0.2}) {
+    std::vector<double> x0, step;
+    for (std::size_t g = 0; g < G; ++g)
+      if (static_cast<int>(g) != cur.ref_group) {
+        x0.push_back(cur.log10_aT[g]);
+        step.push_back(0.1);
+      }
+    x0.push_back(slope0);
+    step.push_back(0.05);
+    struct Data {
+      const DiagnosisContext* cx;
+      const ExtendedModel* cur;
+    } data{&cx, &cur};
+    const auto model_at = [&](const double* x) {
+      std::vector<double> aT = cur.log10_aT;
+      std::size_t j = 0;
+      for (std::size_t g = 0; g < G; ++g)
+        if (static_cast<int>(g) != cur.ref_group) aT[g] = x[j++];
+      return nnls_two_mechanism(cx, cur, aT, x[j]);
+    };
+    using ModelAt = decltype(model_at);
+    struct Call {
+      const ModelAt* f;
+      const DiagnosisContext* cx;
+    } call{&model_at, &cx};
+    (void)data;
+    nlopt::opt o(nlopt::LN_NELDERMEAD, static_cast<unsigned>(x0.size()));
+    o.set_min_objective(
+        [](unsigned, const double* x, double*, void* d) {
+          const Call& c = *static_cast<Call*>(d);
+          const std::optional<ExtendedModel> m = (*c.f)(x);
+          if (!m) return 1e300;
+          const FitQuality q = evaluate(*c.cx->points, *m, c.cx->noise);
+          return q.chi2_G + q.chi2_phase;
+        },
+        &call);
+    o.set_initial_step(step);
+    o.set_maxeval(600);
+    o.set_xtol_abs(1e-4);
+    double f = 0.0;
+    try {
+      o.optimize(x0, f);
+    } catch (const std::exception&) {
+      // NLopt's roundoff-limited stop: x0 holds the best point found
+    }
+    if (auto m = model_at(x0.data())) out.push_back(*m);
+  }
+  return out;
+}
+
+std::optional<Hypothesis> test_thermorheological_complexity(const DiagnosisContext& cx,
+                                                            const Step& st) {
+  const ExtendedModel& cur = st.current;
+  if (!(cx.T_C.size() >= 3 && !cur.second && !cur.axial && cur.shear.has_free_spring() &&
+        cur.shear.kelvin_count() >= 2 && cx.checks.vgp))
+    return std::nullopt;
+  Hypothesis h;
+  const double tol = cx.checks.vgp->tolerance_deg;
+  const ShapeMismatch sm = vgp_shape_mismatch(*cx.points, cx.T_C, tol);
+  h.signature = !sm.rms_deg.empty() && sm.worst_deg > tol;
+  {
+    std::string pairs;
+    for (std::size_t i = 0; i < sm.rms_deg.size(); ++i)
+      pairs += (i ? ", " : "") + format_significant(sm.pair_T_C[i].first, 3) + "/" +
+               format_significant(sm.pair_T_C[i].second, 3) + " C " +
+               format_significant(sm.rms_deg[i], 3);
+    h.evidence = "van Gurp-Palmen after the best vertical offset of each adjacent pair: rms " +
+                 pairs + " deg (tolerance " + format_significant(tol, 3) + " deg): " +
+                 (h.signature ? "the isotherms differ in shape, which no horizontal or vertical "
+                                "shift removes"
+                              : "a vertical offset superposes them");
+  }
+  if (!h.signature) return h;
+  // Starts: the current law split by retardation time into a fast mechanism (free spring and the
+  // faster elements) and a slow one (the slower elements and the free dashpot), the second at the
+  // first's shifts (the start predicts what the current law does); the fit moves them apart.
+  std::vector<KelvinElement> k = cur.shear.kelvin();
+  std::sort(k.begin(), k.end(),
+            [](const KelvinElement& a, const KelvinElement& b) { return a.tau_s() < b.tau_s(); });
+  const std::size_t n = k.size();
+  std::set<std::size_t> splits;
+  for (std::size_t s : {n / 3, n / 2, (2 * n) / 3})
+    if (s >= 1 && s < n) splits.insert(s);
+  std::vector<ExtendedModel> starts;
+  for (std::size_t s : splits) {
+    ExtendedModel t = cur;
+    t.shear = GKModel(cur.shear.free_spring(), std::nullopt,
+                      std::vector<KelvinElement>(k.begin(), k.begin() + static_cast<long>(s)));
+    t.second = GKModel(std::nullopt, cur.shear.free_dashpot(),
+                       std::vector<KelvinElement>(k.begin() + static_cast<long>(s), k.end()));
+    t.d2_T0_C = cx.T_C[static_cast<std::size_t>(cur.ref_group)];
+    for (double slope :
+         {-0.3, -0.1, 0.1, 0.3}) {  // both ways, near and far: LM finds the nearest minimum
+      t.d2_slope_per_10C = slope;
+      starts.push_back(t);
+    }
+  }
+  // And the two spectra found by non-negative least squares on a grid at the current shifts,
+  // for each relative slope of a scan: robust where the split starts end in a local minimum.
+  for (const ExtendedModel& t : two_mechanism_starts(cx, cur)) starts.push_back(t);
+  evaluate_extension(cx, st, h, starts);
+  const ExtendedModel& m = h.fit->model;
+  const std::string d = format_significant(m.d2_slope_per_10C, 3) + " decades per 10 C from " +
+                        format_significant(m.d2_T0_C, 3) + " C";
+  h.extension =
+      "a second relaxation mechanism in series with its own shift relative to the "
+      "first (log10 d = " +
+      d + "; mechanisms of " + std::to_string(m.shear.kelvin_count()) + " and " +
+      std::to_string(m.second->kelvin_count()) + " elements" +
+      (m.second->has_free_dashpot() ? ", the free dashpot in the second" : "") + ")";
+  return h;
+}
+
+// Every isotherm: the second mechanism moves relative to the first away from the reference.
+Where locate_thermorheological_complexity(const DiagnosisContext& cx, const Step&,
+                                          const Hypothesis& h) {
+  Where w;
+  double dmax = 0;
+  for (std::size_t g = 0; g < cx.T_C.size(); ++g) {
+    const double d = h.fit->model.log10_d2(static_cast<int>(g));
+    if (std::abs(d) > 0.005) w.T_C.push_back(cx.T_C[g]);
+    dmax = std::max(dmax, std::abs(d));
+  }
+  w.text = "isotherms away from Tref (the second mechanism shifted by up to " +
+           format_significant(dmax, 3) + " decades relative to the first)";
+  return w;
+}
+
 }  // namespace
 
 const std::vector<HypothesisTest>& model_hypotheses() {
@@ -431,6 +689,8 @@ const std::vector<HypothesisTest>& model_hypotheses() {
       {"inertia", test_inertia, locate_inertia, false, false, false, true, false},
       {"normal_shear_mismatch", test_normal_shear_mismatch, nullptr, false, false, false, true,
        true},
+      {"thermorheological_complexity", test_thermorheological_complexity,
+       locate_thermorheological_complexity, false, false, false, false, false},
   };
   return list;
 }

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "diagnose_test_files.hpp"
 #include "vedem/commands/diagnose.hpp"
@@ -238,4 +240,35 @@ TEST_CASE("run_diagnose --dem: a bad scenario is named and nothing is written",
     CHECK_THROWS_WITH(run_diagnose(o), Contains("creep.toml") && Contains("dsr"));
   }
   CHECK(!fs::exists(o.out_dir));
+}
+
+TEST_CASE("run_diagnose --replicates: only the listed replicates, a missing one refused",
+          "[commands][diagnose]") {
+  TempDir d("diag_reps");
+  // The synthetic data twice, the second copy labelled replicate 2 and 1.5x stiffer: with both
+  // the replicates disagree; with --replicates 1 only replicate 1's 39 points are diagnosed.
+  std::istringstream in(synthetic_csv());  // material,T_C,freq_Hz,Gstar_Pa,phase_deg
+  std::string line, two = "material,rep,T_C,freq_Hz,Gstar_Pa,phase_deg\n";
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    REQUIRE(f.size() == 5u);
+    two += f[0] + ",1," + f[1] + "," + f[2] + "," + f[3] + "," + f[4] + "\n";
+    two += f[0] + ",2," + f[1] + "," + f[2] + "," + format_value(1.5 * std::stod(f[3])) + "," +
+           f[4] + "\n";
+  }
+  DiagnoseRunOptions o = options(d);
+  write(d.file("data.csv"), two);
+  o.replicates = {1};
+  const DiagnoseRun run = run_diagnose(o);
+  CHECK(run.diagnosis.baseline.quality.n == 39);
+  CHECK(run.diagnosis.causes.front().id != "replicate_inconsistency");
+  o.overwrite = true;
+  o.replicates = {};  // both: the 1.5x factor is what the diagnosis names first
+  CHECK(run_diagnose(o).diagnosis.causes.front().id == "replicate_inconsistency");
+  o.replicates = {3};
+  CHECK_THROWS_WITH(run_diagnose(o), Catch::Contains("--replicates 3") &&
+                                         Catch::Contains("no rows of replicate 3 of mix"));
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -32,6 +33,19 @@ inline GKModel binder_law() {
 
 // The same spectrum without the free dashpot and with an elastic network: a solid whose
 // equilibrium compliance is J_m + sum J_k (the aggregate skeleton carries the load at rest).
+// The binder law split into two mechanisms: the free spring and the 7 faster elements (tau 1e-5
+// to 1e-2 s), and the 7 slower ones with the free dashpot (their sum is binder_law()).
+inline GKModel fast_mechanism() {
+  const GKModel b = binder_law();
+  return GKModel::solid(b.Em_Pa(),
+                        std::vector<KelvinElement>(b.kelvin().begin(), b.kelvin().begin() + 7));
+}
+inline GKModel slow_mechanism() {
+  const GKModel b = binder_law();
+  return GKModel(std::nullopt, b.Cm_Pa_s(),
+                 std::vector<KelvinElement>(b.kelvin().begin() + 7, b.kelvin().end()));
+}
+
 inline GKModel solid_law() {
   const GKModel b = binder_law();
   std::vector<KelvinElement> k = b.kelvin();
@@ -50,6 +64,10 @@ struct CaseSpec {
   double inertia_Pa_s2 = 0.0;                         // G*_meas = G* - K w^2
   std::function<std::complex<double>(double)> axial;  // E*(w_r) for axial rows (empty: none)
   std::vector<double> rep_factor;                     // |G*| factor per replicate (empty: 1)
+  // A second mechanism in series (thermorheological complexity): J* = J*_truth(w_r) +
+  // J*_second(w_r d), log10 d = second_slope_per_10C (T - Tref) / 10.
+  std::optional<GKModel> second;
+  double second_slope_per_10C = 0.0;
   unsigned seed = 12345;
 };
 
@@ -83,6 +101,10 @@ inline Generated generate(const CaseSpec& c) {
           const double wr = c.shift.aT(T) * m.omega_rad_s;
           const double bT = std::pow(10.0, c.vertical_slope * (T - c.shift.Tref_C()));
           std::complex<double> z = kind == 0 ? bT * c.truth.modulus(wr) : bT * c.axial(wr);
+          if (c.second && kind == 0) {
+            const double d = std::pow(10.0, c.second_slope_per_10C * (T - c.shift.Tref_C()) / 10.0);
+            z = bT / (c.truth.compliance(wr) + c.second->compliance(wr * d));
+          }
           if (kind == 0) z -= c.inertia_Pa_s2 * m.omega_rad_s * m.omega_rad_s;
           if (!c.rep_factor.empty()) z *= c.rep_factor[static_cast<std::size_t>(r - 1)];
           const double Gt = std::abs(z), pt = std::atan2(z.imag(), z.real()) * 180.0 / kPi;

@@ -343,3 +343,35 @@ TEST_CASE("diagnose: inertia too small to make G' fall -> inertia", "[diagnose]"
     check_gain(d, g);
   }
 }
+
+TEST_CASE("diagnose: two mechanisms with their own shifts -> thermorheological_complexity",
+          "[diagnose]") {
+  // The binder law's slower half shifts 0.3 decades per 10 C further than its faster half:
+  // log10 d = 0.3 (T - 46) / 10, so at 10 C it is 1.08 decades slower relative to the first, at
+  // 64 C 0.54 faster. The isotherms then differ in shape in the van Gurp-Palmen plane.
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.truth = testing::fast_mechanism();
+    c.second = testing::slow_mechanism();
+    c.second_slope_per_10C = 0.3;
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes.front().id == "thermorheological_complexity");
+    REQUIRE(d.extended.second);
+    // The relative slope comes back in size, within 4 of its standard errors (the fit's
+    // covariance), and resolved from one mechanism (|slope| > 3 se). Its sign names which mechanism
+    // the fit calls
+    // the second: J_A(aT w) + J_B(aT d w) is the same law as J_B(aT' w) + J_A(aT' w / d) with
+    // aT' = aT d, so the data fix |slope| only (the free spring, frequency-independent, does not
+    // tell the mechanisms apart).
+    const double se = d.extended_fit.d2_slope_se;
+    INFO("slope " << d.extended.d2_slope_per_10C << " +- " << se);
+    CHECK(std::abs(std::abs(d.extended.d2_slope_per_10C) - 0.3) < 4.0 * se);
+    CHECK(std::abs(d.extended.d2_slope_per_10C) > 3.0 * se);
+    check_gain(d, g);
+  }
+}

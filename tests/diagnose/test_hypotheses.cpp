@@ -58,15 +58,18 @@ TEST_CASE("hypotheses: the list in its documented order, with its flags", "[diag
     CHECK(t.test != nullptr);
   }
   CHECK(ids == std::vector<std::string>{"missing_retardation_modes", "no_terminal_flow",
-                                        "tts_vertical_shift", "inertia", "normal_shear_mismatch"});
+                                        "tts_vertical_shift", "inertia", "normal_shear_mismatch",
+                                        "thermorheological_complexity"});
   // Only more retardation modes can be added again, and only they widen the law.
   for (const auto& t : list) {
     CHECK(t.repeatable == (t.id == "missing_retardation_modes"));
     CHECK(t.widens_law == (t.id == "missing_retardation_modes"));
     CHECK(t.simplification == (t.id == "no_terminal_flow"));
     CHECK(t.resize_axial == (t.id == "normal_shear_mismatch"));
-    // Causes that change the spectrum themselves are not re-sized after them.
-    CHECK(t.resize_shear == (t.id != "missing_retardation_modes" && t.id != "no_terminal_flow"));
+    // Causes that change the spectrum themselves are not re-sized after them (the two mechanisms
+    // get their spectra from their own fit: a one-chain re-size would undo the split).
+    CHECK(t.resize_shear == (t.id != "missing_retardation_modes" && t.id != "no_terminal_flow" &&
+                             t.id != "thermorheological_complexity"));
   }
 }
 
@@ -100,6 +103,16 @@ TEST_CASE("hypotheses: a test does not apply once the law holds its extension", 
   chains.has_axial_rows = true;
   chains.axial = m.shear;
   CHECK_FALSE(entry("normal_shear_mismatch").test(cx, step_with(chains, false)));
+
+  // Three isotherms and a van Gurp-Palmen check: only the second mechanism already present
+  // (or a single isotherm) keeps the test from applying.
+  DiagnosisContext three = cx;
+  three.T_C = {10.0, 40.0, 70.0};
+  three.checks.vgp = calibrate::VgpCheck{};
+  ExtendedModel two = m;
+  two.second = GKModel(std::nullopt, 1e4, {KelvinElement{1e5, 1e3}});
+  CHECK_FALSE(entry("thermorheological_complexity").test(three, step_with(two, false)));
+  CHECK_FALSE(entry("thermorheological_complexity").test(one_T, step_with(m, false)));
 }
 
 TEST_CASE("hypotheses: an absent signature is reported, not fitted", "[diagnose]") {

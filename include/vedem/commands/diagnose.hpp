@@ -64,6 +64,9 @@ struct DiagnoseRunOptions {
   // --temp-tolerance [C]: measured temperatures closer than this form one isotherm
   // (calibrate/isotherm_grouping.hpp); the diagnosis works on the isotherms' mean temperatures.
   double temp_tolerance_C = 1.0;
+  // --replicates: only these replicates' rows are diagnosed (empty: all); a listed replicate
+  // without rows is refused.
+  std::vector<int> replicates;
   // Aggregate volume fraction of the aggregate-phase DEM, in (0, 1); empty: the scenario's
   // [[specimen.phases]] "aggregate", else 0.85 (diagnose/dem/aggregate_skeleton.hpp).
   std::optional<double> dem_aggregate_fraction;

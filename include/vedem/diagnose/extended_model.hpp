@@ -6,12 +6,19 @@
 //   rows
 //          (data with axial rows only: the law is theirs, E*_pred = f_r,g bT_g E*_gk(aT_g w))
 // G*_gk = 1 / J*, J* = J_m + F_m/(i w) + sum_k J_k / (1 + i w tau_k) (gk_model.hpp; F_m absent for
-// a solid). aT_g, bT_g: horizontal and vertical shift factors (1 at the reference group); K [Pa
-// s^2]: uncorrected inertia of the measuring system, K = 2 h I / (pi R^4) for a parallel-plate DSR
-// (torque M = (pi R^4 / 2h) G* theta + I d2theta/dt2, so M/theta scaled by 2h/(pi R^4) is
-// G* - K w^2, h gap [m], R plate radius [m], I moment of inertia [kg m^2]); c: |E*|/|G*| of a
-// single chain (3 for an incompressible isotropic material); f_r,g: replicate factors (fixed,
-// from the replicate analysis). Residuals, each divided by its noise:
+// a solid). With a second relaxation mechanism (thermorheological complexity: two mechanisms, each
+// with its own temperature dependence), the shear law's compliance is the sum of two chains in
+// series, the second shifted by its own factor relative to the first:
+//   J*(w, g) = J*_shear(aT_g w) + J*_second(aT_g d_g w),   log10 d_g = s (T_g - T_0) / 10 C
+// (one parameter s: the second mechanism's shift changes with temperature at its own rate; T_0 is
+// the reference temperature when the mechanism was added)
+// (the axial rows without a chain of their own take c times that shear law; a separate axial
+// chain has one mechanism). aT_g, bT_g: horizontal and vertical shift factors (1 at the reference
+// group); K [Pa s^2]: uncorrected inertia of the measuring system, K = 2 h I / (pi R^4) for a
+// parallel-plate DSR (torque M = (pi R^4 / 2h) G* theta + I d2theta/dt2, so M/theta scaled by
+// 2h/(pi R^4) is G* - K w^2, h gap [m], R plate radius [m], I moment of inertia [kg m^2]); c:
+// |E*|/|G*| of a single chain (3 for an incompressible isotropic material); f_r,g: replicate
+// factors (fixed, from the replicate analysis). Residuals, each divided by its noise:
 //   d_G = ln|X*_pred| - ln|X*_meas|  [-],   d_phi = phi_pred - phi_meas  [rad]
 // The fit is Levenberg-Marquardt on the logarithms of the positive parameters (J_m, F_m, J_k,
 // tau_k, K, c) and on log10 aT, log10 bT, with a central-difference Jacobian; retardation times
@@ -73,15 +80,25 @@ struct ExtendedModel {
   double axial_ratio = 3.0;                    // c, used for axial rows without a separate chain
   bool has_axial_rows = false;
   bool inertia = false;
-  double inertia_Pa_s2 = 0.0;                   // K
-  bool vertical = false;                        // bT fitted
+  double inertia_Pa_s2 = 0.0;  // K
+  bool vertical = false;       // bT fitted
+  // The second mechanism (no free spring: the glassy compliance is the first's) and its shift
+  // relative to the first: log10 d = d2_slope_per_10C (T - d2_T0_C) / 10.
+  std::optional<GKModel> second;
+  double d2_slope_per_10C = 0.0, d2_T0_C = 0.0;
+  double log10_d2(int group) const;             // 0 without a second mechanism
   std::vector<double> T_C, log10_aT, log10_bT;  // per group
   int ref_group = 0;
   std::map<std::pair<int, int>, double> replicate_factor;  // (rep, group) -> f (fixed)
 
   std::complex<double> predict(const DataPoint& p) const;  // X*_pred [Pa]
+  // The shear law at group g as one GK chain in the reduced time of the first mechanism (the
+  // second's retardation times and dashpot scaled by d_g): J*_shear(w) + J*_second(d_g w). Without
+  // a second mechanism, the shear law itself.
+  GKModel shear_law_at(int group) const;
   // Fitted parameters: the laws' own (2 per element present), c or the axial law, K, the shifts
-  // of every group but the reference (and vertical ones), and the replicate factors.
+  // of every group but the reference (and vertical ones), the second mechanism and its relative
+  // shifts, and the replicate factors.
   int parameter_count() const;
   std::string describe()
       const;  // one line, e.g. "gk N = 5 + vertical shifts + inertia K = 1.2e-3 Pa s^2"
@@ -112,9 +129,11 @@ struct ExtendedFit {
   std::string how;  // how the iteration ended
   // Standard errors from the covariance (J^T J)^-1 max(1, chi2 / (2n - k)) at the solution (J the
   // Jacobian of the noise-weighted residuals): of log10 bT per group (0 for the reference and
-  // without vertical shifts) and the relative one of K (0 without inertia).
+  // without vertical shifts), the relative one of K (0 without inertia), and of the second
+  // mechanism's slope.
   std::vector<double> log10_bT_se;
   double inertia_relative_se = 0.0;
+  double d2_slope_se = 0.0;  // of the second mechanism's relative slope (0 without one)
 };
 
 FitQuality evaluate(const std::vector<DataPoint>& points, const ExtendedModel& model,

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -139,8 +140,24 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   DiagnoseRun run;
   // Measured temperatures grouped into isotherms; the diagnosis (its leave-one-isotherm-out and
   // per-temperature checks) works at the isotherms' mean temperatures.
-  const calibrate::Dataset data = calibrate::at_isotherm_labels(
-      calibrate::read_measured_data(opt.data), opt.temp_tolerance_C, "--temp-tolerance");
+  calibrate::Dataset data = calibrate::at_isotherm_labels(calibrate::read_measured_data(opt.data),
+                                                          opt.temp_tolerance_C, "--temp-tolerance");
+  if (!opt.replicates.empty()) {
+    std::vector<calibrate::Measurement> kept;
+    std::set<int> seen;
+    for (const auto& m : data.points)
+      if (std::find(opt.replicates.begin(), opt.replicates.end(), m.rep) != opt.replicates.end() &&
+          (opt.diagnose.material.empty() || m.material == opt.diagnose.material)) {
+        kept.push_back(m);
+        seen.insert(m.rep);
+      }
+    for (int r : opt.replicates)
+      if (!seen.count(r))
+        throw Error(opt.data + ": --replicates " + std::to_string(r) + ": no rows of replicate " +
+                    std::to_string(r) +
+                    (opt.diagnose.material.empty() ? "" : " of " + opt.diagnose.material));
+    data.points = std::move(kept);
+  }
   run.warnings = data.warnings;
   run.data_description = check_data(data, opt, dem);
   if (opt.progress)

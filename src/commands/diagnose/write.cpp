@@ -142,9 +142,13 @@ const CsvColumns<CurveRow>& curves_columns() {
       {"baseline_phase_deg",
        [](const CurveRow& r) { return num(r.d.baseline.model.shear.phase_deg(r.w)); }},
       {"extended_Gstar_Pa",
-       [](const CurveRow& r) { return num(r.d.extended.shear.modulus_abs_Pa(r.w)); }},
+       [](const CurveRow& r) {
+         return num(r.d.extended.shear_law_at(r.d.extended.ref_group).modulus_abs_Pa(r.w));
+       }},
       {"extended_phase_deg",
-       [](const CurveRow& r) { return num(r.d.extended.shear.phase_deg(r.w)); }},
+       [](const CurveRow& r) {
+         return num(r.d.extended.shear_law_at(r.d.extended.ref_group).phase_deg(r.w));
+       }},
   });
   return c;
 }
@@ -245,6 +249,14 @@ json model_json(const ExtendedModel& m, const diagnose::FitQuality& q) {
   json j;
   j["model"] = m.describe();
   j["shear_law"] = law_json(m.shear);
+  if (m.second) {
+    // thermorheological complexity: the second mechanism and its relative shift
+    // log10 d = slope (T - T0) / 10 (extended_model.hpp); the law at Tref is their sum
+    j["second_mechanism"] = {{"law", law_json(*m.second)},
+                             {"log10_d_slope_per_10C", m.d2_slope_per_10C},
+                             {"T0_C", m.d2_T0_C}};
+    j["shear_law_at_Tref"] = law_json(m.shear_law_at(m.ref_group));
+  }
   if (m.axial)
     j["axial_law"] = law_json(*m.axial);
   else if (m.has_axial_rows)
@@ -1068,6 +1080,10 @@ std::string write_extended_material(const std::string& path, const DiagnoseRunOp
                                     DiagnoseRun& run) {
   const Diagnosis& d = run.diagnosis;
   if (d.extended.axial || d.extended.T_C.size() < 2) return "";
+  if (d.extended.second)
+    return "extended_material.toml not written: the extended law has two mechanisms with their own "
+           "shifts, which a material file (one law, one shift function) cannot hold; "
+           "diagnosis.json holds both (extended.second_mechanism), and --dem runs it";
   try {
     io::MaterialFile mf{d.extended.shear, ShiftFunction::table(d.extended.T_C, d.extended.log10_aT),
                         std::nullopt, std::nullopt, std::nullopt};

@@ -47,7 +47,7 @@ DemAggregateRun dem_aggregate_run(const Specimen& specimen, const SystemOptions&
   // 1. The split, on the calibration grid.
   const auto [lo, hi] = reduced_range(m, shear);
   const std::vector<double> grid = calibration_grid(lo, hi);
-  const PlateauSplit split = split_plateau(m.shear, grid);
+  const PlateauSplit split = split_plateau(m.shear_law_at(m.ref_group), grid);
   a.G_e_Pa = split.G_e_Pa;
   const GKModel& L0 = split.liquid;
   a.mastic_law = L0;
@@ -77,7 +77,8 @@ DemAggregateRun dem_aggregate_run(const Specimen& specimen, const SystemOptions&
   a.E_a_Pa = a.G_e_Pa / a.c;
   // 4. The mastic law in the composite.
   const TwoPhaseBonds bonds{&two.specimen, so, dc.delta, alpha, a.E_a_Pa};
-  const MasticCalibration mc = calibrate_mastic(bonds, L0, m.shear, grid, &a.run.solves);
+  const MasticCalibration mc =
+      calibrate_mastic(bonds, L0, m.shear_law_at(m.ref_group), grid, &a.run.solves);
   a.interaction = mc.interaction;
   a.mastic_calibration = mc.calibrated;
   a.mastic_iterations = mc.iterations;

@@ -14,9 +14,12 @@ using calibrate::ModulusKind;
 GKModel law_at(const ExtendedModel& m, std::size_t g, ModulusKind kind) {
   const double bT = m.vertical ? std::pow(10.0, m.log10_bT[g]) : 1.0;
   const double aT = std::pow(10.0, m.log10_aT[g]);
+  // The shear law at this temperature (with a second mechanism, both chains in one, the second's
+  // times moved by its own relative shift).
+  const GKModel shear = m.shear_law_at(static_cast<int>(g));
   if (kind == ModulusKind::axial && m.has_axial_rows)
-    return (m.axial ? *m.axial : m.shear.scaled(m.axial_ratio)).scaled(bT).time_scaled(aT);
-  return m.shear.scaled(bT).time_scaled(aT);
+    return (m.axial ? *m.axial : shear.scaled(m.axial_ratio)).scaled(bT).time_scaled(aT);
+  return shear.scaled(bT).time_scaled(aT);
 }
 
 BondMaterial bond_at(const ExtendedModel& m, std::size_t g, ModulusKind kind, double delta,

@@ -86,7 +86,7 @@ DemDiagnosis diagnose_dem(const Scenario& sc, const std::string& path, const Dia
       progress("vedem diagnose: Model I bonds calibrated on the specimen (torsion and axial) ...");
     model_I_step(built.specimen, so, d, rows, kind, per_T, out);
   }
-  if (d.extended.shear.is_solid() && !out.axial) {
+  if (d.extended.shear_law_at(d.extended.ref_group).is_solid() && !out.axial) {
     const AggregateChoice ac = aggregate_choice(sc, options.aggregate_fraction);
     if (progress)
       progress(
