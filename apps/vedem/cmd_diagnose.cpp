@@ -165,6 +165,11 @@ void register_diagnose(CLI::App& app) {
                       "Stated noise: standard deviation of |G*| in % (with --noise-phase-deg)");
   CLI::Option* np = sub->add_option("--noise-phase-deg", args->noise_phase,
                                     "Stated noise: standard deviation of the phase in deg");
+  sub->add_option("--predict", args->run.predict,
+                  "Other measured points of the material (CSV, e.g. grading checks) to predict "
+                  "with the baseline and the extended law: diagnosis.json \"predicted\", "
+                  "predicted_points_baseline.csv, predicted_points_extended.csv")
+      ->check(CLI::ExistingFile);
   sub->add_option("--dem", args->run.dem_scenarios,
                   "Scenario for a DEM baseline and its error budget (specimen, plates, test): dsr "
                   "(shear rows) or uniaxial (axial rows); give it twice for one of each");

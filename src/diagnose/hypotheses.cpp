@@ -461,12 +461,13 @@ ShapeMismatch vgp_shape_mismatch(const std::vector<DataPoint>& pts, const std::v
 // kept), the shear law's compliance J_law = 1 / G_law of every shear point (G_meas = f (bT G_law -
 // K w^2)) is fitted, weighted by 1 / |J_law|, as
 //   J_m + sum_k J_Ak / (1 + i w_r tau_k) + sum_k J_Bk / (1 + i w_r d tau_k) + F_B / (i w_r d)
-// with every compliance >= 0 on one grid of retardation times (2 per decade over the reduced
-// range and one decade beyond it on each side), w_r = aT w, log10 d = slope (T - T_ref) / 10.
+// with every compliance >= 0 on one grid of retardation times (per_decade over the reduced range
+// and one decade beyond it on each side), w_r = aT w, log10 d = slope (T - T_ref) / 10.
 // Zero compliances are dropped; nullopt when a mechanism is left empty.
 std::optional<ExtendedModel> nnls_two_mechanism(const DiagnosisContext& cx,
                                                 const ExtendedModel& cur,
-                                                const std::vector<double>& log10_aT, double slope) {
+                                                const std::vector<double>& log10_aT, double slope,
+                                                double per_decade) {
   ExtendedModel t = cur;
   t.log10_aT = log10_aT;
   std::vector<const DataPoint*> pts;
@@ -474,7 +475,7 @@ std::optional<ExtendedModel> nnls_two_mechanism(const DiagnosisContext& cx,
     if (p.kind == calibrate::ModulusKind::shear) pts.push_back(&p);
   const auto [wlo, whi] = reduced_omega_range(*cx.points, t);
   const double t_lo = 0.1 / whi, t_hi = 10.0 / wlo;
-  const int nt = std::max(2, static_cast<int>(std::ceil(2.0 * std::log10(t_hi / t_lo))) + 1);
+  const int nt = std::max(2, static_cast<int>(std::ceil(per_decade * std::log10(t_hi / t_lo))) + 1);
   std::vector<double> tau(static_cast<std::size_t>(nt));
   for (int i = 0; i < nt; ++i)
     tau[static_cast<std::size_t>(i)] = t_lo * std::pow(t_hi / t_lo, double(i) / (nt - 1));
@@ -537,11 +538,14 @@ std::optional<ExtendedModel> nnls_two_mechanism(const DiagnosisContext& cx,
 }
 
 // Two-mechanism starts searched globally: the horizontal shifts (but the reference's) and the
-// relative slope by Nelder-Mead (NLopt), each trial's spectra by nnls_two_mechanism, on the chi2
-// of evaluate(); from the current shifts with slopes -0.2 and +0.2 per 10 C (steps 0.1 decade,
-// 0.05 per 10 C; at most 1500 evaluations each). The split starts of the LM fit alone end in the
-// local minimum nearest to the one-mechanism law, whose shifts are a compromise between the two
-// mechanisms'.
+// relative slope by Nelder-Mead (NLopt), each trial's spectra by nnls_two_mechanism on a grid of
+// two retardation times per decade, on the chi2 of evaluate(); from the current shifts with
+// slopes -0.2 and +0.2 per 10 C (steps 0.1 decade, 0.05 per 10 C; at most 600 evaluations each).
+// The search is local all the same: with 400 evaluations, or on a grid of one per decade, it
+// ends on TFHRC lanes 1 or 3 where the held-out temperatures reject the law
+// (docs/thermorheology.md). The split starts of the
+// LM fit alone end in the local minimum nearest to the one-mechanism law, whose shifts are a
+// compromise between the two mechanisms'.
 std::vector<ExtendedModel> two_mechanism_starts(const DiagnosisContext& cx,
                                                 const ExtendedModel& cur) {
   const std::size_t G = cx.T_C.size();
@@ -555,6 +559,7 @@ std::vector<ExtendedModel> two_mechanism_starts(const DiagnosisContext& cx,
       }
     x0.push_back(slope0);
     step.push_back(0.05);
+    const double per_decade = 2.0;
     struct Data {
       const DiagnosisContext* cx;
       const ExtendedModel* cur;
@@ -564,7 +569,7 @@ std::vector<ExtendedModel> two_mechanism_starts(const DiagnosisContext& cx,
       std::size_t j = 0;
       for (std::size_t g = 0; g < G; ++g)
         if (static_cast<int>(g) != cur.ref_group) aT[g] = x[j++];
-      return nnls_two_mechanism(cx, cur, aT, x[j]);
+      return nnls_two_mechanism(cx, cur, aT, x[j], per_decade);
     };
     using ModelAt = decltype(model_at);
     struct Call {

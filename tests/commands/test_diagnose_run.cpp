@@ -272,3 +272,25 @@ TEST_CASE("run_diagnose --replicates: only the listed replicates, a missing one 
   CHECK_THROWS_WITH(run_diagnose(o), Catch::Contains("--replicates 3") &&
                                          Catch::Contains("no rows of replicate 3 of mix"));
 }
+
+TEST_CASE("run_diagnose --predict: the laws' prediction of points, identical at the fitted ones",
+          "[commands][diagnose]") {
+  TempDir d("diag_predict");
+  DiagnoseRunOptions o = options(d);
+  o.predict = d.file("data.csv");  // the diagnosed points themselves
+  const DiagnoseRun run = run_diagnose(o);
+  REQUIRE(run.predicted_baseline);
+  REQUIRE(run.predicted_extended);
+  // At the diagnosed temperatures the table shift is the diagnosis' own free shift, so the
+  // prediction is the fit: the same errors to rounding (no replicate factors, no inertia here).
+  const auto& b = run.diagnosis.baseline.quality.errors;
+  CHECK(run.predicted_baseline->overall_fit_shift.n == b.n);
+  CHECK(run.predicted_baseline->overall_fit_shift.Gstar_pct == Approx(b.Gstar_pct).epsilon(1e-9));
+  CHECK(run.predicted_baseline->overall_fit_shift.phase_deg == Approx(b.phase_deg).epsilon(1e-9));
+  const auto& e = run.diagnosis.extended_quality.errors;
+  CHECK(run.predicted_extended->overall_fit_shift.Gstar_pct == Approx(e.Gstar_pct).epsilon(1e-9));
+  for (const char* f : {"predicted_points_baseline.csv", "predicted_points_extended.csv"})
+    CHECK(fs::exists(fs::path(o.out_dir) / f));
+  const auto j = nlohmann::json::parse(io::read_text_file(o.out_dir + "/diagnosis.json"));
+  CHECK(j["predicted"]["extended"]["per_temperature"].size() == 3u);
+}

@@ -8,6 +8,8 @@
 // Errors as seed 002 defines them (fit_errors.hpp). Units: Pa, rad/s, deg, C.
 #pragma once
 
+#include <complex>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,5 +46,16 @@ struct PointPrediction {
 // vedem::Error naming the file when none match, or when the fit has vertical shifts (their
 // extrapolation is not defined here).
 PointPrediction predict_points(const FitResult& fit, const Dataset& data);
+
+// Any law as G*(T, w) [Pa] under its two shift variants (the same prediction for a law that is not
+// one GK chain with one shift, e.g. diagnose's two-mechanism law). wlf may be empty.
+struct PointLaw {
+  std::string material;
+  std::function<std::complex<double>(double T_C, double omega_rad_s)> fit, wlf;
+  std::string fit_shift_name, wlf_shift_name;
+  double fitted_T_lo_C = 0.0, fitted_T_hi_C = 0.0;  // the fitted isotherms' range
+  double temp_tolerance_C = 1.0;                    // grouping of the points' temperatures
+};
+PointPrediction predict_points(const PointLaw& law, const Dataset& data);
 
 }  // namespace vedem::calibrate

@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "vedem/calibrate/point_prediction.hpp"
 #include "vedem/diagnose/dem/dem_diagnosis.hpp"
 #include "vedem/diagnose/diagnose.hpp"
 
@@ -67,6 +68,9 @@ struct DiagnoseRunOptions {
   // --replicates: only these replicates' rows are diagnosed (empty: all); a listed replicate
   // without rows is refused.
   std::vector<int> replicates;
+  // --predict POINTS.csv: other measured points of the material (e.g. grading checks) predicted
+  // by the baseline and by the extended law (diagnose/extended_prediction.hpp); "" = none.
+  std::string predict;
   // Aggregate volume fraction of the aggregate-phase DEM, in (0, 1); empty: the scenario's
   // [[specimen.phases]] "aggregate", else 0.85 (diagnose/dem/aggregate_skeleton.hpp).
   std::optional<double> dem_aggregate_fraction;
@@ -93,6 +97,8 @@ struct DiagnoseRun {
   // Plausibility warnings on the data (calibrate::Dataset::warnings); the program prints them on
   // stderr, and diagnosis.json and summary.json list them as "warnings".
   std::vector<std::string> warnings;
+  // With --predict: the baseline's and the extended law's predictions of its points.
+  std::optional<calibrate::PointPrediction> predicted_baseline, predicted_extended;
 };
 
 DiagnoseRun run_diagnose(const DiagnoseRunOptions& options);

@@ -18,6 +18,7 @@
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
 #include "vedem/diagnose/dem/dem_diagnosis.hpp"
+#include "vedem/diagnose/extended_prediction.hpp"
 #include "vedem/run/output_dir.hpp"
 #include "vedem/scenario/scenario.hpp"
 
@@ -164,6 +165,15 @@ DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
     opt.progress("vedem diagnose: " + run.data_description + ", baseline " + opt.diagnose.model +
                  " ...");
   run.diagnosis = diagnose::diagnose(data, opt.diagnose);
+  if (!opt.predict.empty()) {
+    const calibrate::Dataset points = calibrate::read_measured_data(opt.predict);
+    const std::string& mat = run.diagnosis.material;
+    run.predicted_baseline = calibrate::predict_points(
+        diagnose::extended_point_law(run.diagnosis.baseline.model, mat, opt.temp_tolerance_C),
+        points);
+    run.predicted_extended = calibrate::predict_points(
+        diagnose::extended_point_law(run.diagnosis.extended, mat, opt.temp_tolerance_C), points);
+  }
   diagnose::dem::DemDiagnosisOptions dopt;
   dopt.frequencies_per_temperature = opt.dem_frequencies_per_temperature;
   dopt.progress = opt.progress;

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "commands/shared/point_prediction_output.hpp"
 #include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
@@ -671,6 +672,9 @@ json diagnosis_json(const DiagnoseRunOptions& opt, const DiagnoseRun& run,
   if (run.dem) j["dem"] = dem_json(*run.dem, opt.dem_frequencies_per_temperature);
   if (run.dem_uniaxial)
     j["dem_uniaxial"] = dem_json(*run.dem_uniaxial, opt.dem_frequencies_per_temperature);
+  if (run.predicted_baseline)
+    j["predicted"] = {{"baseline", point_prediction_json(*run.predicted_baseline, opt.predict)},
+                      {"extended", point_prediction_json(*run.predicted_extended, opt.predict)}};
   j["notes"] = d.notes;
   if (!material_note.empty()) j["notes"].push_back(material_note);
   j["not_done"] =
@@ -1133,6 +1137,16 @@ void write_outputs(const DiagnoseRunOptions& opt, std::chrono::steady_clock::tim
   if (run.dem_uniaxial) {
     io::write_file_atomic(path("error_budget_uniaxial.csv"), budget_csv(run.dem_uniaxial->budget));
     run.files.push_back(path("error_budget_uniaxial.csv"));
+  }
+  if (run.predicted_baseline) {
+    for (const auto& [name, P] : {std::pair<const char*, const calibrate::PointPrediction*>{
+                                      "predicted_points_baseline.csv", &*run.predicted_baseline},
+                                  {"predicted_points_extended.csv", &*run.predicted_extended}}) {
+      const std::string text = point_prediction_csv(*P);
+      require_finite_csv(text, path(name));
+      io::write_file_atomic(path(name), text);
+      run.files.push_back(path(name));
+    }
   }
   const std::string material_note =
       write_extended_material(path("extended_material.toml"), opt, run);

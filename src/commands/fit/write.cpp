@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "commands/shared/point_prediction_output.hpp"
 #include "vedem/commands/curve.hpp"
 #include "vedem/core/constants.hpp"
 #include "vedem/core/error.hpp"
@@ -122,30 +123,7 @@ ojson fit_json(const FitRun& run, const FitOutputInputs& in, const ojson& report
                      {"max_phase_difference_deg", d.max_phase_difference_deg},
                      {"wall_s", d.wall_s}};
   }
-  if (run.prediction) {
-    const calibrate::PointPrediction& P = *run.prediction;
-    const auto err = [](const calibrate::ErrorSummary& e) {
-      return ojson{{"n", e.n},
-                   {"Gstar_pct", e.Gstar_pct},
-                   {"phase_pct", e.phase_pct},
-                   {"phase_deg", e.phase_deg},
-                   {"max_Gstar_pct", e.max_Gstar_pct},
-                   {"max_phase_deg", e.max_phase_deg}};
-    };
-    ojson per = ojson::array();
-    for (const auto& t : P.per_temperature) {
-      ojson x = {{"T_C", t.T_C}, {"extrapolated", t.extrapolated}, {"fit_shift", err(t.fit_shift)}};
-      if (t.wlf_shift.n > 0) x["wlf_shift"] = err(t.wlf_shift);
-      per.push_back(x);
-    }
-    head["predicted"] = {
-        {"file", opt.predict},
-        {"fit_shift", P.fit_shift_name},
-        {"wlf_shift", P.wlf_shift_name},
-        {"overall",
-         {{"fit_shift", err(P.overall_fit_shift)}, {"wlf_shift", err(P.overall_wlf_shift)}}},
-        {"per_temperature", per}};
-  }
+  if (run.prediction) head["predicted"] = point_prediction_json(*run.prediction, opt.predict);
   head["plots"] = run.plot_note;
   head["files"] = run.files;
   return head;
@@ -182,19 +160,10 @@ void write_fit_outputs(FitRun& run, const FitOutputInputs& in, const io::Materia
   }
 
   if (run.prediction) {
-    const calibrate::PointPrediction& P = *run.prediction;
-    std::ostringstream c;
-    c << "line,rep,T_C,omega_rad_s,extrapolated,modulus_Pa,phase_deg,modulus_fit_shift_Pa,"
-         "phase_fit_shift_deg,modulus_wlf_Pa,phase_wlf_deg\n";
-    for (const auto& q : P.points)
-      c << q.line << ',' << q.rep << ',' << io::csv_number(q.T_C) << ','
-        << io::csv_number(q.omega_rad_s) << ',' << (q.extrapolated ? 1 : 0) << ','
-        << io::csv_number(q.modulus_Pa) << ',' << io::csv_number(q.phase_deg) << ','
-        << io::csv_number(q.modulus_fit_Pa) << ',' << io::csv_number(q.phase_fit_deg) << ','
-        << io::csv_number(q.modulus_wlf_Pa) << ',' << io::csv_number(q.phase_wlf_deg) << '\n';
+    const std::string text = point_prediction_csv(*run.prediction);
     const std::string pf = (dir / "predicted_points.csv").string();
-    require_finite_csv(c.str(), pf);
-    io::write_file_atomic(pf, c.str());
+    require_finite_csv(text, pf);
+    io::write_file_atomic(pf, text);
     run.files.push_back(pf);
   }
   const std::string fit_json_path = (dir / "fit.json").string();
