@@ -34,9 +34,7 @@ PointPrediction predict_points(const FitResult& fit, const Dataset& data) {
   law.fit = [&fit](double T, double w) { return fit.model.modulus(fit.shift.aT(T) * w); };
   if (fit.wlf) {
     law.wlf_shift_name = fit.wlf->text();
-    law.wlf = [&fit](double T, double w) {
-      return fit.model.modulus(fit.wlf->function.aT(T) * w);
-    };
+    law.wlf = [&fit](double T, double w) { return fit.model.modulus(fit.wlf->function.aT(T) * w); };
   }
   return predict_points(law, data);
 }
