@@ -226,14 +226,7 @@ std::string budget_csv(const ErrorBudget& b) {
 
 // ---- JSON pieces
 
-json errors_json(const calibrate::ErrorSummary& e) {
-  return {{"n", e.n},
-          {"Gstar_pct", e.Gstar_pct},
-          {"phase_pct", e.phase_pct},
-          {"phase_deg", e.phase_deg},
-          {"max_Gstar_pct", e.max_Gstar_pct},
-          {"max_phase_deg", e.max_phase_deg}};
-}
+json errors_json(const calibrate::ErrorSummary& e) { return error_summary_json(e); }
 
 json law_json(const GKModel& m) {
   json j;

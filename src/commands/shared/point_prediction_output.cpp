@@ -6,9 +6,7 @@
 
 namespace vedem {
 
-namespace {
-
-nlohmann::ordered_json errors_json(const calibrate::ErrorSummary& e) {
+nlohmann::ordered_json error_summary_json(const calibrate::ErrorSummary& e) {
   return {{"n", e.n},
           {"Gstar_pct", e.Gstar_pct},
           {"phase_pct", e.phase_pct},
@@ -17,23 +15,22 @@ nlohmann::ordered_json errors_json(const calibrate::ErrorSummary& e) {
           {"max_phase_deg", e.max_phase_deg}};
 }
 
-}  // namespace
-
 nlohmann::ordered_json point_prediction_json(const calibrate::PointPrediction& P,
                                              const std::string& file) {
   nlohmann::ordered_json per = nlohmann::ordered_json::array();
   for (const auto& t : P.per_temperature) {
-    nlohmann::ordered_json x = {
-        {"T_C", t.T_C}, {"extrapolated", t.extrapolated}, {"fit_shift", errors_json(t.fit_shift)}};
-    if (t.wlf_shift.n > 0) x["wlf_shift"] = errors_json(t.wlf_shift);
+    nlohmann::ordered_json x = {{"T_C", t.T_C},
+                                {"extrapolated", t.extrapolated},
+                                {"fit_shift", error_summary_json(t.fit_shift)}};
+    if (t.wlf_shift.n > 0) x["wlf_shift"] = error_summary_json(t.wlf_shift);
     per.push_back(x);
   }
   return {{"file", file},
           {"fit_shift", P.fit_shift_name},
           {"wlf_shift", P.wlf_shift_name},
           {"overall",
-           {{"fit_shift", errors_json(P.overall_fit_shift)},
-            {"wlf_shift", errors_json(P.overall_wlf_shift)}}},
+           {{"fit_shift", error_summary_json(P.overall_fit_shift)},
+            {"wlf_shift", error_summary_json(P.overall_wlf_shift)}}},
           {"per_temperature", per}};
 }
 

@@ -10,6 +10,9 @@
 
 namespace vedem {
 
+// An error summary as JSON: n, Gstar_pct, phase_pct, phase_deg, max_Gstar_pct, max_phase_deg.
+nlohmann::ordered_json error_summary_json(const calibrate::ErrorSummary& e);
+
 // {"file", "fit_shift", "wlf_shift", "overall", "per_temperature"} (DESIGN.md, fit.json).
 nlohmann::ordered_json point_prediction_json(const calibrate::PointPrediction& p,
                                              const std::string& file);
