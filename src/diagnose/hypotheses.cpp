@@ -394,7 +394,8 @@ Where locate_inertia(const DiagnosisContext& cx, const Step&, const Hypothesis& 
 
 std::optional<Hypothesis> test_normal_shear_mismatch(const DiagnosisContext& cx, const Step& st) {
   const ExtendedModel& cur = st.current;
-  if (!(cur.has_axial_rows && !cur.axial)) return std::nullopt;
+  // (not beside a second mechanism: a separate axial chain has one mechanism, extended_model.hpp)
+  if (!(cur.has_axial_rows && !cur.axial && !cur.second)) return std::nullopt;
   Hypothesis h;
   h.signature = cx.checks.shear_axial_vary;
   h.evidence = cx.checks.lines.back();

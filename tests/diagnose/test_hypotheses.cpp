@@ -113,6 +113,9 @@ TEST_CASE("hypotheses: a test does not apply once the law holds its extension", 
   two.second = GKModel(std::nullopt, 1e4, {KelvinElement{1e5, 1e3}});
   CHECK_FALSE(entry("thermorheological_complexity").test(three, step_with(two, false)));
   CHECK_FALSE(entry("thermorheological_complexity").test(one_T, step_with(m, false)));
+  ExtendedModel two_axial = two;  // axial rows beside a two-mechanism shear law
+  two_axial.has_axial_rows = true;
+  CHECK_FALSE(entry("normal_shear_mismatch").test(cx, step_with(two_axial, false)));
 }
 
 TEST_CASE("hypotheses: an absent signature is reported, not fitted", "[diagnose]") {
