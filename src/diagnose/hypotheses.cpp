@@ -538,6 +538,27 @@ std::optional<ExtendedModel> nnls_two_mechanism(const DiagnosisContext& cx,
   return t;
 }
 
+// Neighbouring elements of a spectrum on a grid merged pairwise, (1,2), (3,4), ...: one element
+// with their summed compliance at the compliance-weighted mean log retardation time (the
+// non-negative least squares puts runs of neighbours on a grid; merged, the law keeps its shape
+// within the grid step and has about half the parameters).
+GKModel merge_neighbours(const GKModel& m) {
+  std::vector<KelvinElement> k = m.kelvin(), out;
+  std::sort(k.begin(), k.end(),
+            [](const KelvinElement& a, const KelvinElement& b) { return a.tau_s() < b.tau_s(); });
+  for (std::size_t i = 0; i < k.size(); i += 2) {
+    if (i + 1 == k.size()) {
+      out.push_back(k[i]);
+      break;
+    }
+    const double Ja = 1.0 / k[i].E_Pa, Jb = 1.0 / k[i + 1].E_Pa, J = Ja + Jb;
+    const double tau =
+        std::exp((Ja * std::log(k[i].tau_s()) + Jb * std::log(k[i + 1].tau_s())) / J);
+    out.push_back(KelvinElement{1.0 / J, tau / J});
+  }
+  return GKModel(m.free_spring(), m.free_dashpot(), out);
+}
+
 // Two-mechanism starts searched globally: the horizontal shifts (but the reference's) and the
 // relative slope by Nelder-Mead (NLopt), each trial's spectra by nnls_two_mechanism on a grid of
 // two retardation times per decade, on the chi2 of evaluate(); from the current shifts with
@@ -597,7 +618,13 @@ std::vector<ExtendedModel> two_mechanism_starts(const DiagnosisContext& cx,
     } catch (const std::exception&) {
       // NLopt's roundoff-limited stop: x0 holds the best point found
     }
-    if (auto m = model_at(x0.data())) out.push_back(*m);
+    if (auto m = model_at(x0.data())) {
+      out.push_back(*m);
+      ExtendedModel merged = *m;  // and the same with half the elements
+      merged.shear = merge_neighbours(m->shear);
+      merged.second = merge_neighbours(*m->second);
+      out.push_back(merged);
+    }
   }
   return out;
 }
