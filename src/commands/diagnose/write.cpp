@@ -704,11 +704,14 @@ std::string plain_cause(const std::string& id) {
   if (id == "no_terminal_flow")
     return "the material does not flow at the lowest reduced frequencies (an elastic network)";
   if (id == "tts_vertical_shift")
-    return "the isotherms do not superpose by a horizontal shift alone (thermorheologically "
-           "complex)";
+    return "the isotherms do not superpose by a horizontal shift alone: they need a vertical "
+           "shift as well";
   if (id == "inertia")
     return "the instrument's inertia is left in the measured torque at the highest frequencies";
   if (id == "normal_shear_mismatch") return "shear and axial responses need separate chains";
+  if (id == "thermorheological_complexity")
+    return "two relaxation mechanisms with their own temperature dependence: the isotherms differ "
+           "in shape, which no horizontal or vertical shift removes";
   if (id == "replicate_inconsistency")
     return "replicate specimens disagree beyond their scatter (specimen or geometry, not the "
            "material)";
