@@ -8,7 +8,7 @@ namespace vedem {
 
 MaterialAtTemperature material_at_temperature(const io::MaterialFile& material,
                                               std::optional<double> T_C, const std::string& what) {
-  if (!T_C) return MaterialAtTemperature{material.model, std::nullopt, 1.0, 1.0};
+  if (!T_C) return MaterialAtTemperature{material.model, std::nullopt, 1.0, 1.0, {}};
 
   const double T = *T_C;
   const std::string head = what + " = " + format_value(T) + " ";

@@ -33,7 +33,7 @@ double hand_strain(const MscrProtocol& p, double t) {
 }
 
 FlowMemoryLaw burgers_law(std::optional<double> gamma_c = std::nullopt) {
-  return FlowMemoryLaw{GKModel::burgers(kEm, kCm, kE1, kC1), gamma_c};
+  return FlowMemoryLaw{GKModel::burgers(kEm, kCm, kE1, kC1), gamma_c, std::nullopt};
 }
 
 }  // namespace
@@ -129,22 +129,22 @@ TEST_CASE("The flow-memory law's state path reproduces the linear superposition"
   }
   const GKModel gk = GKModel::generalized_kelvin(1e8, 4e3, k);
   MscrProtocol p;
-  const MscrResult lin = predict_mscr(FlowMemoryLaw{gk, std::nullopt}, p);
-  const MscrResult state = predict_mscr(FlowMemoryLaw{gk, 1e12}, p);
+  const MscrResult lin = predict_mscr(FlowMemoryLaw{gk, std::nullopt, std::nullopt}, p);
+  const MscrResult state = predict_mscr(FlowMemoryLaw{gk, 1e12, std::nullopt}, p);
   for (std::size_t c = 0; c < lin.cycles.size(); ++c) {
     CHECK(state.cycles[c].ec == Approx(lin.cycles[c].ec).epsilon(1e-9));
     CHECK(state.cycles[c].er == Approx(lin.cycles[c].er).epsilon(1e-9));
   }
   std::vector<double> t;
   for (double x = 0.0; x <= 200.0; x += 0.25) t.push_back(x);
-  const auto a = mscr_strain_curve(FlowMemoryLaw{gk, std::nullopt}, p, t);
-  const auto b = mscr_strain_curve(FlowMemoryLaw{gk, 1e12}, p, t);
+  const auto a = mscr_strain_curve(FlowMemoryLaw{gk, std::nullopt, std::nullopt}, p, t);
+  const auto b = mscr_strain_curve(FlowMemoryLaw{gk, 1e12, std::nullopt}, p, t);
   CHECK(a.front() == 0.0);
   CHECK(b.front() == 0.0);
   for (std::size_t i = 1; i < t.size(); ++i) CHECK(b[i] == Approx(a[i]).epsilon(1e-9));
   // Left limits at the end of creep: the curve at t = 1 s equals the cycle's ec.
   CHECK(a[4] == Approx(lin.cycles[0].ec).epsilon(1e-14));
-  CHECK_THROWS_WITH(mscr_strain_curve(FlowMemoryLaw{gk, std::nullopt}, p, {1.0, 0.5}),
+  CHECK_THROWS_WITH(mscr_strain_curve(FlowMemoryLaw{gk, std::nullopt, std::nullopt}, p, {1.0, 0.5}),
                     Catch::Contains("must increase"));
 }
 
