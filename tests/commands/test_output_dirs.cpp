@@ -327,7 +327,7 @@ TEST_CASE("vedem specimen: refused over a previous run, nothing left by a failur
   write(dir / "s.toml", scenario_text(dir / "m.toml", "[1.0]", "vtk = false"));
   const fs::path out = dir / "out";
   fs::create_directories(out / "summary.json");
-  SpecimenOptions o{(dir / "s.toml").string(), out.string(), false};
+  SpecimenOptions o{(dir / "s.toml").string(), out.string(), false, {}, {}};
   CHECK_THAT(error_of([&] { run_specimen(o); }), Contains("summary.json"));
   CHECK(tree(out).empty());
   fs::remove_all(out);
