@@ -213,16 +213,11 @@ std::complex<double> ExtendedModel::predict(const DataPoint& p) const {
   const double wr = aT * p.omega_rad_s;
   if (p.kind == calibrate::ModulusKind::axial && has_axial_rows) {  // axial rows beside shear rows
     const std::complex<double> E =
-        axial    ? law_modulus(*axial, wr)
-        : second ? axial_ratio / (shear.compliance(wr) +
-                                  second->compliance(wr * std::pow(10.0, log10_d2(p.group))))
-                 : axial_ratio * law_modulus(shear, wr);
+        axial ? law_modulus(*axial, wr)
+              : axial_ratio / shear_compliance(wr, T_C[static_cast<std::size_t>(p.group)]);
     return f * bT * E;
   }
-  std::complex<double> G =
-      bT * (second ? 1.0 / (shear.compliance(wr) +
-                            second->compliance(wr * std::pow(10.0, log10_d2(p.group))))
-                   : law_modulus(shear, wr));
+  std::complex<double> G = bT / shear_compliance(wr, T_C[static_cast<std::size_t>(p.group)]);
   if (inertia && p.kind == calibrate::ModulusKind::shear)
     G -= inertia_Pa_s2 * p.omega_rad_s * p.omega_rad_s;
   return f * G;
@@ -231,6 +226,13 @@ std::complex<double> ExtendedModel::predict(const DataPoint& p) const {
 double ExtendedModel::log10_d2(int group) const {
   if (!second) return 0.0;
   return d2_slope_per_10C * (T_C[static_cast<std::size_t>(group)] - d2_T0_C) / 10.0;
+}
+
+std::complex<double> ExtendedModel::shear_compliance(double w_r, double T) const {
+  std::complex<double> J = shear.compliance(w_r);
+  if (second)
+    J += second->compliance(w_r * std::pow(10.0, d2_slope_per_10C * (T - d2_T0_C) / 10.0));
+  return J;
 }
 
 GKModel ExtendedModel::shear_law_at(int group) const {

@@ -23,12 +23,7 @@ calibrate::PointLaw extended_point_law(const ExtendedModel& m, const std::string
   law.temp_tolerance_C = temp_tolerance_C;
   const double Tref = m.T_C[static_cast<std::size_t>(m.ref_group)];
   const auto modulus = [m](double aT, double T, double w) {
-    std::complex<double> J = m.shear.compliance(aT * w);
-    if (m.second) {
-      const double d = std::pow(10.0, m.d2_slope_per_10C * (T - m.d2_T0_C) / 10.0);
-      J += m.second->compliance(aT * d * w);
-    }
-    return 1.0 / J;
+    return 1.0 / m.shear_compliance(aT * w, T);
   };
   const ShiftFunction table =
       m.T_C.size() > 1 ? ShiftFunction::table(m.T_C, m.log10_aT) : ShiftFunction::none(Tref);

@@ -582,10 +582,6 @@ std::vector<ExtendedModel> two_mechanism_starts(const DiagnosisContext& cx,
     x0.push_back(slope0);
     step.push_back(0.05);
     const double per_decade = 2.0;
-    struct Data {
-      const DiagnosisContext* cx;
-      const ExtendedModel* cur;
-    } data{&cx, &cur};
     const auto model_at = [&](const double* x) {
       std::vector<double> aT = cur.log10_aT;
       std::size_t j = 0;
@@ -598,7 +594,6 @@ std::vector<ExtendedModel> two_mechanism_starts(const DiagnosisContext& cx,
       const ModelAt* f;
       const DiagnosisContext* cx;
     } call{&model_at, &cx};
-    (void)data;
     nlopt::opt o(nlopt::LN_NELDERMEAD, static_cast<unsigned>(x0.size()));
     o.set_min_objective(
         [](unsigned, const double* x, double*, void* d) {

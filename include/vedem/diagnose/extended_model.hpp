@@ -86,7 +86,10 @@ struct ExtendedModel {
   // relative to the first: log10 d = d2_slope_per_10C (T - d2_T0_C) / 10.
   std::optional<GKModel> second;
   double d2_slope_per_10C = 0.0, d2_T0_C = 0.0;
-  double log10_d2(int group) const;             // 0 without a second mechanism
+  double log10_d2(int group) const;  // 0 without a second mechanism
+  // The shear law's compliance at temperature T_C [1/Pa] and reduced frequency w_r = aT w
+  // [rad/s]: J*_shear(w_r) + J*_second(w_r d(T)) (the first alone without a second mechanism).
+  std::complex<double> shear_compliance(double w_r, double T_C) const;
   std::vector<double> T_C, log10_aT, log10_bT;  // per group
   int ref_group = 0;
   std::map<std::pair<int, int>, double> replicate_factor;  // (rep, group) -> f (fixed)
