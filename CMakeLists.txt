@@ -34,6 +34,11 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(NLopt REQUIRED)
+# PETSc (Debian libpetsc-real-dev): conjugate gradients with algebraic multigrid (GAMG, hypre's
+# BoomerAMG) for particle systems too large for one Cholesky factor (linear_solver = "amg").
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc)
+find_package(MPI REQUIRED COMPONENTS C)  # PETSc's headers include mpi.h
 # bench/<name>.cpp -> bench_<name>: benchmarks, run by hand (they print tables and write results).
 file(GLOB bench_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp")
 foreach(src ${bench_srcs})
@@ -88,7 +93,8 @@ vedem_module(specimen   DEPS vedem_core VoroPP::VoroPP)
 vedem_module(system     DEPS vedem_contact vedem_specimen Eigen3::Eigen)
 vedem_module(integrate  DEPS vedem_system SUNDIALS::cvode_shared SUNDIALS::sunlinsolklu_shared
                              SUNDIALS::sunmatrixsparse_shared SUNDIALS::nvecserial_shared
-                             SuiteSparse::CHOLMOD SuiteSparse::KLU)
+                             SuiteSparse::CHOLMOD SuiteSparse::KLU PkgConfig::PETSC
+                             MPI::MPI_C)
 vedem_module(experiment DEPS vedem_integrate)
 # io: file formats that do not need the DEM (material file, JSON/CSV writing, atomic writes).
 vedem_module(io         DEPS vedem_rheology tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@ packages=(
   catch2 voro++-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libnlopt-cxx-dev
   gnuplot-nox
   libopenmpi-dev openmpi-bin
+  libpetsc-real-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -534,6 +534,7 @@ void add_integrator_counters(IntegratorSummary& total, const IntegratorSummary& 
   total.jac_evals += s.jac_evals;
   total.factorizations += s.factorizations;
   total.newton_iters += s.newton_iters;
+  total.linear_iterations += s.linear_iterations;
   total.newton_conv_fails += s.newton_conv_fails;
   total.error_test_fails += s.error_test_fails;
   total.last_order = s.last_order;

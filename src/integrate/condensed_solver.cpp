@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "vedem/core/error.hpp"
@@ -41,13 +42,15 @@ struct CondensedSolver::Cholmod {
   }
 };
 
-CondensedSolver::CondensedSolver(const DemSystem& system)
-    : sys_(system), chol_(std::make_unique<Cholmod>()) {
+CondensedSolver::CondensedSolver(const DemSystem& system, const CondensedOptions& options)
+    : sys_(system), options_(options), chol_(std::make_unique<Cholmod>()) {
+  options.validate();
   system.require_linear("the condensed linear solver");
   n_ = system.dof();
   if (n_ < 1) throw Error("condensed solver: the system has no degrees of freedom");
   const int nodes = system.free_particles() + (system.plate_node() >= 0 ? 1 : 0);
   for (int node = 0; node < nodes; ++node) mass_.push_back(system.mass_block(node));
+  if (options.particle_solver == ParticleSolver::amg) prepare_amg();
   // Shapes: chains equal up to k_m (the entries are ratios k/c of one material, equal across
   // contacts to round-off; 1e-12 relative is far above that and far below any two materials).
   auto shape_of = [&](const GKChain& g, const std::string& name) {
@@ -113,6 +116,55 @@ CondensedSolver::CondensedSolver(const DemSystem& system)
 }
 
 CondensedSolver::~CondensedSolver() = default;
+
+// D, the rigid-body modes and the residual bound of every node (header comment).
+void CondensedSolver::prepare_amg() {
+  amg_scale_.assign(static_cast<std::size_t>(n_), 1.0);
+  amg_modes_.assign(6 * static_cast<std::size_t>(n_), 0.0);
+  amg_row_norm_.assign(static_cast<std::size_t>(n_), 0.0);
+  const bool torsion = sys_.options().mode == PlateMode::torsion;
+  for (int node = 0; node < static_cast<int>(mass_.size()); ++node) {
+    const std::int64_t o = sys_.node_offset(node);
+    const std::vector<double>& M = mass_[static_cast<std::size_t>(node)];
+    auto mode = [&](int k, std::int64_t i) -> double& {
+      return amg_modes_[static_cast<std::size_t>(k) * static_cast<std::size_t>(n_) +
+                        static_cast<std::size_t>(i)];
+    };
+    if (node == sys_.plate_node()) {
+      // The plate's coordinate: the angle about z (torsion) or the axial displacement.
+      const double d = torsion ? 1.0 / sys_.radius_m() : 1.0;
+      amg_scale_[static_cast<std::size_t>(o)] = d;
+      if (torsion)
+        mode(5, o) = 1.0;  // rotation about z
+      else
+        mode(2, o) = 1.0;  // translation along z
+      amg_row_norm_[static_cast<std::size_t>(o)] = 1.0 / (M[0] * d);
+      continue;
+    }
+    const double m = M[0];
+    const double rho = std::sqrt((M[21] + M[28] + M[35]) / (3.0 * m));
+    const Vec3 x = sys_.node_point(node);
+    for (int k = 0; k < 3; ++k) {
+      amg_scale_[static_cast<std::size_t>(o + 3 + k)] = 1.0 / rho;
+      mode(k, o + k) = 1.0;          // translation e_k
+      mode(3 + k, o + 3 + k) = 1.0;  // rotation about e_k: theta = e_k, u = e_k x X
+    }
+    // u = w x X for w = e_x, e_y, e_z.
+    mode(3, o + 1) = -x[2];
+    mode(3, o + 2) = x[1];
+    mode(4, o + 0) = x[2];
+    mode(4, o + 2) = -x[0];
+    mode(5, o + 0) = -x[1];
+    mode(5, o + 1) = x[0];
+    Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> Mn(M.data());
+    Eigen::Matrix<double, 6, 1> dinv;
+    for (int k = 0; k < 6; ++k) dinv(k) = 1.0 / amg_scale_[static_cast<std::size_t>(o + k)];
+    const Eigen::Matrix<double, 6, 6> B = Mn.inverse() * dinv.asDiagonal();
+    for (int k = 0; k < 6; ++k) amg_row_norm_[static_cast<std::size_t>(o + k)] = B.row(k).norm();
+  }
+}
+
+AmgSummary CondensedSolver::amg_summary() const { return amg_ ? amg_->summary() : AmgSummary{}; }
 
 std::int64_t CondensedSolver::condensed_nonzeros() const {
   return chol_->S ? static_cast<std::int64_t>(static_cast<const std::int64_t*>(chol_->S->p)[n_])
@@ -216,6 +268,18 @@ void CondensedSolver::factor(double gamma) {
     std::size_t k = 0;
     assemble([&](std::int64_t, std::int64_t, double v) { x[pos[k++]] += v; });
   }
+  if (options_.particle_solver == ParticleSolver::amg) {
+    const auto* p = static_cast<const std::int64_t*>(chol_->S->p);
+    const auto* xv = static_cast<const double*>(chol_->S->x);
+    if (!amg_) {
+      amg_ = std::make_unique<AmgSolver>(condensed_lower(), 6, amg_scale_, amg_modes_, 6,
+                                         options_.amg);
+    } else {
+      amg_->update(std::vector<double>(xv, xv + p[n_]));
+    }
+    ++factorizations_;
+    return;
+  }
   if (!chol_->L) {
     chol_->L = cholmod_l_analyze(chol_->S, cm);
     if (!chol_->L)
@@ -232,16 +296,54 @@ void CondensedSolver::factor(double gamma) {
   ++factorizations_;
 }
 
-void CondensedSolver::solve(const double* b, double* x) const {
-  if (!chol_->L) throw Error("condensed solver: solve before factor");
+void CondensedSolver::solve_particles(const double* r, double* q, const double* weights,
+                                      double tol) const {
+  if (amg_) {
+    double abs_tol = 0.0;
+    if (weights && tol > 0.0) {
+      // The full system's weighted residual is that of the velocity rows, M^-1 (r - S q) =
+      // M^-1 D^-1 e~ node by node; ||diag(w) M_n^-1 D_n^-1||_2 is at most its Frobenius norm,
+      // sqrt(sum_i (w_i R_i)^2) with R_i the row norms of M_n^-1 D_n^-1.
+      double bound2 = 0.0;
+      const std::int64_t nd = n_;
+      for (int node = 0; node < static_cast<int>(mass_.size()); ++node) {
+        const std::int64_t o = sys_.node_offset(node);
+        double b2 = 0.0;
+        for (int i = 0; i < sys_.node_dof(node); ++i) {
+          const double c = weights[nd + o + i] * amg_row_norm_[static_cast<std::size_t>(o + i)];
+          b2 += c * c;
+        }
+        bound2 = std::max(bound2, b2);
+      }
+      if (bound2 > 0.0) abs_tol = tol / std::sqrt(bound2);
+    }
+    amg_->solve(r, q, abs_tol);
+    return;
+  }
+  cholmod_common* cm = &chol_->common;
+  cholmod_dense* rhs = cholmod_l_allocate_dense(n_, 1, n_, CHOLMOD_REAL, cm);
+  if (!rhs) throw Error("condensed solver: CHOLMOD could not allocate the right-hand side");
+  std::copy(r, r + n_, static_cast<double*>(rhs->x));
+  cholmod_dense* xq = cholmod_l_solve(CHOLMOD_A, chol_->L, rhs, cm);
+  cholmod_l_free_dense(&rhs, cm);
+  if (!xq)
+    throw Error("condensed solver: CHOLMOD solve failed (status " + std::to_string(cm->status) +
+                ")");
+  const double* v = static_cast<const double*>(xq->x);
+  std::copy(v, v + n_, q);
+  cholmod_l_free_dense(&xq, cm);
+}
+
+void CondensedSolver::solve(const double* b, double* x, const double* weights, double tol) const {
+  if (!chol_->L && !amg_) throw Error("condensed solver: solve before factor");
   const double g = gamma_;
   const std::int64_t nd = n_;
   const double* bq = b;
   const double* bv = b + nd;
   const double* bz = b + 2 * nd;
-  cholmod_common* cm = &chol_->common;
-  cholmod_dense* rhs = cholmod_l_zeros(nd, 1, CHOLMOD_REAL, cm);
-  double* r = static_cast<double*>(rhs->x);
+  std::vector<double>& rv = r_scratch_;
+  rv.assign(static_cast<std::size_t>(nd), 0.0);
+  double* r = rv.data();
   // r = M (b_v + b_q / gamma) + gamma sum_c B_c^T g_c.
   for (int node = 0; node < static_cast<int>(mass_.size()); ++node) {
     const std::vector<double>& M = mass_[node];
@@ -275,12 +377,10 @@ void CondensedSolver::solve(const double* b, double* x) const {
         r[on + i] += g * (E.blk[0][i] * gc[0] + E.blk[1][i] * gc[1] + E.blk[2][i] * gc[2]);
     }
   }
-  cholmod_dense* xq = cholmod_l_solve(CHOLMOD_A, chol_->L, rhs, cm);
-  cholmod_l_free_dense(&rhs, cm);
-  if (!xq)
-    throw Error("condensed solver: CHOLMOD solve failed (status " + std::to_string(cm->status) +
-                ")");
-  const double* q = static_cast<const double*>(xq->x);
+  std::vector<double>& qv = q_scratch_;
+  qv.resize(static_cast<std::size_t>(nd));
+  solve_particles(r, qv.data(), weights, tol);
+  const double* q = qv.data();
   // Internal states first (b_z is gathered in the shapes' Z, so x may alias b), then velocities,
   // then q: x_z = D^-1 b_z + h u, u = B x_q, one product per shape.
   std::vector<double>& u_block = u_block_;
@@ -309,8 +409,6 @@ void CondensedSolver::solve(const double* b, double* x) const {
     x[nd + i] = (xqi - bq[i]) / g;
     x[i] = xqi;
   }
-  cholmod_dense* xq_mut = xq;
-  cholmod_l_free_dense(&xq_mut, cm);
 }
 
 }  // namespace vedem

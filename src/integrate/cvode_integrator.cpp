@@ -33,6 +33,7 @@ void CvodeOptions::validate() const {
   if (lsetup_frequency < 0)
     throw Error("lsetup_frequency = " + std::to_string(lsetup_frequency) + " must be >= 0");
   require_non_negative_finite("delta_gamma_max_lsetup", delta_gamma_max_lsetup);
+  condensed.validate();
 }
 
 struct CvodeIntegrator::Impl {
@@ -45,6 +46,7 @@ struct CvodeIntegrator::Impl {
   sundials::LinearSolver ls;
   sundials::CvodeMemory mem;
   std::unique_ptr<CondensedSolver> condensed;  // linear_solver == condensed
+  N_Vector weights = nullptr;                  // CVODE's error weights of the current solve
   CscMatrix jac_at_y;                          // a nonlinear system's Jacobian at the state
   std::string callback_error;                  // an exception caught inside a callback
   std::string cvode_message;                   // the last message of CVODE's error handler
@@ -70,7 +72,7 @@ struct CvodeIntegrator::Impl {
   // correction is scaled by 2 / (1 + gamma / gamma_factored) as CVODE does for matrix-based
   // solvers.
   static SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
-  static int ls_solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+  static int ls_solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype tol) {
     auto* self = static_cast<Impl*>(S->content);
     try {
       realtype gamma = 0.0;
@@ -80,7 +82,10 @@ struct CvodeIntegrator::Impl {
       const double dgmax =
           self->opt.delta_gamma_max_lsetup > 0 ? self->opt.delta_gamma_max_lsetup : 0.2;
       if (cs.factorizations() == 0 || std::abs(gamma / cs.gamma() - 1.0) > dgmax) cs.factor(gamma);
-      cs.solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
+      // The amg solver stops at CVODE's tolerance on the weighted residual; the direct one
+      // ignores both.
+      cs.solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x),
+               self->weights ? N_VGetArrayPointer(self->weights) : nullptr, tol);
       const double ratio = gamma / cs.gamma();
       if (ratio != 1.0) N_VScale(2.0 / (1.0 + ratio), x, x);
       return SUNLS_SUCCESS;
@@ -91,9 +96,12 @@ struct CvodeIntegrator::Impl {
   }
   // CVODE treats a matrix-embedded solver as iterative: when the solver cannot take scaling vectors
   // it computes the RMS of the error weights (a norm and a fill of the whole state) before every
-  // solve to rescale a Krylov tolerance. A direct solve has no tolerance; accepting (and ignoring)
-  // the weights skips that work.
-  static int ls_set_scaling(SUNLinearSolver, N_Vector, N_Vector) { return SUNLS_SUCCESS; }
+  // solve to rescale a Krylov tolerance. Taking them skips that work; the direct solve ignores
+  // them, the amg solve tests its residual in them (CVODE's weights, valid until the next call).
+  static int ls_set_scaling(SUNLinearSolver S, N_Vector, N_Vector s2) {
+    static_cast<Impl*>(S->content)->weights = s2;
+    return SUNLS_SUCCESS;
+  }
   static int ls_free(SUNLinearSolver S) {
     if (!S) return SUNLS_SUCCESS;
     S->content = nullptr;  // owned by Impl
@@ -101,7 +109,7 @@ struct CvodeIntegrator::Impl {
     return SUNLS_SUCCESS;
   }
   SUNLinearSolver make_condensed_solver() {
-    condensed = std::make_unique<CondensedSolver>(sys);
+    condensed = std::make_unique<CondensedSolver>(sys, opt.condensed);
     SUNLinearSolver S = SUNLinSolNewEmpty(ctx.get());
     if (!S) throw Error("creating the condensed linear solver failed");
     S->content = this;
@@ -338,12 +346,17 @@ IntegratorSummary CvodeIntegrator::summary() const {
   void* cv = m.mem.get();
   IntegratorSummary s;
   s.integrator = "cvode";
-  s.linear_solver = m.opt.linear_solver == LinearSolver::klu ? "klu" : "condensed";
+  s.linear_solver = m.opt.linear_solver == LinearSolver::klu                 ? "klu"
+                    : m.opt.condensed.particle_solver == ParticleSolver::amg ? "amg"
+                                                                             : "condensed";
   CVodeGetNumSteps(cv, &s.steps);
   CVodeGetNumRhsEvals(cv, &s.rhs_evals);
   CVodeGetNumJacEvals(cv, &s.jac_evals);
   CVodeGetNumLinSolvSetups(cv, &s.factorizations);
-  if (m.condensed) s.factorizations = m.condensed->factorizations();
+  if (m.condensed) {
+    s.factorizations = m.condensed->factorizations();
+    s.linear_iterations = m.condensed->amg_summary().iterations;
+  }
   CVodeGetNumNonlinSolvIters(cv, &s.newton_iters);
   CVodeGetNumNonlinSolvConvFails(cv, &s.newton_conv_fails);
   CVodeGetNumErrTestFails(cv, &s.error_test_fails);

@@ -34,6 +34,8 @@ IntegratorFactory integrator_factory(const IntegratorSpec& spec, double strain) 
       o.max_order = spec.max_order;
       o.linear_solver =
           spec.linear_solver == LinearSolverKind::klu ? LinearSolver::klu : LinearSolver::condensed;
+      if (spec.linear_solver == LinearSolverKind::amg)
+        o.condensed.particle_solver = ParticleSolver::amg;
       o.validate();
       return cvode_factory(o, strain);
     }

@@ -12,6 +12,7 @@ nlohmann::json integrator_summary_to_json(const IntegratorSummary& s) {
           {"jac_evals", s.jac_evals},
           {"factorizations", s.factorizations},
           {"newton_iters", s.newton_iters},
+          {"linear_iterations", s.linear_iterations},
           {"newton_conv_fails", s.newton_conv_fails},
           {"error_test_fails", s.error_test_fails},
           {"last_order", s.last_order},
@@ -30,6 +31,7 @@ IntegratorSummary integrator_summary_from_json(const nlohmann::json& j) {
   s.jac_evals = j.at("jac_evals").get<long>();
   s.factorizations = j.at("factorizations").get<long>();
   s.newton_iters = j.at("newton_iters").get<long>();
+  s.linear_iterations = j.value("linear_iterations", 0L);  // absent in checkpoints before amg
   s.newton_conv_fails = j.at("newton_conv_fails").get<long>();
   s.error_test_fails = j.at("error_test_fails").get<long>();
   s.last_order = j.at("last_order").get<int>();

@@ -764,10 +764,13 @@ IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& 
     s.accuracy_rel = *rel;
   }
   s.inertia = r.boolean(t, "inertia", s.inertia);
-  s.linear_solver =
-      r.choice(t, "linear_solver", {"klu", "condensed"}, false, "linear solver") == "klu"
-          ? LinearSolverKind::klu
-          : LinearSolverKind::condensed;
+  {
+    const std::string ls =
+        r.choice(t, "linear_solver", {"klu", "condensed", "direct", "amg"}, false, "linear solver");
+    s.linear_solver = ls == "klu"   ? LinearSolverKind::klu
+                      : ls == "amg" ? LinearSolverKind::amg
+                                    : LinearSolverKind::condensed;
+  }
   s.max_order = static_cast<int>(r.integer(t, "max_order", s.max_order, 1, 5));
   s.safety = r.number(
       t, "safety", s.safety, [](double x) { return x > 0.0 && x <= 1.0; }, "in (0, 1]");
@@ -849,11 +852,11 @@ void check_friction(const Reader& r, const toml::table& root, const Scenario& s)
         "[integrator] kind = \"frequency\" (a linear steady state) cannot run it; use kind = "
         "\"cvode\" (linear_solver = \"klu\") or \"explicit\"");
   if (s.integrator.kind == IntegratorKind::cvode &&
-      s.integrator.linear_solver == LinearSolverKind::condensed)
-    throw Error(
-        head +
-        "[integrator] linear_solver = \"condensed\" (built on constant chain blocks) cannot solve "
-        "it; use linear_solver = \"klu\" or kind = \"explicit\"");
+      s.integrator.linear_solver != LinearSolverKind::klu)
+    throw Error(head + "[integrator] linear_solver = \"" +
+                linear_solver_name(s.integrator.linear_solver) +
+                "\" (built on constant chain blocks) cannot solve it; use linear_solver = "
+                "\"klu\" or kind = \"explicit\"");
   if (s.integrator.mass_scale_auto)
     throw Error(head +
                 "[integrator] mass_scale = \"auto\" (chosen by frequency-domain solves, which need "
@@ -883,10 +886,11 @@ void check_memory(const Reader& r, const toml::table& root, const Scenario& s) {
                 "[integrator] kind = \"frequency\" (a linear steady state) cannot run it; use "
                 "kind = \"cvode\" (linear_solver = \"klu\") or \"explicit\"");
   if (s.integrator.kind == IntegratorKind::cvode &&
-      s.integrator.linear_solver == LinearSolverKind::condensed)
-    throw Error(head +
-                "[integrator] linear_solver = \"condensed\" (built on constant chain blocks) "
-                "cannot solve it; use linear_solver = \"klu\" or kind = \"explicit\"");
+      s.integrator.linear_solver != LinearSolverKind::klu)
+    throw Error(head + "[integrator] linear_solver = \"" +
+                linear_solver_name(s.integrator.linear_solver) +
+                "\" (built on constant chain blocks) cannot solve it; use linear_solver = "
+                "\"klu\" or kind = \"explicit\"");
   if (dynamic && s.output.vtk)
     throw Error(head +
                 "[output] vtk = true cannot be written (the VTK snapshot is the frequency-domain "
@@ -1013,7 +1017,7 @@ const char* integrator_kind_name(IntegratorKind k) {
   return "?";
 }
 const char* linear_solver_name(LinearSolverKind k) {
-  return k == LinearSolverKind::klu ? "klu" : "condensed";
+  return k == LinearSolverKind::klu ? "klu" : k == LinearSolverKind::amg ? "amg" : "condensed";
 }
 
 Scenario parse_scenario(std::string_view text, const std::string& source,

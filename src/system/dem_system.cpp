@@ -291,6 +291,14 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   layout_.state = 2 * layout_.dof + z;
 }
 
+Vec3 DemSystem::node_point(int node) const {
+  if (node == plate_node_) return {0.0, 0.0, height_m_};
+  if (node < 0 || node >= static_cast<int>(free_particle_.size()))
+    throw Error("node_point: node " + std::to_string(node) +
+                " is not a free particle or the plate");
+  return x_[static_cast<std::size_t>(free_particle_[static_cast<std::size_t>(node)])];
+}
+
 std::vector<double> DemSystem::mass_block(int node) const {
   if (node == plate_node_) return {plate_inertia_};
   const auto& mm = mass_[node];

@@ -240,6 +240,11 @@ TEST_CASE("defaults fill everything not required", "[scenario]") {
   CHECK(s.integrator.mass_scale == 1.0);
   CHECK(s.integrator.linear_solver == LinearSolverKind::klu);
   CHECK(s.integrator.max_order == 5);
+  // "direct" names the condensed solver with CHOLMOD; "amg" its multigrid alternative.
+  CHECK(parse(kMinimal + "[integrator]\nlinear_solver = \"direct\"\n").integrator.linear_solver ==
+        LinearSolverKind::condensed);
+  CHECK(parse(kMinimal + "[integrator]\nlinear_solver = \"amg\"\n").integrator.linear_solver ==
+        LinearSolverKind::amg);
   CHECK(s.integrator.safety == 0.5);
   CHECK_FALSE(s.output.vtk);
   CHECK_FALSE(s.output.plots);
@@ -473,7 +478,8 @@ TEST_CASE("bad enum values are errors naming key, value and choices", "[scenario
           "case.toml:9: [integrator] kind = \"rk4\" must be one of cvode, explicit, frequency"));
   CHECK_THAT(
       error_of(kMinimal + "[integrator]\nlinear_solver = \"lu\"\n"),
-      Contains("case.toml:9: [integrator] linear_solver = \"lu\" must be one of klu, condensed"));
+      Contains("case.toml:9: [integrator] linear_solver = \"lu\" must be one of klu, condensed, "
+               "direct, amg"));
   CHECK_THAT(
       error_of(
           kMinimal +

@@ -118,6 +118,9 @@ TEST_CASE("friction rules out the linear-only solvers and the frequency-domain V
                         "[integrator]\nkind = \"cvode\"\nlinear_solver = \"condensed\"\n"));
   CHECK_THAT(e, Contains("linear_solver = \"condensed\"") && Contains("linear_solver = \"klu\""));
   e = error_of(
+      scenario("friction_mu = 0.3\n", "[integrator]\nkind = \"cvode\"\nlinear_solver = \"amg\"\n"));
+  CHECK_THAT(e, Contains("linear_solver = \"amg\"") && Contains("linear_solver = \"klu\""));
+  e = error_of(
       scenario("friction_mu = 0.3\n", "[integrator]\nkind = \"cvode\"\n[output]\nvtk = true\n"));
   CHECK_THAT(e, Contains("vtk = true") && Contains("set vtk = false"));
   // A pair's friction is found too, with its own position.

@@ -12,6 +12,16 @@
 // is factored by CHOLMOD (supernodal Cholesky, its default fill-reducing ordering), analysed once
 // per contact graph and refactored when gamma changes. kappa is the stiffness of each chain over
 // one implicit step; a non-positive one is an error naming the law.
+// With CondensedOptions::particle_solver = amg, S is not factored: each solve runs conjugate
+// gradients preconditioned by algebraic multigrid (AmgSolver, PETSc GAMG) on D S D, D scaling each
+// particle's rotations by its radius of gyration rho = sqrt(trace(I) / 3m) (and a torsion plate's
+// angle by the specimen radius), with the six rigid-body modes of every particle (translations;
+// rotations about the axes through the origin with their lever arms, u = w x X) as near null space.
+// Its residual follows the caller's tolerance: solve(b, x, weights, tol) with CVODE's error weights
+// w and linear tolerance tol stops when the full system's weighted residual ||w (b - (I - gamma J)
+// x)||_2 is at most tol. Only the velocity rows carry a residual after the exact elimination, M^-1
+// (r - S x_q); it is bounded by max over nodes of ||diag(w_v) M_node^-1 D_node^-1||_F ||D (r - S
+// x_q)||_2, and that bound is the test.
 // Chains of one material differ only in scale: a = k_m / c_i and A = -(k_m + k_i delta_ij) / c_i do
 // not depend on the contact's size, only k_m does. The chains are grouped by shape (a, A), equal
 // to 1e-12 relative; D^-1 and h are formed once per shape and gamma, and the internal-state
@@ -22,22 +32,33 @@
 #include <memory>
 #include <vector>
 
+#include "vedem/integrate/amg_solver.hpp"
 #include "vedem/system/dem_system.hpp"
 
 namespace vedem {
 
+enum class ParticleSolver { direct, amg };  // CHOLMOD's factor of S | AmgSolver on S
+
+struct CondensedOptions {
+  ParticleSolver particle_solver = ParticleSolver::direct;
+  AmgOptions amg;  // particle_solver == amg
+  void validate() const { amg.validate(); }
+};
+
 class CondensedSolver {
  public:
-  explicit CondensedSolver(const DemSystem& system);
+  explicit CondensedSolver(const DemSystem& system, const CondensedOptions& options = {});
   ~CondensedSolver();
   CondensedSolver(const CondensedSolver&) = delete;
   CondensedSolver& operator=(const CondensedSolver&) = delete;
 
-  // Assembles S for this gamma [s] and factors it.
+  // Assembles S for this gamma [s] and factors it (direct) or refreshes the multigrid (amg).
   void factor(double gamma_s);
   // x = (I - gamma J)^-1 b with the gamma of the last factor(); b and x have state_size() entries
-  // and may alias.
-  void solve(const double* b, double* x) const;
+  // and may alias. weights (state_size() entries) and tol: the stopping rule of the amg solver
+  // (header comment); without them it stops at CondensedOptions::amg.rtol relative to ||D r||.
+  // The direct solver ignores both.
+  void solve(const double* b, double* x, const double* weights = nullptr, double tol = 0.0) const;
 
   double gamma() const { return gamma_; }
   std::int64_t condensed_size() const { return n_; }
@@ -49,6 +70,8 @@ class CondensedSolver {
   // sorted row indices; empty before the first factor()): the matrix itself, for comparing
   // linear solvers on it (vedem bench).
   CscMatrix condensed_lower() const;
+  const CondensedOptions& options() const { return options_; }
+  AmgSummary amg_summary() const;  // zeros for the direct solver
 
  private:
   struct Shape;   // chains equal up to k_m: D^-1, gamma D^-1 a, 1^T D^-1 for the current gamma
@@ -58,7 +81,10 @@ class CondensedSolver {
     int shape = -1;      // -1: no internal states
   };
   struct Cholmod;
+  void solve_particles(const double* r, double* q, const double* weights, double tol) const;
+  void prepare_amg();
   const DemSystem& sys_;
+  CondensedOptions options_;
   std::int64_t n_ = 0;
   double gamma_ = 0.0;
   long factorizations_ = 0;
@@ -66,9 +92,13 @@ class CondensedSolver {
   std::vector<int> law_shape_[2];   // shape of every law's normal [0] and tangential [1] chain
   std::vector<double> law_k_m_[2];  // k_m of every law's normal and tangential chain [N/m]
   std::vector<Block> blocks_;       // 3 per contact: normal, t1, t2
-  mutable std::vector<double> g_block_, u_block_;  // scratch of solve(): g and u of every block
-  std::vector<std::vector<double>> mass_;  // mass block of every node (DemSystem::mass_block)
-  std::unique_ptr<Cholmod> chol_;
+  mutable std::vector<double> g_block_, u_block_;      // scratch of solve(): g and u of every block
+  mutable std::vector<double> r_scratch_, q_scratch_;  // scratch of solve(): r and x_q
+  std::vector<std::vector<double>> mass_;      // mass block of every node (DemSystem::mass_block)
+  std::unique_ptr<Cholmod> chol_;              // holds S (both solvers) and its factor (direct)
+  std::unique_ptr<AmgSolver> amg_;             // amg: made at the first factor()
+  std::vector<double> amg_scale_, amg_modes_;  // D and the six rigid-body modes (amg)
+  std::vector<double> amg_row_norm_;           // row norms of M_node^-1 D_node^-1, per DOF
 };
 
 }  // namespace vedem

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "vedem/integrate/condensed_solver.hpp"
 #include "vedem/integrate/integrator.hpp"
 #include "vedem/system/dem_system.hpp"
 
@@ -17,7 +18,9 @@ namespace vedem {
 
 enum class KluOrdering { amd, colamd };
 // klu: SUNLinSol_KLU on the full Jacobian; condensed: CondensedSolver (condensed_solver.hpp),
-// velocities and internal states eliminated, the particle system factored by CHOLMOD.
+// velocities and internal states eliminated, the particle system factored by CHOLMOD or, with
+// CvodeOptions::condensed.particle_solver = amg, solved by multigrid-preconditioned CG to CVODE's
+// linear tolerance.
 enum class LinearSolver { klu, condensed };
 
 struct CvodeOptions {
@@ -33,6 +36,7 @@ struct CvodeOptions {
   // false: relative to themselves (CVODE's plain vector tolerances).
   bool force_error_weights = true;
   LinearSolver linear_solver = LinearSolver::klu;
+  CondensedOptions condensed;  // linear_solver == condensed: direct (CHOLMOD) or amg
   KluOrdering klu_ordering = KluOrdering::amd;  // fill-reducing ordering of the KLU factorization
   bool stability_limit_detection = true;
   long max_steps = 10000000;

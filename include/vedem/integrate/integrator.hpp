@@ -14,12 +14,13 @@ using PlateInput = std::function<double(double t_s)>;
 
 struct IntegratorSummary {
   std::string integrator;     // "cvode" | "explicit"
-  std::string linear_solver;  // cvode: "klu"; explicit: ""
+  std::string linear_solver;  // cvode: "klu" | "condensed" | "amg"; explicit: ""
   long steps = 0;
   long rhs_evals = 0;
   long jac_evals = 0;
   long factorizations = 0;  // linear-solver setups (each one a numeric refactorization)
   long newton_iters = 0;
+  long linear_iterations = 0;  // cvode with linear_solver amg: CG iterations over all solves
   long newton_conv_fails = 0;
   long error_test_fails = 0;
   int last_order = 0;

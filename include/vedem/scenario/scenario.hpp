@@ -42,7 +42,9 @@
 //               phase), mode (torsion only: T 350 is a shear test); no ensemble (seeds) yet.
 //   [plates]    contact = "rigid" | "elastic"; elastic: wall_E_Pa, wall_delta, wall_alpha.
 //   [integrator] kind = "cvode" | "explicit" | "frequency"; inertia, mass_scale (all kinds);
-//               cvode: rtol, linear_solver = "klu" | "condensed", max_order; explicit: safety.
+//               cvode: rtol, linear_solver = "klu" | "condensed" | "direct" | "amg" (direct
+//               names condensed; amg solves its particle system iteratively), max_order;
+//               explicit: safety.
 //               rtol = "auto" (cvode) and mass_scale = "auto" (explicit) are chosen for the target
 //               accuracy_deg (dsr, uniaxial; default 0.05) and accuracy_rel (optional; creep,
 //               relaxation and mscr: default 1e-3), keys allowed only with an "auto" value.
@@ -172,7 +174,9 @@ struct PlatesSpec {
 };
 
 enum class IntegratorKind { cvode, explicit_verlet, frequency };
-enum class LinearSolverKind { klu, condensed };
+// klu: the full Jacobian; condensed (= "direct"): the condensed particle system by CHOLMOD; amg:
+// the condensed particle system by multigrid-preconditioned CG (integrate/amg_solver.hpp).
+enum class LinearSolverKind { klu, condensed, amg };
 
 struct IntegratorSpec {
   IntegratorKind kind = IntegratorKind::cvode;
@@ -224,7 +228,7 @@ const char* test_kind_name(TestKind k);    // "dsr" | "uniaxial" | "creep" | "re
 const char* plate_mode_name(PlateMode m);  // "torsion" | "axial"
 const char* plate_bonding_name(PlateBonding b);      // "rigid" | "elastic"
 const char* integrator_kind_name(IntegratorKind k);  // "cvode" | "explicit" | "frequency"
-const char* linear_solver_name(LinearSolverKind k);  // "klu" | "condensed"
+const char* linear_solver_name(LinearSolverKind k);  // "klu" | "condensed" | "amg"
 
 struct ScenarioReadOptions {
   // Read every material file named (and check temp_C against its shift function, and fill in

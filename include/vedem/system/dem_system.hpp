@@ -132,6 +132,9 @@ class DemSystem {
   // Mass-matrix block of node: 6x6 row-major for a particle (m I, inertia tensor), 1x1 for the
   // plate.
   std::vector<double> mass_block(int node) const;
+  // Reference point of a node [m]: a free particle's mass centre; the loaded plate's is (0, 0, h),
+  // on the axis its coordinate turns about or moves along.
+  Vec3 node_point(int node) const;
   // Plate inertia: about z [kg m^2] (torsion) or mass [kg] (axial).
   double plate_inertia() const { return plate_inertia_; }
   // Geometry of the specimen, for stress and strain of the plate test.

@@ -38,7 +38,8 @@ json machine_json();                       // CPU, cores, memory, BLAS, OS, comp
 Specimen seed002_specimen(int particles);
 BondMaterials seed002_bonds();  // M-0 at 30 C on every bond, delta 1.91, alpha 1
 // CVODE, rtol 1e-6, with the tolerance scales of a plate test at `strain`.
-IntegratorFactory bench_cvode_factory(LinearSolver ls, int max_order, double strain);
+IntegratorFactory bench_cvode_factory(LinearSolver ls, int max_order, double strain,
+                                      ParticleSolver ps = ParticleSolver::direct);
 double phase_deg(std::complex<double> plate_stiffness);  // arg in degrees
 // Least-squares slope of log y over log x (NaN for fewer than 2 points).
 double fitted_exponent(const std::vector<double>& x, const std::vector<double>& y);
@@ -49,7 +50,9 @@ std::vector<double> sweep_frequencies();
 void add_errors(json& j, const json& exact);
 // One time-domain DSR point at f [Hz] with CVODE and linear solver ls: wall, CPU, counters,
 // |G*|, phase, peak memory; with exact, its errors.
-json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* exact);
+// ps: the condensed solver's particle solve (direct CHOLMOD or amg).
+json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* exact,
+                 ParticleSolver ps = ParticleSolver::direct);
 // cvode_point (condensed) as a work item: its JSON text, or {"error": ...} (a work item must not
 // throw on another rank); cvode_item_result reads it back and rethrows there.
 std::string cvode_work_item(const DemSystem& sys, double f);
@@ -82,6 +85,7 @@ void exact_answers(Context& c);
 json section_frequency(Context& c);    // sections_frequency.cpp
 json section_sweep(Context& c);        // sections_frequency.cpp
 json section_scaling(Context& c);      // sections_frequency.cpp
+json section_scaling_amg(Context& c);  // sections_amg.cpp
 json section_solvers(Context& c);      // solvers.cpp
 json section_cvode(Context& c);        // sections_time.cpp
 json section_explicit(Context& c);     // sections_time.cpp

@@ -33,10 +33,12 @@ double phase_deg(std::complex<double> plate_stiffness) {
 
 BondMaterials seed002_bonds() { return uniform_bonds(m0_30C(), 1.91, 1.0); }
 
-IntegratorFactory bench_cvode_factory(LinearSolver ls, int max_order, double strain) {
+IntegratorFactory bench_cvode_factory(LinearSolver ls, int max_order, double strain,
+                                      ParticleSolver ps) {
   CvodeOptions base;
   base.rtol = 1e-6;
   base.linear_solver = ls;
+  base.condensed.particle_solver = ps;
   base.max_order = max_order;
   return cvode_factory(base, strain);
 }
@@ -73,14 +75,16 @@ void add_errors(json& j, const json& exact) {
   j["modulus_error_rel"] = j["Gstar_Pa"].get<double>() / exact["Gstar_Pa"].get<double>() - 1.0;
 }
 
-json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* exact) {
+json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* exact,
+                 ParticleSolver ps) {
   reset_peak_rss();
   const double cpu0 = thread_cpu_s();
   const FrequencyPoint p =
-      frequency_point_time(sys, f, DynamicTestOptions{}, bench_cvode_factory(ls, 5, kStrain));
+      frequency_point_time(sys, f, DynamicTestOptions{}, bench_cvode_factory(ls, 5, kStrain, ps));
   json j{{"freq_Hz", f},
-         {"linear_solver",
-          ls == LinearSolver::klu ? "klu (full Jacobian, AMD)" : "condensed (CHOLMOD)"},
+         {"linear_solver", ls == LinearSolver::klu     ? "klu (full Jacobian, AMD)"
+                           : ps == ParticleSolver::amg ? "condensed (amg: PETSc CG + GAMG)"
+                                                       : "condensed (CHOLMOD)"},
          {"rtol", 1e-6},
          {"wall_s", p.wall_s},
          {"thread_cpu_s", thread_cpu_s() - cpu0},

@@ -22,7 +22,7 @@ namespace {
 
 const std::vector<std::string> kSections{"frequency",   "solvers", "cvode",    "explicit",
                                          "creep",       "peer",    "accuracy", "sweep",
-                                         "cvode_sweep", "scaling", "mscr"};
+                                         "cvode_sweep", "scaling", "mscr",     "scaling_amg"};
 const std::set<std::string> kQuickSections{"frequency", "solvers", "cvode",
                                            "explicit",  "creep",   "scaling"};
 
@@ -48,7 +48,7 @@ void BenchOptions::validate() const {
     if (std::find(kSections.begin(), kSections.end(), name) == kSections.end())
       throw_option_error({"BenchOptions::sections", "--sections"}, "\"" + name + "\"",
                          "be one of frequency, solvers, cvode, explicit, creep, peer, "
-                         "accuracy, sweep, cvode_sweep, scaling, mscr");
+                         "accuracy, sweep, cvode_sweep, scaling, mscr, scaling_amg");
   if (specimen_particles != 0 && specimen_particles < 50)
     throw_option_error({"BenchOptions::specimen_particles", "--particles"},
                        std::to_string(specimen_particles), "be at least 50 (or 0: the default)");
@@ -134,6 +134,8 @@ BenchRun run_bench(const BenchOptions& options) {
       s = bench::section_mscr(c);
     else if (name == "scaling")
       s = bench::section_scaling(c);
+    else if (name == "scaling_amg")
+      s = bench::section_scaling_amg(c);
     else if (name == "sweep")
       s = bench::section_sweep(c);
     else if (name == "cvode_sweep")

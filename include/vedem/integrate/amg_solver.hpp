@@ -1,0 +1,81 @@
+// vedem::AmgSolver: approximate solutions x of S x = r for a large sparse symmetric positive
+// definite matrix S made of particle blocks, by conjugate gradients (PETSc KSPCG) preconditioned
+// with algebraic multigrid: PETSc's smoothed aggregation (PCGAMG, the default) or hypre's
+// BoomerAMG (PCHYPRE). It is the iterative alternative to a Cholesky factor when the factor's fill
+// no longer fits (CondensedSolver, linear_solver = "amg").
+//
+// The matrix is solved in scaled form: x = D x~, (D S D) x~ = D r, with D = diag(scale) (the
+// caller balances units, e.g. rotations times the particle radius, so that translation [m] and
+// rotation [rad] unknowns weigh alike in the aggregation). The near null space handed to the
+// multigrid is the caller's `modes` (in the unscaled unknowns; for particles the six rigid-body
+// modes: translations, and rotations with their lever arms), orthonormalized after scaling. Rows
+// are padded to a multiple of block_size with decoupled unit rows (a loaded plate's one
+// coordinate joins a block of its own).
+//
+// Stopping rule: ||D (r - S x)||_2 <= abs_tol when solve() is given abs_tol > 0 (the caller maps
+// its own accuracy target onto it, e.g. CVODE's linear tolerance), else <= rtol ||D r||_2. CG's
+// unpreconditioned residual norm is the one tested. A solve that does not reach it within
+// max_iterations throws, naming the iterations and the residual reached.
+//
+// update() takes new values on the same pattern (a new gamma): the aggregates and interpolation
+// are kept (PCGAMGSetReuseInterpolation) and the coarse operators and smoothers recomputed.
+// PETSc is initialized on first use (PETSC_COMM_SELF; MPI is initialized by PETSc if nobody has)
+// and finalized at exit; every PETSc call is serialized by one process-wide lock, so solvers in
+// several threads are correct but do not run concurrently.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vedem/system/dem_system.hpp"
+
+namespace vedem {
+
+enum class AmgPreconditioner { gamg, boomeramg };
+
+struct AmgOptions {
+  AmgPreconditioner preconditioner = AmgPreconditioner::gamg;
+  double rtol = 1e-10;        // relative residual when solve() gets no absolute tolerance
+  int max_iterations = 2000;  // CG iterations per solve
+  void validate() const;
+};
+
+struct AmgSummary {
+  long setups = 0;          // hierarchies built (first matrix) or refreshed (update())
+  long solves = 0;          // solve() calls that ran CG
+  long iterations = 0;      // CG iterations over all solves
+  int max_iterations = 0;   // of one solve
+  int last_iterations = 0;  // of the last solve
+  int levels = 0;           // multigrid levels of the last setup
+  double setup_s = 0.0;     // wall time in setups (hierarchy, coarse operators, smoothers)
+  double solve_s = 0.0;     // wall time in CG
+};
+
+class AmgSolver {
+ public:
+  // lower: the lower triangle of S (CSC, sorted rows; its pattern is kept); scale: D (lower.rows
+  // entries, positive); modes: mode_count vectors of lower.rows entries, one after the other.
+  AmgSolver(const CscMatrix& lower, int block_size, std::vector<double> scale,
+            const std::vector<double>& modes, int mode_count, const AmgOptions& options);
+  ~AmgSolver();
+  AmgSolver(const AmgSolver&) = delete;
+  AmgSolver& operator=(const AmgSolver&) = delete;
+
+  // New values of S on the pattern given to the constructor (same nonzeros, same order).
+  void update(const std::vector<double>& lower_values);
+  // x = S^-1 r to the stopping rule above; returns the CG iterations. r and x have lower.rows
+  // entries and may alias.
+  int solve(const double* r, double* x, double abs_tol = 0.0);
+  AmgSummary summary() const;
+  const AmgOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  AmgOptions options_;
+};
+
+const char* amg_preconditioner_name(AmgPreconditioner p);  // "gamg" | "boomeramg"
+
+}  // namespace vedem

@@ -1,0 +1,160 @@
+// The scaling_amg section of `vedem bench` (commands/bench.hpp): the condensed particle system by
+// CHOLMOD against multigrid-preconditioned CG (integrate/amg_solver.hpp) on specimens of growing
+// size, and the CVODE 1 Hz point with each, measured side by side in one run.
+#include <cmath>
+#include <limits>
+
+#include "commands/bench/context.hpp"
+#include "vedem/core/timing.hpp"
+#include "vedem/integrate/condensed_solver.hpp"
+
+namespace vedem::bench {
+
+namespace {
+
+// The Newton step size of a 1 Hz point: CVODE takes ~70 steps per cycle at order 5 there (h ~
+// 0.014 s), gamma = h l_0 ~ 5e-3 s; the refresh is a 20 % change, CVODE's own refactor trigger.
+constexpr double kGamma = 5e-3, kGamma2 = 6e-3;
+
+json particle_solves(const DemSystem& sys, bool with_direct) {
+  json r;
+  std::vector<double> b(static_cast<std::size_t>(sys.state_size()), 0.0);
+  // A right-hand side with every particle DOF loaded (smooth and rough parts alike).
+  for (std::size_t i = 0; i < b.size(); ++i) b[i] = std::sin(0.37 * static_cast<double>(i));
+  std::vector<double> xd, xa(b.size());
+  if (with_direct) {
+    reset_peak_rss();
+    CondensedSolver cs(sys);
+    auto t0 = Clock::now();
+    cs.factor(kGamma);
+    const double first = seconds_since(t0);
+    t0 = Clock::now();
+    cs.factor(kGamma2);
+    const double refactor = seconds_since(t0);
+    xd.resize(b.size());
+    t0 = Clock::now();
+    cs.solve(b.data(), xd.data());
+    r["direct"] = {{"first_factor_s", first},
+                   {"refactor_s", refactor},
+                   {"solve_s", seconds_since(t0)},
+                   {"factor_nonzeros", cs.factor_nonzeros()},
+                   {"peak_rss_bytes", peak_rss_bytes()},
+                   {"load_1min", load1()}};
+  }
+  reset_peak_rss();
+  CondensedOptions o;
+  o.particle_solver = ParticleSolver::amg;
+  o.amg.rtol = 1e-8;
+  CondensedSolver amg(sys, o);
+  auto t0 = Clock::now();
+  amg.factor(kGamma);
+  amg.solve(b.data(), xa.data());
+  const AmgSummary s1 = amg.amg_summary();
+  const double first = seconds_since(t0);
+  t0 = Clock::now();
+  amg.factor(kGamma2);
+  amg.solve(b.data(), xa.data());
+  const double second = seconds_since(t0);
+  const AmgSummary s2 = amg.amg_summary();
+  json a{{"rtol", o.amg.rtol},
+         {"first_setup_s", s1.setup_s},
+         {"first_solve_s", s1.solve_s},
+         {"first_iterations", s1.last_iterations},
+         {"first_total_s", first},
+         {"refresh_setup_s", s2.setup_s - s1.setup_s},
+         {"refresh_solve_s", s2.solve_s - s1.solve_s},
+         {"refresh_iterations", s2.last_iterations},
+         {"refresh_total_s", second},
+         {"levels", s2.levels},
+         {"peak_rss_bytes", peak_rss_bytes()},
+         {"load_1min", load1()}};
+  if (with_direct) {
+    // Both at gamma2: the difference of the particle DOFs relative to the direct solution.
+    double d2 = 0.0, n2 = 0.0;
+    for (std::int64_t i = 0; i < sys.dof(); ++i) {
+      d2 += (xa[i] - xd[i]) * (xa[i] - xd[i]);
+      n2 += xd[i] * xd[i];
+    }
+    a["difference_to_direct_rel"] = std::sqrt(d2 / n2);
+  }
+  r["amg"] = a;
+  return r;
+}
+
+}  // namespace
+
+json section_scaling_amg(Context& c) {
+  json s;
+  std::vector<int> counts = c.opt.scaling_particles;
+  if (counts.empty()) counts = {3642, 15000, 60000};
+  const int cvode_limit =
+      c.opt.scaling_cvode_max_particles >= 0 ? c.opt.scaling_cvode_max_particles : 15000;
+  // The direct factor at 60,000 particles takes 45 s and 8.6 GB (bench section scaling); past it
+  // only the amg solver runs.
+  constexpr int kDirectLimit = 60000;
+  json rows = json::array();
+  std::vector<double> n_amg, t_amg, n_cv, t_cv;
+  for (int N : counts) {
+    json r;
+    r["particles_requested"] = N;
+    auto t0 = Clock::now();
+    const Specimen sp = seed002_specimen(N);
+    r["specimen_s"] = seconds_since(t0);
+    t0 = Clock::now();
+    const DemSystem sys(sp, seed002_bonds(), SystemOptions{});
+    r["system_s"] = seconds_since(t0);
+    r["particles"] = sp.particles.size();
+    r["free_particles"] = sys.free_particles();
+    r["states"] = sys.state_size();
+    const bool direct = N <= kDirectLimit;
+    r["particle_solves"] = particle_solves(sys, direct);
+    const json& a = r["particle_solves"]["amg"];
+    n_amg.push_back(static_cast<double>(sp.particles.size()));
+    t_amg.push_back(a["refresh_total_s"].get<double>());
+    std::string note = "amg refresh+solve " + fmt("%.2f", a["refresh_total_s"].get<double>()) +
+                       " s (" + std::to_string(a["refresh_iterations"].get<int>()) + " CG its)";
+    if (direct)
+      note += ", direct refactor " +
+              fmt("%.2f", r["particle_solves"]["direct"]["refactor_s"].get<double>()) + " s";
+    if (N <= cvode_limit) {
+      json cv;
+      cv["amg"] = cvode_point(sys, 1.0, LinearSolver::condensed, nullptr, ParticleSolver::amg);
+      if (direct) {
+        cv["direct"] = cvode_point(sys, 1.0, LinearSolver::condensed, nullptr);
+        cv["phase_difference_deg"] =
+            cv["amg"]["phase_deg"].get<double>() - cv["direct"]["phase_deg"].get<double>();
+        cv["modulus_difference_rel"] =
+            cv["amg"]["Gstar_Pa"].get<double>() / cv["direct"]["Gstar_Pa"].get<double>() - 1.0;
+        note += "; CVODE 1 Hz amg " + fmt("%.1f", cv["amg"]["wall_s"].get<double>()) +
+                " s, direct " + fmt("%.1f", cv["direct"]["wall_s"].get<double>()) + " s";
+      } else {
+        note += "; CVODE 1 Hz amg " + fmt("%.1f", cv["amg"]["wall_s"].get<double>()) + " s";
+      }
+      n_cv.push_back(static_cast<double>(sp.particles.size()));
+      t_cv.push_back(cv["amg"]["wall_s"].get<double>());
+      r["cvode_1Hz"] = cv;
+    } else {
+      r["cvode_1Hz"] = "not run (above --scaling-cvode-max)";
+    }
+    c.say("  scaling_amg " + std::to_string(sp.particles.size()) + " particles: " + note +
+          load_tag());
+    rows.push_back(r);
+    s["points"] = rows;
+    c.report["sections"]["scaling_amg"] = s;
+    c.save();
+  }
+  s["points"] = rows;
+  s["exponent_amg_refresh_and_solve"] = fitted_exponent(n_amg, t_amg);
+  s["exponent_cvode_1Hz_amg"] = fitted_exponent(n_cv, t_cv);
+  s["note"] =
+      "particle_solves: the condensed matrix S at gamma = 5e-3 s, then 6e-3 s (a 1 Hz point's "
+      "Newton steps), right-hand side sin(0.37 i): direct = CHOLMOD factor and solve; amg = PETSc "
+      "CG with GAMG to a relative residual of 1e-8 (first: hierarchy set-up and solve; refresh: "
+      "the hierarchy's interpolation kept, coarse operators and smoothers recomputed, then the "
+      "solve). cvode_1Hz: the DSR point of the cvode section (rtol 1e-6) with each particle solve, "
+      "the amg one stopping at CVODE's own linear tolerance. Exponents: least-squares slope of "
+      "log time over log particle count.";
+  return s;
+}
+
+}  // namespace vedem::bench

@@ -1,0 +1,359 @@
+#include "vedem/integrate/amg_solver.hpp"
+
+#include <petscksp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <mutex>
+#include <string>
+
+#include "vedem/core/error.hpp"
+#include "vedem/core/format.hpp"
+
+namespace vedem {
+
+namespace {
+
+std::mutex& petsc_lock() {
+  static std::mutex m;
+  return m;
+}
+
+void check(PetscErrorCode e, const char* what) {
+  if (e == 0) return;
+  const char* text = nullptr;
+  PetscErrorMessage(e, &text, nullptr);
+  throw Error(std::string("AMG solver: PETSc ") + what + " failed (" +
+              (text ? text : "error " + std::to_string(static_cast<int>(e))) + ")");
+}
+
+void finalize_petsc() {
+  PetscBool done = PETSC_FALSE;
+  PetscFinalized(&done);
+  if (!done) PetscFinalize();
+}
+
+// PETSc once per process, without its signal handlers (they would take over the sanitizers' and
+// the program's own) and with errors returned to us instead of printed.
+void initialize_petsc() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    PetscBool started = PETSC_FALSE;
+    PetscInitialized(&started);
+    if (started) return;
+    static char name[] = "vedem", no_signals[] = "-no_signal_handler";
+    static char* args[] = {name, no_signals, nullptr};
+    int argc = 2;
+    char** argv = args;
+    check(PetscInitialize(&argc, &argv, nullptr, nullptr), "initialization");
+    check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "error handler");
+    std::atexit(&finalize_petsc);
+  });
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+PetscInt to_petsc(std::int64_t v, const char* what) {
+  if (v > std::numeric_limits<PetscInt>::max())
+    throw Error(std::string("AMG solver: ") + what + " = " + std::to_string(v) +
+                " exceeds PETSc's 32-bit index range");
+  return static_cast<PetscInt>(v);
+}
+
+}  // namespace
+
+void AmgOptions::validate() const {
+  if (!(rtol > 0.0 && rtol < 1.0))
+    throw Error("amg rtol = " + format_value(rtol) + " must be in (0, 1)");
+  if (max_iterations < 1)
+    throw Error("amg max_iterations = " + std::to_string(max_iterations) + " must be >= 1");
+}
+
+const char* amg_preconditioner_name(AmgPreconditioner p) {
+  return p == AmgPreconditioner::gamg ? "gamg" : "boomeramg";
+}
+
+struct AmgSolver::Impl {
+  std::int64_t n = 0;    // unknowns of S
+  PetscInt n_pad = 0;    // rows of the PETSc matrix (n padded to a multiple of the block)
+  std::vector<double> d;  // D, n entries
+  // Full CSR pattern of D S D (symmetric, padded), and where every lower-triangle entry of S lands
+  // in its values: `upper` is -1 on the diagonal.
+  std::vector<PetscInt> row_ptr, col;
+  std::vector<PetscInt> lower_at, upper_at;
+  std::vector<std::int64_t> lower_col;  // column of every lower entry (for the scaling)
+  std::vector<std::int64_t> lower_row;
+  Mat A = nullptr;
+  KSP ksp = nullptr;
+  Vec b = nullptr, x = nullptr;
+  AmgSummary summary;
+  bool needs_setup = true;  // the next solve builds (or refreshes) the hierarchy
+
+  ~Impl() {
+    std::lock_guard<std::mutex> g(petsc_lock());
+    if (ksp) KSPDestroy(&ksp);
+    if (A) MatDestroy(&A);
+    if (b) VecDestroy(&b);
+    if (x) VecDestroy(&x);
+  }
+
+  void fill(const std::vector<double>& lower) {
+    PetscScalar* v = nullptr;
+    check(MatSeqAIJGetArray(A, &v), "MatSeqAIJGetArray");
+    for (std::size_t k = 0; k < lower.size(); ++k) {
+      const double s = d[static_cast<std::size_t>(lower_row[k])] * lower[k] *
+                       d[static_cast<std::size_t>(lower_col[k])];
+      v[lower_at[k]] = s;
+      if (upper_at[k] >= 0) v[upper_at[k]] = s;
+    }
+    check(MatSeqAIJRestoreArray(A, &v), "MatSeqAIJRestoreArray");
+  }
+};
+
+AmgSolver::AmgSolver(const CscMatrix& lower, int block_size, std::vector<double> scale,
+                     const std::vector<double>& modes, int mode_count, const AmgOptions& options)
+    : impl_(std::make_unique<Impl>()), options_(options) {
+  options.validate();
+  Impl& m = *impl_;
+  m.n = lower.rows;
+  if (lower.rows != lower.cols || lower.rows < 1)
+    throw Error("AMG solver: S must be square and non-empty, is " + std::to_string(lower.rows) +
+                " x " + std::to_string(lower.cols));
+  if (block_size < 1) throw Error("AMG solver: block_size must be >= 1");
+  if (static_cast<std::int64_t>(scale.size()) != m.n)
+    throw Error("AMG solver: " + std::to_string(scale.size()) + " scale entries for " +
+                std::to_string(m.n) + " unknowns");
+  for (double s : scale)
+    if (!(s > 0.0 && std::isfinite(s))) throw Error("AMG solver: scale entries must be positive");
+  if (mode_count < 0 || modes.size() != static_cast<std::size_t>(mode_count) * m.n)
+    throw Error("AMG solver: modes must hold mode_count x unknowns entries");
+  m.d = std::move(scale);
+  const std::int64_t bs = block_size;
+  const std::int64_t n_pad = (m.n + bs - 1) / bs * bs;
+  m.n_pad = to_petsc(n_pad, "rows");
+  // The full pattern from the lower triangle: row i gets (i, c) for every lower entry (i, c) of
+  // column c < i first (columns visited in order), then column i's own entries (i, r), r >= i.
+  const std::int64_t nnz = lower.nnz();
+  std::vector<std::int64_t> count(static_cast<std::size_t>(n_pad), 0);
+  for (std::int64_t c = 0; c < m.n; ++c)
+    for (std::int64_t k = lower.col_ptr[c]; k < lower.col_ptr[c + 1]; ++k) {
+      const std::int64_t r = lower.row_ind[k];
+      if (r < c || r >= m.n) throw Error("AMG solver: S is not a sorted lower triangle");
+      ++count[static_cast<std::size_t>(r)];
+      if (r != c) ++count[static_cast<std::size_t>(c)];
+    }
+  for (std::int64_t i = m.n; i < n_pad; ++i) count[static_cast<std::size_t>(i)] = 1;
+  m.row_ptr.assign(static_cast<std::size_t>(n_pad) + 1, 0);
+  for (std::int64_t i = 0; i < n_pad; ++i)
+    m.row_ptr[static_cast<std::size_t>(i) + 1] =
+        to_petsc(m.row_ptr[static_cast<std::size_t>(i)] + count[static_cast<std::size_t>(i)],
+                 "nonzeros");
+  m.col.assign(static_cast<std::size_t>(m.row_ptr.back()), 0);
+  std::vector<PetscInt> next(m.row_ptr.begin(), m.row_ptr.end() - 1);
+  m.lower_at.resize(static_cast<std::size_t>(nnz));
+  m.upper_at.resize(static_cast<std::size_t>(nnz));
+  m.lower_row.resize(static_cast<std::size_t>(nnz));
+  m.lower_col.resize(static_cast<std::size_t>(nnz));
+  for (std::int64_t c = 0; c < m.n; ++c)
+    for (std::int64_t k = lower.col_ptr[c]; k < lower.col_ptr[c + 1]; ++k) {
+      const std::int64_t r = lower.row_ind[k];
+      const auto ks = static_cast<std::size_t>(k);
+      m.lower_row[ks] = r;
+      m.lower_col[ks] = c;
+      // (r, c) in row r, and (c, r) in row c for r > c.
+      PetscInt& pr = next[static_cast<std::size_t>(r)];
+      m.col[static_cast<std::size_t>(pr)] = static_cast<PetscInt>(c);
+      m.lower_at[ks] = pr++;
+      if (r != c) {
+        PetscInt& pc = next[static_cast<std::size_t>(c)];
+        m.col[static_cast<std::size_t>(pc)] = static_cast<PetscInt>(r);
+        m.upper_at[ks] = pc++;
+      } else {
+        m.upper_at[ks] = -1;
+      }
+    }
+  std::vector<double> values(m.col.size(), 0.0);
+  for (std::int64_t i = m.n; i < n_pad; ++i) {
+    PetscInt& p = next[static_cast<std::size_t>(i)];
+    m.col[static_cast<std::size_t>(p)] = static_cast<PetscInt>(i);
+    values[static_cast<std::size_t>(p)] = 1.0;
+    ++p;
+  }
+  // Rows sorted: the lower entries of row r from columns c < r arrive in column order, then the
+  // row's own column r onwards in row order; assert it (PETSc's CSR preallocation needs it).
+  for (std::int64_t i = 0; i < n_pad; ++i)
+    for (PetscInt p = m.row_ptr[static_cast<std::size_t>(i)] + 1;
+         p < m.row_ptr[static_cast<std::size_t>(i) + 1]; ++p)
+      if (m.col[static_cast<std::size_t>(p)] <= m.col[static_cast<std::size_t>(p) - 1])
+        throw Error("AMG solver: internal error, unsorted row " + std::to_string(i));
+  for (std::size_t k = 0; k < m.lower_at.size(); ++k) {
+    const double s = m.d[static_cast<std::size_t>(m.lower_row[k])] * lower.values[k] *
+                     m.d[static_cast<std::size_t>(m.lower_col[k])];
+    values[static_cast<std::size_t>(m.lower_at[k])] = s;
+    if (m.upper_at[k] >= 0) values[static_cast<std::size_t>(m.upper_at[k])] = s;
+  }
+  // Near null space in the scaled unknowns x~ = D^-1 x, orthonormalized (modified Gram-Schmidt;
+  // a mode that is dependent on the earlier ones to 1e-10 is dropped).
+  std::vector<std::vector<double>> basis;
+  for (int k = 0; k < mode_count; ++k) {
+    std::vector<double> v(static_cast<std::size_t>(n_pad), 0.0);
+    for (std::int64_t i = 0; i < m.n; ++i)
+      v[static_cast<std::size_t>(i)] =
+          modes[static_cast<std::size_t>(k) * m.n + i] / m.d[static_cast<std::size_t>(i)];
+    double norm0 = 0.0;
+    for (double e : v) norm0 += e * e;
+    norm0 = std::sqrt(norm0);
+    for (const auto& q : basis) {
+      double dot = 0.0;
+      for (std::size_t i = 0; i < v.size(); ++i) dot += q[i] * v[i];
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] -= dot * q[i];
+    }
+    double norm = 0.0;
+    for (double e : v) norm += e * e;
+    norm = std::sqrt(norm);
+    if (!(norm > 1e-10 * norm0)) continue;
+    for (double& e : v) e /= norm;
+    basis.push_back(std::move(v));
+  }
+
+  initialize_petsc();
+  std::lock_guard<std::mutex> g(petsc_lock());
+  check(MatCreate(PETSC_COMM_SELF, &m.A), "MatCreate");
+  check(MatSetSizes(m.A, m.n_pad, m.n_pad, m.n_pad, m.n_pad), "MatSetSizes");
+  check(MatSetType(m.A, MATSEQAIJ), "MatSetType");
+  check(MatSetBlockSize(m.A, static_cast<PetscInt>(block_size)), "MatSetBlockSize");
+  check(MatSeqAIJSetPreallocationCSR(m.A, m.row_ptr.data(), m.col.data(), values.data()),
+        "MatSeqAIJSetPreallocationCSR");
+  check(MatSetOption(m.A, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
+  check(MatSetOption(m.A, MAT_SPD, PETSC_TRUE), "MatSetOption");
+  if (!basis.empty()) {
+    std::vector<Vec> vecs(basis.size(), nullptr);
+    for (std::size_t k = 0; k < basis.size(); ++k) {
+      check(VecCreateSeq(PETSC_COMM_SELF, m.n_pad, &vecs[k]), "VecCreateSeq");
+      PetscScalar* a = nullptr;
+      check(VecGetArray(vecs[k], &a), "VecGetArray");
+      std::copy(basis[k].begin(), basis[k].end(), a);
+      check(VecRestoreArray(vecs[k], &a), "VecRestoreArray");
+    }
+    MatNullSpace nsp = nullptr;
+    check(MatNullSpaceCreate(PETSC_COMM_SELF, PETSC_FALSE, static_cast<PetscInt>(vecs.size()),
+                             vecs.data(), &nsp),
+          "MatNullSpaceCreate");
+    check(MatSetNearNullSpace(m.A, nsp), "MatSetNearNullSpace");
+    MatNullSpaceDestroy(&nsp);
+    for (Vec& v : vecs) VecDestroy(&v);
+  }
+  check(MatCreateVecs(m.A, &m.x, &m.b), "MatCreateVecs");
+  check(KSPCreate(PETSC_COMM_SELF, &m.ksp), "KSPCreate");
+  check(KSPSetOptionsPrefix(m.ksp, "vedem_amg_"), "KSPSetOptionsPrefix");
+  check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
+  check(KSPSetType(m.ksp, KSPCG), "KSPSetType");
+  check(KSPSetNormType(m.ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
+  check(KSPSetInitialGuessNonzero(m.ksp, PETSC_FALSE), "KSPSetInitialGuessNonzero");
+  PC pc = nullptr;
+  check(KSPGetPC(m.ksp, &pc), "KSPGetPC");
+  if (options.preconditioner == AmgPreconditioner::gamg) {
+    check(PCSetType(pc, PCGAMG), "PCSetType(gamg)");
+    check(PCGAMGSetType(pc, PCGAMGAGG), "PCGAMGSetType");
+    check(PCGAMGSetReuseInterpolation(pc, PETSC_TRUE), "PCGAMGSetReuseInterpolation");
+    // The Chebyshev smoothers estimate their own eigenvalue bounds: reusing the estimate made for
+    // smoothing the prolongator (PETSc's default) made the preconditioner indefinite on these
+    // matrices (CG stopped with DIVERGED_INDEFINITE_PC after 2 iterations on a 288-particle block).
+    check(PCGAMGSetUseSAEstEig(pc, PETSC_FALSE), "PCGAMGSetUseSAEstEig");
+  } else {
+    // Nodal coarsening over the blocks and interpolation of the near null space vectors: the
+    // systems form of BoomerAMG for elasticity-like operators.
+    check(PetscOptionsSetValue(nullptr, "-vedem_amg_pc_hypre_boomeramg_nodal_coarsen", "6"),
+          "PetscOptionsSetValue");
+    check(PetscOptionsSetValue(nullptr, "-vedem_amg_pc_hypre_boomeramg_vec_interp_variant", "2"),
+          "PetscOptionsSetValue");
+    check(PCSetType(pc, PCHYPRE), "PCSetType(hypre)");
+    check(PCHYPRESetType(pc, "boomeramg"), "PCHYPRESetType");
+  }
+  // Experts may tune the solver through PETSc's options with the prefix vedem_amg_ (for example
+  // PETSC_OPTIONS="-vedem_amg_pc_gamg_threshold 0.02").
+  check(KSPSetFromOptions(m.ksp), "KSPSetFromOptions");
+}
+
+AmgSolver::~AmgSolver() = default;
+
+void AmgSolver::update(const std::vector<double>& lower_values) {
+  Impl& m = *impl_;
+  if (lower_values.size() != m.lower_at.size())
+    throw Error("AMG solver: update with " + std::to_string(lower_values.size()) +
+                " values, the pattern has " + std::to_string(m.lower_at.size()));
+  std::lock_guard<std::mutex> g(petsc_lock());
+  m.fill(lower_values);
+  check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
+  m.needs_setup = true;
+}
+
+int AmgSolver::solve(const double* r, double* x, double abs_tol) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> g(petsc_lock());
+  {
+    PetscScalar* bb = nullptr;
+    check(VecGetArray(m.b, &bb), "VecGetArray");
+    for (std::int64_t i = 0; i < m.n; ++i) bb[i] = m.d[static_cast<std::size_t>(i)] * r[i];
+    for (std::int64_t i = m.n; i < m.n_pad; ++i) bb[i] = 0.0;
+    check(VecRestoreArray(m.b, &bb), "VecRestoreArray");
+  }
+  double rtol = options_.rtol, atol = 0.0;
+  if (abs_tol > 0.0) {
+    rtol = 1e-14;  // the absolute test decides (PETSc stops at the first of the two)
+    atol = abs_tol;
+  }
+  check(KSPSetTolerances(m.ksp, rtol, atol, PETSC_DEFAULT, options_.max_iterations),
+        "KSPSetTolerances");
+  AmgSummary& s = m.summary;
+  const auto t0 = std::chrono::steady_clock::now();
+  // The set-up (hierarchy, or refreshed coarse operators after update()) is timed on its own.
+  PC pc = nullptr;
+  check(KSPGetPC(m.ksp, &pc), "KSPGetPC");
+  if (m.needs_setup) {
+    check(KSPSetUp(m.ksp), "KSPSetUp");
+    check(PCSetUp(pc), "PCSetUp");
+    ++s.setups;
+    PetscInt levels = 0;
+    if (options_.preconditioner == AmgPreconditioner::gamg) PCMGGetLevels(pc, &levels);
+    s.levels = static_cast<int>(levels);
+    m.needs_setup = false;
+  }
+  const double setup = seconds_since(t0);
+  check(KSPSolve(m.ksp, m.b, m.x), "KSPSolve");
+  KSPConvergedReason reason;
+  check(KSPGetConvergedReason(m.ksp, &reason), "KSPGetConvergedReason");
+  PetscInt its = 0;
+  check(KSPGetIterationNumber(m.ksp, &its), "KSPGetIterationNumber");
+  if (reason < 0) {
+    PetscReal res = 0.0;
+    KSPGetResidualNorm(m.ksp, &res);
+    throw Error("AMG solver: CG did not converge (" + std::string(KSPConvergedReasons[reason]) +
+                ") after " + std::to_string(its) + " iterations: residual " + format_value(res) +
+                ", asked " + format_value(atol > 0.0 ? atol : rtol) +
+                (atol > 0.0 ? " absolute" : " relative"));
+  }
+  {
+    const PetscScalar* xx = nullptr;
+    check(VecGetArrayRead(m.x, &xx), "VecGetArrayRead");
+    for (std::int64_t i = 0; i < m.n; ++i) x[i] = m.d[static_cast<std::size_t>(i)] * xx[i];
+    check(VecRestoreArrayRead(m.x, &xx), "VecRestoreArrayRead");
+  }
+  const double total = seconds_since(t0);
+  s.setup_s += setup;
+  s.solve_s += total - setup;
+  ++s.solves;
+  s.iterations += its;
+  s.last_iterations = static_cast<int>(its);
+  s.max_iterations = std::max(s.max_iterations, static_cast<int>(its));
+  return static_cast<int>(its);
+}
+
+AmgSummary AmgSolver::summary() const { return impl_->summary; }
+
+}  // namespace vedem
