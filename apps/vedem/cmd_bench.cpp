@@ -48,7 +48,7 @@ void register_bench(CLI::App& app) {
   sub->add_option(
          "--sections", opt->sections,
          "Only these sections: frequency, solvers, cvode, explicit, creep, peer, accuracy, sweep, "
-         "cvode_sweep, scaling, mscr")
+         "cvode_sweep, scaling, mscr, scaling_amg")
       ->delimiter(',');
   sub->add_option("--scaling-particles", opt->scaling_particles,
                   "Particle counts of the scaling section")

@@ -13,6 +13,20 @@
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
 
+// In the sanitizer build, what Open MPI allocates in MPI_Init (called by PetscInitialize) and keeps
+// past MPI_Finalize (its component registry, hwloc topology, parameter strings; ~120 kB in 3,300
+// blocks, from dlopen'ed components whose frames LeakSanitizer cannot name) is not reported as a
+// leak: allocations made between __lsan_disable() and __lsan_enable() in this thread are ignored.
+// Everything vedem allocates elsewhere, PETSc's objects included, is still checked.
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#define VEDEM_LSAN_IGNORE_BEGIN() __lsan_disable()
+#define VEDEM_LSAN_IGNORE_END() __lsan_enable()
+#else
+#define VEDEM_LSAN_IGNORE_BEGIN()
+#define VEDEM_LSAN_IGNORE_END()
+#endif
+
 namespace vedem {
 
 namespace {
@@ -33,7 +47,9 @@ void check(PetscErrorCode e, const char* what) {
 void finalize_petsc() {
   PetscBool done = PETSC_FALSE;
   PetscFinalized(&done);
+  VEDEM_LSAN_IGNORE_BEGIN();
   if (!done) PetscFinalize();
+  VEDEM_LSAN_IGNORE_END();
 }
 
 // PETSc once per process, without its signal handlers (they would take over the sanitizers' and
@@ -48,7 +64,10 @@ void initialize_petsc() {
     static char* args[] = {name, no_signals, nullptr};
     int argc = 2;
     char** argv = args;
-    check(PetscInitialize(&argc, &argv, nullptr, nullptr), "initialization");
+    VEDEM_LSAN_IGNORE_BEGIN();
+    const PetscErrorCode e = PetscInitialize(&argc, &argv, nullptr, nullptr);
+    VEDEM_LSAN_IGNORE_END();
+    check(e, "initialization");
     check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "error handler");
     std::atexit(&finalize_petsc);
   });
@@ -79,8 +98,8 @@ const char* amg_preconditioner_name(AmgPreconditioner p) {
 }
 
 struct AmgSolver::Impl {
-  std::int64_t n = 0;    // unknowns of S
-  PetscInt n_pad = 0;    // rows of the PETSc matrix (n padded to a multiple of the block)
+  std::int64_t n = 0;     // unknowns of S
+  PetscInt n_pad = 0;     // rows of the PETSc matrix (n padded to a multiple of the block)
   std::vector<double> d;  // D, n entries
   // Full CSR pattern of D S D (symmetric, padded), and where every lower-triangle entry of S lands
   // in its values: `upper` is -1 on the diagonal.
@@ -150,9 +169,8 @@ AmgSolver::AmgSolver(const CscMatrix& lower, int block_size, std::vector<double>
   for (std::int64_t i = m.n; i < n_pad; ++i) count[static_cast<std::size_t>(i)] = 1;
   m.row_ptr.assign(static_cast<std::size_t>(n_pad) + 1, 0);
   for (std::int64_t i = 0; i < n_pad; ++i)
-    m.row_ptr[static_cast<std::size_t>(i) + 1] =
-        to_petsc(m.row_ptr[static_cast<std::size_t>(i)] + count[static_cast<std::size_t>(i)],
-                 "nonzeros");
+    m.row_ptr[static_cast<std::size_t>(i) + 1] = to_petsc(
+        m.row_ptr[static_cast<std::size_t>(i)] + count[static_cast<std::size_t>(i)], "nonzeros");
   m.col.assign(static_cast<std::size_t>(m.row_ptr.back()), 0);
   std::vector<PetscInt> next(m.row_ptr.begin(), m.row_ptr.end() - 1);
   m.lower_at.resize(static_cast<std::size_t>(nnz));

@@ -79,7 +79,7 @@ TEST_CASE("BenchOptions::validate: valid options pass, an unknown section is nam
   o.sections = {"cvode", "nope"};
   const std::string e =
       "--sections = \"nope\" must be one of frequency, solvers, cvode, explicit, creep, peer, "
-      "accuracy, sweep, cvode_sweep, scaling, mscr (BenchOptions::sections)";
+      "accuracy, sweep, cvode_sweep, scaling, mscr, scaling_amg (BenchOptions::sections)";
   CHECK(error_of([&] { o.validate(); }) == e);
   // run_bench checks them before it builds a specimen or creates the (unwritable) directory.
   o.out_dir = kMissing;

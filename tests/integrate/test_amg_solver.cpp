@@ -155,6 +155,6 @@ TEST_CASE("amg solver options name the violated rule; a failed solve says how fa
   CondensedSolver amg(sys, co);
   amg.factor(1.0);
   std::vector<double> b(static_cast<std::size_t>(sys.state_size()), 1.0);
-  CHECK_THROWS_WITH(amg.solve(b.data(), b.data()),
-                    Catch::Contains("CG did not converge") && Catch::Contains("after 1 iterations"));
+  CHECK_THROWS_WITH(amg.solve(b.data(), b.data()), Catch::Contains("CG did not converge") &&
+                                                       Catch::Contains("after 1 iterations"));
 }
