@@ -256,10 +256,11 @@ void DynamicTestOptions::validate() const {
   require_positive_finite("cycle_tolerance", cycle_tolerance);
 }
 
-FrequencyPoint frequency_point_exact(const DemSystem& system, double f, bool inertia) {
+FrequencyPoint frequency_point_exact(const DemSystem& system, double f, bool inertia,
+                                     const FrequencySolverOptions& options) {
   require_positive_finite("freq_Hz", f);
   const auto t0 = std::chrono::steady_clock::now();
-  FrequencySolver solver(system, inertia);
+  FrequencySolver solver(system, inertia, options);
   const auto r = solver.solve(omega_from_hz(f));
   FrequencyPoint p;
   p.freq_Hz = f;

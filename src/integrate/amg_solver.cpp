@@ -330,18 +330,7 @@ int AmgSolver::solve(const double* r, double* x, double abs_tol) {
         "KSPSetTolerances");
   AmgSummary& s = m.summary;
   const auto t0 = std::chrono::steady_clock::now();
-  // The set-up (hierarchy, or refreshed coarse operators after update()) is timed on its own.
-  PC pc = nullptr;
-  check(KSPGetPC(m.ksp, &pc), "KSPGetPC");
-  if (m.needs_setup) {
-    check(KSPSetUp(m.ksp), "KSPSetUp");
-    check(PCSetUp(pc), "PCSetUp");
-    ++s.setups;
-    PetscInt levels = 0;
-    if (options_.preconditioner == AmgPreconditioner::gamg) PCMGGetLevels(pc, &levels);
-    s.levels = static_cast<int>(levels);
-    m.needs_setup = false;
-  }
+  set_up();  // timed in setup_s
   const double setup = seconds_since(t0);
   check(KSPSolve(m.ksp, m.b, m.x), "KSPSolve");
   KSPConvergedReason reason;
@@ -363,13 +352,59 @@ int AmgSolver::solve(const double* r, double* x, double abs_tol) {
     check(VecRestoreArrayRead(m.x, &xx), "VecRestoreArrayRead");
   }
   const double total = seconds_since(t0);
-  s.setup_s += setup;
   s.solve_s += total - setup;
   ++s.solves;
   s.iterations += its;
   s.last_iterations = static_cast<int>(its);
   s.max_iterations = std::max(s.max_iterations, static_cast<int>(its));
   return static_cast<int>(its);
+}
+
+void AmgSolver::set_up() {
+  Impl& m = *impl_;
+  if (!m.needs_setup) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  PC pc = nullptr;
+  check(KSPGetPC(m.ksp, &pc), "KSPGetPC");
+  check(KSPSetUp(m.ksp), "KSPSetUp");
+  check(PCSetUp(pc), "PCSetUp");
+  AmgSummary& s = m.summary;
+  ++s.setups;
+  PetscInt levels = 0;
+  if (options_.preconditioner == AmgPreconditioner::gamg) PCMGGetLevels(pc, &levels);
+  s.levels = static_cast<int>(levels);
+  m.needs_setup = false;
+  s.setup_s += seconds_since(t0);
+}
+
+void AmgSolver::prepare() {
+  std::lock_guard<std::mutex> g(petsc_lock());
+  set_up();
+}
+
+void AmgSolver::precondition(const double* r, double* z) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> g(petsc_lock());
+  set_up();
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    PetscScalar* bb = nullptr;
+    check(VecGetArray(m.b, &bb), "VecGetArray");
+    for (std::int64_t i = 0; i < m.n; ++i) bb[i] = m.d[static_cast<std::size_t>(i)] * r[i];
+    for (std::int64_t i = m.n; i < m.n_pad; ++i) bb[i] = 0.0;
+    check(VecRestoreArray(m.b, &bb), "VecRestoreArray");
+  }
+  PC pc = nullptr;
+  check(KSPGetPC(m.ksp, &pc), "KSPGetPC");
+  check(PCApply(pc, m.b, m.x), "PCApply");
+  {
+    const PetscScalar* xx = nullptr;
+    check(VecGetArrayRead(m.x, &xx), "VecGetArrayRead");
+    for (std::int64_t i = 0; i < m.n; ++i) z[i] = m.d[static_cast<std::size_t>(i)] * xx[i];
+    check(VecRestoreArrayRead(m.x, &xx), "VecRestoreArrayRead");
+  }
+  ++m.summary.applications;
+  m.summary.solve_s += seconds_since(t0);
 }
 
 AmgSummary AmgSolver::summary() const { return impl_->summary; }

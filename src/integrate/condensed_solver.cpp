@@ -9,6 +9,7 @@
 #include <string>
 
 #include "vedem/core/error.hpp"
+#include "vedem/integrate/particle_near_null_space.hpp"
 
 namespace vedem {
 
@@ -117,45 +118,21 @@ CondensedSolver::CondensedSolver(const DemSystem& system, const CondensedOptions
 
 CondensedSolver::~CondensedSolver() = default;
 
-// D, the rigid-body modes and the residual bound of every node (header comment).
+// D, the rigid-body modes (particle_near_null_space.hpp) and the row norms of M_node^-1 D_node^-1
+// that bound the residual (header comment).
 void CondensedSolver::prepare_amg() {
-  amg_scale_.assign(static_cast<std::size_t>(n_), 1.0);
-  amg_modes_.assign(6 * static_cast<std::size_t>(n_), 0.0);
+  ParticleNearNullSpace ns = particle_near_null_space(sys_);
+  amg_scale_ = std::move(ns.scale);
+  amg_modes_ = std::move(ns.modes);
   amg_row_norm_.assign(static_cast<std::size_t>(n_), 0.0);
-  const bool torsion = sys_.options().mode == PlateMode::torsion;
   for (int node = 0; node < static_cast<int>(mass_.size()); ++node) {
     const std::int64_t o = sys_.node_offset(node);
     const std::vector<double>& M = mass_[static_cast<std::size_t>(node)];
-    auto mode = [&](int k, std::int64_t i) -> double& {
-      return amg_modes_[static_cast<std::size_t>(k) * static_cast<std::size_t>(n_) +
-                        static_cast<std::size_t>(i)];
-    };
     if (node == sys_.plate_node()) {
-      // The plate's coordinate: the angle about z (torsion) or the axial displacement.
-      const double d = torsion ? 1.0 / sys_.radius_m() : 1.0;
-      amg_scale_[static_cast<std::size_t>(o)] = d;
-      if (torsion)
-        mode(5, o) = 1.0;  // rotation about z
-      else
-        mode(2, o) = 1.0;  // translation along z
-      amg_row_norm_[static_cast<std::size_t>(o)] = 1.0 / (M[0] * d);
+      amg_row_norm_[static_cast<std::size_t>(o)] =
+          1.0 / (M[0] * amg_scale_[static_cast<std::size_t>(o)]);
       continue;
     }
-    const double m = M[0];
-    const double rho = std::sqrt((M[21] + M[28] + M[35]) / (3.0 * m));
-    const Vec3 x = sys_.node_point(node);
-    for (int k = 0; k < 3; ++k) {
-      amg_scale_[static_cast<std::size_t>(o + 3 + k)] = 1.0 / rho;
-      mode(k, o + k) = 1.0;          // translation e_k
-      mode(3 + k, o + 3 + k) = 1.0;  // rotation about e_k: theta = e_k, u = e_k x X
-    }
-    // u = w x X for w = e_x, e_y, e_z.
-    mode(3, o + 1) = -x[2];
-    mode(3, o + 2) = x[1];
-    mode(4, o + 0) = x[2];
-    mode(4, o + 2) = -x[0];
-    mode(5, o + 0) = -x[1];
-    mode(5, o + 1) = x[0];
     Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> Mn(M.data());
     Eigen::Matrix<double, 6, 1> dinv;
     for (int k = 0; k < 6; ++k) dinv(k) = 1.0 / amg_scale_[static_cast<std::size_t>(o + k)];

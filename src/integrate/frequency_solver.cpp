@@ -10,6 +10,8 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/core/timing.hpp"
+#include "vedem/integrate/amg_solver.hpp"
+#include "vedem/integrate/particle_near_null_space.hpp"
 
 namespace vedem {
 
@@ -57,6 +59,9 @@ struct FrequencySolver::Impl {
   bool factored = false;  // L holds a numerical factor of P (of the last factored frequency)
   double shift = 0.0;     // relative diagonal shift that made P definite (0: none needed)
   cholmod_dense *B = nullptr, *X = nullptr, *Y = nullptr, *E = nullptr;
+  // amg: the multigrid on P's lower triangle (the pattern of Pl), and scratch for its applies.
+  std::unique_ptr<AmgSolver> amg;
+  std::vector<double> amg_r, amg_z;
   Impl() {
     cholmod_l_start(&cm);
     cm.print = 0;  // a non-definite P is handled (shifted), not printed
@@ -73,6 +78,18 @@ struct FrequencySolver::Impl {
   // z = P^-1 r (complex r, real P: the real and imaginary parts as two right-hand sides).
   void precondition(const Eigen::VectorXcd& r, Eigen::VectorXcd& z) {
     const Eigen::Index n = r.size();
+    if (amg) {
+      z.resize(n);
+      amg_r.resize(static_cast<std::size_t>(n));
+      amg_z.resize(static_cast<std::size_t>(n));
+      for (int part = 0; part < 2; ++part) {
+        for (Eigen::Index i = 0; i < n; ++i) amg_r[i] = part == 0 ? r[i].real() : r[i].imag();
+        amg->precondition(amg_r.data(), amg_z.data());
+        for (Eigen::Index i = 0; i < n; ++i)
+          z[i] = part == 0 ? cd(amg_z[i], 0.0) : cd(z[i].real(), amg_z[i]);
+      }
+      return;
+    }
     double* b = static_cast<double*>(B->x);
     for (Eigen::Index i = 0; i < n; ++i) {
       b[i] = r[i].real();
@@ -275,6 +292,45 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   }
   double* px = static_cast<double*>(im.Pl->x);
   const auto* pp = static_cast<const std::int64_t*>(im.Pl->p);
+  if (options_.preconditioner == FrequencyPreconditioner::amg) {
+    // The multigrid on P (shifted like the factor below when P is singular: a zero pivot on the
+    // coarsest level fails the set-up).
+    CscMatrix lower;
+    lower.rows = lower.cols = n;
+    lower.col_ptr.assign(pp, pp + n + 1);
+    const auto* pi = static_cast<const std::int64_t*>(im.Pl->i);
+    lower.row_ind.assign(pi, pi + pp[n]);
+    for (;;) {
+      lower.values.resize(im.lower_slot.size());
+      for (std::size_t t = 0; t < im.lower_slot.size(); ++t)
+        lower.values[t] = im.P[im.lower_slot[t]];
+      for (Eigen::Index j = 0; j < n; ++j)
+        lower.values[static_cast<std::size_t>(pp[j])] *= 1.0 + im.shift;
+      try {
+        if (!im.amg) {
+          const ParticleNearNullSpace ns = particle_near_null_space(sys_);
+          im.amg = std::make_unique<AmgSolver>(lower, 6, ns.scale, ns.modes,
+                                               ParticleNearNullSpace::kModes, AmgOptions{});
+        } else {
+          im.amg->update(lower.values);
+        }
+        im.amg->prepare();
+        break;
+      } catch (const Error& e) {
+        im.shift = im.shift == 0.0 ? 1e-14 : 100.0 * im.shift;
+        if (im.shift > 1e-4)
+          throw Error("frequency solver: multigrid cannot precondition P at omega = " +
+                      format_value(out.omega_rad_s) +
+                      " rad/s even with a diagonal shift of 1e-4 (" + e.what() + ")");
+      }
+    }
+    out.preconditioner_shift = im.shift;
+    out.factor_s += seconds_since(t0);
+    out.factor_nonzeros = 0.0;
+    im.factored = true;
+    ++factorizations_;
+    return;
+  }
   if (!im.L) {
     for (std::size_t t = 0; t < im.lower_slot.size(); ++t) px[t] = im.P[im.lower_slot[t]];
     im.L = cholmod_l_analyze(im.Pl, cm);

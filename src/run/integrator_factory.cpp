@@ -26,6 +26,13 @@ IntegratorFactory explicit_factory(const ExplicitOptions& options) {
   };
 }
 
+FrequencySolverOptions frequency_options(const IntegratorSpec& spec) {
+  FrequencySolverOptions o;
+  if (spec.linear_solver == LinearSolverKind::amg) o.preconditioner = FrequencyPreconditioner::amg;
+  o.validate();
+  return o;
+}
+
 IntegratorFactory integrator_factory(const IntegratorSpec& spec, double strain) {
   switch (spec.kind) {
     case IntegratorKind::cvode: {

@@ -724,6 +724,7 @@ IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& 
     used.push_back("safety");
   } else {
     s.kind = IntegratorKind::frequency;
+    used.push_back("linear_solver");
   }
   // The "auto" values and the accuracy they are chosen for (read first: they decide which keys
   // are in use).
@@ -764,7 +765,13 @@ IntegratorSpec read_integrator(const Reader& r, const Table& t, const TestSpec& 
     s.accuracy_rel = *rel;
   }
   s.inertia = r.boolean(t, "inertia", s.inertia);
-  {
+  if (kind == "frequency") {
+    // The preconditioner of the frequency domain's GMRES: CHOLMOD's factor or multigrid.
+    s.linear_solver =
+        r.choice(t, "linear_solver", {"direct", "amg"}, false, "linear solver") == "amg"
+            ? LinearSolverKind::amg
+            : LinearSolverKind::condensed;
+  } else {
     const std::string ls =
         r.choice(t, "linear_solver", {"klu", "condensed", "direct", "amg"}, false, "linear solver");
     s.linear_solver = ls == "klu"   ? LinearSolverKind::klu

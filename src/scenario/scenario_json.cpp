@@ -189,6 +189,9 @@ nlohmann::json scenario_to_json(const Scenario& s) {
     integ["max_order"] = in.max_order;
   } else if (in.kind == IntegratorKind::explicit_verlet) {
     integ["safety"] = in.safety;
+  } else {
+    // The frequency domain's preconditioner (CHOLMOD's factor or multigrid).
+    integ["linear_solver"] = in.linear_solver == LinearSolverKind::amg ? "amg" : "direct";
   }
   j["integrator"] = integ;
   j["output"] = {{"vtk", s.output.vtk}, {"plots", s.output.plots}};

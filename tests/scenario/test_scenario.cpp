@@ -245,6 +245,11 @@ TEST_CASE("defaults fill everything not required", "[scenario]") {
         LinearSolverKind::condensed);
   CHECK(parse(kMinimal + "[integrator]\nlinear_solver = \"amg\"\n").integrator.linear_solver ==
         LinearSolverKind::amg);
+  CHECK(parse(kMinimal + "[integrator]\nkind = \"frequency\"\nlinear_solver = \"amg\"\n")
+            .integrator.linear_solver == LinearSolverKind::amg);
+  // The frequency domain has no KLU or condensed system: its choices are named.
+  CHECK_THAT(error_of(kMinimal + "[integrator]\nkind = \"frequency\"\nlinear_solver = \"klu\"\n"),
+             Contains("linear_solver = \"klu\" must be one of direct, amg"));
   CHECK(s.integrator.safety == 0.5);
   CHECK_FALSE(s.output.vtk);
   CHECK_FALSE(s.output.plots);

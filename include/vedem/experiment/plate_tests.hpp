@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "vedem/core/error.hpp"
+#include "vedem/integrate/frequency_solver.hpp"
 #include "vedem/integrate/integrator.hpp"
 #include "vedem/system/dem_system.hpp"
 
@@ -51,7 +52,8 @@ struct FrequencyPoint {
 using IntegratorFactory = std::function<std::unique_ptr<Integrator>(const DemSystem&, PlateInput)>;
 
 // Exact steady state from the frequency-domain solver (inertia on or off).
-FrequencyPoint frequency_point_exact(const DemSystem& system, double freq_Hz, bool inertia);
+FrequencyPoint frequency_point_exact(const DemSystem& system, double freq_Hz, bool inertia,
+                                     const FrequencySolverOptions& options = {});
 // Time-domain point with the given integrator, from rest.
 FrequencyPoint frequency_point_time(const DemSystem& system, double freq_Hz,
                                     const DynamicTestOptions& opt, const IntegratorFactory& make);

@@ -45,6 +45,7 @@ struct AmgSummary {
   long setups = 0;          // hierarchies built (first matrix) or refreshed (update())
   long solves = 0;          // solve() calls that ran CG
   long iterations = 0;      // CG iterations over all solves
+  long applications = 0;    // precondition() calls
   int max_iterations = 0;   // of one solve
   int last_iterations = 0;  // of the last solve
   int levels = 0;           // multigrid levels of the last setup
@@ -67,11 +68,19 @@ class AmgSolver {
   // x = S^-1 r to the stopping rule above; returns the CG iterations. r and x have lower.rows
   // entries and may alias.
   int solve(const double* r, double* x, double abs_tol = 0.0);
+  // z = B r with B ~ S^-1 one application of the multigrid preconditioner (one V-cycle, a fixed
+  // linear operator), for a Krylov method of the caller's (FrequencySolver's GMRES). r and z may
+  // alias.
+  void precondition(const double* r, double* z);
+  // Builds or refreshes the hierarchy now (solve() and precondition() do it when needed): a
+  // matrix that multigrid cannot take (a zero pivot on the coarsest level) fails here.
+  void prepare();
   AmgSummary summary() const;
   const AmgOptions& options() const { return options_; }
 
  private:
   struct Impl;
+  void set_up();  // builds or refreshes the hierarchy if the matrix changed (lock held)
   std::unique_ptr<Impl> impl_;
   AmgOptions options_;
 };

@@ -26,6 +26,12 @@
 //    (recomputed from Q, not GMRES's estimate) is below rtol. If it is not reached within
 //    max_iterations the solve falls back to the LU (and says so in FrequencyResult::method) or,
 //    with lu_fallback = false, throws.
+//    With preconditioner = amg, P^-1 is replaced by one V-cycle of smoothed-aggregation multigrid
+//    on P (amg_solver.hpp; the shift above is tried when its set-up fails): a fixed linear
+//    operator, so plain right-preconditioned GMRES still applies. With one law it takes ~20
+//    iterations at every frequency (1e-4..1e4 Hz on a 441-particle block, against 1-5 with the
+//    factor); strongly contrasting phases (an aggregate 1e5 times stiffer than the mastic) are
+//    beyond it.
 //  lu: sparse LU of the complex matrix (Eigen SparseLU, COLAMD ordering) with iterative refinement
 //    until the scaled residual is below rtol: the former default, kept as the reference the tests
 //    compare against (13-22 s per frequency on seed 002's 3642-particle specimen, 85 % of it in the
@@ -42,9 +48,15 @@
 namespace vedem {
 
 enum class FrequencyMethod { krylov, lu };
+// krylov's preconditioner P^-1: CHOLMOD's factor of P (direct), or one V-cycle of PETSc's
+// smoothed-aggregation multigrid on P (amg: amg_solver.hpp, with the particles' rigid-body modes,
+// particle_near_null_space.hpp), for specimens whose factor no longer fits; GMRES then needs more
+// iterations, each one cheap.
+enum class FrequencyPreconditioner { direct, amg };
 
 struct FrequencySolverOptions {
   FrequencyMethod method = FrequencyMethod::krylov;
+  FrequencyPreconditioner preconditioner = FrequencyPreconditioner::direct;
   // Scaled relative residual both methods must reach (Krylov: its stopping test; LU: iterative
   // refinement until it is met). The solver is the exact reference of the time-domain runs (phase
   // errors of 1e-4 deg and more are read against it), so its own error is kept many orders below:

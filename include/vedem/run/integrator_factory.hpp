@@ -6,6 +6,7 @@
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/integrate/cvode_integrator.hpp"
 #include "vedem/integrate/explicit_integrator.hpp"
+#include "vedem/integrate/frequency_solver.hpp"
 #include "vedem/scenario/scenario.hpp"
 
 namespace vedem {
@@ -24,5 +25,9 @@ IntegratorFactory explicit_factory(const ExplicitOptions& options);
 // the test's strain amplitude, for creep an estimate) or explicit (safety). Options are
 // validated here. A frequency-domain spec has no time integrator: vedem::Error.
 IntegratorFactory integrator_factory(const IntegratorSpec& spec, double strain);
+
+// The frequency-domain solver's options of a kind = "frequency" spec: linear_solver = "amg" takes
+// the multigrid preconditioner, anything else CHOLMOD's factor.
+FrequencySolverOptions frequency_options(const IntegratorSpec& spec);
 
 }  // namespace vedem

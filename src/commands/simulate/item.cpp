@@ -12,6 +12,7 @@
 #include "vedem/rheology/prony.hpp"
 #include "vedem/run/checkpoint.hpp"
 #include "vedem/run/finite_results.hpp"
+#include "vedem/run/integrator_factory.hpp"
 #include "vedem/run/integrator_json.hpp"
 #include "vedem/run/mass_scale_json.hpp"
 #include "vedem/run/thread_cpu.hpp"
@@ -75,7 +76,8 @@ json Study::dynamic_entries(const WorkItem& w, const CaseSystem& S, CheckpointPo
   const DemSystem& sys = scaled ? *scaled : *S.sys;
   const FrequencyPoint p = time_domain_
                                ? frequency_point_time(sys, f, dyn_, factories_[w.temp_k], pol)
-                               : frequency_point_exact(sys, f, sc_.integrator.inertia);
+                               : frequency_point_exact(sys, f, sc_.integrator.inertia,
+                                                       frequency_options(sc_.integrator));
   const double om = omega_from_hz(f);
   const double mG = macro.model.modulus_abs_Pa(om), mphi = macro.model.phase_deg(om);
   json e{{"freq_Hz", f},
