@@ -2,7 +2,7 @@
 // GK9, delta 1.91, alpha 1, rigid plates; 2 ramp + 3 steady cycles), for profiling (perf record).
 // Prints wall and CPU time (the process), counters and the error against the frequency-domain
 // answer.
-//   bench_cvode_point [--particles N] [--freq f] [--klu] [--rtol r]
+//   bench_cvode_point [--particles N] [--freq f] [--klu | --amg] [--rtol r] [--eps-lin e]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   RandomPackingOptions po;
   double f = 1.0, rtol = 1e-6;
   LinearSolver ls = LinearSolver::condensed;
+  bool amg = false;
+  double eps_lin = 0.0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--particles") && i + 1 < argc)
       po.particles = std::atoi(argv[++i]);
@@ -30,9 +32,14 @@ int main(int argc, char** argv) {
       rtol = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--klu"))
       ls = LinearSolver::klu;
+    else if (!std::strcmp(argv[i], "--amg"))
+      amg = true;
+    else if (!std::strcmp(argv[i], "--eps-lin") && i + 1 < argc)
+      eps_lin = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
-                   "usage: bench_cvode_point [--particles N] [--freq f] [--klu] [--rtol r]\n");
+                   "usage: bench_cvode_point [--particles N] [--freq f] [--klu | --amg] [--rtol r] "
+                   "[--eps-lin e]\n");
       return 2;
     }
   }
@@ -47,6 +54,8 @@ int main(int argc, char** argv) {
   CvodeOptions base;
   base.rtol = rtol;
   base.linear_solver = ls;
+  if (amg) base.condensed.particle_solver = ParticleSolver::amg;
+  base.linear_tolerance_factor = eps_lin;
   const DynamicTestOptions dyn;
   // CPU time of the process (all threads, BLAS too) over the point: the load-independent cost
   // when other jobs share the cores.
@@ -63,7 +72,7 @@ int main(int argc, char** argv) {
       "%.3e deg, "
       "|G*| error %.3e\n",
       sp.particles.size(), (long long)sys.state_size(), f,
-      ls == LinearSolver::klu ? "klu" : "condensed", p.wall_s, cpu_s, load[0],
+      ls == LinearSolver::klu ? "klu" : (amg ? "amg" : "condensed"), p.wall_s, cpu_s, load[0],
       p.summary.one_line().c_str(), p.phase_deg - ex.phase_deg, p.modulus_Pa / ex.modulus_Pa - 1.0);
   return 0;
 }

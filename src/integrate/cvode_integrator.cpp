@@ -33,6 +33,7 @@ void CvodeOptions::validate() const {
   if (lsetup_frequency < 0)
     throw Error("lsetup_frequency = " + std::to_string(lsetup_frequency) + " must be >= 0");
   require_non_negative_finite("delta_gamma_max_lsetup", delta_gamma_max_lsetup);
+  require_non_negative_finite("linear_tolerance_factor", linear_tolerance_factor);
   condensed.validate();
 }
 
@@ -231,6 +232,7 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input,
                                  const CvodeOptions& options)
     : impl_(std::make_unique<Impl>(system, std::move(input), options)) {
   options.validate();
+  system.require_memory_for(system.size_estimate().state_bytes, "CVODE's 16 state vectors");
   Impl& m = *impl_;
   const std::int64_t n = system.state_size();
   m.y = sundials::Vector(n, m.ctx);
@@ -295,6 +297,8 @@ CvodeIntegrator::CvodeIntegrator(const DemSystem& system, PlateInput input,
   if (options.lsetup_frequency > 0)
     sundials::check_flag(CVodeSetLSetupFrequency(cv, options.lsetup_frequency),
                          "CVodeSetLSetupFrequency");
+  if (options.linear_tolerance_factor > 0)
+    sundials::check_flag(CVodeSetEpsLin(cv, options.linear_tolerance_factor), "CVodeSetEpsLin");
   if (options.delta_gamma_max_lsetup > 0)
     sundials::check_flag(CVodeSetDeltaGammaMaxLSetup(cv, options.delta_gamma_max_lsetup),
                          "CVodeSetDeltaGammaMaxLSetup");

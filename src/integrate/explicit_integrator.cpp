@@ -18,6 +18,9 @@ ExplicitIntegrator::ExplicitIntegrator(const DemSystem& system, PlateInput input
                                        const ExplicitOptions& o)
     : sys_(system), input_(std::move(input)) {
   o.validate();
+  // Its state, acceleration and force vectors and the caller's copy of the state.
+  system.require_memory_for(4.0 * 8.0 * system.size_estimate().states,
+                            "the explicit integrator's 4 state vectors");
   // Power iteration underestimates w_max slightly; 100 iterations on these spectra are within a
   // few per cent, which the safety factor covers.
   const double wmax = system.max_frequency_rad_s(100);

@@ -112,8 +112,11 @@ void DemSystem::add_entry(Contact& c, const Specimen& s, int particle, double si
 void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   const int np = static_cast<int>(s.particles.size());
   if (np == 0) throw Error("the specimen has no particles");
-  // Refused before anything large is allocated (system_size.hpp).
-  require_system_fits(estimate_system_size(s, materials, options_), physical_memory_bytes(), s);
+  // Refused before anything large is allocated (system_size.hpp): here the model's own records;
+  // state vectors and the Jacobian where they are allocated.
+  size_ = estimate_system_size(s, materials, options_);
+  require_part_fits(size_.model_bytes, physical_memory_bytes(), "its contact records",
+                    s.particles.size(), s.bonds.size() + s.plate_contacts.size());
   require_positive_finite("specimen diameter_m", s.diameter_m);
   require_positive_finite("specimen height_m", s.height_m);
   radius_m_ = 0.5 * s.diameter_m;
@@ -289,6 +292,13 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
   layout_.active_contacts = static_cast<int>(contacts_.size());
   layout_.internal = z;
   layout_.state = 2 * layout_.dof + z;
+}
+
+void DemSystem::require_memory_for(double bytes, const std::string& what) const {
+  require_part_fits(size_.model_bytes + bytes, physical_memory_bytes(), what,
+                    static_cast<std::size_t>(layout_.free_particles + layout_.fixed_particles +
+                                             layout_.plate_particles),
+                    contacts_.size());
 }
 
 Vec3 DemSystem::node_point(int node) const {

@@ -20,6 +20,7 @@ namespace vedem {
 const CscMatrix& DemSystem::jacobian() const {
   std::lock_guard<std::mutex> lock(jacobian_lock_.mutex);
   if (!jacobian_built_) {
+    require_memory_for(size_.jacobian_bytes, "the assembled Jacobian (linear_solver = \"klu\")");
     assemble_jacobian(jacobian_);
     jacobian_built_ = true;
   }

@@ -89,7 +89,14 @@ SystemSizeEstimate estimate_system_size(const Specimen& s, const BondMaterials& 
     for (std::size_t k = 0; k < s.plate_contacts.size(); ++k)
       add_contact(wall, 1, e.states, e.jacobian_nonzeros);
   }
-  e.bytes = 16.0 * 8.0 * e.states + 2.0 * 16.0 * e.jacobian_nonzeros;
+  e.state_bytes = 16.0 * 8.0 * e.states;
+  e.jacobian_bytes = 2.0 * 16.0 * e.jacobian_nonzeros;
+  e.bytes = e.state_bytes + e.jacobian_bytes;
+  // Contacts at most one per bond and plate contact; particles with their mass, inertia and
+  // reference point (dem_system.hpp's arrays: 2 x 10 + 3 + 1 doubles and 3 ints).
+  const double contacts = static_cast<double>(s.bonds.size() + s.plate_contacts.size());
+  e.model_bytes = contacts * static_cast<double>(sizeof(DemSystem::Contact)) +
+                  static_cast<double>(np) * (24.0 * 8.0 + 3.0 * 4.0);
   return e;
 }
 
@@ -101,6 +108,17 @@ void require_system_fits(const SystemSizeEstimate& e, std::uint64_t memory_bytes
               format_significant(e.bytes, 3) + " bytes (" + format_significant(e.states, 4) +
               " states, " + format_significant(e.jacobian_nonzeros, 4) +
               " Jacobian nonzeros), more than the " + std::to_string(memory_bytes) +
+              " bytes of physical memory: use fewer particles (or bonds with fewer Kelvin "
+              "elements)");
+}
+
+void require_part_fits(double bytes, std::uint64_t memory_bytes, const std::string& what,
+                       std::size_t particles, std::size_t contacts) {
+  if (memory_bytes == 0 || bytes <= static_cast<double>(memory_bytes)) return;
+  throw Error("the DEM system of " + std::to_string(particles) + " particles and " +
+              std::to_string(contacts) + " contacts would need at least " +
+              format_significant(bytes, 3) + " bytes for " + what + ", more than the " +
+              std::to_string(memory_bytes) +
               " bytes of physical memory: use fewer particles (or bonds with fewer Kelvin "
               "elements)");
 }

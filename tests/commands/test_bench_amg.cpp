@@ -1,6 +1,7 @@
 // vedem bench --sections scaling_amg on two small specimens: the multigrid solve of the condensed
 // system agrees with CHOLMOD's, and the CVODE point with it equals the direct one. Times are the
 // bench's business, not checked here.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -29,6 +30,17 @@ TEST_CASE("bench scaling_amg: the amg solves agree with the direct ones", "[comm
     CHECK(a["refresh_iterations"].get<int>() >= 1);
     CHECK(a["levels"].get<int>() >= 1);
   }
+  // The frequency domain: both preconditioners take GMRES to the scaled residual 1e-12.
+  const auto& fq = s["points"][0]["frequency_1Hz"];
+  INFO(fq.dump());
+  CHECK(std::abs(fq["phase_difference_deg"].get<double>()) <= 1e-6);
+  CHECK(std::abs(fq["modulus_difference_rel"].get<double>()) <= 1e-8);
+  int lo = 1 << 30, hi = 0;
+  for (const auto& x : s["points"][0]["frequency_amg_iterations"]) {
+    lo = std::min(lo, x["iterations"].get<int>());
+    hi = std::max(hi, x["iterations"].get<int>());
+  }
+  CHECK(hi <= 2 * lo);  // 1e-4 .. 1e4 Hz: the count does not grow with frequency
   const auto& cv = s["points"][0]["cvode_1Hz"];
   INFO(cv.dump());
   // Same Newton corrections to CVODE's tolerance: far below the point's integration error.

@@ -28,8 +28,8 @@ TEST_CASE("frequency domain with amg equals the direct preconditioner, 1e-4 .. 1
   for (double f : {1e-4, 1e-2, 1.0, 1e2, 1e4}) {
     const double w = 2.0 * M_PI * f;
     const FrequencyResult a = amg.solve(w), d = direct.solve(w);
-    INFO("f = " << f << " Hz: GMRES iterations amg " << a.iterations << ", direct "
-                << d.iterations << "; residual " << a.relative_residual);
+    INFO("f = " << f << " Hz: GMRES iterations amg " << a.iterations << ", direct " << d.iterations
+                << "; residual " << a.relative_residual);
     // Both stop at the scaled residual 1e-12; the plate stiffness is a weighted sum of the
     // solution, whose relative error is at most cond(D A D) 1e-12 (below 1e4 on this block).
     CHECK(a.relative_residual <= 1e-12);

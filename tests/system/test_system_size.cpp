@@ -41,3 +41,21 @@ TEST_CASE("system size guard: a system larger than the memory is refused with th
   CHECK_NOTHROW(require_system_fits(e, static_cast<std::uint64_t>(e.bytes) + 1, s));
   CHECK_NOTHROW(require_system_fits(e, 0, s));  // unknown memory: no check
 }
+
+TEST_CASE("system size guard, part by part: the model alone, then what each solver allocates",
+          "[system][size]") {
+  const Specimen s = small_specimen(3, 3, 4, true);
+  const SystemSizeEstimate e = estimate_system_size(s, two_phase_materials(), SystemOptions{});
+  // The parts: the whole is the state vectors and the Jacobian; the model's own records are a
+  // fraction of them (a contact record against its chains' states and Jacobian blocks).
+  CHECK(e.bytes == e.state_bytes + e.jacobian_bytes);
+  CHECK(e.state_bytes == 128.0 * e.states);
+  CHECK(e.model_bytes > 0.0);
+  CHECK(e.model_bytes < e.bytes);
+  CHECK_THROWS_WITH(require_part_fits(2e9, 1000, "the assembled Jacobian", 36, 120),
+                    Contains("36 particles and 120 contacts") &&
+                        Contains("for the assembled Jacobian") &&
+                        Contains("more than the 1000 bytes of physical memory"));
+  CHECK_NOTHROW(require_part_fits(999.0, 1000, "x", 1, 1));
+  CHECK_NOTHROW(require_part_fits(2e9, 0, "x", 1, 1));  // unknown memory: no check
+}

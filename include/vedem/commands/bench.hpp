@@ -47,10 +47,13 @@
 //              size: frequency-domain time per point and peak memory, CVODE condensed time per 1 Hz
 //              point up to 15000 particles (60000: frequency domain and condensed factorization
 //              only, said so), fitted exponents t ~ N^p, factor fill.
-//   scaling_amg (full only, named with --sections) specimens of 3642, 15000, 60000 particles (or
-//              --scaling-particles): the condensed matrix S by CHOLMOD (up to 60000) and by
-//              CG + GAMG (integrate/amg_solver.hpp), set-up, refresh, solve, iterations, memory;
-//              the CVODE 1 Hz point with each up to --scaling-cvode-max (default 15000).
+//   scaling_amg specimens of 3642, 15000, 60000 particles (or --scaling-particles): the
+//              frequency-domain 1 Hz point with CHOLMOD's factor (up to 60000) and with the
+//              multigrid preconditioner, GMRES iterations over 1e-4..1e4 Hz (first size); the
+//              condensed matrix S by CHOLMOD (up to 60000) and by CG + GAMG
+//              (integrate/amg_solver.hpp): set-up, refresh, solve, iterations, memory; the CVODE
+//              1 Hz point with amg up to --scaling-cvode-max (default 15000), with direct up to
+//              15000.
 //   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency
 //   domain
 //              (P factored at every frequency, and with FrequencySolverOptions::reuse_factor), and

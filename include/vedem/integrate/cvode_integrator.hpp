@@ -44,6 +44,9 @@ struct CvodeOptions {
   double initial_step_s = 0.0;          // 0: CVODE's estimate
   long lsetup_frequency = 0;            // 0: CVODE default (20)
   double delta_gamma_max_lsetup = 0.0;  // 0: CVODE default (0.2)
+  // CVODE's linear tolerance factor (CVodeSetEpsLin): an iterative solve (amg) must bring the
+  // weighted residual below this times the Newton tolerance. 0: CVODE's default (0.05).
+  double linear_tolerance_factor = 0.0;
   void validate() const;
 };
 

@@ -42,6 +42,7 @@
 #include "vedem/contact/gk_chain.hpp"
 #include "vedem/specimen/specimen.hpp"
 #include "vedem/system/bond_material.hpp"
+#include "vedem/system/system_size.hpp"
 
 namespace vedem {
 
@@ -117,6 +118,10 @@ class DemSystem {
   DemSystem(const Specimen& specimen, const BondMaterials& materials, const SystemOptions& options);
 
   const SystemOptions& options() const { return options_; }
+  // The size estimate of this system (system_size.hpp), made before it was built.
+  const SystemSizeEstimate& size_estimate() const { return size_; }
+  // Refuses (vedem::Error naming `what`) when `bytes` more would not fit in physical memory.
+  void require_memory_for(double bytes, const std::string& what) const;
   const SystemLayout& layout() const { return layout_; }
   std::int64_t dof() const { return layout_.dof; }
   std::int64_t state_size() const { return layout_.state; }
@@ -191,6 +196,7 @@ class DemSystem {
 
   SystemOptions options_;
   SystemLayout layout_;
+  SystemSizeEstimate size_;
   std::vector<int> free_index_;
   std::vector<int> free_particle_;  // specimen index of each free particle
   std::vector<int> plate_of_;       // -1 free, 0 fixed (bottom), 1 top plate

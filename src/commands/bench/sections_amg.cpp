@@ -7,6 +7,7 @@
 #include "commands/bench/context.hpp"
 #include "vedem/core/timing.hpp"
 #include "vedem/integrate/condensed_solver.hpp"
+#include "vedem/integrate/frequency_solver.hpp"
 
 namespace vedem::bench {
 
@@ -16,12 +17,43 @@ namespace {
 // 0.014 s), gamma = h l_0 ~ 5e-3 s; the refresh is a 20 % change, CVODE's own refactor trigger.
 constexpr double kGamma = 5e-3, kGamma2 = 6e-3;
 
+// The multigrid first (its peak memory is then its own), then CHOLMOD.
 json particle_solves(const DemSystem& sys, bool with_direct) {
   json r;
   std::vector<double> b(static_cast<std::size_t>(sys.state_size()), 0.0);
   // A right-hand side with every particle DOF loaded (smooth and rough parts alike).
   for (std::size_t i = 0; i < b.size(); ++i) b[i] = std::sin(0.37 * static_cast<double>(i));
   std::vector<double> xd, xa(b.size());
+  json a;
+  {
+    reset_peak_rss();
+    CondensedOptions o;
+    o.particle_solver = ParticleSolver::amg;
+    o.amg.rtol = 1e-8;
+    CondensedSolver amg(sys, o);
+    auto t0 = Clock::now();
+    amg.factor(kGamma);
+    amg.solve(b.data(), xa.data());
+    const AmgSummary s1 = amg.amg_summary();
+    const double first = seconds_since(t0);
+    t0 = Clock::now();
+    amg.factor(kGamma2);
+    amg.solve(b.data(), xa.data());
+    const double second = seconds_since(t0);
+    const AmgSummary s2 = amg.amg_summary();
+    a = {{"rtol", o.amg.rtol},
+         {"first_setup_s", s1.setup_s},
+         {"first_solve_s", s1.solve_s},
+         {"first_iterations", s1.last_iterations},
+         {"first_total_s", first},
+         {"refresh_setup_s", s2.setup_s - s1.setup_s},
+         {"refresh_solve_s", s2.solve_s - s1.solve_s},
+         {"refresh_iterations", s2.last_iterations},
+         {"refresh_total_s", second},
+         {"levels", s2.levels},
+         {"peak_rss_bytes", peak_rss_bytes()},
+         {"load_1min", load1()}};
+  }
   if (with_direct) {
     reset_peak_rss();
     CondensedSolver cs(sys);
@@ -40,35 +72,6 @@ json particle_solves(const DemSystem& sys, bool with_direct) {
                    {"factor_nonzeros", cs.factor_nonzeros()},
                    {"peak_rss_bytes", peak_rss_bytes()},
                    {"load_1min", load1()}};
-  }
-  reset_peak_rss();
-  CondensedOptions o;
-  o.particle_solver = ParticleSolver::amg;
-  o.amg.rtol = 1e-8;
-  CondensedSolver amg(sys, o);
-  auto t0 = Clock::now();
-  amg.factor(kGamma);
-  amg.solve(b.data(), xa.data());
-  const AmgSummary s1 = amg.amg_summary();
-  const double first = seconds_since(t0);
-  t0 = Clock::now();
-  amg.factor(kGamma2);
-  amg.solve(b.data(), xa.data());
-  const double second = seconds_since(t0);
-  const AmgSummary s2 = amg.amg_summary();
-  json a{{"rtol", o.amg.rtol},
-         {"first_setup_s", s1.setup_s},
-         {"first_solve_s", s1.solve_s},
-         {"first_iterations", s1.last_iterations},
-         {"first_total_s", first},
-         {"refresh_setup_s", s2.setup_s - s1.setup_s},
-         {"refresh_solve_s", s2.solve_s - s1.solve_s},
-         {"refresh_iterations", s2.last_iterations},
-         {"refresh_total_s", second},
-         {"levels", s2.levels},
-         {"peak_rss_bytes", peak_rss_bytes()},
-         {"load_1min", load1()}};
-  if (with_direct) {
     // Both at gamma2: the difference of the particle DOFs relative to the direct solution.
     double d2 = 0.0, n2 = 0.0;
     for (std::int64_t i = 0; i < sys.dof(); ++i) {
@@ -79,6 +82,60 @@ json particle_solves(const DemSystem& sys, bool with_direct) {
   }
   r["amg"] = a;
   return r;
+}
+
+// The frequency-domain point at 1 Hz with CHOLMOD's factor (up to the direct limit) and with the
+// multigrid preconditioner: first solve (set-up included) and a second one at 1.25 Hz (the
+// multigrid refreshed, the factor redone), iterations, and the differences.
+json frequency_points(const DemSystem& sys, bool with_direct) {
+  json r;
+  auto run = [&](FrequencyPreconditioner pc) {
+    reset_peak_rss();
+    FrequencySolverOptions o;
+    o.preconditioner = pc;
+    o.lu_fallback = false;
+    FrequencySolver fs(sys, true, o);
+    const FrequencyResult a = fs.solve(omega_from_hz(1.0));
+    const FrequencyResult b = fs.solve(omega_from_hz(1.25));
+    json j{{"first_wall_s", a.wall_s},
+           {"first_iterations", a.iterations},
+           {"wall_s", b.wall_s},
+           {"iterations", b.iterations},
+           {"factor_s", b.factor_s},
+           {"solve_s", b.solve_s},
+           {"relative_residual", b.relative_residual},
+           {"phase_deg", phase_deg(a.plate_stiffness)},
+           {"peak_rss_bytes", peak_rss_bytes()},
+           {"load_1min", load1()}};
+    return std::make_pair(j, a.plate_stiffness);
+  };
+  const auto [amg, ka] = run(FrequencyPreconditioner::amg);
+  r["amg"] = amg;
+  if (with_direct) {
+    const auto [direct, kd] = run(FrequencyPreconditioner::direct);
+    r["direct"] = direct;
+    r["phase_difference_deg"] = phase_deg(ka) - phase_deg(kd);
+    r["modulus_difference_rel"] = std::abs(ka) / std::abs(kd) - 1.0;
+  }
+  return r;
+}
+
+// GMRES iterations with the multigrid preconditioner over 1e-4 .. 1e4 Hz (one solver, the
+// hierarchy refreshed at each frequency).
+json frequency_iterations(const DemSystem& sys) {
+  FrequencySolverOptions o;
+  o.preconditioner = FrequencyPreconditioner::amg;
+  o.lu_fallback = false;
+  FrequencySolver fs(sys, true, o);
+  json rows = json::array();
+  for (double f : {1e-4, 1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3, 1e4}) {
+    const FrequencyResult x = fs.solve(omega_from_hz(f));
+    rows.push_back({{"freq_Hz", f},
+                    {"iterations", x.iterations},
+                    {"wall_s", x.wall_s},
+                    {"relative_residual", x.relative_residual}});
+  }
+  return rows;
 }
 
 }  // namespace
@@ -92,6 +149,8 @@ json section_scaling_amg(Context& c) {
   // The direct factor at 60,000 particles takes 45 s and 8.6 GB (bench section scaling); past it
   // only the amg solver runs.
   constexpr int kDirectLimit = 60000;
+  // A direct CVODE point past 15,000 particles takes tens of minutes (1477 s at 60,000).
+  constexpr int kDirectCvodeLimit = 15000;
   json rows = json::array();
   std::vector<double> n_amg, t_amg, n_cv, t_cv;
   for (int N : counts) {
@@ -107,19 +166,29 @@ json section_scaling_amg(Context& c) {
     r["free_particles"] = sys.free_particles();
     r["states"] = sys.state_size();
     const bool direct = N <= kDirectLimit;
+    r["frequency_1Hz"] = frequency_points(sys, direct);
+    // The sweep over frequency once, on the first specimen of at most 15,000 particles.
+    if (N <= 15000 && !s.contains("frequency_sweep_particles")) {
+      r["frequency_amg_iterations"] = frequency_iterations(sys);
+      s["frequency_sweep_particles"] = sp.particles.size();
+    }
     r["particle_solves"] = particle_solves(sys, direct);
     const json& a = r["particle_solves"]["amg"];
     n_amg.push_back(static_cast<double>(sp.particles.size()));
     t_amg.push_back(a["refresh_total_s"].get<double>());
-    std::string note = "amg refresh+solve " + fmt("%.2f", a["refresh_total_s"].get<double>()) +
-                       " s (" + std::to_string(a["refresh_iterations"].get<int>()) + " CG its)";
+    const json& fq = r["frequency_1Hz"];
+    std::string note = "frequency amg " + fmt("%.2f", fq["amg"]["wall_s"].get<double>()) + " s (" +
+                       std::to_string(fq["amg"]["iterations"].get<int>()) + " GMRES its)";
+    if (direct) note += ", direct " + fmt("%.2f", fq["direct"]["wall_s"].get<double>()) + " s";
+    note += "; S: amg refresh+solve " + fmt("%.2f", a["refresh_total_s"].get<double>()) + " s (" +
+            std::to_string(a["refresh_iterations"].get<int>()) + " CG its)";
     if (direct)
       note += ", direct refactor " +
               fmt("%.2f", r["particle_solves"]["direct"]["refactor_s"].get<double>()) + " s";
     if (N <= cvode_limit) {
       json cv;
       cv["amg"] = cvode_point(sys, 1.0, LinearSolver::condensed, nullptr, ParticleSolver::amg);
-      if (direct) {
+      if (N <= kDirectCvodeLimit) {
         cv["direct"] = cvode_point(sys, 1.0, LinearSolver::condensed, nullptr);
         cv["phase_difference_deg"] =
             cv["amg"]["phase_deg"].get<double>() - cv["direct"]["phase_deg"].get<double>();
@@ -129,6 +198,9 @@ json section_scaling_amg(Context& c) {
                 " s, direct " + fmt("%.1f", cv["direct"]["wall_s"].get<double>()) + " s";
       } else {
         note += "; CVODE 1 Hz amg " + fmt("%.1f", cv["amg"]["wall_s"].get<double>()) + " s";
+        cv["direct"] =
+            "not run above 15000 particles (at 60000: 1477 s, 18 refactorizations of 45 s, "
+            "bench/results/seed002_bench_scaling_60000.json)";
       }
       n_cv.push_back(static_cast<double>(sp.particles.size()));
       t_cv.push_back(cv["amg"]["wall_s"].get<double>());
