@@ -101,12 +101,12 @@ struct AmgSolver::Impl {
   std::int64_t n = 0;     // unknowns of S
   PetscInt n_pad = 0;     // rows of the PETSc matrix (n padded to a multiple of the block)
   std::vector<double> d;  // D, n entries
-  // Full CSR pattern of D S D (symmetric, padded), and where every lower-triangle entry of S lands
-  // in its values: `upper` is -1 on the diagonal.
-  std::vector<PetscInt> row_ptr, col;
+  // Where every lower-triangle entry of S lands in the values of the full CSR matrix D S D (the
+  // symmetric, padded pattern PETSc holds): `upper_at` is -1 on the diagonal. The lower pattern's
+  // columns and rows, for the scaling (32-bit rows: 4 bytes a nonzero).
   std::vector<PetscInt> lower_at, upper_at;
-  std::vector<std::int64_t> lower_col;  // column of every lower entry (for the scaling)
-  std::vector<std::int64_t> lower_row;
+  std::vector<std::int64_t> lower_colptr;
+  std::vector<PetscInt> lower_rows;
   Mat A = nullptr;
   KSP ksp = nullptr;
   Vec b = nullptr, x = nullptr;
@@ -124,11 +124,15 @@ struct AmgSolver::Impl {
   void fill(const std::vector<double>& lower) {
     PetscScalar* v = nullptr;
     check(MatSeqAIJGetArray(A, &v), "MatSeqAIJGetArray");
-    for (std::size_t k = 0; k < lower.size(); ++k) {
-      const double s = d[static_cast<std::size_t>(lower_row[k])] * lower[k] *
-                       d[static_cast<std::size_t>(lower_col[k])];
-      v[lower_at[k]] = s;
-      if (upper_at[k] >= 0) v[upper_at[k]] = s;
+    for (std::int64_t c = 0; c < n; ++c) {
+      const double dc = d[static_cast<std::size_t>(c)];
+      for (std::int64_t k = lower_colptr[static_cast<std::size_t>(c)];
+           k < lower_colptr[static_cast<std::size_t>(c) + 1]; ++k) {
+        const auto ks = static_cast<std::size_t>(k);
+        const double s = d[static_cast<std::size_t>(lower_rows[ks])] * lower[ks] * dc;
+        v[lower_at[ks]] = s;
+        if (upper_at[ks] >= 0) v[upper_at[ks]] = s;
+      }
     }
     check(MatSeqAIJRestoreArray(A, &v), "MatSeqAIJRestoreArray");
   }
@@ -167,54 +171,49 @@ AmgSolver::AmgSolver(const CscMatrix& lower, int block_size, std::vector<double>
       if (r != c) ++count[static_cast<std::size_t>(c)];
     }
   for (std::int64_t i = m.n; i < n_pad; ++i) count[static_cast<std::size_t>(i)] = 1;
-  m.row_ptr.assign(static_cast<std::size_t>(n_pad) + 1, 0);
+  // The full pattern (PETSc copies it; ours is freed once the matrix exists).
+  std::vector<PetscInt> row_ptr(static_cast<std::size_t>(n_pad) + 1, 0);
   for (std::int64_t i = 0; i < n_pad; ++i)
-    m.row_ptr[static_cast<std::size_t>(i) + 1] = to_petsc(
-        m.row_ptr[static_cast<std::size_t>(i)] + count[static_cast<std::size_t>(i)], "nonzeros");
-  m.col.assign(static_cast<std::size_t>(m.row_ptr.back()), 0);
-  std::vector<PetscInt> next(m.row_ptr.begin(), m.row_ptr.end() - 1);
+    row_ptr[static_cast<std::size_t>(i) + 1] = to_petsc(
+        row_ptr[static_cast<std::size_t>(i)] + count[static_cast<std::size_t>(i)], "nonzeros");
+  count = {};
+  std::vector<PetscInt> col(static_cast<std::size_t>(row_ptr.back()), 0);
+  std::vector<PetscInt> next(row_ptr.begin(), row_ptr.end() - 1);
   m.lower_at.resize(static_cast<std::size_t>(nnz));
   m.upper_at.resize(static_cast<std::size_t>(nnz));
-  m.lower_row.resize(static_cast<std::size_t>(nnz));
-  m.lower_col.resize(static_cast<std::size_t>(nnz));
+  m.lower_rows.resize(static_cast<std::size_t>(nnz));
+  m.lower_colptr.assign(lower.col_ptr.begin(), lower.col_ptr.end());
   for (std::int64_t c = 0; c < m.n; ++c)
     for (std::int64_t k = lower.col_ptr[c]; k < lower.col_ptr[c + 1]; ++k) {
       const std::int64_t r = lower.row_ind[k];
       const auto ks = static_cast<std::size_t>(k);
-      m.lower_row[ks] = r;
-      m.lower_col[ks] = c;
+      m.lower_rows[ks] = static_cast<PetscInt>(r);
       // (r, c) in row r, and (c, r) in row c for r > c.
       PetscInt& pr = next[static_cast<std::size_t>(r)];
-      m.col[static_cast<std::size_t>(pr)] = static_cast<PetscInt>(c);
+      col[static_cast<std::size_t>(pr)] = static_cast<PetscInt>(c);
       m.lower_at[ks] = pr++;
       if (r != c) {
         PetscInt& pc = next[static_cast<std::size_t>(c)];
-        m.col[static_cast<std::size_t>(pc)] = static_cast<PetscInt>(r);
+        col[static_cast<std::size_t>(pc)] = static_cast<PetscInt>(r);
         m.upper_at[ks] = pc++;
       } else {
         m.upper_at[ks] = -1;
       }
     }
-  std::vector<double> values(m.col.size(), 0.0);
+  std::vector<PetscInt> pad_at;  // the padded rows' diagonal entries
   for (std::int64_t i = m.n; i < n_pad; ++i) {
     PetscInt& p = next[static_cast<std::size_t>(i)];
-    m.col[static_cast<std::size_t>(p)] = static_cast<PetscInt>(i);
-    values[static_cast<std::size_t>(p)] = 1.0;
-    ++p;
+    col[static_cast<std::size_t>(p)] = static_cast<PetscInt>(i);
+    pad_at.push_back(p++);
   }
+  next = {};
   // Rows sorted: the lower entries of row r from columns c < r arrive in column order, then the
   // row's own column r onwards in row order; assert it (PETSc's CSR preallocation needs it).
   for (std::int64_t i = 0; i < n_pad; ++i)
-    for (PetscInt p = m.row_ptr[static_cast<std::size_t>(i)] + 1;
-         p < m.row_ptr[static_cast<std::size_t>(i) + 1]; ++p)
-      if (m.col[static_cast<std::size_t>(p)] <= m.col[static_cast<std::size_t>(p) - 1])
+    for (PetscInt p = row_ptr[static_cast<std::size_t>(i)] + 1;
+         p < row_ptr[static_cast<std::size_t>(i) + 1]; ++p)
+      if (col[static_cast<std::size_t>(p)] <= col[static_cast<std::size_t>(p) - 1])
         throw Error("AMG solver: internal error, unsorted row " + std::to_string(i));
-  for (std::size_t k = 0; k < m.lower_at.size(); ++k) {
-    const double s = m.d[static_cast<std::size_t>(m.lower_row[k])] * lower.values[k] *
-                     m.d[static_cast<std::size_t>(m.lower_col[k])];
-    values[static_cast<std::size_t>(m.lower_at[k])] = s;
-    if (m.upper_at[k] >= 0) values[static_cast<std::size_t>(m.upper_at[k])] = s;
-  }
   // Near null space in the scaled unknowns x~ = D^-1 x, orthonormalized (modified Gram-Schmidt;
   // a mode that is dependent on the earlier ones to 1e-10 is dropped).
   std::vector<std::vector<double>> basis;
@@ -245,8 +244,18 @@ AmgSolver::AmgSolver(const CscMatrix& lower, int block_size, std::vector<double>
   check(MatSetSizes(m.A, m.n_pad, m.n_pad, m.n_pad, m.n_pad), "MatSetSizes");
   check(MatSetType(m.A, MATSEQAIJ), "MatSetType");
   check(MatSetBlockSize(m.A, static_cast<PetscInt>(block_size)), "MatSetBlockSize");
-  check(MatSeqAIJSetPreallocationCSR(m.A, m.row_ptr.data(), m.col.data(), values.data()),
+  // Pattern only (values zero), then the values in place: no second full-size array.
+  check(MatSeqAIJSetPreallocationCSR(m.A, row_ptr.data(), col.data(), nullptr),
         "MatSeqAIJSetPreallocationCSR");
+  row_ptr = {};
+  col = {};
+  m.fill(lower.values);
+  {
+    PetscScalar* v = nullptr;
+    check(MatSeqAIJGetArray(m.A, &v), "MatSeqAIJGetArray");
+    for (PetscInt p : pad_at) v[p] = 1.0;
+    check(MatSeqAIJRestoreArray(m.A, &v), "MatSeqAIJRestoreArray");
+  }
   check(MatSetOption(m.A, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
   check(MatSetOption(m.A, MAT_SPD, PETSC_TRUE), "MatSetOption");
   if (!basis.empty()) {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "vedem/core/error.hpp"
 #include "vedem/core/timing.hpp"
@@ -61,6 +62,7 @@ struct FrequencySolver::Impl {
   cholmod_dense *B = nullptr, *X = nullptr, *Y = nullptr, *E = nullptr;
   // amg: the multigrid on P's lower triangle (the pattern of Pl), and scratch for its applies.
   std::unique_ptr<AmgSolver> amg;
+  CscMatrix amg_lower;  // P's lower triangle (pattern of K), the multigrid's input
   std::vector<double> amg_r, amg_z;
   Impl() {
     cholmod_l_start(&cm);
@@ -113,23 +115,43 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
     throw Error(
         "the frequency-domain solver needs a prescribed plate (the test drives its motion)");
   const int n = static_cast<int>(system.dof());
-  // Pattern: the 6x6 blocks of every pair of nodes sharing a contact, and the mass blocks.
-  std::vector<Eigen::Triplet<cd, int>> trip;
+  // Pattern: the 6x6 blocks of every pair of nodes sharing a contact, and the mass blocks. Built
+  // from the nodes' sorted neighbour lists straight into K's compressed arrays: a list of
+  // (row, column) triplets would hold 24 bytes for each of 144 entries a contact (2.5 GB at
+  // 100,000 particles) before the matrix exists.
+  const int nodes = n / 6;
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(nodes));
+  for (int node = 0; node < nodes; ++node) adj[static_cast<std::size_t>(node)].push_back(node);
   for (const auto& c : system.contacts())
     for (int a = 0; a < c.entries; ++a)
       for (int b = 0; b < c.entries; ++b)
-        for (int ka = 0; ka < 6; ++ka)
-          for (int kb = 0; kb < 6; ++kb)
-            trip.emplace_back(static_cast<int>(system.node_offset(c.entry[a].node)) + ka,
-                              static_cast<int>(system.node_offset(c.entry[b].node)) + kb, cd(0.0));
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 6; ++k) trip.emplace_back(i, (i / 6) * 6 + k, cd(0.0));
+        if (a != b) adj[static_cast<std::size_t>(c.entry[a].node)].push_back(c.entry[b].node);
+  std::int64_t nnz = 0;
+  for (auto& l : adj) {
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+    nnz += 36 * static_cast<std::int64_t>(l.size());
+  }
+  if (nnz > std::numeric_limits<int>::max())
+    throw Error("frequency solver: " + std::to_string(nnz) +
+                " matrix nonzeros exceed the 32-bit index range");
   SpMat& K = impl_->K;
   K.resize(n, n);
-  K.setFromTriplets(trip.begin(), trip.end());
-  K.makeCompressed();
-  trip.clear();
-  trip.shrink_to_fit();
+  K.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  {
+    int* outer = K.outerIndexPtr();
+    int* inner = K.innerIndexPtr();
+    int t = 0;
+    for (int col = 0; col < n; ++col) {
+      outer[col] = t;
+      // Column col's rows: every neighbour of its node (symmetric lists), 6 DOFs each, in order.
+      for (int nb : adj[static_cast<std::size_t>(col / 6)])
+        for (int k = 0; k < 6; ++k) inner[t++] = 6 * nb + k;
+    }
+    outer[n] = t;
+    std::fill(K.valuePtr(), K.valuePtr() + nnz, cd(0.0));
+  }
+  adj = {};
   auto slot = [&K](int r, int col) {
     const int* begin = K.innerIndexPtr() + K.outerIndexPtr()[col];
     const int* end = K.innerIndexPtr() + K.outerIndexPtr()[col + 1];
@@ -268,6 +290,10 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   Impl& im = *impl_;
   const Eigen::Index n = im.rhs.size();
   const auto t0 = std::chrono::steady_clock::now();
+  if (options_.preconditioner == FrequencyPreconditioner::amg) {
+    factor_multigrid(out);
+    return;
+  }
   cholmod_common* cm = &im.cm;
   if (!im.Pl) {
     // Lower triangle of K's (symmetric) pattern.
@@ -292,45 +318,6 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   }
   double* px = static_cast<double*>(im.Pl->x);
   const auto* pp = static_cast<const std::int64_t*>(im.Pl->p);
-  if (options_.preconditioner == FrequencyPreconditioner::amg) {
-    // The multigrid on P (shifted like the factor below when P is singular: a zero pivot on the
-    // coarsest level fails the set-up).
-    CscMatrix lower;
-    lower.rows = lower.cols = n;
-    lower.col_ptr.assign(pp, pp + n + 1);
-    const auto* pi = static_cast<const std::int64_t*>(im.Pl->i);
-    lower.row_ind.assign(pi, pi + pp[n]);
-    for (;;) {
-      lower.values.resize(im.lower_slot.size());
-      for (std::size_t t = 0; t < im.lower_slot.size(); ++t)
-        lower.values[t] = im.P[im.lower_slot[t]];
-      for (Eigen::Index j = 0; j < n; ++j)
-        lower.values[static_cast<std::size_t>(pp[j])] *= 1.0 + im.shift;
-      try {
-        if (!im.amg) {
-          const ParticleNearNullSpace ns = particle_near_null_space(sys_);
-          im.amg = std::make_unique<AmgSolver>(lower, 6, ns.scale, ns.modes,
-                                               ParticleNearNullSpace::kModes, AmgOptions{});
-        } else {
-          im.amg->update(lower.values);
-        }
-        im.amg->prepare();
-        break;
-      } catch (const Error& e) {
-        im.shift = im.shift == 0.0 ? 1e-14 : 100.0 * im.shift;
-        if (im.shift > 1e-4)
-          throw Error("frequency solver: multigrid cannot precondition P at omega = " +
-                      format_value(out.omega_rad_s) +
-                      " rad/s even with a diagonal shift of 1e-4 (" + e.what() + ")");
-      }
-    }
-    out.preconditioner_shift = im.shift;
-    out.factor_s += seconds_since(t0);
-    out.factor_nonzeros = 0.0;
-    im.factored = true;
-    ++factorizations_;
-    return;
-  }
   if (!im.L) {
     for (std::size_t t = 0; t < im.lower_slot.size(); ++t) px[t] = im.P[im.lower_slot[t]];
     im.L = cholmod_l_analyze(im.Pl, cm);
@@ -364,6 +351,58 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   out.preconditioner_shift = im.shift;
   out.factor_s += seconds_since(t0);
   out.factor_nonzeros = cm->lnz;
+  im.factored = true;
+  ++factorizations_;
+}
+
+// The multigrid on P at the frequency of the last assembly: its lower triangle is gathered from
+// K's pattern once (no CHOLMOD copy), its values refreshed in place; shifted like the factor when
+// P is singular (a zero pivot on the coarsest level fails the set-up).
+void FrequencySolver::factor_multigrid(FrequencyResult& out) {
+  Impl& im = *impl_;
+  const Eigen::Index n = im.rhs.size();
+  const auto t0 = std::chrono::steady_clock::now();
+  CscMatrix& lower = im.amg_lower;
+  if (lower.rows == 0) {
+    lower.rows = lower.cols = n;
+    lower.col_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (int k = im.K.outerIndexPtr()[j]; k < im.K.outerIndexPtr()[j + 1]; ++k)
+        if (im.K.innerIndexPtr()[k] >= j) {
+          lower.row_ind.push_back(im.K.innerIndexPtr()[k]);
+          im.lower_slot.push_back(k);
+        }
+      lower.col_ptr[static_cast<std::size_t>(j) + 1] =
+          static_cast<std::int64_t>(lower.row_ind.size());
+    }
+    lower.values.resize(lower.row_ind.size());
+  }
+  for (;;) {
+    for (std::size_t t = 0; t < im.lower_slot.size(); ++t) lower.values[t] = im.P[im.lower_slot[t]];
+    for (Eigen::Index j = 0; j < n; ++j)
+      lower.values[static_cast<std::size_t>(lower.col_ptr[static_cast<std::size_t>(j)])] *=
+          1.0 + im.shift;  // first lower entry = diagonal
+    try {
+      if (!im.amg) {
+        const ParticleNearNullSpace ns = particle_near_null_space(sys_);
+        im.amg = std::make_unique<AmgSolver>(lower, 6, ns.scale, ns.modes,
+                                             ParticleNearNullSpace::kModes, AmgOptions{});
+      } else {
+        im.amg->update(lower.values);
+      }
+      im.amg->prepare();
+      break;
+    } catch (const Error& e) {
+      im.shift = im.shift == 0.0 ? 1e-14 : 100.0 * im.shift;
+      if (im.shift > 1e-4)
+        throw Error("frequency solver: multigrid cannot precondition P at omega = " +
+                    format_value(out.omega_rad_s) + " rad/s even with a diagonal shift of 1e-4 (" +
+                    e.what() + ")");
+    }
+  }
+  out.preconditioner_shift = im.shift;
+  out.factor_s += seconds_since(t0);
+  out.factor_nonzeros = 0.0;
   im.factored = true;
   ++factorizations_;
 }

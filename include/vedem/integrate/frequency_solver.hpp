@@ -122,6 +122,7 @@ class FrequencySolver {
   void solve_lu(FrequencyResult& out);
   bool solve_krylov(FrequencyResult& out);
   void factor_preconditioner(FrequencyResult& out);
+  void factor_multigrid(FrequencyResult& out);
   bool gmres(FrequencyResult& out, int max_iterations);
   double scaled_residual() const;
   const DemSystem& sys_;

@@ -156,12 +156,16 @@ json section_scaling_amg(Context& c) {
   for (int N : counts) {
     json r;
     r["particles_requested"] = N;
+    reset_peak_rss();
     auto t0 = Clock::now();
     const Specimen sp = seed002_specimen(N);
     r["specimen_s"] = seconds_since(t0);
+    r["specimen_peak_rss_bytes"] = peak_rss_bytes();  // the packing's peak (held by the process)
+    reset_peak_rss();
     t0 = Clock::now();
     const DemSystem sys(sp, seed002_bonds(), SystemOptions{});
     r["system_s"] = seconds_since(t0);
+    r["system_peak_rss_bytes"] = peak_rss_bytes();
     r["particles"] = sp.particles.size();
     r["free_particles"] = sys.free_particles();
     r["states"] = sys.state_size();
