@@ -7,6 +7,7 @@
 #include <random>
 
 #include "../system/small_specimen.hpp"
+#include "newton_matrix.hpp"
 #include "vedem/integrate/amg_solver.hpp"
 #include "vedem/integrate/condensed_solver.hpp"
 
@@ -14,19 +15,6 @@ using namespace vedem;
 using namespace vedem::testing;
 
 namespace {
-
-Eigen::SparseMatrix<double> newton_matrix(const DemSystem& sys, double gamma) {
-  const CscMatrix& J = sys.jacobian();
-  std::vector<Eigen::Triplet<double>> t;
-  for (std::int64_t c = 0; c < J.cols; ++c)
-    for (auto k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k)
-      t.emplace_back(static_cast<int>(J.row_ind[k]), static_cast<int>(c),
-                     (J.row_ind[k] == c ? 1.0 : 0.0) - gamma * J.values[k]);
-  Eigen::SparseMatrix<double> P(static_cast<int>(J.rows), static_cast<int>(J.cols));
-  P.setFromTriplets(t.begin(), t.end());
-  P.makeCompressed();
-  return P;
-}
 
 CondensedOptions amg_options(double rtol) {
   CondensedOptions o;

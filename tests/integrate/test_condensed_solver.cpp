@@ -5,25 +5,11 @@
 #include <random>
 
 #include "../system/small_specimen.hpp"
+#include "newton_matrix.hpp"
 #include "vedem/integrate/condensed_solver.hpp"
 
 using namespace vedem;
 using namespace vedem::testing;
-
-namespace {
-Eigen::SparseMatrix<double> newton_matrix(const DemSystem& sys, double gamma) {
-  const CscMatrix& J = sys.jacobian();
-  std::vector<Eigen::Triplet<double>> t;
-  for (std::int64_t c = 0; c < J.cols; ++c)
-    for (auto k = J.col_ptr[c]; k < J.col_ptr[c + 1]; ++k)
-      t.emplace_back(static_cast<int>(J.row_ind[k]), static_cast<int>(c),
-                     (J.row_ind[k] == c ? 1.0 : 0.0) - gamma * J.values[k]);
-  Eigen::SparseMatrix<double> P(static_cast<int>(J.rows), static_cast<int>(J.cols));
-  P.setFromTriplets(t.begin(), t.end());
-  P.makeCompressed();
-  return P;
-}
-}  // namespace
 
 TEST_CASE("condensed solve equals the full sparse LU solve for every plate option and step size") {
   const Specimen s = small_specimen(3, 3, 4, true);
