@@ -12,6 +12,7 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
+#include "vedem/core/timing.hpp"
 
 // In the sanitizer build, what Open MPI allocates in MPI_Init (called by PetscInitialize) and keeps
 // past MPI_Finalize (its component registry, hwloc topology, parameter strings; ~120 kB in 3,300
@@ -73,10 +74,6 @@ void initialize_petsc() {
   });
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 PetscInt to_petsc(std::int64_t v, const char* what) {
   if (v > std::numeric_limits<PetscInt>::max())
     throw Error(std::string("AMG solver: ") + what + " = " + std::to_string(v) +
@@ -119,6 +116,21 @@ struct AmgSolver::Impl {
     if (A) MatDestroy(&A);
     if (b) VecDestroy(&b);
     if (x) VecDestroy(&x);
+  }
+
+  // b = D r (padded rows 0), and out = D x: the scaled system's right-hand side and solution.
+  void load(const double* r) {
+    PetscScalar* bb = nullptr;
+    check(VecGetArray(b, &bb), "VecGetArray");
+    for (std::int64_t i = 0; i < n; ++i) bb[i] = d[static_cast<std::size_t>(i)] * r[i];
+    for (std::int64_t i = n; i < n_pad; ++i) bb[i] = 0.0;
+    check(VecRestoreArray(b, &bb), "VecRestoreArray");
+  }
+  void store(double* out) const {
+    const PetscScalar* xx = nullptr;
+    check(VecGetArrayRead(x, &xx), "VecGetArrayRead");
+    for (std::int64_t i = 0; i < n; ++i) out[i] = d[static_cast<std::size_t>(i)] * xx[i];
+    check(VecRestoreArrayRead(x, &xx), "VecRestoreArrayRead");
   }
 
   void fill(const std::vector<double>& lower) {
@@ -323,13 +335,7 @@ void AmgSolver::update(const std::vector<double>& lower_values) {
 int AmgSolver::solve(const double* r, double* x, double abs_tol) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> g(petsc_lock());
-  {
-    PetscScalar* bb = nullptr;
-    check(VecGetArray(m.b, &bb), "VecGetArray");
-    for (std::int64_t i = 0; i < m.n; ++i) bb[i] = m.d[static_cast<std::size_t>(i)] * r[i];
-    for (std::int64_t i = m.n; i < m.n_pad; ++i) bb[i] = 0.0;
-    check(VecRestoreArray(m.b, &bb), "VecRestoreArray");
-  }
+  m.load(r);
   double rtol = options_.rtol, atol = 0.0;
   if (abs_tol > 0.0) {
     rtol = 1e-14;  // the absolute test decides (PETSc stops at the first of the two)
@@ -354,12 +360,7 @@ int AmgSolver::solve(const double* r, double* x, double abs_tol) {
                 ", asked " + format_value(atol > 0.0 ? atol : rtol) +
                 (atol > 0.0 ? " absolute" : " relative"));
   }
-  {
-    const PetscScalar* xx = nullptr;
-    check(VecGetArrayRead(m.x, &xx), "VecGetArrayRead");
-    for (std::int64_t i = 0; i < m.n; ++i) x[i] = m.d[static_cast<std::size_t>(i)] * xx[i];
-    check(VecRestoreArrayRead(m.x, &xx), "VecRestoreArrayRead");
-  }
+  m.store(x);
   const double total = seconds_since(t0);
   s.solve_s += total - setup;
   ++s.solves;
@@ -396,22 +397,11 @@ void AmgSolver::precondition(const double* r, double* z) {
   std::lock_guard<std::mutex> g(petsc_lock());
   set_up();
   const auto t0 = std::chrono::steady_clock::now();
-  {
-    PetscScalar* bb = nullptr;
-    check(VecGetArray(m.b, &bb), "VecGetArray");
-    for (std::int64_t i = 0; i < m.n; ++i) bb[i] = m.d[static_cast<std::size_t>(i)] * r[i];
-    for (std::int64_t i = m.n; i < m.n_pad; ++i) bb[i] = 0.0;
-    check(VecRestoreArray(m.b, &bb), "VecRestoreArray");
-  }
+  m.load(r);
   PC pc = nullptr;
   check(KSPGetPC(m.ksp, &pc), "KSPGetPC");
   check(PCApply(pc, m.b, m.x), "PCApply");
-  {
-    const PetscScalar* xx = nullptr;
-    check(VecGetArrayRead(m.x, &xx), "VecGetArrayRead");
-    for (std::int64_t i = 0; i < m.n; ++i) z[i] = m.d[static_cast<std::size_t>(i)] * xx[i];
-    check(VecRestoreArrayRead(m.x, &xx), "VecRestoreArrayRead");
-  }
+  m.store(z);
   ++m.summary.applications;
   m.summary.solve_s += seconds_since(t0);
 }
