@@ -98,7 +98,43 @@ void MasterCurveOptions::validate() const {
   if (!(scan_step_decades > 0.0 && scan_step_decades <= 0.1))
     throw Error("master curve scan_step_decades = " + format_value(scan_step_decades) +
                 " must be in (0, 0.1]");
+  if (tref_support_T_C.size() != tref_support_log10_aT.size())
+    throw Error("master curve tref_support: " + std::to_string(tref_support_T_C.size()) +
+                " temperatures but " + std::to_string(tref_support_log10_aT.size()) +
+                " shifts (one shift per temperature)");
+  if (tref_support_T_C.size() == 1)
+    throw Error("master curve tref_support holds one temperature; it needs two or more (or none)");
+  for (std::size_t i = 0; i < tref_support_T_C.size(); ++i) {
+    require_finite("master curve tref_support_T_C", tref_support_T_C[i]);
+    require_finite("master curve tref_support_log10_aT", tref_support_log10_aT[i]);
+    if (i > 0 && !(tref_support_T_C[i] > tref_support_T_C[i - 1]))
+      throw Error("master curve tref_support_T_C must be strictly ascending: " +
+                  format_value(tref_support_T_C[i]) + " C follows " +
+                  format_value(tref_support_T_C[i - 1]) + " C");
+  }
 }
+
+namespace {
+
+// The Lagrange polynomial through the (up to) four points (x, y) nearest to t, at t.
+double lagrange_nearest4(const std::vector<double>& x, const std::vector<double>& y, double t) {
+  std::vector<std::size_t> idx(x.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+    return std::abs(x[a] - t) < std::abs(x[b] - t);
+  });
+  idx.resize(std::min<std::size_t>(idx.size(), 4));
+  double v = 0.0;
+  for (std::size_t a : idx) {
+    double w = 1.0;
+    for (std::size_t b : idx)
+      if (b != a) w *= (t - x[b]) / (x[a] - x[b]);
+    v += w * y[a];
+  }
+  return v;
+}
+
+}  // namespace
 
 MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
                                const MasterCurveOptions& opt) {
@@ -208,24 +244,23 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
   // The shift at a Tref between isotherms: the Lagrange polynomial through the (up to) four
   // isotherms nearest to it. Shifts curve with T (WLF), so a straight line between the two
   // neighbours is biased: on a WLF law (C1 10, C2 100 C) with isotherms 12 C apart it put
-  // log aT 0.036 decades (9 % in time) off at the midpoint, the cubic 0.001.
-  auto interp = [&](const std::vector<double>& y, double T) {
-    std::vector<std::size_t> idx(n);
-    for (std::size_t i = 0; i < n; ++i) idx[i] = i;
-    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
-      return std::abs(mc.T_C[a] - T) < std::abs(mc.T_C[b] - T);
-    });
-    idx.resize(std::min<std::size_t>(n, 4));
-    double v = 0.0;
-    for (std::size_t a : idx) {
-      double w = 1.0;
-      for (std::size_t b : idx)
-        if (b != a) w *= (T - mc.T_C[b]) / (mc.T_C[a] - mc.T_C[b]);
-      v += w * y[a];
-    }
-    return v;
-  };
-  const double a0 = interp(mc.log10_aT, mc.Tref_C), b0 = interp(mc.log10_bT, mc.Tref_C);
+  // log aT 0.036 decades (9 % in time) off at the midpoint, the cubic 0.001. With a support (a
+  // wider set of isotherms), its polynomial, moved onto this curve's shifts by their mean offset.
+  double a0 = lagrange_nearest4(mc.T_C, mc.log10_aT, mc.Tref_C);
+  const double b0 = lagrange_nearest4(mc.T_C, mc.log10_bT, mc.Tref_C);
+  if (!opt.tref_support_T_C.empty()) {
+    const auto& sT = opt.tref_support_T_C;
+    const auto& sa = opt.tref_support_log10_aT;
+    if (mc.Tref_C < sT.front() || mc.Tref_C > sT.back())
+      throw Error("master curve Tref_C = " + format_value(mc.Tref_C) +
+                  " C lies outside the tref_support temperatures " + format_value(sT.front()) +
+                  ".." + format_value(sT.back()) + " C (the support interpolates, never extrapolates)");
+    double offset = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      offset += mc.log10_aT[i] - lagrange_nearest4(sT, sa, mc.T_C[i]);
+    offset /= static_cast<double>(n);
+    a0 = lagrange_nearest4(sT, sa, mc.Tref_C) + offset;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     mc.log10_aT[i] -= a0;
     mc.log10_bT[i] -= b0;

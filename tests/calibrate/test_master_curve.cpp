@@ -60,6 +60,53 @@ TEST_CASE("free shifts recover the WLF shifts the data were made with", "[master
   CHECK(a.function.Ea_J_mol() > 1e5);
 }
 
+TEST_CASE("a Tref between two isotherms takes the curvature of the shifts from a wider set",
+          "[master]") {
+  // WLF (Tref 46 C, C1 10, C2 120 C): log10 aT(58) - log10 aT(64) = 0.3953 decades exactly. A
+  // window of the 58 and 70 C isotherms alone can only draw the straight line between them, which
+  // misses it by 0.0165 decades (3.9 % in time); the cubic through the four nearest of every
+  // isotherm (46..82 C) misses it by the Lagrange remainder, of order h^4 f'''' / 24 with h = 12 C
+  // (2.9e-4 decades for this WLF, computed by hand). Measured pairwise shifts add < 1e-4 (the
+  // first test); bound 5e-4.
+  const ShiftFunction wlf = ShiftFunction::wlf(46, 10, 120);
+  const auto every =
+      isotherms_of(testing::synthetic_sweeps(testing::binder_truth(), wlf, testing::tfhrc_temps()));
+  const auto window =
+      isotherms_of(testing::synthetic_sweeps(testing::binder_truth(), wlf, {58, 70}));
+  const double exact = wlf.log10_aT(58) - wlf.log10_aT(64);
+  MasterCurveOptions wide;
+  wide.Tref_C = 46;
+  const MasterCurve all = build_master_curve(every, wide);
+
+  MasterCurveOptions o;
+  o.Tref_C = 64;
+  const MasterCurve straight = build_master_curve(window, o);
+  CHECK(std::abs(straight.log10_aT[0] - exact) > 0.015);  // the bias the support removes
+  o.tref_support_T_C = all.T_C;
+  o.tref_support_log10_aT = all.log10_aT;
+  const MasterCurve curved = build_master_curve(window, o);
+  CHECK(curved.log10_aT[0] == Approx(exact).margin(5e-4));
+  CHECK(curved.log10_aT[1] == Approx(wlf.log10_aT(70) - wlf.log10_aT(64)).margin(5e-4));
+  // The support only places Tref: the step between the window's isotherms is its own.
+  CHECK(curved.log10_aT[0] - curved.log10_aT[1] ==
+        Approx(straight.log10_aT[0] - straight.log10_aT[1]).margin(1e-12));
+
+  MasterCurveOptions bad = o;
+  bad.tref_support_log10_aT.pop_back();
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("7 temperatures but 6 shifts"));
+  bad = o;
+  std::swap(bad.tref_support_T_C[1], bad.tref_support_T_C[2]);
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("strictly ascending: 22 C follows 34 C"));
+  bad = o;
+  bad.tref_support_T_C = {58};
+  bad.tref_support_log10_aT = {0};
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("holds one temperature"));
+  bad = o;
+  bad.Tref_C = 90;
+  CHECK_THROWS_WITH(build_master_curve(window, bad),
+                    Catch::Contains("Tref_C = 90 C lies outside the tref_support temperatures"));
+}
+
 TEST_CASE("vertical shifts are recovered with the horizontal ones", "[master]") {
   const ShiftFunction wlf = ShiftFunction::wlf(46, 10, 120);
   const double vslope = 0.004;  // log10 bT per C

@@ -65,17 +65,22 @@ TEST_CASE("vedem mscr predicts lanes 1-5 from their sweeps: contract and targets
     // comes from the two that bracket 64 C.
     CHECK(j["calibration"]["isotherm_window"]["bracketed"] == true);
     CHECK(j["calibration"]["isotherms_C"] == json::array({58.0, 70.0}));
+    // ... and places 64 C between them on the shifts of every isotherm of the replicates used
+    // (lanes 2-5 use replicates 2 and 3, measured from 58 C up).
+    CHECK_THAT(j["calibration"]["isotherm_window"]["tref_shift"].get<std::string>(),
+               Catch::Contains(lane == 1 ? "from the shifts of every isotherm (10..82 C"
+                                         : "from the shifts of every isotherm (58..82 C"));
     // Lanes 2-5: replicate 1 is outvoted by replicates 2 and 3 and left out.
     if (lane >= 2) CHECK(j["calibration"]["replicates_used"] == json::array({2, 3}));
   }
-  // Targets (issue 17) that the shipped constant meets on lanes 1-5 (measured 5, 5, 5, 4):
+  // Targets (issue 17) that the shipped constant meets on lanes 1-5 (measured 5, 4, 5, 4):
   CHECK(lin_J01 >= 4);                          // linear Jnr(0.1 kPa) within 20 %
   CHECK(lin_R01 >= 4);                          // linear R(0.1 kPa) within 0.03
   CHECK(ext_J32 >= 4);                          // extended Jnr(3.2 kPa) within 20 %
   CHECK(ext_R32 >= 4);                          // extended R(3.2 kPa) within 0.03
   CHECK(ext_errR32 <= 2.0 / 3.0 * lin_errR32);  // measured 0.39
-  // The mean Jnr(3.2 kPa) error falls, but by less than the asked 2/3 (measured 0.71; docs/mscr.md
-  // says why: the linear law's 0.1 kPa error alone is 0.64 of it): asserted as measured so that
+  // The mean Jnr(3.2 kPa) error falls, but by less than the asked 2/3 (measured 0.69; docs/mscr.md
+  // says why: the linear law's 0.1 kPa error alone is 0.61 of it): asserted as measured so that
   // a regression shows.
   CHECK(ext_err32 < 0.75 * lin_err32);
 }

@@ -24,8 +24,12 @@
 //      every position that leaves an overlap of at least min_overlap_fraction of the shorter
 //      isotherm, and the best grid point is refined by golden section
 //      (core/golden_section.hpp).
-//   3. log10 aT and log10 bT are summed from pair to pair and referred to Tref (aT = bT = 1 there;
-//      linear interpolation in T when Tref is not a measured temperature).
+//   3. log10 aT and log10 bT are summed from pair to pair and referred to Tref (aT = bT = 1 there).
+//      A Tref between measured temperatures takes the shift of the Lagrange polynomial through
+//      the (up to) four isotherms nearest to it: shifts curve with T (WLF), so the straight line
+//      between two neighbours is biased. A curve of only two or three isotherms (a window of a
+//      wider set) can borrow that curvature: tref_support gives the wider set's shifts, matched
+//      to the curve's own by one common offset.
 #pragma once
 
 #include <optional>
@@ -53,6 +57,12 @@ struct MasterCurveOptions {
   int poly_degree = 0;  // 0: piecewise-linear interpolation of the data; 1-6: LS polynomial
   double min_overlap_fraction = 0.25;  // of the shorter isotherm's log-frequency range
   double scan_step_decades = 0.01;
+  // Shifts of a wider set of isotherms of the same material (log10 aT per temperature [C], any
+  // reference; e.g. the master curve of every isotherm), used only to place a Tref that is not a
+  // measured temperature: the curve's own log10 aT are matched to them by their mean offset and
+  // the (up to) four support temperatures nearest to Tref give its shift. Empty: the curve's own
+  // isotherms. Horizontal shifts only; vertical shifts keep their own interpolation.
+  std::vector<double> tref_support_T_C, tref_support_log10_aT;
 
   void validate() const;  // throws vedem::Error naming the field, its value and the rule
 };

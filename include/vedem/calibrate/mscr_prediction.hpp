@@ -61,6 +61,9 @@ struct MscrPrediction {
   FitResult fit;
   bool bracketed = false;     // the fit used the bracketing isotherms only
   std::string window_reason;  // why (the rule and, for automatic, the van Gurp-Palmen verdict)
+  // How a bracketed fit placed temp_C between its isotherms (empty: not bracketed, or no wider
+  // set of isotherms to borrow the shifts' curvature from).
+  std::string tref_shift;
   std::vector<ReplicateOutlier> outliers;  // found (and left out when drop_outliers)
   std::vector<int> replicates_used;
   FlowMemoryLaw linear, extended;

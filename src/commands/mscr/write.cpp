@@ -196,7 +196,8 @@ ojson calibration_json(const calibrate::MscrPrediction& p) {
       {"Cm_Pa_s", p.fit.model.has_free_dashpot() ? ojson(p.fit.model.Cm_Pa_s()) : ojson(nullptr)},
       {"kelvin_elements", p.fit.model.kelvin_count()},
       {"isotherms_C", isotherm_temperatures(p.fit)},
-      {"isotherm_window", {{"bracketed", p.bracketed}, {"why", p.window_reason}}},
+      {"isotherm_window",
+       {{"bracketed", p.bracketed}, {"why", p.window_reason}, {"tref_shift", p.tref_shift}}},
       {"flow_viscosity_Pa_s", p.flow_viscosity_Pa_s},
       {"memory_strain_law",
        p.extended.memory_strain ? ojson(*p.extended.memory_strain) : ojson(nullptr)}};
