@@ -124,10 +124,12 @@ class SegmentedRun {
     const double hold = *it;
     return [in = input_, hold](double t) { return in(std::min(t, hold)); };
   }
-  // A restart at t without a checkpoint (LoadHistoryOptions::restart_times_s).
+  // A restart at t without a checkpoint (LoadHistoryOptions::restart_times_s): the same
+  // integrator with the next segment's input where it can (CVODE keeps its stored factors), else a
+  // new one.
   void restart(double t) {
     add_integrator_counters(done_, integ_->summary());
-    integ_ = start(t);
+    if (!integ_->restart(t, y_, segment_input(t))) integ_ = start(t);
   }
   // A new integrator from (t0, y_), with an interrupt that reports progress and answers a stop
   // request within kInterruptEvery_s of wall time even inside one long advance.
@@ -534,6 +536,7 @@ void add_integrator_counters(IntegratorSummary& total, const IntegratorSummary& 
   total.rhs_evals += s.rhs_evals;
   total.jac_evals += s.jac_evals;
   total.factorizations += s.factorizations;
+  total.factor_reuses += s.factor_reuses;
   total.newton_iters += s.newton_iters;
   total.linear_iterations += s.linear_iterations;
   total.newton_conv_fails += s.newton_conv_fails;

@@ -10,6 +10,7 @@
 
 #include "vedem/core/error.hpp"
 #include "vedem/integrate/particle_near_null_space.hpp"
+#include "vedem/specimen/size_guard.hpp"
 
 namespace vedem {
 
@@ -28,20 +29,43 @@ struct CondensedSolver::Shape {
   mutable Eigen::MatrixXd Z, X;
 };
 
+// What solve() needs of one shape at one gamma (Shape's "current gamma" fields).
+struct ShapeAtGamma {
+  Eigen::MatrixXd Dinv;
+  Eigen::VectorXd h;
+  Eigen::RowVectorXd ones;
+  double kappa_per_k_m = 0.0;
+};
+
 struct CondensedSolver::Cholmod {
   cholmod_common common;
   cholmod_sparse* S = nullptr;  // lower triangle, pattern fixed after the first assembly
-  cholmod_factor* L = nullptr;
+  cholmod_factor* L = nullptr;  // the factor in use: one of the stored ones
   // Position in S->x of every term the assembly emits, in emission order (found at the first
   // assembly): a refactorization adds the terms in place instead of rebuilding S from triplets.
   std::vector<std::int64_t> position;
+  struct Stored {
+    double gamma = 0.0;
+    cholmod_factor* L = nullptr;
+    std::vector<ShapeAtGamma> shapes;
+    long used = 0;  // the clock at its last use (least recently used is replaced first)
+  };
+  std::vector<Stored> stored;
+  std::size_t capacity = 1;  // set after the first factorization, from its size
+  long clock = 0;
   Cholmod() { cholmod_l_start(&common); }
   ~Cholmod() {
-    if (L) cholmod_l_free_factor(&L, &common);
+    for (Stored& e : stored)
+      if (e.L) cholmod_l_free_factor(&e.L, &common);
     if (S) cholmod_l_free_sparse(&S, &common);
     cholmod_l_finish(&common);
   }
 };
+
+void CondensedOptions::validate() const {
+  amg.validate();
+  require_non_negative_finite("factor_cache_bytes", factor_cache_bytes);
+}
 
 CondensedSolver::CondensedSolver(const DemSystem& system, const CondensedOptions& options)
     : sys_(system), options_(options), chol_(std::make_unique<Cholmod>()) {
@@ -257,20 +281,93 @@ void CondensedSolver::factor(double gamma) {
     ++factorizations_;
     return;
   }
-  if (!chol_->L) {
-    chol_->L = cholmod_l_analyze(chol_->S, cm);
-    if (!chol_->L)
+  // The factor to fill: a new one while there is room (analysed once, then copies of the
+  // analysis), else the least recently used.
+  Cholmod& ch = *chol_;
+  Cholmod::Stored* target = nullptr;
+  if (ch.stored.empty() || ch.stored.size() < ch.capacity) {
+    cholmod_factor* L = ch.stored.empty() ? cholmod_l_analyze(ch.S, cm)
+                                          : cholmod_l_copy_factor(ch.stored.front().L, cm);
+    if (!L)
       throw Error("condensed solver: CHOLMOD analysis failed (status " +
                   std::to_string(cm->status) + ")");
+    ch.stored.push_back(Cholmod::Stored{});
+    ch.stored.back().L = L;
+    target = &ch.stored.back();
+  } else {
+    target = &*std::min_element(
+        ch.stored.begin(), ch.stored.end(),
+        [](const Cholmod::Stored& a, const Cholmod::Stored& b) { return a.used < b.used; });
   }
-  cholmod_l_factorize(chol_->S, chol_->L, cm);
+  target->gamma = -1.0;  // not valid until factored
+  ch.L = target->L;
+  cholmod_l_factorize(ch.S, target->L, cm);
   if (cm->status == CHOLMOD_NOT_POSDEF)
     throw Error("condensed solver: S is not positive definite at gamma " + format_value(gamma) +
-                " s (column " + std::to_string(chol_->L->minor) + ")");
+                " s (column " + std::to_string(target->L->minor) + ")");
   if (cm->status < 0)
     throw Error("condensed solver: CHOLMOD factorization failed (status " +
                 std::to_string(cm->status) + ")");
+  target->gamma = gamma;
+  target->used = ++ch.clock;
+  target->shapes.resize(shapes_.size());
+  for (std::size_t k = 0; k < shapes_.size(); ++k)
+    target->shapes[k] = ShapeAtGamma{shapes_[k].Dinv, shapes_[k].h, shapes_[k].ones,
+                                     shapes_[k].kappa_per_k_m};
+  if (ch.stored.size() == 1) {
+    double budget = options_.factor_cache_bytes;
+    const std::uint64_t physical = physical_memory_bytes();  // 0: unknown
+    if (physical > 0) budget = std::min(budget, static_cast<double>(physical) / 8.0);
+    ch.capacity =
+        static_cast<std::size_t>(std::clamp(std::floor(budget / factor_bytes()), 1.0, 64.0));
+  }
   ++factorizations_;
+}
+
+double CondensedSolver::factor_bytes() const {
+  const cholmod_factor* L = chol_->L;
+  if (!L) return 0.0;
+  // The supernodal values and row indices (or the simplicial ones), and the n-sized arrays of
+  // the analysis.
+  const double values = L->is_super ? 8.0 * (static_cast<double>(L->xsize) +
+                                             static_cast<double>(L->ssize))
+                                    : 16.0 * static_cast<double>(L->nzmax);
+  return values + 48.0 * static_cast<double>(n_);
+}
+
+bool CondensedSolver::use_cached(double gamma, double max_rel_change) {
+  require_positive_finite("gamma", gamma);
+  if (options_.particle_solver == ParticleSolver::amg) return false;
+  Cholmod& ch = *chol_;
+  Cholmod::Stored* best = nullptr;
+  double best_change = max_rel_change;
+  for (Cholmod::Stored& e : ch.stored) {
+    if (!(e.gamma > 0.0)) continue;
+    const double change = std::abs(gamma / e.gamma - 1.0);
+    if (change <= best_change) {
+      best_change = change;
+      best = &e;
+    }
+  }
+  if (!best) return false;
+  best->used = ++ch.clock;
+  ch.L = best->L;
+  gamma_ = best->gamma;
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    const ShapeAtGamma& g = best->shapes[k];
+    shapes_[k].Dinv = g.Dinv;
+    shapes_[k].h = g.h;
+    shapes_[k].ones = g.ones;
+    shapes_[k].kappa_per_k_m = g.kappa_per_k_m;
+  }
+  ++reuses_;
+  return true;
+}
+
+int CondensedSolver::factors_stored() const {
+  int n = 0;
+  for (const auto& e : chol_->stored) n += e.gamma > 0.0 ? 1 : 0;
+  return n;
 }
 
 void CondensedSolver::solve_particles(const double* r, double* q, const double* weights,

@@ -52,6 +52,9 @@ struct CvodeIntegrator::Impl {
   std::string callback_error;                  // an exception caught inside a callback
   std::string cvode_message;                   // the last message of CVODE's error handler
   double wall_s = 0.0;
+  // The condensed solver's counters at the last restart() (summary() counts from there, as
+  // CVODE's own counters do after CVodeReInit).
+  long factorizations0 = 0, reuses0 = 0, linear_iterations0 = 0;
 
   Impl(const DemSystem& s, PlateInput in, const CvodeOptions& o)
       : sys(s), input(std::move(in)), opt(o) {}
@@ -67,11 +70,15 @@ struct CvodeIntegrator::Impl {
     }
   }
   // The condensed solver as a matrix-embedded SUNLinearSolver. CVODE never calls setup for such a
-  // solver (it has no matrix), so solve decides: it reads CVODE's current gamma and refactors when
-  // there is no factorization yet or gamma has moved by more than delta_gamma_max_lsetup (default
-  // 0.2, CVODE's own rule for matrix-based solvers) from the factored one; with a stale gamma the
+  // solver (it has no matrix), so solve decides: it reads CVODE's current gamma and, when there is
+  // no factorization yet or gamma has moved by more than delta_gamma_max_lsetup (default 0.2,
+  // CVODE's own rule for matrix-based solvers) from the factored one, takes a stored factor within
+  // half that change (CondensedSolver::use_cached) or factors again; with a stale gamma the
   // correction is scaled by 2 / (1 + gamma / gamma_factored) as CVODE does for matrix-based
-  // solvers.
+  // solvers. Half, because stored factors taken anywhere within the threshold slowed Newton: on
+  // the seed 002 DSR point at 1 Hz 614 Newton iterations instead of 502 (6 factorizations instead
+  // of 10); within half of it 502 (7), while the MSCR protocol keeps most of the gain (quick
+  // protocol on seed 002: 95 factorizations -> 57, factor + solve time 65 s -> 51 s).
   static SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
   static int ls_solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype tol) {
     auto* self = static_cast<Impl*>(S->content);
@@ -82,7 +89,8 @@ struct CvodeIntegrator::Impl {
       CondensedSolver& cs = *self->condensed;
       const double dgmax =
           self->opt.delta_gamma_max_lsetup > 0 ? self->opt.delta_gamma_max_lsetup : 0.2;
-      if (cs.factorizations() == 0 || std::abs(gamma / cs.gamma() - 1.0) > dgmax) cs.factor(gamma);
+      if (cs.factorizations() == 0 || std::abs(gamma / cs.gamma() - 1.0) > dgmax)
+        if (!cs.use_cached(gamma, 0.5 * dgmax)) cs.factor(gamma);
       // The amg solver stops at CVODE's tolerance on the weighted residual; the direct one
       // ignores both.
       cs.solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x),
@@ -320,6 +328,19 @@ void CvodeIntegrator::reset(double t0, const std::vector<double>& y0) {
   t_ = t0;
 }
 
+bool CvodeIntegrator::restart(double t0, const std::vector<double>& y0, PlateInput input) {
+  Impl& m = *impl_;
+  m.input = std::move(input);
+  if (m.condensed) {
+    m.factorizations0 = m.condensed->factorizations();
+    m.reuses0 = m.condensed->factor_reuses();
+    m.linear_iterations0 = m.condensed->amg_summary().iterations;
+  }
+  m.wall_s = 0.0;
+  reset(t0, y0);
+  return true;
+}
+
 void CvodeIntegrator::advance(double tout, std::vector<double>& y) {
   Impl& m = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
@@ -358,8 +379,9 @@ IntegratorSummary CvodeIntegrator::summary() const {
   CVodeGetNumJacEvals(cv, &s.jac_evals);
   CVodeGetNumLinSolvSetups(cv, &s.factorizations);
   if (m.condensed) {
-    s.factorizations = m.condensed->factorizations();
-    s.linear_iterations = m.condensed->amg_summary().iterations;
+    s.factorizations = m.condensed->factorizations() - m.factorizations0;
+    s.factor_reuses = m.condensed->factor_reuses() - m.reuses0;
+    s.linear_iterations = m.condensed->amg_summary().iterations - m.linear_iterations0;
   }
   CVodeGetNumNonlinSolvIters(cv, &s.newton_iters);
   CVodeGetNumNonlinSolvConvFails(cv, &s.newton_conv_fails);

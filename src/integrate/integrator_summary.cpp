@@ -16,11 +16,17 @@ std::string IntegratorSummary::one_line() const {
         "%ld error-test fails, order %d, last step %.3g s, %.3g s wall",
         integrator.c_str(), linear_solver.c_str(), steps, rhs_evals, jac_evals, factorizations,
         newton_iters, newton_conv_fails, error_test_fails, last_order, last_step_s, wall_s);
-    if (linear_iterations > 0) {
-      char more[64];
-      std::snprintf(more, sizeof more, ", %ld CG iterations", linear_iterations);
-      return std::string(buf) + more;
+    std::string line = buf;
+    char more[64];
+    if (factor_reuses > 0) {
+      std::snprintf(more, sizeof more, ", %ld stored factors reused", factor_reuses);
+      line += more;
     }
+    if (linear_iterations > 0) {
+      std::snprintf(more, sizeof more, ", %ld CG iterations", linear_iterations);
+      line += more;
+    }
+    return line;
   }
   return buf;
 }

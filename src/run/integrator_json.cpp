@@ -11,6 +11,7 @@ nlohmann::json integrator_summary_to_json(const IntegratorSummary& s) {
           {"rhs_evals", s.rhs_evals},
           {"jac_evals", s.jac_evals},
           {"factorizations", s.factorizations},
+          {"factor_reuses", s.factor_reuses},
           {"newton_iters", s.newton_iters},
           {"linear_iterations", s.linear_iterations},
           {"newton_conv_fails", s.newton_conv_fails},
@@ -30,6 +31,7 @@ IntegratorSummary integrator_summary_from_json(const nlohmann::json& j) {
   s.rhs_evals = j.at("rhs_evals").get<long>();
   s.jac_evals = j.at("jac_evals").get<long>();
   s.factorizations = j.at("factorizations").get<long>();
+  s.factor_reuses = j.value("factor_reuses", 0L);  // absent in checkpoints before the cache
   s.newton_iters = j.at("newton_iters").get<long>();
   s.linear_iterations = j.value("linear_iterations", 0L);  // absent in checkpoints before amg
   s.newton_conv_fails = j.at("newton_conv_fails").get<long>();

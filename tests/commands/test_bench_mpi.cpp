@@ -60,8 +60,13 @@ TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results",
       fs::temp_directory_path() / ("vedem_bench_mpi_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const std::string args = " --quiet bench --quick --sections cvode --out ";
-  REQUIRE(sh(vedem + args + (dir / "serial").string() + " > /dev/null") == 0);
+  // One BLAS thread on both sides: a rank bound to one core gets one OpenBLAS thread, a serial
+  // run two, and the threaded products round differently (measured: |G*| 1e-12 apart, the same
+  // counters). The comparison is of the work queue, not of the BLAS.
+  const std::string blas_env = "OPENBLAS_NUM_THREADS=1 ";
+  REQUIRE(sh(blas_env + vedem + args + (dir / "serial").string() + " > /dev/null") == 0);
   const std::string mpi_env =
+      blas_env +
       "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
       "OMPI_MCA_rmaps_base_oversubscribe=1 ";

@@ -19,6 +19,10 @@ IntegratorFactory cvode_with(ParticleSolver ps, double rtol, double strain) {
     o.rtol = rtol;
     o.linear_solver = LinearSolver::condensed;
     o.condensed.particle_solver = ps;
+    // Compared step by step: the direct solve keeps no factors for reuse, so that it follows
+    // CVODE's gamma rule exactly as the amg one does (a stored factor changes the Newton
+    // iterations, hence the steps: 435 against 358 at 100 Hz on this block).
+    o.condensed.factor_cache_bytes = 0.0;
     return std::make_unique<CvodeIntegrator>(s, std::move(in), scales_for_plate_test(s, strain, o));
   };
 }

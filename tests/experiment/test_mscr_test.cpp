@@ -6,6 +6,7 @@
 // verification/experiment/verify_creep.cpp does): the DEM strain under the ramped MSCR load is the
 // law's ramped superposition (mscr_ramped_prediction) divided by c, R is the law's R and c Jnr the
 // law's Jnr.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
@@ -222,6 +223,54 @@ TEST_CASE(
        << c << ", max strain error " << worst << " at " << t_worst << " s; R "
        << dem.mscr.per_stress[0].R_fraction << " / " << dem.mscr.per_stress[1].R_fraction << "; "
        << dem.summary.one_line() << "; " << dem.wall_s << " s");
+}
+
+TEST_CASE(
+    "MSCR by CVODE with the condensed solver: the restarts reuse stored factors, the strains "
+    "stay those of the closed form",
+    "[experiment][mscr]") {
+  const GKModel law = m0_burgers();
+  const Specimen sp = small_cubic(2.4e-3, 2e-3);
+  const BondMaterials bonds = uniform_bonds(law);
+  const DemSystem prescribed(sp, bonds, SystemOptions{});
+  const auto fp = frequency_point_exact(prescribed, 1.0, /*inertia=*/false);
+  const double c = fp.modulus_Pa / law.modulus_abs_Pa(omega_from_hz(1.0));
+  SystemOptions lo;
+  lo.drive = PlateDrive::loaded;
+  const DemSystem loaded(sp, bonds, lo);
+  const MscrTestOptions o = short_mscr();
+  constexpr double kRtol = 1e-6;
+  const double strain_scale = 100.0 * law.creep_compliance(1.0) / c;
+  auto condensed = [&](double cache_bytes) {
+    return [=](const DemSystem& s, PlateInput in) {
+      CvodeOptions co;
+      co.rtol = kRtol;
+      co.max_order = 2;
+      co.linear_solver = LinearSolver::condensed;
+      co.condensed.factor_cache_bytes = cache_bytes;
+      return std::make_unique<CvodeIntegrator>(s, std::move(in),
+                                               scales_for_plate_test(s, strain_scale, co));
+    };
+  };
+  const MscrTestResult kept = mscr_test(loaded, o, condensed(CondensedOptions{}.factor_cache_bytes));
+  const MscrTestResult anew = mscr_test(loaded, o, condensed(0.0));
+  FlowMemoryLaw macro;
+  macro.model = law;
+  const MscrPrediction pred = mscr_ramped_prediction(macro, o);
+  REQUIRE(kept.curve.size() == pred.strain.size() + 1);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < pred.strain.size(); ++i)
+    worst = std::max(worst, std::abs(kept.curve[i + 1].strain / (pred.strain[i] / c) - 1.0));
+  INFO("stored factors: " << kept.summary.one_line() << "; factoring anew: "
+                          << anew.summary.one_line() << "; max strain error " << worst);
+  // The same bound as the KLU run above (100 rtol): a stored factor within CVODE's own gamma
+  // rule changes the Newton iterations, not the error test.
+  CHECK(worst <= 100 * kRtol);
+  // The 8 restarts (one per ramp) start from small steps each time, and the gammas of the
+  // growing steps come back: stored factors are taken, and fewer are computed.
+  CHECK(kept.summary.factor_reuses > 0);
+  CHECK(kept.summary.factorizations < anew.summary.factorizations);
+  CHECK(anew.summary.factor_reuses == 0);
 }
 
 TEST_CASE("MSCR with checkpoints: a resumed run equals the uninterrupted one",

@@ -65,3 +65,79 @@ TEST_CASE("condensed solver refuses to solve before factoring and rejects a bad 
   CHECK_THROWS_WITH(cs.solve(b.data(), b.data()), Catch::Contains("solve before factor"));
   CHECK_THROWS_WITH(cs.factor(-1.0), Catch::Contains("gamma"));
 }
+
+TEST_CASE("condensed solver: a stored factor solves as a fresh one; the rule and the budget hold") {
+  const Specimen s = small_specimen(3, 3, 4, true);
+  const DemSystem sys(s, two_phase_materials(), SystemOptions{});
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<double> b(static_cast<std::size_t>(sys.state_size()));
+  for (double& v : b) v = U(rng);
+  auto solve_at = [&](CondensedSolver& cs) {
+    std::vector<double> x(b.size());
+    cs.solve(b.data(), x.data());
+    return x;
+  };
+  CondensedSolver fresh(sys);
+  fresh.factor(1e-3);
+  const std::vector<double> x1 = solve_at(fresh);
+
+  CondensedSolver cs(sys);
+  CHECK(cs.factors_stored() == 0);
+  CHECK_FALSE(cs.use_cached(1e-3, 0.2));  // nothing stored yet
+  cs.factor(1e-3);
+  cs.factor(1e-2);
+  cs.factor(1e-1);
+  CHECK(cs.factors_stored() == 3);  // the default budget holds many factors of this size
+  // 1.1e-3 is within 20 % of 1e-3 only: that factor becomes the current one, gamma() its gamma.
+  REQUIRE(cs.use_cached(1.1e-3, 0.2));
+  CHECK(cs.gamma() == 1e-3);
+  CHECK(cs.factor_reuses() == 1);
+  CHECK(cs.factorizations() == 3);
+  // The same numbers as a solver that factored at 1e-3 itself: the stored factor and the
+  // elimination of that gamma, exactly.
+  CHECK(solve_at(cs) == x1);
+  CHECK_FALSE(cs.use_cached(3e-3, 0.2));  // 3e-3 is within 20 % of none
+  CHECK(cs.gamma() == 1e-3);              // unchanged
+  // The nearest of two candidates: 1.5e-2 is within 60 % of 1e-2 (50 %) and of 1e-1 (85 % away:
+  // not) -> 1e-2.
+  REQUIRE(cs.use_cached(1.5e-2, 0.6));
+  CHECK(cs.gamma() == 1e-2);
+
+  // No budget: only the factor in use; the earlier gammas are gone.
+  CondensedOptions none;
+  none.factor_cache_bytes = 0.0;
+  CondensedSolver one(sys, none);
+  one.factor(1e-3);
+  one.factor(1e-2);
+  CHECK(one.factors_stored() == 1);
+  CHECK_FALSE(one.use_cached(1e-3, 0.2));
+  CHECK(one.use_cached(1.05e-2, 0.2));  // the current one is still found
+  // A budget for about two factors: the least recently used one is replaced by the third.
+  CondensedOptions two;
+  {
+    CondensedSolver probe(sys, none);
+    probe.factor(1e-3);
+    two.factor_cache_bytes = 2.5 * probe.factor_bytes();
+  }
+  CondensedSolver lru(sys, two);
+  lru.factor(1e-3);
+  lru.factor(1e-2);
+  REQUIRE(lru.use_cached(1e-3, 0.0));  // 1e-3 used last: 1e-2 is now the oldest
+  lru.factor(1e-1);
+  CHECK(lru.factors_stored() == 2);
+  CHECK(lru.use_cached(1e-3, 0.0));
+  CHECK_FALSE(lru.use_cached(1e-2, 0.0));
+  CHECK(lru.use_cached(1e-1, 0.0));
+
+  // The amg solver stores nothing.
+  CondensedOptions amg;
+  amg.particle_solver = ParticleSolver::amg;
+  CondensedSolver a(sys, amg);
+  a.factor(1e-3);
+  CHECK_FALSE(a.use_cached(1e-3, 0.2));
+  CondensedOptions bad;
+  bad.factor_cache_bytes = -1.0;
+  CHECK_THROWS_WITH(CondensedSolver(sys, bad),
+                    Catch::Contains("factor_cache_bytes = -1 must be non-negative"));
+}

@@ -22,6 +22,13 @@
 // x)||_2 is at most tol. Only the velocity rows carry a residual after the exact elimination, M^-1
 // (r - S x_q); it is bounded by max over nodes of ||diag(w_v) M_node^-1 D_node^-1||_F ||D (r - S
 // x_q)||_2, and that bound is the test.
+// Factors are kept for reuse (direct solver): every factor() stores its numeric factor with its
+// gamma, up to CondensedOptions::factor_cache_bytes (least recently used replaced first), and
+// use_cached(gamma, tolerance) makes a stored factor within the tolerance of gamma the current one
+// instead of factoring again. A test protocol that restarts the integrator at every load change
+// (MSCR: 40 restarts, each growing the step size over five decades) revisits the same gammas;
+// CvodeIntegrator keeps its solver across restarts (Integrator::restart) and takes stored factors
+// within half its refactor threshold (cvode_integrator.cpp says why and what it measured).
 // Chains of one material differ only in scale: a = k_m / c_i and A = -(k_m + k_i delta_ij) / c_i do
 // not depend on the contact's size, only k_m does. The chains are grouped by shape (a, A), equal
 // to 1e-12 relative; D^-1 and h are formed once per shape and gamma, and the internal-state
@@ -42,7 +49,12 @@ enum class ParticleSolver { direct, amg };  // CHOLMOD's factor of S | AmgSolver
 struct CondensedOptions {
   ParticleSolver particle_solver = ParticleSolver::direct;
   AmgOptions amg;  // particle_solver == amg
-  void validate() const { amg.validate(); }
+  // Memory for stored factors (direct only) [bytes], at most an eighth of the physical memory:
+  // as many factors as fit, at most 64, at least the one in use. 0: only the one in use (every
+  // new gamma factors again). Seed 002 (3642 particles): 50 MB per factor, about 40 kept; 60,000
+  // particles: 4.4 GB, only the one in use.
+  double factor_cache_bytes = 2.0 * 1024.0 * 1024.0 * 1024.0;
+  void validate() const;
 };
 
 class CondensedSolver {
@@ -54,6 +66,10 @@ class CondensedSolver {
 
   // Assembles S for this gamma [s] and factors it (direct) or refreshes the multigrid (amg).
   void factor(double gamma_s);
+  // Direct: makes the stored factor whose gamma is nearest to gamma_s the current one when
+  // |gamma_s / its gamma - 1| <= max_rel_change, and returns true (gamma() is then its gamma);
+  // false (nothing changed) when none is that near, or for the amg solver.
+  bool use_cached(double gamma_s, double max_rel_change);
   // x = (I - gamma J)^-1 b with the gamma of the last factor(); b and x have state_size() entries
   // and may alias. weights (state_size() entries) and tol: the stopping rule of the amg solver
   // (header comment); without them it stops at CondensedOptions::amg.rtol relative to ||D r||.
@@ -65,6 +81,9 @@ class CondensedSolver {
   std::int64_t condensed_nonzeros() const;  // of the lower triangle of S
   double factor_nonzeros() const;           // of the Cholesky factor L
   long factorizations() const { return factorizations_; }
+  long factor_reuses() const { return reuses_; }  // use_cached() calls that returned true
+  int factors_stored() const;                      // factors kept now (0 before the first)
+  double factor_bytes() const;  // memory of one stored factor [bytes] (0 before the first)
   int chain_shapes() const;  // distinct chain shapes (about one per material and direction)
   // The lower triangle of S as the last factor() assembled it (CSC, condensed_size() square,
   // sorted row indices; empty before the first factor()): the matrix itself, for comparing
@@ -88,6 +107,7 @@ class CondensedSolver {
   std::int64_t n_ = 0;
   double gamma_ = 0.0;
   long factorizations_ = 0;
+  long reuses_ = 0;
   std::vector<Shape> shapes_;
   std::vector<int> law_shape_[2];   // shape of every law's normal [0] and tangential [1] chain
   std::vector<double> law_k_m_[2];  // k_m of every law's normal and tangential chain [N/m]

@@ -68,6 +68,7 @@ class CvodeIntegrator final : public Integrator {
   CvodeIntegrator(const DemSystem& system, PlateInput input, const CvodeOptions& options);
   ~CvodeIntegrator() override;
   void reset(double t0, const std::vector<double>& y0) override;
+  bool restart(double t0, const std::vector<double>& y0, PlateInput input) override;
   void advance(double tout, std::vector<double>& y) override;
   double time() const override { return t_; }
   IntegratorSummary summary() const override;

@@ -19,6 +19,7 @@ struct IntegratorSummary {
   long rhs_evals = 0;
   long jac_evals = 0;
   long factorizations = 0;  // linear-solver setups (each one a numeric refactorization)
+  long factor_reuses = 0;   // cvode, condensed direct: stored factors taken instead of one
   long newton_iters = 0;
   long linear_iterations = 0;  // cvode with linear_solver amg: CG iterations over all solves
   long newton_conv_fails = 0;
@@ -36,6 +37,15 @@ class Integrator {
   virtual ~Integrator() = default;
   // Starts (or restarts) at t0 with state y0.
   virtual void reset(double t0, const std::vector<double>& y0) = 0;
+  // Restarts at t0 with state y0 and a new plate input, keeping what the integrator can reuse
+  // (CVODE: the condensed solver's stored factors); summary() then counts from this restart.
+  // false: not supported (nothing changed; the caller makes a new integrator).
+  virtual bool restart(double t0, const std::vector<double>& y0, PlateInput input) {
+    (void)t0;
+    (void)y0;
+    (void)input;
+    return false;
+  }
   // Advances to tout (> current time) and writes the state there into y. With an interrupt set
   // (below) it may return early: then interrupted(), time() < tout and y is the state at time().
   virtual void advance(double tout, std::vector<double>& y) = 0;

@@ -37,9 +37,13 @@ json machine_json();                       // CPU, cores, memory, BLAS, OS, comp
 // diameter and height scale with N^(1/3)).
 Specimen seed002_specimen(int particles);
 BondMaterials seed002_bonds();  // M-0 at 30 C on every bond, delta 1.91, alpha 1
-// CVODE, rtol 1e-6, with the tolerance scales of a plate test at `strain`.
+// CVODE, rtol 1e-6, with the tolerance scales of a plate test at `strain`. stored_factors false:
+// the direct particle solve keeps no factors for reuse (CondensedOptions::factor_cache_bytes 0),
+// so that it follows CVODE's gamma rule exactly as the amg one does (the two compared step by
+// step).
 IntegratorFactory bench_cvode_factory(LinearSolver ls, int max_order, double strain,
-                                      ParticleSolver ps = ParticleSolver::direct);
+                                      ParticleSolver ps = ParticleSolver::direct,
+                                      bool stored_factors = true);
 double phase_deg(std::complex<double> plate_stiffness);  // arg in degrees
 // Least-squares slope of log y over log x (NaN for fewer than 2 points).
 double fitted_exponent(const std::vector<double>& x, const std::vector<double>& y);
@@ -52,7 +56,7 @@ void add_errors(json& j, const json& exact);
 // |G*|, phase, peak memory; with exact, its errors.
 // ps: the condensed solver's particle solve (direct CHOLMOD or amg).
 json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* exact,
-                 ParticleSolver ps = ParticleSolver::direct);
+                 ParticleSolver ps = ParticleSolver::direct, bool stored_factors = true);
 // cvode_point (condensed) as a work item: its JSON text, or {"error": ...} (a work item must not
 // throw on another rank); cvode_item_result reads it back and rethrows there.
 std::string cvode_work_item(const DemSystem& sys, double f);

@@ -34,11 +34,12 @@ double phase_deg(std::complex<double> plate_stiffness) {
 BondMaterials seed002_bonds() { return uniform_bonds(m0_30C(), 1.91, 1.0); }
 
 IntegratorFactory bench_cvode_factory(LinearSolver ls, int max_order, double strain,
-                                      ParticleSolver ps) {
+                                      ParticleSolver ps, bool stored_factors) {
   CvodeOptions base;
   base.rtol = 1e-6;
   base.linear_solver = ls;
   base.condensed.particle_solver = ps;
+  if (!stored_factors) base.condensed.factor_cache_bytes = 0.0;
   base.max_order = max_order;
   return cvode_factory(base, strain);
 }
@@ -76,11 +77,12 @@ void add_errors(json& j, const json& exact) {
 }
 
 json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* exact,
-                 ParticleSolver ps) {
+                 ParticleSolver ps, bool stored_factors) {
   reset_peak_rss();
   const double cpu0 = thread_cpu_s();
   const FrequencyPoint p =
-      frequency_point_time(sys, f, DynamicTestOptions{}, bench_cvode_factory(ls, 5, kStrain, ps));
+      frequency_point_time(sys, f, DynamicTestOptions{},
+                           bench_cvode_factory(ls, 5, kStrain, ps, stored_factors));
   json j{{"freq_Hz", f},
          {"linear_solver", ls == LinearSolver::klu     ? "klu (full Jacobian, AMD)"
                            : ps == ParticleSolver::amg ? "condensed (amg: PETSc CG + GAMG)"

@@ -193,7 +193,8 @@ json section_scaling_amg(Context& c) {
       json cv;
       cv["amg"] = cvode_point(sys, 1.0, LinearSolver::condensed, nullptr, ParticleSolver::amg);
       if (N <= kDirectCvodeLimit) {
-        cv["direct"] = cvode_point(sys, 1.0, LinearSolver::condensed, nullptr);
+        cv["direct"] = cvode_point(sys, 1.0, LinearSolver::condensed, nullptr,
+                                   ParticleSolver::direct, /*stored_factors=*/false);
         cv["phase_difference_deg"] =
             cv["amg"]["phase_deg"].get<double>() - cv["direct"]["phase_deg"].get<double>();
         cv["modulus_difference_rel"] =
@@ -228,7 +229,8 @@ json section_scaling_amg(Context& c) {
       "CG with GAMG to a relative residual of 1e-8 (first: hierarchy set-up and solve; refresh: "
       "the hierarchy's interpolation kept, coarse operators and smoothers recomputed, then the "
       "solve). cvode_1Hz: the DSR point of the cvode section (rtol 1e-6) with each particle solve, "
-      "the amg one stopping at CVODE's own linear tolerance. Exponents: least-squares slope of "
+      "the amg one stopping at CVODE's own linear tolerance, the direct one keeping no factors "
+      "for reuse (both on CVODE's gamma rule, so that they take the same steps). Exponents: least-squares slope of "
       "log time over log particle count.";
   return s;
 }
