@@ -45,6 +45,25 @@ IntegratorFactory cvode(double rtol, double strain) {
   };
 }
 
+// The cubic Burgers assembly of the linear-case tests: the law in every bond, the geometric
+// constant c (read from the frequency-domain solution without inertia), the system with the
+// loaded plate, and the tolerance scale from the smallest strain read (one creep phase at the
+// lowest stress).
+struct BurgersAssembly {
+  GKModel law = m0_burgers();
+  Specimen sp = small_cubic(2.4e-3, 2e-3);
+  BondMaterials bonds = uniform_bonds(law);
+  double c = frequency_point_exact(DemSystem(sp, bonds, SystemOptions{}), 1.0, false).modulus_Pa /
+             law.modulus_abs_Pa(omega_from_hz(1.0));
+  DemSystem loaded{sp, bonds, loaded_plate()};
+  double strain_scale = 100.0 * law.creep_compliance(1.0) / c;
+  static SystemOptions loaded_plate() {
+    SystemOptions lo;
+    lo.drive = PlateDrive::loaded;
+    return lo;
+  }
+};
+
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
@@ -163,20 +182,13 @@ TEST_CASE(
     "MSCR of the Burgers assembly by CVODE equals the closed-form ramped superposition over "
     "the geometric constant",
     "[experiment][mscr]") {
-  const GKModel law = m0_burgers();
-  const Specimen sp = small_cubic(2.4e-3, 2e-3);
-  const BondMaterials bonds = uniform_bonds(law);
-  const DemSystem prescribed(sp, bonds, SystemOptions{});
-  const auto fp = frequency_point_exact(prescribed, 1.0, /*inertia=*/false);
-  const double c = fp.modulus_Pa / law.modulus_abs_Pa(omega_from_hz(1.0));
-  SystemOptions lo;
-  lo.drive = PlateDrive::loaded;
-  const DemSystem loaded(sp, bonds, lo);
-
+  const BurgersAssembly A;
+  const GKModel& law = A.law;
+  const double c = A.c;
+  const DemSystem& loaded = A.loaded;
   const MscrTestOptions o = short_mscr();
   constexpr double kRtol = 1e-6;
-  // Tolerance scales from the smallest strain read: one creep phase at the lowest stress.
-  const double strain_scale = 100.0 * law.creep_compliance(1.0) / c;
+  const double strain_scale = A.strain_scale;
   const MscrTestResult dem = mscr_test(loaded, o, cvode(kRtol, strain_scale));
   FlowMemoryLaw macro;
   macro.model = law;
@@ -229,18 +241,11 @@ TEST_CASE(
     "MSCR by CVODE with the condensed solver: the restarts reuse stored factors, the strains "
     "stay those of the closed form",
     "[experiment][mscr]") {
-  const GKModel law = m0_burgers();
-  const Specimen sp = small_cubic(2.4e-3, 2e-3);
-  const BondMaterials bonds = uniform_bonds(law);
-  const DemSystem prescribed(sp, bonds, SystemOptions{});
-  const auto fp = frequency_point_exact(prescribed, 1.0, /*inertia=*/false);
-  const double c = fp.modulus_Pa / law.modulus_abs_Pa(omega_from_hz(1.0));
-  SystemOptions lo;
-  lo.drive = PlateDrive::loaded;
-  const DemSystem loaded(sp, bonds, lo);
+  const BurgersAssembly A;
+  const double c = A.c;
   const MscrTestOptions o = short_mscr();
   constexpr double kRtol = 1e-6;
-  const double strain_scale = 100.0 * law.creep_compliance(1.0) / c;
+  const double strain_scale = A.strain_scale;
   auto condensed = [&](double cache_bytes) {
     return [=](const DemSystem& s, PlateInput in) {
       CvodeOptions co;
@@ -252,10 +257,11 @@ TEST_CASE(
                                                scales_for_plate_test(s, strain_scale, co));
     };
   };
-  const MscrTestResult kept = mscr_test(loaded, o, condensed(CondensedOptions{}.factor_cache_bytes));
-  const MscrTestResult anew = mscr_test(loaded, o, condensed(0.0));
+  const MscrTestResult kept =
+      mscr_test(A.loaded, o, condensed(CondensedOptions{}.factor_cache_bytes));
+  const MscrTestResult anew = mscr_test(A.loaded, o, condensed(0.0));
   FlowMemoryLaw macro;
-  macro.model = law;
+  macro.model = A.law;
   const MscrPrediction pred = mscr_ramped_prediction(macro, o);
   REQUIRE(kept.curve.size() == pred.strain.size() + 1);
   double worst = 0.0;
