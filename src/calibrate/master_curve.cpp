@@ -254,7 +254,8 @@ MasterCurve build_master_curve(const std::vector<Isotherm>& isotherms_in,
     if (mc.Tref_C < sT.front() || mc.Tref_C > sT.back())
       throw Error("master curve Tref_C = " + format_value(mc.Tref_C) +
                   " C lies outside the tref_support temperatures " + format_value(sT.front()) +
-                  ".." + format_value(sT.back()) + " C (the support interpolates, never extrapolates)");
+                  ".." + format_value(sT.back()) +
+                  " C (the support interpolates, never extrapolates)");
     double offset = 0.0;
     for (std::size_t i = 0; i < n; ++i)
       offset += mc.log10_aT[i] - lagrange_nearest4(sT, sa, mc.T_C[i]);

@@ -127,8 +127,8 @@ MscrPrediction predict_in_window(const Dataset& sweeps, const MscrPredictionOpti
     // isotherm (same replicates and exclusions), whose curvature in T a window of two cannot
     // show (master_curve.hpp, tref_support). The shifts are model-free, so a Burgers fit of the
     // wide set is enough to get them.
-    const Dataset wide = without_isotherms(sweeps.select(opt.material, opt.replicates),
-                                           opt.exclude_T_C, tol);
+    const Dataset wide =
+        without_isotherms(sweeps.select(opt.material, opt.replicates), opt.exclude_T_C, tol);
     if (wide.temperatures().size() > mine.temperatures().size()) {
       FitOptions wo = fo;
       wo.model = "burgers";
@@ -136,12 +136,11 @@ MscrPrediction predict_in_window(const Dataset& sweeps, const MscrPredictionOpti
       const FitResult w = fit_material(wide, wo);
       fo.master_options.tref_support_T_C = w.master->T_C;
       fo.master_options.tref_support_log10_aT = w.master->log10_aT;
-      p.tref_shift = "log10 aT at " + format_value(opt.temp_C) +
-                     " C from the shifts of every isotherm (" +
-                     format_value(w.master->T_C.front()) + ".." +
-                     format_value(w.master->T_C.back()) +
-                     " C of the replicates used, the polynomial through the four nearest or all "
-                     "of them if fewer), not the straight line between the bracketing two";
+      p.tref_shift =
+          "log10 aT at " + format_value(opt.temp_C) + " C from the shifts of every isotherm (" +
+          format_value(w.master->T_C.front()) + ".." + format_value(w.master->T_C.back()) +
+          " C of the replicates used, the polynomial through the four nearest or all "
+          "of them if fewer), not the straight line between the bracketing two";
     }
   }
   p.fit = fit_material(mine, fo);

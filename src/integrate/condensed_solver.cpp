@@ -312,8 +312,8 @@ void CondensedSolver::factor(double gamma) {
   target->used = ++ch.clock;
   target->shapes.resize(shapes_.size());
   for (std::size_t k = 0; k < shapes_.size(); ++k)
-    target->shapes[k] = ShapeAtGamma{shapes_[k].Dinv, shapes_[k].h, shapes_[k].ones,
-                                     shapes_[k].kappa_per_k_m};
+    target->shapes[k] =
+        ShapeAtGamma{shapes_[k].Dinv, shapes_[k].h, shapes_[k].ones, shapes_[k].kappa_per_k_m};
   if (ch.stored.size() == 1) {
     double budget = options_.factor_cache_bytes;
     const std::uint64_t physical = physical_memory_bytes();  // 0: unknown
@@ -329,9 +329,9 @@ double CondensedSolver::factor_bytes() const {
   if (!L) return 0.0;
   // The supernodal values and row indices (or the simplicial ones), and the n-sized arrays of
   // the analysis.
-  const double values = L->is_super ? 8.0 * (static_cast<double>(L->xsize) +
-                                             static_cast<double>(L->ssize))
-                                    : 16.0 * static_cast<double>(L->nzmax);
+  const double values = L->is_super
+                            ? 8.0 * (static_cast<double>(L->xsize) + static_cast<double>(L->ssize))
+                            : 16.0 * static_cast<double>(L->nzmax);
   return values + 48.0 * static_cast<double>(n_);
 }
 

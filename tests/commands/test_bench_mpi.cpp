@@ -65,11 +65,10 @@ TEST_CASE("vedem bench under mpirun -n 2 writes the serial run's CVODE results",
   // counters). The comparison is of the work queue, not of the BLAS.
   const std::string blas_env = "OPENBLAS_NUM_THREADS=1 ";
   REQUIRE(sh(blas_env + vedem + args + (dir / "serial").string() + " > /dev/null") == 0);
-  const std::string mpi_env =
-      blas_env +
-      "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
-      "OMPI_MCA_rmaps_base_oversubscribe=1 ";
+  const std::string mpi_env = blas_env +
+                              "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 "
+                              "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                              "OMPI_MCA_rmaps_base_oversubscribe=1 ";
   REQUIRE(sh(mpi_env + "mpirun --oversubscribe --allow-run-as-root -n 2 " + vedem + args +
              (dir / "mpi").string() + " > /dev/null") == 0);
   const json a = bench_json(dir / "serial"), b = bench_json(dir / "mpi");

@@ -82,9 +82,9 @@ class CondensedSolver {
   double factor_nonzeros() const;           // of the Cholesky factor L
   long factorizations() const { return factorizations_; }
   long factor_reuses() const { return reuses_; }  // use_cached() calls that returned true
-  int factors_stored() const;                      // factors kept now (0 before the first)
+  int factors_stored() const;                     // factors kept now (0 before the first)
   double factor_bytes() const;  // memory of one stored factor [bytes] (0 before the first)
-  int chain_shapes() const;  // distinct chain shapes (about one per material and direction)
+  int chain_shapes() const;     // distinct chain shapes (about one per material and direction)
   // The lower triangle of S as the last factor() assembled it (CSC, condensed_size() square,
   // sorted row indices; empty before the first factor()): the matrix itself, for comparing
   // linear solvers on it (vedem bench).

@@ -80,9 +80,8 @@ json cvode_point(const DemSystem& sys, double f, LinearSolver ls, const json* ex
                  ParticleSolver ps, bool stored_factors) {
   reset_peak_rss();
   const double cpu0 = thread_cpu_s();
-  const FrequencyPoint p =
-      frequency_point_time(sys, f, DynamicTestOptions{},
-                           bench_cvode_factory(ls, 5, kStrain, ps, stored_factors));
+  const FrequencyPoint p = frequency_point_time(
+      sys, f, DynamicTestOptions{}, bench_cvode_factory(ls, 5, kStrain, ps, stored_factors));
   json j{{"freq_Hz", f},
          {"linear_solver", ls == LinearSolver::klu     ? "klu (full Jacobian, AMD)"
                            : ps == ParticleSolver::amg ? "condensed (amg: PETSc CG + GAMG)"

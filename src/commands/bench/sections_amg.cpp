@@ -230,7 +230,8 @@ json section_scaling_amg(Context& c) {
       "the hierarchy's interpolation kept, coarse operators and smoothers recomputed, then the "
       "solve). cvode_1Hz: the DSR point of the cvode section (rtol 1e-6) with each particle solve, "
       "the amg one stopping at CVODE's own linear tolerance, the direct one keeping no factors "
-      "for reuse (both on CVODE's gamma rule, so that they take the same steps). Exponents: least-squares slope of "
+      "for reuse (both on CVODE's gamma rule, so that they take the same steps). Exponents: "
+      "least-squares slope of "
       "log time over log particle count.";
   return s;
 }
