@@ -14,27 +14,24 @@
 
 namespace vedem {
 
-struct CondensedSolver::Shape {
-  int n = 0;
-  Eigen::VectorXd a;  // dz/du [1/s]
-  Eigen::MatrixXd A;  // dz/dz [1/s]
-  std::string law;    // the first law with this shape, for messages ("3 tangential")
-  // For the current gamma:
+// What solve() needs of one shape at one gamma (the current one in Shape::at, stored ones with
+// their factors).
+struct ShapeAtGamma {
   Eigen::MatrixXd Dinv;        // (I - gamma A)^-1
   Eigen::VectorXd h;           // gamma D^-1 a
   Eigen::RowVectorXd ones;     // 1^T D^-1 (w = k_m ones)
   double kappa_per_k_m = 0.0;  // 1 - 1^T h (kappa = k_m kappa_per_k_m)
-  std::vector<int> members;    // indices into blocks_
-  // Scratch of solve(): the members' b_z side by side (n x members), then D^-1 times it.
-  mutable Eigen::MatrixXd Z, X;
 };
 
-// What solve() needs of one shape at one gamma (Shape's "current gamma" fields).
-struct ShapeAtGamma {
-  Eigen::MatrixXd Dinv;
-  Eigen::VectorXd h;
-  Eigen::RowVectorXd ones;
-  double kappa_per_k_m = 0.0;
+struct CondensedSolver::Shape {
+  int n = 0;
+  Eigen::VectorXd a;         // dz/du [1/s]
+  Eigen::MatrixXd A;         // dz/dz [1/s]
+  std::string law;           // the first law with this shape, for messages ("3 tangential")
+  ShapeAtGamma at;           // for the current gamma
+  std::vector<int> members;  // indices into blocks_
+  // Scratch of solve(): the members' b_z side by side (n x members), then D^-1 times it.
+  mutable Eigen::MatrixXd Z, X;
 };
 
 struct CondensedSolver::Cholmod {
@@ -51,7 +48,7 @@ struct CondensedSolver::Cholmod {
     long used = 0;  // the clock at its last use (least recently used is replaced first)
   };
   std::vector<Stored> stored;
-  std::size_t capacity = 1;  // set after the first factorization, from its size
+  std::size_t capacity = 0;  // factors to keep: set once, from the first factorization's size
   long clock = 0;
   Cholmod() { cholmod_l_start(&common); }
   ~Cholmod() {
@@ -194,19 +191,20 @@ void CondensedSolver::factor(double gamma) {
   gamma_ = gamma;
   for (Shape& sh : shapes_) {
     const Eigen::MatrixXd D = Eigen::MatrixXd::Identity(sh.n, sh.n) - gamma * sh.A;
-    sh.Dinv = D.partialPivLu().inverse();
-    sh.h = gamma * (sh.Dinv * sh.a);
-    sh.ones = sh.Dinv.colwise().sum();
-    sh.kappa_per_k_m = 1.0 - sh.h.sum();
-    if (!(sh.kappa_per_k_m > 0.0))
+    ShapeAtGamma& g = sh.at;
+    g.Dinv = D.partialPivLu().inverse();
+    g.h = gamma * (g.Dinv * sh.a);
+    g.ones = g.Dinv.colwise().sum();
+    g.kappa_per_k_m = 1.0 - g.h.sum();
+    if (!(g.kappa_per_k_m > 0.0))
       throw Error("condensed solver: law " + sh.law + " has step stiffness " +
-                  format_value(sh.kappa_per_k_m) + " k_m at gamma " + format_value(gamma) +
+                  format_value(g.kappa_per_k_m) + " k_m at gamma " + format_value(gamma) +
                   " s; it must be positive");
   }
   auto kappa = [&](int law, int d) {
     const int s = law_shape_[d][static_cast<std::size_t>(law)];
     const double k_m = law_k_m_[d][static_cast<std::size_t>(law)];
-    return s < 0 ? k_m : k_m * shapes_[static_cast<std::size_t>(s)].kappa_per_k_m;
+    return s < 0 ? k_m : k_m * shapes_[static_cast<std::size_t>(s)].at.kappa_per_k_m;
   };
   // S = M / gamma + gamma sum_c B_c^T kappa B_c, lower triangle; emit(row, col, value) gets every
   // term, always in the same order.
@@ -311,10 +309,8 @@ void CondensedSolver::factor(double gamma) {
   target->gamma = gamma;
   target->used = ++ch.clock;
   target->shapes.resize(shapes_.size());
-  for (std::size_t k = 0; k < shapes_.size(); ++k)
-    target->shapes[k] =
-        ShapeAtGamma{shapes_[k].Dinv, shapes_[k].h, shapes_[k].ones, shapes_[k].kappa_per_k_m};
-  if (ch.stored.size() == 1) {
+  for (std::size_t k = 0; k < shapes_.size(); ++k) target->shapes[k] = shapes_[k].at;
+  if (ch.capacity == 0) {
     double budget = options_.factor_cache_bytes;
     const std::uint64_t physical = physical_memory_bytes();  // 0: unknown
     if (physical > 0) budget = std::min(budget, static_cast<double>(physical) / 8.0);
@@ -353,13 +349,7 @@ bool CondensedSolver::use_cached(double gamma, double max_rel_change) {
   best->used = ++ch.clock;
   ch.L = best->L;
   gamma_ = best->gamma;
-  for (std::size_t k = 0; k < shapes_.size(); ++k) {
-    const ShapeAtGamma& g = best->shapes[k];
-    shapes_[k].Dinv = g.Dinv;
-    shapes_[k].h = g.h;
-    shapes_[k].ones = g.ones;
-    shapes_[k].kappa_per_k_m = g.kappa_per_k_m;
-  }
+  for (std::size_t k = 0; k < shapes_.size(); ++k) shapes_[k].at = best->shapes[k];
   ++reuses_;
   return true;
 }
@@ -434,7 +424,7 @@ void CondensedSolver::solve(const double* b, double* x, const double* weights, d
     for (std::size_t m = 0; m < sh.members.size(); ++m)
       sh.Z.col(static_cast<Eigen::Index>(m)) = Eigen::Map<const Eigen::VectorXd>(
           bz + blocks_[static_cast<std::size_t>(sh.members[m])].z, sh.n);
-    const Eigen::RowVectorXd g1 = sh.ones * sh.Z;
+    const Eigen::RowVectorXd g1 = sh.at.ones * sh.Z;
     for (std::size_t m = 0; m < sh.members.size(); ++m) {
       const std::size_t b = static_cast<std::size_t>(sh.members[m]);
       g_block[b] = blocks_[b].k_m * g1[static_cast<Eigen::Index>(m)];
@@ -471,11 +461,11 @@ void CondensedSolver::solve(const double* b, double* x, const double* weights, d
   }
   double* xz_all = x + 2 * nd;
   for (const Shape& sh : shapes_) {
-    sh.X.noalias() = sh.Dinv * sh.Z;
+    sh.X.noalias() = sh.at.Dinv * sh.Z;
     for (std::size_t m = 0; m < sh.members.size(); ++m) {
       const std::size_t b = static_cast<std::size_t>(sh.members[m]);
       Eigen::Map<Eigen::VectorXd>(xz_all + blocks_[b].z, sh.n) =
-          sh.X.col(static_cast<Eigen::Index>(m)) + sh.h * u_block[b];
+          sh.X.col(static_cast<Eigen::Index>(m)) + sh.at.h * u_block[b];
     }
   }
   for (std::int64_t i = 0; i < nd; ++i) {
