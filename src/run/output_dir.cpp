@@ -74,21 +74,25 @@ bool holds_vedem_run(const std::string& dir) {
   }
 }
 
+void check_output_dir(const std::string& dir, const std::string& command,
+                      const OutputDirPolicy& policy) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw Error("--out = \"" + dir + "\": exists and is not a directory");
+  if (holds_vedem_run(dir) && !policy.resume && !policy.overwrite)
+    throw Error("--out = \"" + dir + "\" holds the outputs of a previous vedem run (" +
+                (fs::path(dir) / "summary.json").string() + "); " + command +
+                " does not mix or delete them: " +
+                (policy.resume_allowed ? "rerun with --resume to continue that run, or " : "rerun ") +
+                "with --overwrite to replace it (removes only the files its summary.json lists), "
+                "or choose another --out");
+}
+
 OutputDir::OutputDir(std::string dir, std::string command, const OutputDirPolicy& policy)
     : dir_(std::move(dir)) {
+  check_output_dir(dir_.string(), command, policy);
   std::error_code ec;
-  if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
-    throw Error("--out = \"" + dir_.string() + "\": exists and is not a directory");
-  if (holds_vedem_run(dir_.string()) && !policy.resume) {
-    if (!policy.overwrite)
-      throw Error(
-          "--out = \"" + dir_.string() + "\" holds the outputs of a previous vedem run (" +
-          (dir_ / "summary.json").string() + "); " + command + " does not mix or delete them: " +
-          (policy.resume_allowed ? "rerun with --resume to continue that run, or " : "rerun ") +
-          "with --overwrite to replace it (removes only the files its summary.json lists), or "
-          "choose another --out");
-    move_old_run_aside();
-  }
+  if (holds_vedem_run(dir_.string()) && !policy.resume) move_old_run_aside();
   if (!fs::exists(dir_, ec)) {
     fs::create_directories(dir_, ec);
     if (ec)

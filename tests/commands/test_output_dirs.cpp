@@ -314,6 +314,14 @@ TEST_CASE("vedem diagnose: a failure mid-write leaves nothing of the run", "[dia
   run_diagnose(o);
   CHECK(fs::exists(out / "diagnosis.json"));
   CHECK_THAT(error_of([&] { run_diagnose(o); }), Contains("--overwrite"));
+  // refused before any work: the data are not even read (a missing file is not the error named)
+  DiagnoseRunOptions missing = o;
+  missing.data = (dir / "no-such-data.csv").string();
+  CHECK_THAT(error_of([&] { run_diagnose(missing); }),
+             Contains("previous vedem run") && !Contains("no-such-data.csv"));
+  FitRunOptions fo = fit_options(dir / "no-such-data.csv", out);
+  CHECK_THAT(error_of([&] { run_fit(fo); }),
+             Contains("previous vedem run") && !Contains("no-such-data.csv"));
   o.overwrite = true;
   run_diagnose(o);
   CHECK(summary(out)["command"] == "diagnose");

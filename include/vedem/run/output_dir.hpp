@@ -33,6 +33,12 @@ std::vector<std::string> summary_listed_files(const std::string& summary_path);
 // True when dir/summary.json is a vedem summary (an object with "vedem_version" and "command").
 bool holds_vedem_run(const std::string& dir);
 
+// The refusals of OutputDir's constructor alone (dir exists and is not a directory; dir holds a
+// previous run without --overwrite or --resume), creating and moving nothing: a command that
+// computes for long before it writes calls this first, so a refused --out costs no work.
+void check_output_dir(const std::string& dir, const std::string& command,
+                      const OutputDirPolicy& policy);
+
 class OutputDir {
  public:
   // Applies the rules above for `command` ("vedem fit" ...) and creates dir when missing. Throws

@@ -137,6 +137,7 @@ std::string check_data(const calibrate::Dataset& data, const DiagnoseRunOptions&
 DiagnoseRun run_diagnose(const DiagnoseRunOptions& opt) {
   const auto t_run = std::chrono::steady_clock::now();
   opt.validate();
+  check_output_dir(opt.out_dir, "vedem diagnose", OutputDirPolicy{opt.overwrite, false, false});
   const DemScenarios dem = read_dem_scenarios(opt.dem_paths());
   DiagnoseRun run;
   // Measured temperatures grouped into isotherms; the diagnosis (its leave-one-isotherm-out and

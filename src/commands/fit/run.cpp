@@ -130,6 +130,7 @@ void FitRunOptions::validate() const {
 
 FitRun run_fit(const FitRunOptions& opt) {
   opt.validate();
+  check_output_dir(opt.out_dir, "vedem fit", OutputDirPolicy{opt.overwrite, false, false});
   fit_command::FitOutputInputs out;
   out.options = &opt;
   out.started = std::chrono::steady_clock::now();

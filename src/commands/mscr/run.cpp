@@ -54,6 +54,7 @@ void MscrRunOptions::validate() const {
 
 MscrRun run_mscr(const MscrRunOptions& opt) {
   opt.validate();
+  check_output_dir(opt.out_dir, "vedem mscr", OutputDirPolicy{opt.overwrite, false, false});
   const auto started = std::chrono::steady_clock::now();
   MscrRun run;
   const calibrate::Dataset sweeps = calibrate::read_measured_data(opt.data);
