@@ -80,12 +80,13 @@ void check_output_dir(const std::string& dir, const std::string& command,
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw Error("--out = \"" + dir + "\": exists and is not a directory");
   if (holds_vedem_run(dir) && !policy.resume && !policy.overwrite)
-    throw Error("--out = \"" + dir + "\" holds the outputs of a previous vedem run (" +
-                (fs::path(dir) / "summary.json").string() + "); " + command +
-                " does not mix or delete them: " +
-                (policy.resume_allowed ? "rerun with --resume to continue that run, or " : "rerun ") +
-                "with --overwrite to replace it (removes only the files its summary.json lists), "
-                "or choose another --out");
+    throw Error(
+        "--out = \"" + dir + "\" holds the outputs of a previous vedem run (" +
+        (fs::path(dir) / "summary.json").string() + "); " + command +
+        " does not mix or delete them: " +
+        (policy.resume_allowed ? "rerun with --resume to continue that run, or " : "rerun ") +
+        "with --overwrite to replace it (removes only the files its summary.json lists), "
+        "or choose another --out");
 }
 
 OutputDir::OutputDir(std::string dir, std::string command, const OutputDirPolicy& policy)
