@@ -63,7 +63,12 @@ std::vector<double> pack(const ExtendedModel& m) {
       if (g != m.ref_group) p.push_back(m.log10_bT[static_cast<std::size_t>(g)]);
   if (m.second) {
     pack_law(*m.second, p);
-    p.push_back(m.d2_slope_per_10C);
+    if (m.d2_free()) {
+      for (int g = 0; g < G; ++g)
+        if (g != m.ref_group) p.push_back(m.log10_d2_free[static_cast<std::size_t>(g)]);
+    } else {
+      p.push_back(m.d2_slope_per_10C);
+    }
   }
   return p;
 }
@@ -95,7 +100,12 @@ bool unpack(const ExtendedModel& form, const std::vector<double>& p, ExtendedMod
     } catch (const Error&) {
       return false;
     }
-    out.d2_slope_per_10C = *q++;
+    if (form.d2_free()) {
+      for (int g = 0; g < G; ++g)
+        if (g != form.ref_group) out.log10_d2_free[static_cast<std::size_t>(g)] = *q++;
+    } else {
+      out.d2_slope_per_10C = *q++;
+    }
   }
   return true;
 }
@@ -131,10 +141,13 @@ Layout bounds(const std::vector<DataPoint>& pts, const ExtendedModel& m,
     const std::size_t G = m.T_C.size();
     i += (G > 0 ? G - 1 : 0) * (m.vertical ? 2 : 1);
     law_bounds(*m.second, i);
-    // the relative shift's slope within +-3 decades per 10 C (a bound that only keeps the search
-    // finite)
-    L.lo[i] = -3.0;
-    L.hi[i] = 3.0;
+    // the relative shift's slope within +-3 decades per 10 C, a free relative shift within +-20
+    // decades (bounds that only keep the search finite)
+    const std::size_t nd = m.d2_free() ? (G > 0 ? G - 1 : 0) : 1;
+    for (std::size_t j = 0; j < nd; ++j, ++i) {
+      L.lo[i] = m.d2_free() ? -ExtendedModel::kFreeShiftBound : -3.0;
+      L.hi[i] = m.d2_free() ? ExtendedModel::kFreeShiftBound : 3.0;
+    }
   }
   return L;
 }
@@ -225,13 +238,25 @@ std::complex<double> ExtendedModel::predict(const DataPoint& p) const {
 
 double ExtendedModel::log10_d2(int group) const {
   if (!second) return 0.0;
-  return d2_slope_per_10C * (T_C[static_cast<std::size_t>(group)] - d2_T0_C) / 10.0;
+  if (d2_free()) return log10_d2_free[static_cast<std::size_t>(group)];
+  return log10_d2_at(T_C[static_cast<std::size_t>(group)]);
+}
+
+double ExtendedModel::log10_d2_at(double T) const {
+  if (!second) return 0.0;
+  if (!d2_free()) return d2_slope_per_10C * (T - d2_T0_C) / 10.0;
+  const std::size_t G = T_C.size();
+  if (G == 1) return log10_d2_free[0];
+  // groups are in ascending temperature (DataPoint::group); the segment holding T, or the end one
+  std::size_t j = 1;
+  while (j + 1 < G && T > T_C[j]) ++j;
+  const double t = (T - T_C[j - 1]) / (T_C[j] - T_C[j - 1]);
+  return log10_d2_free[j - 1] + t * (log10_d2_free[j] - log10_d2_free[j - 1]);
 }
 
 std::complex<double> ExtendedModel::shear_compliance(double w_r, double T) const {
   std::complex<double> J = shear.compliance(w_r);
-  if (second)
-    J += second->compliance(w_r * std::pow(10.0, d2_slope_per_10C * (T - d2_T0_C) / 10.0));
+  if (second) J += second->compliance(w_r * std::pow(10.0, log10_d2_at(T)));
   return J;
 }
 
@@ -262,7 +287,7 @@ int ExtendedModel::parameter_count() const {
   if (inertia) k += 1;
   const int G = static_cast<int>(T_C.size());
   if (G > 1) k += (G - 1) * (vertical ? 2 : 1);
-  if (second) k += second->parameter_count() + 1;
+  if (second) k += second->parameter_count() + (d2_free() ? std::max(0, G - 1) : 1);
   k += static_cast<int>(replicate_factor.size());
   return k;
 }
@@ -284,7 +309,8 @@ std::string ExtendedModel::describe() const {
   }
   if (second)
     s += " + second mechanism (" + std::to_string(second->kelvin_count()) + " element(s)" +
-         (second->has_free_dashpot() ? " and the free dashpot" : "") + ", own shifts)";
+         (second->has_free_dashpot() ? " and the free dashpot" : "") +
+         (d2_free() ? ", own free shifts)" : ", own shifts)");
   if (!replicate_factor.empty())
     s += " + " + std::to_string(replicate_factor.size()) + " replicate factor(s)";
   return s;
@@ -435,7 +461,13 @@ ExtendedFit fit_extended(const std::vector<DataPoint>& pts, const ExtendedModel&
     if (cur.vertical)
       for (int g = 0; g < G; ++g)
         if (g != cur.ref_group) out.log10_bT_se[static_cast<std::size_t>(g)] = se[i++];
-    if (cur.second) out.d2_slope_se = se.back();  // the last parameter (pack)
+    if (cur.second && !cur.d2_free()) out.d2_slope_se = se.back();  // the last parameter (pack)
+    if (cur.d2_free()) {                                            // the last G - 1 parameters
+      out.log10_d2_se.assign(static_cast<std::size_t>(G), 0.0);
+      std::size_t j = se.size() - static_cast<std::size_t>(G - 1);
+      for (int g = 0; g < G; ++g)
+        if (g != cur.ref_group) out.log10_d2_se[static_cast<std::size_t>(g)] = se[j++];
+    }
   }
   return out;
 }

@@ -702,6 +702,120 @@ Where locate_thermorheological_complexity(const DiagnosisContext& cx, const Step
   return w;
 }
 
+// ---- nonlinear_relative_shift: each mechanism with a shift function of its own. The linear law
+// of the second mechanism's relative shift (log10 d = s (T - T_0) / 10 C) is one shape of many;
+// two mechanisms that each follow their own WLF or Arrhenius law shift relative to each other by
+// an amount that is not linear in T. Extension: one free log10 d per isotherm (0 at the
+// reference), like the first mechanism's free horizontal shifts. Signature (read off that fit):
+// the free relative shifts depart from the line through the reference that best fits them, by
+// more than 3 of their standard errors at some isotherm, or one leaves the fitted range (the fit
+// takes the second mechanism out of an isotherm's window, which no line in T does).
+
+// The weighted line through (T_0, 0) of the free shifts (weights 1 / se^2; groups with no standard
+// error or at the bound are left out), and the largest |departure| / se.
+struct LineDeparture {
+  double slope_per_10C = 0.0;
+  double worst_sigma = 0.0;
+  double worst_T_C = 0.0;
+  std::vector<double> out_of_range_T_C;  // at the bound of the fit (kFreeShiftBound)
+};
+
+// A free relative shift at the fit's bound (within 0.5 % of it): the mechanism left the window.
+bool at_bound(double log10_d) {
+  return std::abs(log10_d) >= 0.995 * ExtendedModel::kFreeShiftBound;
+}
+
+LineDeparture relative_shift_departure(const ExtendedFit& f) {
+  const ExtendedModel& m = f.model;
+  const double T0 = m.T_C[static_cast<std::size_t>(m.ref_group)];
+  LineDeparture L;
+  double sxx = 0.0, sxy = 0.0;
+  const auto usable = [&](std::size_t g) {
+    return static_cast<int>(g) != m.ref_group && f.log10_d2_se[g] > 0.0 &&
+           !at_bound(m.log10_d2_free[g]);
+  };
+  for (std::size_t g = 0; g < m.T_C.size(); ++g) {
+    if (static_cast<int>(g) != m.ref_group && at_bound(m.log10_d2_free[g]))
+      L.out_of_range_T_C.push_back(m.T_C[g]);
+    if (!usable(g)) continue;
+    const double x = (m.T_C[g] - T0) / 10.0, w = 1.0 / (f.log10_d2_se[g] * f.log10_d2_se[g]);
+    sxx += w * x * x;
+    sxy += w * x * m.log10_d2_free[g];
+  }
+  L.slope_per_10C = sxx > 0 ? sxy / sxx : 0.0;
+  for (std::size_t g = 0; g < m.T_C.size(); ++g) {
+    if (!usable(g)) continue;
+    const double x = (m.T_C[g] - T0) / 10.0;
+    const double z = std::abs(m.log10_d2_free[g] - L.slope_per_10C * x) / f.log10_d2_se[g];
+    if (z > L.worst_sigma) {
+      L.worst_sigma = z;
+      L.worst_T_C = m.T_C[g];
+    }
+  }
+  return L;
+}
+
+std::optional<Hypothesis> test_nonlinear_relative_shift(const DiagnosisContext& cx,
+                                                        const Step& st) {
+  const ExtendedModel& cur = st.current;
+  // G - 1 free shifts against one slope: at least four isotherms, so that three shifts test a line
+  if (!(cur.second && !cur.d2_free() && cx.T_C.size() >= 4)) return std::nullopt;
+  Hypothesis h;
+  ExtendedModel t = cur;
+  t.log10_d2_free.assign(cur.T_C.size(), 0.0);
+  for (std::size_t g = 0; g < cur.T_C.size(); ++g)
+    t.log10_d2_free[g] = cur.log10_d2(static_cast<int>(g));
+  evaluate_extension(cx, st, h, {t});  // from the line (starts with the warmest isotherm's second
+  // mechanism outside its window either way end where this one does on TFHRC lanes 4 and 5)
+  if (!h.fit) return std::nullopt;
+  const LineDeparture L = relative_shift_departure(*h.fit);
+  const ExtendedModel& m = h.fit->model;
+  std::string shifts;
+  for (std::size_t g = 0; g < m.T_C.size(); ++g)
+    shifts += (g ? ", " : "") + format_significant(m.T_C[g], 3) + " C " +
+              format_significant(m.log10_d2_free[g], 3) +
+              (static_cast<int>(g) == m.ref_group
+                   ? " (reference)"
+                   : " +- " + format_significant(h.fit->log10_d2_se[g], 2));
+  h.signature = L.worst_sigma > 3.0 || !L.out_of_range_T_C.empty();
+  std::string out;
+  for (double T : L.out_of_range_T_C) out += " " + format_significant(T, 3) + " C";
+  h.evidence =
+      "the second mechanism's free relative shifts (log10 d: " + shifts +
+      ") against the best line through the reference (" + format_significant(L.slope_per_10C, 3) +
+      " decades per 10 C): " +
+      (L.worst_sigma > 0 ? "largest departure " + format_significant(L.worst_sigma, 3) +
+                               " standard errors at " + format_significant(L.worst_T_C, 3) + " C"
+                         : std::string("no departure measurable")) +
+      (out.empty() ? "" : "; out of the fitted range (the mechanism leaves the window) at" + out) +
+      (h.signature ? ": the relative shift is not linear in T"
+                   : ": a line in T holds them (within 3 standard errors)");
+  h.extension =
+      "each mechanism with free shifts of its own (the second's relative shift free per "
+      "isotherm instead of linear in T: " +
+      std::to_string(static_cast<int>(m.T_C.size()) - 2) + " parameters more)";
+  return h;
+}
+
+// The isotherms whose free relative shift departs most from the line in T.
+Where locate_nonlinear_relative_shift(const DiagnosisContext&, const Step&, const Hypothesis& h) {
+  Where w;
+  const LineDeparture L = relative_shift_departure(*h.fit);
+  const ExtendedModel& m = h.fit->model;
+  const double T0 = m.T_C[static_cast<std::size_t>(m.ref_group)];
+  double worst = 0.0;
+  for (std::size_t g = 0; g < m.T_C.size(); ++g) {
+    if (static_cast<int>(g) == m.ref_group) continue;
+    const double dev = std::abs(m.log10_d2_free[g] - L.slope_per_10C * (m.T_C[g] - T0) / 10.0);
+    const double se = h.fit->log10_d2_se[g];
+    if (dev > 3.0 * se || at_bound(m.log10_d2_free[g])) w.T_C.push_back(m.T_C[g]);
+    worst = std::max(worst, dev);
+  }
+  w.text = "isotherms whose relative shift departs from the line in T (by up to " +
+           format_significant(worst, 3) + " decades)";
+  return w;
+}
+
 }  // namespace
 
 const std::vector<HypothesisTest>& model_hypotheses() {
@@ -719,6 +833,8 @@ const std::vector<HypothesisTest>& model_hypotheses() {
        true},
       {"thermorheological_complexity", test_thermorheological_complexity,
        locate_thermorheological_complexity, false, false, false, false, false},
+      {"nonlinear_relative_shift", test_nonlinear_relative_shift, locate_nonlinear_relative_shift,
+       false, false, false, false, false},
   };
   return list;
 }

@@ -65,9 +65,11 @@ struct CaseSpec {
   std::function<std::complex<double>(double)> axial;  // E*(w_r) for axial rows (empty: none)
   std::vector<double> rep_factor;                     // |G*| factor per replicate (empty: 1)
   // A second mechanism in series (thermorheological complexity): J* = J*_truth(w_r) +
-  // J*_second(w_r d), log10 d = second_slope_per_10C (T - Tref) / 10.
+  // J*_second(w_r d), log10 d = s x + c x^2, x = (T - Tref) / 10 C, s = second_slope_per_10C,
+  // c = second_curvature (0: the relative shift linear in T).
   std::optional<GKModel> second;
   double second_slope_per_10C = 0.0;
+  double second_curvature = 0.0;
   unsigned seed = 12345;
 };
 
@@ -102,7 +104,9 @@ inline Generated generate(const CaseSpec& c) {
           const double bT = std::pow(10.0, c.vertical_slope * (T - c.shift.Tref_C()));
           std::complex<double> z = kind == 0 ? bT * c.truth.modulus(wr) : bT * c.axial(wr);
           if (c.second && kind == 0) {
-            const double d = std::pow(10.0, c.second_slope_per_10C * (T - c.shift.Tref_C()) / 10.0);
+            const double x = (T - c.shift.Tref_C()) / 10.0;
+            const double d =
+                std::pow(10.0, c.second_slope_per_10C * x + c.second_curvature * x * x);
             z = bT / (c.truth.compliance(wr) + c.second->compliance(wr * d));
           }
           if (kind == 0) z -= c.inertia_Pa_s2 * m.omega_rad_s * m.omega_rad_s;

@@ -372,6 +372,68 @@ TEST_CASE("diagnose: two mechanisms with their own shifts -> thermorheological_c
     INFO("slope " << d.extended.d2_slope_per_10C << " +- " << se);
     CHECK(std::abs(std::abs(d.extended.d2_slope_per_10C) - 0.3) < 4.0 * se);
     CHECK(std::abs(d.extended.d2_slope_per_10C) > 3.0 * se);
+    // a relative shift linear in T: the free shifts are not asked for (the null case of
+    // nonlinear_relative_shift)
+    for (const Cause& k : d.causes) CHECK(k.id != "nonlinear_relative_shift");
+    CHECK(!d.extended.d2_free());
+    check_gain(d, g);
+  }
+}
+
+TEST_CASE("diagnose: a relative shift curved in T -> nonlinear_relative_shift", "[diagnose]") {
+  // The same two mechanisms at six temperatures, the slow one shifted by log10 d = 0.4 x + 0.05 x^2
+  // (x = (T - 46 C) / 10 C): -0.79, -0.67, -0.41, 0, 0.55, 1.25 decades at 10 .. 70 C, up to 0.3
+  // decades from the best line through 46 C. The linear relative shift is named first; its free
+  // form must then be named, and come back within 4 standard errors at every isotherm. At the high
+  // noise level (2 %, 0.4 deg) the free shifts' standard errors at the warm end reach ~0.5-2
+  // decades, and a held-out end isotherm's shift, extrapolated from its two neighbours, is off by
+  // more than the line's: the held-out temperatures do not confirm the free form there (measured:
+  // chi2 1424 -> 2158), so it must be evaluated with its BIC gain but not named.
+  for (const auto& n : kNoise) {
+    INFO(n.name);
+    testing::CaseSpec c;
+    c.temps = {10, 22, 34, 46, 58, 70};
+    c.truth = testing::fast_mechanism();
+    c.second = testing::slow_mechanism();
+    c.second_slope_per_10C = 0.4;
+    c.second_curvature = 0.05;
+    c.noise_G_pct = n.G_pct;
+    c.noise_phase_deg = n.phase_deg;
+    testing::Generated g;
+    const Diagnosis d = run(c, "gk", &g);
+    REQUIRE(!d.causes.empty());
+    CHECK(d.causes[0].id == "thermorheological_complexity");
+    if (n.G_pct > 1.0) {
+      const Hypothesis* h = nullptr;
+      for (const auto& st : d.steps)
+        for (const auto& x : st.hypotheses)
+          if (x.id == "nonlinear_relative_shift") h = &x;
+      REQUIRE(h != nullptr);
+      CHECK(h->signature);
+      CHECK(h->delta_bic > 10.0);
+      CHECK(!h->cv_agrees);
+      for (const Cause& k : d.causes) CHECK(k.id != "nonlinear_relative_shift");
+      continue;
+    }
+    REQUIRE(d.causes.size() >= 2);
+    CHECK(d.causes[1].id == "nonlinear_relative_shift");
+    REQUIRE(d.extended.d2_free());
+    // |log10 d| per isotherm against the truth (the sign only names which mechanism is the
+    // second, as in the linear case: all signs flip together)
+    // the free shifts are relative to the diagnosis' reference isotherm
+    const auto truth_d = [](double T) {
+      const double x = (T - 46.0) / 10.0;
+      return 0.4 * x + 0.05 * x * x;
+    };
+    const double T_ref = c.temps[static_cast<std::size_t>(d.extended.ref_group)];
+    const double sign = d.extended.log10_d2_free.front() < 0 ? 1.0 : -1.0;
+    for (std::size_t k = 0; k < c.temps.size(); ++k) {
+      const double truth = truth_d(c.temps[k]) - truth_d(T_ref);
+      const double se = d.extended_fit.log10_d2_se[k];
+      INFO(c.temps[k] << " C: log10 d " << d.extended.log10_d2_free[k] << " +- " << se << ", truth "
+                      << truth);
+      CHECK(std::abs(sign * d.extended.log10_d2_free[k] - truth) <= 4.0 * se + 1e-9);
+    }
     check_gain(d, g);
   }
 }

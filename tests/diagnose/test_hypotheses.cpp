@@ -59,7 +59,8 @@ TEST_CASE("hypotheses: the list in its documented order, with its flags", "[diag
   }
   CHECK(ids == std::vector<std::string>{"missing_retardation_modes", "no_terminal_flow",
                                         "tts_vertical_shift", "inertia", "normal_shear_mismatch",
-                                        "thermorheological_complexity"});
+                                        "thermorheological_complexity",
+                                        "nonlinear_relative_shift"});
   // Only more retardation modes can be added again, and only they widen the law.
   for (const auto& t : list) {
     CHECK(t.repeatable == (t.id == "missing_retardation_modes"));
@@ -67,9 +68,11 @@ TEST_CASE("hypotheses: the list in its documented order, with its flags", "[diag
     CHECK(t.simplification == (t.id == "no_terminal_flow"));
     CHECK(t.resize_axial == (t.id == "normal_shear_mismatch"));
     // Causes that change the spectrum themselves are not re-sized after them (the two mechanisms
-    // get their spectra from their own fit: a one-chain re-size would undo the split).
-    CHECK(t.resize_shear == (t.id != "missing_retardation_modes" && t.id != "no_terminal_flow" &&
-                             t.id != "thermorheological_complexity"));
+    // get their spectra from their own fit: a one-chain re-size would undo the split; so would it
+    // after their free shifts).
+    CHECK(t.resize_shear ==
+          (t.id != "missing_retardation_modes" && t.id != "no_terminal_flow" &&
+           t.id != "thermorheological_complexity" && t.id != "nonlinear_relative_shift"));
   }
 }
 

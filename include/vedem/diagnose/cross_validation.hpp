@@ -11,7 +11,10 @@
 //      horizontal shift log10 aT_g is the one
 //      quantity fitted to it (no law predicts where an isotherm sits in time; a 1-D search of
 //      +-1.5 decades around the full fit's value, then golden section); a vertical shift log10 bT_g
-//      is predicted from the others (least-squares line in T), never fitted to it; the law,
+//      is predicted from the others (least-squares line in T), never fitted to it; so is a free
+//      relative shift of a second mechanism (by the rule the law predicts other temperatures
+//      with: linear in T between the neighbouring isotherms, along the two nearest beyond the
+//      end); the law,
 //      inertia K, axial chain and replicate factors are the ones fitted without it;
 //   An isotherm is held out only when the others still overlap one another in reduced frequency
 //   (within one frequency step): across a gap neither the law nor the relative shifts of the two

@@ -27,6 +27,12 @@
 //                                   noise (G' bends: K w^2 lowers G', leaves G''); G* - K w^2
 //        normal_shear_mismatch      shear and axial rows whose ratio or phase difference moves
 //                                   with frequency; a separate axial chain
+//        thermorheological_complexity  adjacent isotherms differ in shape in the van Gurp-Palmen
+//                                   plane after the best vertical offset; a second mechanism
+//                                   in series, its shift relative to the first linear in T
+//        nonlinear_relative_shift   (after the above) the second mechanism's relative shifts,
+//                                   fitted free per isotherm, depart from a line in T by more
+//                                   than 3 standard errors or leave the window; they stay free
 //      Hypotheses with their signature present are tested even when the residuals are within the
 //      noise (then the BIC gain alone must reach delta_bic_min). Nothing named and residuals within
 //      the noise: `none` (a solid in disguise is still named no_terminal_flow when the plateau is

@@ -11,7 +11,9 @@
 // series, the second shifted by its own factor relative to the first:
 //   J*(w, g) = J*_shear(aT_g w) + J*_second(aT_g d_g w),   log10 d_g = s (T_g - T_0) / 10 C
 // (one parameter s: the second mechanism's shift changes with temperature at its own rate; T_0 is
-// the reference temperature when the mechanism was added)
+// the reference temperature when the mechanism was added), or with free relative shifts, one
+// log10 d_g per group (0 at the reference group; between and beyond the groups linear in T, for
+// predictions at other temperatures)
 // (the axial rows without a chain of their own take c times that shear law; a separate axial
 // chain has one mechanism). aT_g, bT_g: horizontal and vertical shift factors (1 at the reference
 // group); K [Pa s^2]: uncorrected inertia of the measuring system, K = 2 h I / (pi R^4) for a
@@ -86,7 +88,15 @@ struct ExtendedModel {
   // relative to the first: log10 d = d2_slope_per_10C (T - d2_T0_C) / 10.
   std::optional<GKModel> second;
   double d2_slope_per_10C = 0.0, d2_T0_C = 0.0;
+  // Free relative shifts: log10 d per group (empty: the linear law above). The entry of ref_group
+  // is held at its value (the second law's time scale and a common d are one freedom).
+  std::vector<double> log10_d2_free;
+  static constexpr double kFreeShiftBound = 20.0;  // |log10 d| a free relative shift stays within
+  bool d2_free() const { return second && !log10_d2_free.empty(); }
   double log10_d2(int group) const;  // 0 without a second mechanism
+  // At any temperature: the linear law, or the free shifts linear in T between the groups and
+  // along the end segments beyond them.
+  double log10_d2_at(double T_C) const;
   // The shear law's compliance at temperature T_C [1/Pa] and reduced frequency w_r = aT w
   // [rad/s]: J*_shear(w_r) + J*_second(w_r d(T)) (the first alone without a second mechanism).
   std::complex<double> shear_compliance(double w_r, double T_C) const;
@@ -136,7 +146,8 @@ struct ExtendedFit {
   // mechanism's slope.
   std::vector<double> log10_bT_se;
   double inertia_relative_se = 0.0;
-  double d2_slope_se = 0.0;  // of the second mechanism's relative slope (0 without one)
+  double d2_slope_se = 0.0;  // of the second mechanism's relative slope (0 without one or free)
+  std::vector<double> log10_d2_se;  // of the free relative shifts per group (0 at the reference)
 };
 
 FitQuality evaluate(const std::vector<DataPoint>& points, const ExtendedModel& model,

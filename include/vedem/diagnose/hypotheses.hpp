@@ -80,7 +80,8 @@ struct HypothesisTest {
 
 // The model hypotheses in the order they are tested and reported (on equal BIC gains the first
 // wins): missing_retardation_modes, no_terminal_flow, tts_vertical_shift, inertia,
-// normal_shear_mismatch (diagnose.hpp describes each signature and extension).
+// normal_shear_mismatch, thermorheological_complexity, nonlinear_relative_shift (diagnose.hpp
+// describes each signature and extension).
 const std::vector<HypothesisTest>& model_hypotheses();
 
 // ---- tools for tests

@@ -249,6 +249,12 @@ json model_json(const ExtendedModel& m, const diagnose::FitQuality& q) {
     j["second_mechanism"] = {{"law", law_json(*m.second)},
                              {"log10_d_slope_per_10C", m.d2_slope_per_10C},
                              {"T0_C", m.d2_T0_C}};
+    if (m.d2_free()) {  // nonlinear_relative_shift: log10 d per isotherm (the slope is unused)
+      json d = json::array();
+      for (std::size_t g = 0; g < m.T_C.size(); ++g)
+        d.push_back({{"T_C", m.T_C[g]}, {"log10_d", m.log10_d2_free[g]}});
+      j["second_mechanism"]["log10_d_free"] = d;
+    }
     j["shear_law_at_Tref"] = law_json(m.shear_law_at(m.ref_group));
   }
   if (m.axial)
@@ -712,6 +718,9 @@ std::string plain_cause(const std::string& id) {
   if (id == "thermorheological_complexity")
     return "two relaxation mechanisms with their own temperature dependence: the isotherms differ "
            "in shape, which no horizontal or vertical shift removes";
+  if (id == "nonlinear_relative_shift")
+    return "each of the two mechanisms has a shift function of its own: their relative shift is "
+           "not linear in temperature";
   if (id == "replicate_inconsistency")
     return "replicate specimens disagree beyond their scatter (specimen or geometry, not the "
            "material)";
