@@ -57,6 +57,19 @@ void check_gain(const Diagnosis& d, const testing::Generated& g) {
   }
 }
 
+// The binder law split into a fast and a slow mechanism, the slow one shifted relative to the
+// fast by log10 d = slope x + curvature x^2 (x = (T - 46 C) / 10 C), at noise level n.
+testing::CaseSpec two_mechanisms(double slope, double curvature, const Noise& n) {
+  testing::CaseSpec c;
+  c.truth = testing::fast_mechanism();
+  c.second = testing::slow_mechanism();
+  c.second_slope_per_10C = slope;
+  c.second_curvature = curvature;
+  c.noise_G_pct = n.G_pct;
+  c.noise_phase_deg = n.phase_deg;
+  return c;
+}
+
 }  // namespace
 
 TEST_CASE("diagnose: null case, GK data with a GK baseline -> none", "[diagnose]") {
@@ -351,12 +364,7 @@ TEST_CASE("diagnose: two mechanisms with their own shifts -> thermorheological_c
   // 64 C 0.54 faster. The isotherms then differ in shape in the van Gurp-Palmen plane.
   for (const auto& n : kNoise) {
     INFO(n.name);
-    testing::CaseSpec c;
-    c.truth = testing::fast_mechanism();
-    c.second = testing::slow_mechanism();
-    c.second_slope_per_10C = 0.3;
-    c.noise_G_pct = n.G_pct;
-    c.noise_phase_deg = n.phase_deg;
+    const testing::CaseSpec c = two_mechanisms(0.3, 0.0, n);
     testing::Generated g;
     const Diagnosis d = run(c, "gk", &g);
     REQUIRE(!d.causes.empty());
@@ -391,14 +399,8 @@ TEST_CASE("diagnose: a relative shift curved in T -> nonlinear_relative_shift", 
   // chi2 1424 -> 2158), so it must be evaluated with its BIC gain but not named.
   for (const auto& n : kNoise) {
     INFO(n.name);
-    testing::CaseSpec c;
+    testing::CaseSpec c = two_mechanisms(0.4, 0.05, n);
     c.temps = {10, 22, 34, 46, 58, 70};
-    c.truth = testing::fast_mechanism();
-    c.second = testing::slow_mechanism();
-    c.second_slope_per_10C = 0.4;
-    c.second_curvature = 0.05;
-    c.noise_G_pct = n.G_pct;
-    c.noise_phase_deg = n.phase_deg;
     testing::Generated g;
     const Diagnosis d = run(c, "gk", &g);
     REQUIRE(!d.causes.empty());
