@@ -162,15 +162,13 @@ Fold one_fold(const std::vector<DataPoint>& pts, const ExtendedModel& model,
     // the second mechanism's relative shift from the other groups', by the rule the law predicts
     // other temperatures with (extended_model.hpp: linear in T between the neighbours on both
     // sides, along the two nearest beyond the end), so it has no freedom of its own
-    std::vector<std::pair<double, double>> td;
+    std::vector<double> T_others, d_others;  // groups ascend in temperature
     for (std::size_t h = 0; h < G; ++h)
-      if (h != g) td.push_back({m.T_C[h], m.log10_d2_free[h]});
-    std::sort(td.begin(), td.end());
-    std::size_t j = 1;
-    while (j + 1 < td.size() && m.T_C[g] > td[j].first) ++j;
-    const double t = (m.T_C[g] - td[j - 1].first) / (td[j].first - td[j - 1].first);
-    m.log10_d2_free[g] =
-        td.size() == 1 ? td[0].second : td[j - 1].second + t * (td[j].second - td[j - 1].second);
+      if (h != g) {
+        T_others.push_back(m.T_C[h]);
+        d_others.push_back(m.log10_d2_free[h]);
+      }
+    m.log10_d2_free[g] = linear_in_T(T_others, d_others, m.T_C[g]);
   }
   // Only where the held-out isotherm overlaps the others' reduced-frequency range (at the full
   // fit's shift): beyond it a law is extrapolated, which tells nothing about the hypothesis.

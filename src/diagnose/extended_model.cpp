@@ -242,16 +242,19 @@ double ExtendedModel::log10_d2(int group) const {
   return log10_d2_at(T_C[static_cast<std::size_t>(group)]);
 }
 
+double linear_in_T(const std::vector<double>& T_C, const std::vector<double>& v, double T) {
+  const std::size_t n = T_C.size();
+  if (n == 1) return v[0];
+  std::size_t j = 1;  // the segment holding T, or the end one
+  while (j + 1 < n && T > T_C[j]) ++j;
+  const double t = (T - T_C[j - 1]) / (T_C[j] - T_C[j - 1]);
+  return v[j - 1] + t * (v[j] - v[j - 1]);
+}
+
 double ExtendedModel::log10_d2_at(double T) const {
   if (!second) return 0.0;
   if (!d2_free()) return d2_slope_per_10C * (T - d2_T0_C) / 10.0;
-  const std::size_t G = T_C.size();
-  if (G == 1) return log10_d2_free[0];
-  // groups are in ascending temperature (DataPoint::group); the segment holding T, or the end one
-  std::size_t j = 1;
-  while (j + 1 < G && T > T_C[j]) ++j;
-  const double t = (T - T_C[j - 1]) / (T_C[j] - T_C[j - 1]);
-  return log10_d2_free[j - 1] + t * (log10_d2_free[j] - log10_d2_free[j - 1]);
+  return linear_in_T(T_C, log10_d2_free, T);  // groups ascend in temperature (DataPoint::group)
 }
 
 std::complex<double> ExtendedModel::shear_compliance(double w_r, double T) const {

@@ -712,12 +712,14 @@ Where locate_thermorheological_complexity(const DiagnosisContext& cx, const Step
 // takes the second mechanism out of an isotherm's window, which no line in T does).
 
 // The weighted line through (T_0, 0) of the free shifts (weights 1 / se^2; groups with no standard
-// error or at the bound are left out), and the largest |departure| / se.
+// error or at the bound are left out), the largest |departure| / se, and where they depart.
 struct LineDeparture {
   double slope_per_10C = 0.0;
   double worst_sigma = 0.0;
   double worst_T_C = 0.0;
   std::vector<double> out_of_range_T_C;  // at the bound of the fit (kFreeShiftBound)
+  std::vector<double> departing_T_C;     // by more than 3 se, or at the bound
+  double worst_decades = 0.0;            // the largest |departure| of any isotherm
 };
 
 // A free relative shift at the fit's bound (within 0.5 % of it): the mechanism left the window.
@@ -744,9 +746,13 @@ LineDeparture relative_shift_departure(const ExtendedFit& f) {
   }
   L.slope_per_10C = sxx > 0 ? sxy / sxx : 0.0;
   for (std::size_t g = 0; g < m.T_C.size(); ++g) {
+    if (static_cast<int>(g) == m.ref_group) continue;
+    const double x = (m.T_C[g] - T0) / 10.0, se = f.log10_d2_se[g];
+    const double dev = std::abs(m.log10_d2_free[g] - L.slope_per_10C * x);
+    if (dev > 3.0 * se || at_bound(m.log10_d2_free[g])) L.departing_T_C.push_back(m.T_C[g]);
+    L.worst_decades = std::max(L.worst_decades, dev);
     if (!usable(g)) continue;
-    const double x = (m.T_C[g] - T0) / 10.0;
-    const double z = std::abs(m.log10_d2_free[g] - L.slope_per_10C * x) / f.log10_d2_se[g];
+    const double z = dev / se;
     if (z > L.worst_sigma) {
       L.worst_sigma = z;
       L.worst_T_C = m.T_C[g];
@@ -765,8 +771,9 @@ std::optional<Hypothesis> test_nonlinear_relative_shift(const DiagnosisContext& 
   t.log10_d2_free.assign(cur.T_C.size(), 0.0);
   for (std::size_t g = 0; g < cur.T_C.size(); ++g)
     t.log10_d2_free[g] = cur.log10_d2(static_cast<int>(g));
-  evaluate_extension(cx, st, h, {t});  // from the line (starts with the warmest isotherm's second
-  // mechanism outside its window either way end where this one does on TFHRC lanes 4 and 5)
+  // From the line (starts with the warmest isotherm's second mechanism outside its window, either
+  // way, end where this one does on TFHRC lanes 4 and 5).
+  evaluate_extension(cx, st, h, {t});
   if (!h.fit) return std::nullopt;
   const LineDeparture L = relative_shift_departure(*h.fit);
   const ExtendedModel& m = h.fit->model;
@@ -799,20 +806,11 @@ std::optional<Hypothesis> test_nonlinear_relative_shift(const DiagnosisContext& 
 
 // The isotherms whose free relative shift departs most from the line in T.
 Where locate_nonlinear_relative_shift(const DiagnosisContext&, const Step&, const Hypothesis& h) {
-  Where w;
   const LineDeparture L = relative_shift_departure(*h.fit);
-  const ExtendedModel& m = h.fit->model;
-  const double T0 = m.T_C[static_cast<std::size_t>(m.ref_group)];
-  double worst = 0.0;
-  for (std::size_t g = 0; g < m.T_C.size(); ++g) {
-    if (static_cast<int>(g) == m.ref_group) continue;
-    const double dev = std::abs(m.log10_d2_free[g] - L.slope_per_10C * (m.T_C[g] - T0) / 10.0);
-    const double se = h.fit->log10_d2_se[g];
-    if (dev > 3.0 * se || at_bound(m.log10_d2_free[g])) w.T_C.push_back(m.T_C[g]);
-    worst = std::max(worst, dev);
-  }
+  Where w;
+  w.T_C = L.departing_T_C;
   w.text = "isotherms whose relative shift departs from the line in T (by up to " +
-           format_significant(worst, 3) + " decades)";
+           format_significant(L.worst_decades, 3) + " decades)";
   return w;
 }
 

@@ -76,6 +76,10 @@ std::string modulus_symbol(const std::vector<DataPoint>& points);
 std::pair<double, double> recorded_resolution(const std::vector<double>& modulus_Pa,
                                               const std::vector<double>& phase_deg);
 
+// v at temperature T: piecewise linear through (T_C[i], v[i]) (T_C ascending, at least one point),
+// along the end segments beyond them; the rule free relative shifts follow between isotherms.
+double linear_in_T(const std::vector<double>& T_C, const std::vector<double>& v, double T);
+
 struct ExtendedModel {
   GKModel shear = GKModel::maxwell(1.0, 1.0);  // the law of shear rows (and of axial rows times c)
   std::optional<GKModel> axial;                // a separate normal (axial) chain
