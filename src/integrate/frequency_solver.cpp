@@ -39,30 +39,45 @@ void FrequencySolver::set_inertia_scale(double scale) {
 }
 
 struct FrequencySolver::Impl {
-  SpMat K;                // A(w), full pattern (both triangles)
-  std::vector<double> P;  // P(w) on K's pattern
+  // P(w)'s lower triangle (CSC, 64-bit indices as CHOLMOD and AmgSolver take it), the matrix the
+  // preconditioner factors or coarsens. Column j = 6 node + k holds first the rows of the node's
+  // own 6x6 block from j down (6 - k entries, the diagonal first), then 6 rows for each
+  // neighbouring node of a higher index, in increasing order. A(w) itself is never stored for the
+  // Krylov method: it is applied contact by contact (apply_A), which needs 72 multiplications a
+  // contact and no matrix (the complex matrix took 20 bytes for each of ~170 entries a contact).
+  // With the multigrid, row_ind is released once the hierarchy holds the pattern (assembly and
+  // the scaling need only col_ptr).
+  CscMatrix lower;
+  // Per contact with two node entries: the rank of the higher node among the lower node's
+  // higher neighbours (the block's place in the lower node's columns); -1 for one entry.
+  std::vector<int> upper_rank;
+  struct MassEntry {
+    int row, col;  // free DOF indices, in one node's block
+    double m;      // [kg] or [kg m^2]
+  };
+  std::vector<MassEntry> mass;  // the nonzero entries of M
   Eigen::VectorXcd rhs;
   std::vector<std::array<cd, 3>> kstar;  // per contact (n, t1, t2) at the last assembly
-  // For each contact: the positions in K.valuePtr() of its block entries, in the order
-  // (entry a, entry b, dof ka, dof kb).
+  double w2 = 0.0;                       // w^2 times the inertia scale (0 without inertia)
+  Eigen::VectorXd d;                     // Jacobi scaling diag(P)^-1/2
+  // LU only (the reference method, built on first use): A(w) on its full pattern, and for each
+  // contact the positions in K.valuePtr() of its block entries, in the order (entry a, entry b,
+  // dof ka, dof kb); the slot of every mass entry.
+  SpMat K;
+  bool k_built = false;
   std::vector<std::vector<int>> slots;
-  std::vector<std::pair<int, double>> mass;  // (slot, M entry) of every nonzero mass entry
-  std::vector<int> diag_slot;                // slot of every diagonal entry
-  Eigen::VectorXd d;                         // Jacobi scaling diag(P)^-1/2
-  // LU
+  std::vector<int> mass_slot;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
   bool lu_analysed = false;
-  // CHOLMOD (64-bit indices): lower triangle of P and its factor
+  // CHOLMOD (64-bit indices): a copy of `lower` and its factor
   cholmod_common cm;
   cholmod_sparse* Pl = nullptr;
-  std::vector<int> lower_slot;  // slot in K of every entry of Pl
   cholmod_factor* L = nullptr;
-  bool factored = false;  // L holds a numerical factor of P (of the last factored frequency)
+  bool factored = false;  // the preconditioner holds P of the last factored frequency
   double shift = 0.0;     // relative diagonal shift that made P definite (0: none needed)
   cholmod_dense *B = nullptr, *X = nullptr, *Y = nullptr, *E = nullptr;
-  // amg: the multigrid on P's lower triangle (the pattern of Pl), and scratch for its applies.
+  // amg: the multigrid on P's lower triangle, and scratch for its applies.
   std::unique_ptr<AmgSolver> amg;
-  CscMatrix amg_lower;  // P's lower triangle (pattern of K), the multigrid's input
   std::vector<double> amg_r, amg_z;
   Impl() {
     cholmod_l_start(&cm);
@@ -76,6 +91,38 @@ struct FrequencySolver::Impl {
     if (L) cholmod_l_free_factor(&L, &cm);
     if (Pl) cholmod_l_free_sparse(&Pl, &cm);
     cholmod_l_finish(&cm);
+  }
+  // Position in lower.values of P's entry (row 6 r_node + kr, column 6 c_node + kc), r_node >=
+  // c_node; rank: upper_rank of the pair (unused on the diagonal block, where kr >= kc).
+  std::int64_t diagonal_block_pos(std::int64_t c_dof0, int kr, int kc) const {
+    return lower.col_ptr[static_cast<std::size_t>(c_dof0 + kc)] + (kr - kc);
+  }
+  std::int64_t off_block_pos(std::int64_t c_dof0, int rank, int kr, int kc) const {
+    return lower.col_ptr[static_cast<std::size_t>(c_dof0 + kc)] + (6 - kc) + 6 * rank + kr;
+  }
+  // y = A(w) x at the last assembly: sum_c B_c^T K*_c B_c x - w^2 M x.
+  void apply_A(const DemSystem& sys, const cd* x, cd* y) const {
+    const std::int64_t n = rhs.size();
+    std::fill(y, y + n, cd(0.0));
+    const auto& contacts = sys.contacts();
+    for (std::size_t ci = 0; ci < contacts.size(); ++ci) {
+      const auto& c = contacts[ci];
+      cd u[3] = {0.0, 0.0, 0.0};
+      for (int a = 0; a < c.entries; ++a) {
+        const cd* xa = x + sys.node_offset(c.entry[a].node);
+        for (int dd = 0; dd < 3; ++dd)
+          for (int k = 0; k < 6; ++k) u[dd] += c.entry[a].blk[dd][k] * xa[k];
+      }
+      for (int dd = 0; dd < 3; ++dd) u[dd] *= kstar[ci][dd];
+      for (int a = 0; a < c.entries; ++a) {
+        cd* ya = y + sys.node_offset(c.entry[a].node);
+        for (int k = 0; k < 6; ++k)
+          ya[k] += c.entry[a].blk[0][k] * u[0] + c.entry[a].blk[1][k] * u[1] +
+                   c.entry[a].blk[2][k] * u[2];
+      }
+    }
+    if (w2 != 0.0)
+      for (const auto& e : mass) y[e.row] -= w2 * e.m * x[e.col];
   }
   // z = P^-1 r (complex r, real P: the real and imaginary parts as two right-hand sides).
   void precondition(const Eigen::VectorXcd& r, Eigen::VectorXcd& z) {
@@ -114,15 +161,77 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
   if (system.plate_node() >= 0)
     throw Error(
         "the frequency-domain solver needs a prescribed plate (the test drives its motion)");
-  const int n = static_cast<int>(system.dof());
-  // Pattern: the 6x6 blocks of every pair of nodes sharing a contact, and the mass blocks. Built
-  // from the nodes' sorted neighbour lists straight into K's compressed arrays: a list of
-  // (row, column) triplets would hold 24 bytes for each of 144 entries a contact (2.5 GB at
-  // 100,000 particles) before the matrix exists.
+  Impl& im = *impl_;
+  const std::int64_t n = system.dof();
+  const int nodes = static_cast<int>(n / 6);
+  // P's lower pattern from each node's sorted list of higher neighbours.
+  std::vector<std::vector<int>> higher(static_cast<std::size_t>(nodes));
+  for (const auto& c : system.contacts()) {
+    if (c.entries == 2) {
+      const int a = c.entry[0].node, b = c.entry[1].node;
+      if (a == b)
+        throw Error("frequency solver: a contact joins node " + std::to_string(a) +
+                    " to itself (internal)");
+      higher[static_cast<std::size_t>(std::min(a, b))].push_back(std::max(a, b));
+    }
+  }
+  CscMatrix& lower = im.lower;
+  lower.rows = lower.cols = n;
+  lower.col_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
+  std::int64_t nnz = 0;
+  for (int node = 0; node < nodes; ++node) {
+    auto& l = higher[static_cast<std::size_t>(node)];
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+    for (int k = 0; k < 6; ++k) {
+      nnz += (6 - k) + 6 * static_cast<std::int64_t>(l.size());
+      lower.col_ptr[static_cast<std::size_t>(6 * node + k) + 1] = nnz;
+    }
+  }
+  if (2 * nnz - n > std::numeric_limits<int>::max())
+    throw Error("frequency solver: " + std::to_string(2 * nnz - n) +
+                " matrix nonzeros exceed the 32-bit index range");
+  lower.row_ind.resize(static_cast<std::size_t>(nnz));
+  for (int node = 0; node < nodes; ++node)
+    for (int k = 0; k < 6; ++k) {
+      std::int64_t t = lower.col_ptr[static_cast<std::size_t>(6 * node + k)];
+      for (int r = k; r < 6; ++r) lower.row_ind[static_cast<std::size_t>(t++)] = 6 * node + r;
+      for (int nb : higher[static_cast<std::size_t>(node)])
+        for (int r = 0; r < 6; ++r)
+          lower.row_ind[static_cast<std::size_t>(t++)] = 6 * static_cast<std::int64_t>(nb) + r;
+    }
+  lower.values.assign(static_cast<std::size_t>(nnz), 0.0);
+  im.upper_rank.assign(system.contacts().size(), -1);
+  for (std::size_t ci = 0; ci < system.contacts().size(); ++ci) {
+    const auto& c = system.contacts()[ci];
+    if (c.entries != 2) continue;
+    const int a = std::min(c.entry[0].node, c.entry[1].node);
+    const int b = std::max(c.entry[0].node, c.entry[1].node);
+    const auto& l = higher[static_cast<std::size_t>(a)];
+    im.upper_rank[ci] = static_cast<int>(std::lower_bound(l.begin(), l.end(), b) - l.begin());
+  }
+  higher = {};
+  for (int node = 0; node < system.free_particles(); ++node) {
+    const auto M = system.mass_block(node);
+    const int o = static_cast<int>(system.node_offset(node));
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c)
+        if (M[r * 6 + c] != 0.0) im.mass.push_back({o + r, o + c, M[r * 6 + c]});
+  }
+  im.rhs.resize(n);
+}
+
+// The complex matrix A(w) on its full pattern, for the LU: the 6x6 blocks of every pair of nodes
+// sharing a contact and the mass blocks, built from the nodes' sorted neighbour lists straight
+// into the compressed arrays (a list of (row, column) triplets would hold 24 bytes for each of 144
+// entries a contact before the matrix exists).
+void FrequencySolver::build_complex_matrix() {
+  Impl& im = *impl_;
+  const int n = static_cast<int>(sys_.dof());
   const int nodes = n / 6;
   std::vector<std::vector<int>> adj(static_cast<std::size_t>(nodes));
   for (int node = 0; node < nodes; ++node) adj[static_cast<std::size_t>(node)].push_back(node);
-  for (const auto& c : system.contacts())
+  for (const auto& c : sys_.contacts())
     for (int a = 0; a < c.entries; ++a)
       for (int b = 0; b < c.entries; ++b)
         if (a != b) adj[static_cast<std::size_t>(c.entry[a].node)].push_back(c.entry[b].node);
@@ -132,10 +241,7 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
     l.erase(std::unique(l.begin(), l.end()), l.end());
     nnz += 36 * static_cast<std::int64_t>(l.size());
   }
-  if (nnz > std::numeric_limits<int>::max())
-    throw Error("frequency solver: " + std::to_string(nnz) +
-                " matrix nonzeros exceed the 32-bit index range");
-  SpMat& K = impl_->K;
+  SpMat& K = im.K;
   K.resize(n, n);
   K.resizeNonZeros(static_cast<Eigen::Index>(nnz));
   {
@@ -149,7 +255,6 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
         for (int k = 0; k < 6; ++k) inner[t++] = 6 * nb + k;
     }
     outer[n] = t;
-    std::fill(K.valuePtr(), K.valuePtr() + nnz, cd(0.0));
   }
   adj = {};
   auto slot = [&K](int r, int col) {
@@ -160,44 +265,59 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
       throw Error("frequency solver: entry missing from the pattern (internal)");
     return static_cast<int>(it - K.innerIndexPtr());
   };
-  impl_->slots.resize(system.contacts().size());
-  for (std::size_t ci = 0; ci < system.contacts().size(); ++ci) {
-    const auto& c = system.contacts()[ci];
-    auto& sl = impl_->slots[ci];
+  im.slots.resize(sys_.contacts().size());
+  for (std::size_t ci = 0; ci < sys_.contacts().size(); ++ci) {
+    const auto& c = sys_.contacts()[ci];
+    auto& sl = im.slots[ci];
     for (int a = 0; a < c.entries; ++a)
       for (int b = 0; b < c.entries; ++b)
         for (int ka = 0; ka < 6; ++ka)
           for (int kb = 0; kb < 6; ++kb)
-            sl.push_back(slot(static_cast<int>(system.node_offset(c.entry[a].node)) + ka,
-                              static_cast<int>(system.node_offset(c.entry[b].node)) + kb));
+            sl.push_back(slot(static_cast<int>(sys_.node_offset(c.entry[a].node)) + ka,
+                              static_cast<int>(sys_.node_offset(c.entry[b].node)) + kb));
   }
-  for (int node = 0; node < system.free_particles(); ++node) {
-    const auto M = system.mass_block(node);
-    const int o = static_cast<int>(system.node_offset(node));
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c)
-        if (M[r * 6 + c] != 0.0) impl_->mass.emplace_back(slot(o + r, o + c), M[r * 6 + c]);
+  for (const auto& e : im.mass) im.mass_slot.push_back(slot(e.row, e.col));
+  im.k_built = true;
+}
+
+// A(w)'s values at the last assembly (kstar, w2) on the full pattern.
+void FrequencySolver::assemble_complex_matrix() {
+  Impl& im = *impl_;
+  if (!im.k_built) build_complex_matrix();
+  cd* kv = im.K.valuePtr();
+  std::fill(kv, kv + im.K.nonZeros(), cd(0.0));
+  for (std::size_t ci = 0; ci < sys_.contacts().size(); ++ci) {
+    const auto& c = sys_.contacts()[ci];
+    const auto& sl = im.slots[ci];
+    int idx = 0;
+    for (int a = 0; a < c.entries; ++a)
+      for (int b = 0; b < c.entries; ++b)
+        for (int ka = 0; ka < 6; ++ka)
+          for (int kb = 0; kb < 6; ++kb) {
+            cd v = 0.0;
+            for (int dd = 0; dd < 3; ++dd)
+              v += c.entry[a].blk[dd][ka] * c.entry[b].blk[dd][kb] * im.kstar[ci][dd];
+            kv[sl[idx++]] += v;
+          }
   }
-  impl_->diag_slot.resize(n);
-  for (int i = 0; i < n; ++i) impl_->diag_slot[i] = slot(i, i);
-  impl_->P.assign(K.nonZeros(), 0.0);
-  impl_->rhs.resize(n);
+  for (std::size_t t = 0; t < im.mass.size(); ++t) kv[im.mass_slot[t]] -= im.w2 * im.mass[t].m;
 }
 
 FrequencySolver::~FrequencySolver() = default;
 
-std::int64_t FrequencySolver::matrix_nonzeros() const { return impl_->K.nonZeros(); }
+std::int64_t FrequencySolver::matrix_nonzeros() const {
+  return 2 * impl_->lower.col_ptr.back() - impl_->lower.rows;
+}
 
+// kstar per contact, the right-hand side, P's lower triangle and the Jacobi scaling.
 void FrequencySolver::assemble(double omega) {
-  const int n = static_cast<int>(sys_.dof());
-  SpMat& K = impl_->K;
-  cd* kv = K.valuePtr();
-  double* pv = impl_->P.data();
-  std::fill(kv, kv + K.nonZeros(), cd(0.0));
-  std::fill(impl_->P.begin(), impl_->P.end(), 0.0);
-  Eigen::VectorXcd& rhs = impl_->rhs;
+  Impl& im = *impl_;
+  const std::int64_t n = sys_.dof();
+  std::vector<double>& pv = im.lower.values;
+  std::fill(pv.begin(), pv.end(), 0.0);
+  Eigen::VectorXcd& rhs = im.rhs;
   rhs.setZero(n);
-  auto& kstar = impl_->kstar;
+  auto& kstar = im.kstar;
   kstar.resize(sys_.contacts().size());
   // Complex stiffnesses once per law (direction n, t).
   std::vector<std::array<cd, 2>> law_k(sys_.laws().size());
@@ -208,57 +328,67 @@ void FrequencySolver::assemble(double omega) {
     const cd kn = law_k[c.law][0], kt = law_k[c.law][1];
     kstar[ci] = {kn, kt, kt};
     const double mag[3] = {std::abs(kn), std::abs(kt), std::abs(kt)};
-    const auto& sl = impl_->slots[ci];
-    int idx = 0;
-    for (int a = 0; a < c.entries; ++a)
-      for (int b = 0; b < c.entries; ++b)
-        for (int ka = 0; ka < 6; ++ka)
-          for (int kb = 0; kb < 6; ++kb) {
-            cd v = 0.0;
-            double p = 0.0;
-            for (int d = 0; d < 3; ++d) {
-              const double bb = c.entry[a].blk[d][ka] * c.entry[b].blk[d][kb];
-              v += bb * kstar[ci][d];
-              p += bb * mag[d];
-            }
-            kv[sl[idx]] += v;
-            pv[sl[idx]] += p;
-            ++idx;
-          }
+    // P's lower triangle: each entry's own diagonal block (rows kr >= kc), and the block of the
+    // higher node's rows in the lower node's columns.
+    for (int a = 0; a < c.entries; ++a) {
+      const auto& e = c.entry[a];
+      const std::int64_t o = sys_.node_offset(e.node);
+      for (int kc = 0; kc < 6; ++kc)
+        for (int kr = kc; kr < 6; ++kr) {
+          double p = 0.0;
+          for (int dd = 0; dd < 3; ++dd) p += e.blk[dd][kr] * e.blk[dd][kc] * mag[dd];
+          pv[static_cast<std::size_t>(im.diagonal_block_pos(o, kr, kc))] += p;
+        }
+    }
+    if (c.entries == 2) {
+      const int lo = c.entry[0].node < c.entry[1].node ? 0 : 1;
+      const auto& el = c.entry[lo];
+      const auto& eh = c.entry[1 - lo];
+      const std::int64_t o = sys_.node_offset(el.node);
+      for (int kc = 0; kc < 6; ++kc)
+        for (int kr = 0; kr < 6; ++kr) {
+          double p = 0.0;
+          for (int dd = 0; dd < 3; ++dd) p += eh.blk[dd][kr] * el.blk[dd][kc] * mag[dd];
+          pv[static_cast<std::size_t>(im.off_block_pos(o, im.upper_rank[ci], kr, kc))] += p;
+        }
+    }
     for (int a = 0; a < c.entries; ++a)
       for (int ka = 0; ka < 6; ++ka) {
         cd v = 0.0;
-        for (int d = 0; d < 3; ++d) v += c.entry[a].blk[d][ka] * kstar[ci][d] * c.b[d];
+        for (int dd = 0; dd < 3; ++dd) v += c.entry[a].blk[dd][ka] * kstar[ci][dd] * c.b[dd];
         rhs[sys_.node_offset(c.entry[a].node) + ka] -= v;
       }
   }
-  if (inertia_) {
-    const double w2 = omega * omega * inertia_scale_;
-    for (const auto& [s, m] : impl_->mass) {
-      kv[s] -= w2 * m;
-      pv[s] += w2 * m;
-    }
-  }
-  impl_->d.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const double pii = pv[impl_->diag_slot[i]];
+  im.w2 = inertia_ ? omega * omega * inertia_scale_ : 0.0;
+  if (im.w2 != 0.0)
+    for (const auto& e : im.mass)
+      if (e.row >= e.col) {
+        const std::int64_t o = e.col / 6 * 6;
+        pv[static_cast<std::size_t>(im.diagonal_block_pos(o, e.row - o, e.col - o))] += im.w2 * e.m;
+      }
+  im.d.resize(n);
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double pii = pv[static_cast<std::size_t>(im.lower.col_ptr[static_cast<std::size_t>(i)])];
     if (!(pii > 0.0))
       throw Error("frequency solver: degree of freedom " + std::to_string(i) +
                   " of free particle " + std::to_string(i / 6) + " has no stiffness (P_ii = " +
                   format_value(pii) + " must be positive: a particle without contacts)");
-    impl_->d[i] = 1.0 / std::sqrt(pii);
+    im.d[i] = 1.0 / std::sqrt(pii);
   }
 }
 
 double FrequencySolver::scaled_residual() const {
-  Eigen::Map<const Eigen::VectorXcd> Q(q_.data(), static_cast<Eigen::Index>(q_.size()));
-  const Eigen::VectorXcd r = (impl_->K * Q - impl_->rhs).cwiseProduct(impl_->d);
+  const Eigen::Index n = impl_->rhs.size();
+  Eigen::VectorXcd r(n);
+  impl_->apply_A(sys_, q_.data(), r.data());
+  r = (r - impl_->rhs).cwiseProduct(impl_->d);
   const double bn = impl_->rhs.cwiseProduct(impl_->d).norm();
   return bn > 0.0 ? r.norm() / bn : r.norm();
 }
 
 void FrequencySolver::solve_lu(FrequencyResult& out) {
   const auto t0 = std::chrono::steady_clock::now();
+  assemble_complex_matrix();
   if (!impl_->lu_analysed) {
     impl_->lu.analyzePattern(impl_->K);
     impl_->lu_analysed = true;
@@ -295,31 +425,17 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
     return;
   }
   cholmod_common* cm = &im.cm;
+  const CscMatrix& lower = im.lower;
   if (!im.Pl) {
-    // Lower triangle of K's (symmetric) pattern.
-    std::int64_t nnz = 0;
-    for (Eigen::Index j = 0; j < n; ++j)
-      for (int k = im.K.outerIndexPtr()[j]; k < im.K.outerIndexPtr()[j + 1]; ++k)
-        if (im.K.innerIndexPtr()[k] >= j) ++nnz;
-    im.Pl = cholmod_l_allocate_sparse(n, n, nnz, 1, 1, -1, CHOLMOD_REAL, cm);
+    im.Pl = cholmod_l_allocate_sparse(n, n, lower.nnz(), 1, 1, -1, CHOLMOD_REAL, cm);
     if (!im.Pl) throw Error("frequency solver: CHOLMOD could not allocate P");
-    auto* p = static_cast<std::int64_t*>(im.Pl->p);
-    auto* ri = static_cast<std::int64_t*>(im.Pl->i);
-    std::int64_t t = 0;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      p[j] = t;
-      for (int k = im.K.outerIndexPtr()[j]; k < im.K.outerIndexPtr()[j + 1]; ++k)
-        if (im.K.innerIndexPtr()[k] >= j) {
-          ri[t++] = im.K.innerIndexPtr()[k];
-          im.lower_slot.push_back(k);
-        }
-    }
-    p[n] = t;
+    std::copy(lower.col_ptr.begin(), lower.col_ptr.end(), static_cast<std::int64_t*>(im.Pl->p));
+    std::copy(lower.row_ind.begin(), lower.row_ind.end(), static_cast<std::int64_t*>(im.Pl->i));
   }
   double* px = static_cast<double*>(im.Pl->x);
   const auto* pp = static_cast<const std::int64_t*>(im.Pl->p);
   if (!im.L) {
-    for (std::size_t t = 0; t < im.lower_slot.size(); ++t) px[t] = im.P[im.lower_slot[t]];
+    std::copy(lower.values.begin(), lower.values.end(), px);
     im.L = cholmod_l_analyze(im.Pl, cm);
     if (!im.L)
       throw Error("frequency solver: CHOLMOD analysis failed (status " +
@@ -333,7 +449,7 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   // definite by a diagonal shift P + eps diag(P), eps from 1e-14 up by 100x until CHOLMOD accepts
   // it (kept for the next frequency); GMRES corrects for it.
   for (;;) {
-    for (std::size_t t = 0; t < im.lower_slot.size(); ++t) px[t] = im.P[im.lower_slot[t]];
+    std::copy(lower.values.begin(), lower.values.end(), px);
     for (Eigen::Index j = 0; j < n; ++j)
       px[pp[j]] *= 1.0 + im.shift;  // first lower entry = diagonal
     cholmod_l_factorize(im.Pl, im.L, cm);
@@ -355,40 +471,39 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   ++factorizations_;
 }
 
-// The multigrid on P at the frequency of the last assembly: its lower triangle is gathered from
-// K's pattern once (no CHOLMOD copy), its values refreshed in place; shifted like the factor when
-// P is singular (a zero pivot on the coarsest level fails the set-up).
+// The multigrid on P at the frequency of the last assembly: built on P's lower triangle (which it
+// copies into its own full matrix), refreshed with its values; shifted like the factor when P is
+// singular (a zero pivot on the coarsest level fails the set-up).
 void FrequencySolver::factor_multigrid(FrequencyResult& out) {
   Impl& im = *impl_;
   const Eigen::Index n = im.rhs.size();
   const auto t0 = std::chrono::steady_clock::now();
-  CscMatrix& lower = im.amg_lower;
-  if (lower.rows == 0) {
-    lower.rows = lower.cols = n;
-    lower.col_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      for (int k = im.K.outerIndexPtr()[j]; k < im.K.outerIndexPtr()[j + 1]; ++k)
-        if (im.K.innerIndexPtr()[k] >= j) {
-          lower.row_ind.push_back(im.K.innerIndexPtr()[k]);
-          im.lower_slot.push_back(k);
-        }
-      lower.col_ptr[static_cast<std::size_t>(j) + 1] =
-          static_cast<std::int64_t>(lower.row_ind.size());
-    }
-    lower.values.resize(lower.row_ind.size());
-  }
+  const CscMatrix& lower = im.lower;
+  std::vector<double> values;
   for (;;) {
-    for (std::size_t t = 0; t < im.lower_slot.size(); ++t) lower.values[t] = im.P[im.lower_slot[t]];
-    for (Eigen::Index j = 0; j < n; ++j)
-      lower.values[static_cast<std::size_t>(lower.col_ptr[static_cast<std::size_t>(j)])] *=
-          1.0 + im.shift;  // first lower entry = diagonal
+    // Unshifted, P's own values are handed over; a shifted copy only when P needs one.
+    const bool shifted = im.shift != 0.0;
+    if (shifted) {
+      values = lower.values;
+      for (Eigen::Index j = 0; j < n; ++j)
+        values[static_cast<std::size_t>(lower.col_ptr[static_cast<std::size_t>(j)])] *=
+            1.0 + im.shift;  // first lower entry = diagonal
+    }
+    const std::vector<double>& v = shifted ? values : lower.values;
     try {
       if (!im.amg) {
         const ParticleNearNullSpace ns = particle_near_null_space(sys_);
-        im.amg = std::make_unique<AmgSolver>(lower, 6, ns.scale, ns.modes,
+        CscMatrix shifted_lower;
+        if (shifted) {
+          shifted_lower = lower;
+          shifted_lower.values = v;
+        }
+        im.amg = std::make_unique<AmgSolver>(shifted ? shifted_lower : lower, 6, ns.scale, ns.modes,
                                              ParticleNearNullSpace::kModes, AmgOptions{});
+        // The multigrid keeps its own pattern; assembly needs only the column pointers.
+        std::vector<std::int64_t>().swap(im.lower.row_ind);
       } else {
-        im.amg->update(lower.values);
+        im.amg->update(v);
       }
       im.amg->prepare();
       break;
@@ -429,7 +544,8 @@ bool FrequencySolver::gmres(FrequencyResult& out, int max_iterations) {
   Eigen::VectorXcd tmp(n), z(n);
   auto apply_A = [&](const Eigen::VectorXcd& v, Eigen::VectorXcd& w) {
     tmp = v.cwiseProduct(d);
-    w = im.K * tmp;
+    w.resize(n);
+    im.apply_A(sys_, tmp.data(), w.data());
     w = w.cwiseProduct(d);
   };
   auto apply_Minv = [&](const Eigen::VectorXcd& v, Eigen::VectorXcd& w) {

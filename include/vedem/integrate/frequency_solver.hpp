@@ -23,16 +23,18 @@
 //    on the range; those modes carry no reaction. The system is solved in Jacobi-scaled form (D A
 //    D) (D^-1 Q) = D rhs, D = diag(P)^-1/2, so that translation rows [N/m] and rotation rows [N
 //    m/rad] weigh alike; it stops when the scaled relative residual ||D (A Q - rhs)|| / ||D rhs||
-//    (recomputed from Q, not GMRES's estimate) is below rtol. If it is not reached within
+//    (recomputed from Q, not GMRES's estimate) is below rtol. If that is not reached within
 //    max_iterations the solve falls back to the LU (and says so in FrequencyResult::method) or,
-//    with lu_fallback = false, throws.
+//    with lu_fallback = false, throws. A is never stored: GMRES applies it contact by contact
+//    (B_c^T K*_c B_c x, then -w^2 M x); only P's lower triangle is assembled.
 //    With preconditioner = amg, P^-1 is replaced by one V-cycle of smoothed-aggregation multigrid
 //    on P (amg_solver.hpp; the shift above is tried when its set-up fails): a fixed linear
 //    operator, so plain right-preconditioned GMRES still applies. With one law it takes ~20
 //    iterations at every frequency (1e-4..1e4 Hz on a 441-particle block, against 1-5 with the
 //    factor); strongly contrasting phases (an aggregate 1e5 times stiffer than the mastic) are
 //    beyond it.
-//  lu: sparse LU of the complex matrix (Eigen SparseLU, COLAMD ordering) with iterative refinement
+//  lu: sparse LU of the complex matrix, assembled on its full pattern for this method only (Eigen
+//    SparseLU, COLAMD ordering), with iterative refinement
 //    until the scaled residual is below rtol: the former default, kept as the reference the tests
 //    compare against (13-22 s per frequency on seed 002's 3642-particle specimen, 85 % of it in the
 //    numerical factorization).
@@ -85,7 +87,7 @@ struct FrequencyResult {
   bool krylov_converged = false;
   // ||D (A Q - rhs)|| / ||D rhs||, D = diag(P)^-1/2, recomputed from the returned Q (both methods).
   double relative_residual = 0.0;
-  double assemble_s = 0.0;  // K*, rhs (and P)
+  double assemble_s = 0.0;  // k* per contact, rhs, P's lower triangle
   double factor_s =
       0.0;  // CHOLMOD Cholesky of P, or the complex LU (with its analysis the first time)
   double solve_s = 0.0;          // GMRES, or the LU triangular solves
@@ -119,6 +121,8 @@ class FrequencySolver {
  private:
   struct Impl;
   void assemble(double omega_rad_s);
+  void build_complex_matrix();
+  void assemble_complex_matrix();
   void solve_lu(FrequencyResult& out);
   bool solve_krylov(FrequencyResult& out);
   void factor_preconditioner(FrequencyResult& out);
