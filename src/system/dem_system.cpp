@@ -197,7 +197,7 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
       return;
     }
     c.law = static_cast<int>(laws_.size());
-    laws_.push_back({n, t, std::nullopt, std::nullopt});
+    laws_.push_back({n, t, nullptr, nullptr});
     if (mat && mat->friction_mu) {
       // eta_slip = k_m,t x slip time, so every contact's excess force relaxes in the same time.
       // No slip time given: ContactLaw's default eta (k_m,t x 1e-6 s) in the ODE form and the
@@ -205,10 +205,10 @@ void DemSystem::build(const Specimen& s, const BondMaterials& materials) {
       ContactOptions co;
       co.friction_mu = *mat->friction_mu;
       if (mat->slip_time_s) co.slip_viscosity_N_s_m = t.k_m() * *mat->slip_time_s;
-      laws_.back().frictional = ContactLaw::model_I(n, t, co);
+      laws_.back().frictional = std::make_shared<const ContactLaw>(ContactLaw::model_I(n, t, co));
       ++layout_.frictional_contacts;
     } else if (n.has_memory() || t.has_memory()) {
-      laws_.back().memory = ContactLaw::model_I(n, t);
+      laws_.back().memory = std::make_shared<const ContactLaw>(ContactLaw::model_I(n, t));
     }
     if (n.has_memory() || t.has_memory()) ++layout_.memory_contacts;
     c.z_offset = z;

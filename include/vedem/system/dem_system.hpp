@@ -34,6 +34,7 @@
 #include <array>
 #include <complex>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -104,10 +105,12 @@ class DemSystem {
     // Set for a bond with Coulomb friction: the whole contact law (these chains, mu, eta_slip),
     // whose ODE form gives the forces, rates and Jacobian blocks of the contact (its chains may
     // carry memory too).
-    std::optional<ContactLaw> frictional;
+    // (Held by pointer: a linear contact, the common case, then carries 16 bytes for both instead
+    // of two empty 208-byte optionals; copies of the system share the immutable laws.)
+    std::shared_ptr<const ContactLaw> frictional;
     // Set for a bond with flow memory and no friction: the whole contact law (these chains, which
     // carry the memory; the tangential pair shares one memory rate), used like `frictional`.
-    std::optional<ContactLaw> memory;
+    std::shared_ptr<const ContactLaw> memory;
     int slip_count() const { return frictional ? 2 : 0; }
     // The whole law of a nonlinear contact (frictional or with memory), nullptr for a linear one.
     const ContactLaw* contact_law() const {
