@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -108,7 +109,8 @@ struct AmgSolver::Impl {
   KSP ksp = nullptr;
   Vec b = nullptr, x = nullptr;
   AmgSummary summary;
-  bool needs_setup = true;  // the next solve builds (or refreshes) the hierarchy
+  bool needs_setup = true;    // the next solve builds (or refreshes) the hierarchy
+  bool from_pattern = false;  // built from a full pattern: values by assign(), no lower maps
 
   ~Impl() {
     std::lock_guard<std::mutex> g(petsc_lock());
@@ -133,6 +135,9 @@ struct AmgSolver::Impl {
     check(VecRestoreArrayRead(x, &xx), "VecRestoreArrayRead");
   }
 
+  void create(std::vector<PetscInt>& row_ptr, std::vector<PetscInt>& col,
+              const std::vector<PetscInt>& pad_at, int block_size, const std::vector<double>& modes,
+              int mode_count, const std::vector<double>* lower_values, const AmgOptions& options);
   void fill(const std::vector<double>& lower) {
     PetscScalar* v = nullptr;
     check(MatSeqAIJGetArray(A, &v), "MatSeqAIJGetArray");
@@ -226,6 +231,17 @@ AmgSolver::AmgSolver(const CscMatrix& lower, int block_size, std::vector<double>
          p < row_ptr[static_cast<std::size_t>(i) + 1]; ++p)
       if (col[static_cast<std::size_t>(p)] <= col[static_cast<std::size_t>(p) - 1])
         throw Error("AMG solver: internal error, unsorted row " + std::to_string(i));
+  m.create(row_ptr, col, pad_at, block_size, modes, mode_count, &lower.values, options);
+}
+
+// The PETSc matrix on the full pattern (row_ptr, col: released once PETSc holds its copy), its
+// values (the lower triangle's, or zero for assign()), the padded rows' unit diagonal, the near
+// null space and the Krylov solver with its multigrid.
+void AmgSolver::Impl::create(std::vector<PetscInt>& row_ptr, std::vector<PetscInt>& col,
+                             const std::vector<PetscInt>& pad_at, int block_size,
+                             const std::vector<double>& modes, int mode_count,
+                             const std::vector<double>* lower_values, const AmgOptions& options) {
+  Impl& m = *this;
   // Near null space in the scaled unknowns x~ = D^-1 x, orthonormalized (modified Gram-Schmidt;
   // a mode that is dependent on the earlier ones to 1e-10 is dropped).
   std::vector<std::vector<double>> basis;
@@ -261,7 +277,7 @@ AmgSolver::AmgSolver(const CscMatrix& lower, int block_size, std::vector<double>
         "MatSeqAIJSetPreallocationCSR");
   row_ptr = {};
   col = {};
-  m.fill(lower.values);
+  if (lower_values) m.fill(*lower_values);
   {
     PetscScalar* v = nullptr;
     check(MatSeqAIJGetArray(m.A, &v), "MatSeqAIJGetArray");
@@ -319,10 +335,85 @@ AmgSolver::AmgSolver(const CscMatrix& lower, int block_size, std::vector<double>
   check(KSPSetFromOptions(m.ksp), "KSPSetFromOptions");
 }
 
+AmgSolver::AmgSolver(CsrPattern pattern, int block_size, std::vector<double> scale,
+                     const std::vector<double>& modes, int mode_count, const AmgOptions& options)
+    : impl_(std::make_unique<Impl>()), options_(options) {
+  options.validate();
+  Impl& m = *impl_;
+  m.n = pattern.rows;
+  m.from_pattern = true;
+  if (m.n < 1 || block_size < 1 || m.n % block_size != 0)
+    throw Error("AMG solver: a full pattern needs rows (" + std::to_string(m.n) +
+                ") a positive multiple of block_size (" + std::to_string(block_size) + ")");
+  if (static_cast<std::int64_t>(pattern.row_ptr.size()) != m.n + 1 ||
+      pattern.row_ptr.front() != 0 ||
+      pattern.row_ptr.back() != static_cast<std::int64_t>(pattern.col.size()))
+    throw Error("AMG solver: the pattern's row pointers do not match its " +
+                std::to_string(pattern.col.size()) + " columns");
+  if (static_cast<std::int64_t>(scale.size()) != m.n)
+    throw Error("AMG solver: " + std::to_string(scale.size()) + " scale entries for " +
+                std::to_string(m.n) + " unknowns");
+  for (double sc : scale)
+    if (!(sc > 0.0 && std::isfinite(sc))) throw Error("AMG solver: scale entries must be positive");
+  if (mode_count < 0 || modes.size() != static_cast<std::size_t>(mode_count) * m.n)
+    throw Error("AMG solver: modes must hold mode_count x unknowns entries");
+  m.d = std::move(scale);
+  m.n_pad = to_petsc(m.n, "rows");
+  std::vector<PetscInt> row_ptr(pattern.row_ptr.size());
+  for (std::size_t i = 0; i < row_ptr.size(); ++i)
+    row_ptr[i] = to_petsc(pattern.row_ptr[i], "nonzeros");
+  pattern.row_ptr = {};
+  for (std::int64_t i = 0; i < m.n; ++i)
+    for (std::int64_t k = row_ptr[static_cast<std::size_t>(i)] + 1;
+         k < row_ptr[static_cast<std::size_t>(i) + 1]; ++k)
+      if (pattern.col[static_cast<std::size_t>(k)] <=
+              pattern.col[static_cast<std::size_t>(k) - 1] ||
+          pattern.col[static_cast<std::size_t>(k)] >= m.n)
+        throw Error("AMG solver: row " + std::to_string(i) +
+                    " of the pattern is not sorted or leaves the matrix");
+  std::vector<PetscInt> col(pattern.col.begin(), pattern.col.end());
+  pattern.col = {};
+  m.create(row_ptr, col, {}, block_size, modes, mode_count, nullptr, options);
+}
+
+void AmgSolver::assign(const std::function<void(double* values)>& write) {
+  Impl& m = *impl_;
+  if (!m.from_pattern)
+    throw Error("AMG solver: assign() needs a solver built from a full pattern (use update())");
+  std::lock_guard<std::mutex> g(petsc_lock());
+  PetscInt rows = 0;
+  const PetscInt *ia = nullptr, *ja = nullptr;
+  PetscBool done = PETSC_FALSE;
+  check(MatGetRowIJ(m.A, 0, PETSC_FALSE, PETSC_FALSE, &rows, &ia, &ja, &done), "MatGetRowIJ");
+  if (!done) throw Error("AMG solver: PETSc gave no row structure of the matrix");
+  PetscScalar* v = nullptr;
+  check(MatSeqAIJGetArray(m.A, &v), "MatSeqAIJGetArray");
+  std::fill(v, v + ia[rows], 0.0);
+  try {
+    write(v);
+  } catch (...) {
+    MatSeqAIJRestoreArray(m.A, &v);
+    MatRestoreRowIJ(m.A, 0, PETSC_FALSE, PETSC_FALSE, &rows, &ia, &ja, &done);
+    throw;
+  }
+  // The scaled matrix D S D, in place.
+  for (PetscInt i = 0; i < rows; ++i) {
+    const double di = m.d[static_cast<std::size_t>(i)];
+    for (PetscInt k = ia[i]; k < ia[i + 1]; ++k) v[k] *= di * m.d[static_cast<std::size_t>(ja[k])];
+  }
+  check(MatSeqAIJRestoreArray(m.A, &v), "MatSeqAIJRestoreArray");
+  check(MatRestoreRowIJ(m.A, 0, PETSC_FALSE, PETSC_FALSE, &rows, &ia, &ja, &done),
+        "MatRestoreRowIJ");
+  check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
+  m.needs_setup = true;
+}
+
 AmgSolver::~AmgSolver() = default;
 
 void AmgSolver::update(const std::vector<double>& lower_values) {
   Impl& m = *impl_;
+  if (m.from_pattern)
+    throw Error("AMG solver: a solver built from a full pattern takes its values by assign()");
   if (lower_values.size() != m.lower_at.size())
     throw Error("AMG solver: update with " + std::to_string(lower_values.size()) +
                 " values, the pattern has " + std::to_string(m.lower_at.size()));

@@ -45,9 +45,18 @@ struct FrequencySolver::Impl {
   // neighbouring node of a higher index, in increasing order. A(w) itself is never stored for the
   // Krylov method: it is applied contact by contact (apply_A), which needs 72 multiplications a
   // contact and no matrix (the complex matrix took 20 bytes for each of ~170 entries a contact).
-  // With the multigrid, row_ind is released once the hierarchy holds the pattern (assembly and
-  // the scaling need only col_ptr).
+  // (direct preconditioner only)
   CscMatrix lower;
+  // amg: P's full pattern in compressed rows, handed to the multigrid (which keeps the only
+  // copy) and written there in place at each set-up (AmgSolver::assign): row 6 node + k holds 6
+  // columns for each node of the node's sorted neighbour list, itself included. Kept here: the row
+  // pointers, each node's own place in its list, and per contact each node's place of the other.
+  CsrPattern full;
+  std::vector<std::int64_t> full_row_ptr;
+  std::vector<int> self_rank;
+  std::vector<std::array<int, 2>> pair_rank;
+  std::vector<double> p_diag;  // amg: diag(P) at the last assembly
+  bool use_full = false;       // amg: P is assembled into the multigrid's matrix, not `lower`
   // Per contact with two node entries: the rank of the higher node among the lower node's
   // higher neighbours (the block's place in the lower node's columns); -1 for one entry.
   std::vector<int> upper_rank;
@@ -99,6 +108,11 @@ struct FrequencySolver::Impl {
   }
   std::int64_t off_block_pos(std::int64_t c_dof0, int rank, int kr, int kc) const {
     return lower.col_ptr[static_cast<std::size_t>(c_dof0 + kc)] + (6 - kc) + 6 * rank + kr;
+  }
+  // Position in the full pattern of P's entry (row 6 a + ka, column 6 b + kb), rank: b's place
+  // in a's neighbour list.
+  std::int64_t full_pos(std::int64_t a_dof0, int rank, int ka, int kb) const {
+    return full_row_ptr[static_cast<std::size_t>(a_dof0 + ka)] + 6 * rank + kb;
   }
   // y = A(w) x at the last assembly: sum_c B_c^T K*_c B_c x - w^2 M x.
   void apply_A(const DemSystem& sys, const cd* x, cd* y) const {
@@ -164,7 +178,28 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
   Impl& im = *impl_;
   const std::int64_t n = system.dof();
   const int nodes = static_cast<int>(n / 6);
-  // P's lower pattern from each node's sorted list of higher neighbours.
+  im.use_full = options_.method == FrequencyMethod::krylov &&
+                options_.preconditioner == FrequencyPreconditioner::amg;
+  if (im.use_full)
+    build_full_pattern();
+  else
+    build_lower_pattern();
+  for (int node = 0; node < system.free_particles(); ++node) {
+    const auto M = system.mass_block(node);
+    const int o = static_cast<int>(system.node_offset(node));
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c)
+        if (M[r * 6 + c] != 0.0) im.mass.push_back({o + r, o + c, M[r * 6 + c]});
+  }
+  im.rhs.resize(n);
+}
+
+// P's lower pattern (direct preconditioner) from each node's sorted list of higher neighbours.
+void FrequencySolver::build_lower_pattern() {
+  Impl& im = *impl_;
+  const DemSystem& system = sys_;
+  const std::int64_t n = system.dof();
+  const int nodes = static_cast<int>(n / 6);
   std::vector<std::vector<int>> higher(static_cast<std::size_t>(nodes));
   for (const auto& c : system.contacts()) {
     if (c.entries == 2) {
@@ -211,14 +246,63 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
     im.upper_rank[ci] = static_cast<int>(std::lower_bound(l.begin(), l.end(), b) - l.begin());
   }
   higher = {};
-  for (int node = 0; node < system.free_particles(); ++node) {
-    const auto M = system.mass_block(node);
-    const int o = static_cast<int>(system.node_offset(node));
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c)
-        if (M[r * 6 + c] != 0.0) im.mass.push_back({o + r, o + c, M[r * 6 + c]});
+}
+
+// P's full pattern (amg) from each node's sorted list of neighbours, itself included.
+void FrequencySolver::build_full_pattern() {
+  Impl& im = *impl_;
+  const std::int64_t n = sys_.dof();
+  const int nodes = static_cast<int>(n / 6);
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(nodes));
+  for (int node = 0; node < nodes; ++node) adj[static_cast<std::size_t>(node)].push_back(node);
+  for (const auto& c : sys_.contacts())
+    if (c.entries == 2) {
+      const int a = c.entry[0].node, b = c.entry[1].node;
+      if (a == b)
+        throw Error("frequency solver: a contact joins node " + std::to_string(a) +
+                    " to itself (internal)");
+      adj[static_cast<std::size_t>(a)].push_back(b);
+      adj[static_cast<std::size_t>(b)].push_back(a);
+    }
+  CsrPattern& p = im.full;
+  p.rows = n;
+  p.row_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
+  std::int64_t nnz = 0;
+  for (int node = 0; node < nodes; ++node) {
+    auto& l = adj[static_cast<std::size_t>(node)];
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+    for (int k = 0; k < 6; ++k) {
+      nnz += 6 * static_cast<std::int64_t>(l.size());
+      p.row_ptr[static_cast<std::size_t>(6 * node + k) + 1] = nnz;
+    }
   }
-  im.rhs.resize(n);
+  if (nnz > std::numeric_limits<int>::max())
+    throw Error("frequency solver: " + std::to_string(nnz) +
+                " matrix nonzeros exceed the 32-bit index range");
+  p.col.resize(static_cast<std::size_t>(nnz));
+  im.self_rank.resize(static_cast<std::size_t>(nodes));
+  for (int node = 0; node < nodes; ++node) {
+    const auto& l = adj[static_cast<std::size_t>(node)];
+    im.self_rank[static_cast<std::size_t>(node)] =
+        static_cast<int>(std::lower_bound(l.begin(), l.end(), node) - l.begin());
+    for (int k = 0; k < 6; ++k) {
+      std::int64_t t = p.row_ptr[static_cast<std::size_t>(6 * node + k)];
+      for (int nb : l)
+        for (int c = 0; c < 6; ++c) p.col[static_cast<std::size_t>(t++)] = 6 * nb + c;
+    }
+  }
+  im.pair_rank.assign(sys_.contacts().size(), {-1, -1});
+  for (std::size_t ci = 0; ci < sys_.contacts().size(); ++ci) {
+    const auto& c = sys_.contacts()[ci];
+    if (c.entries != 2) continue;
+    for (int e = 0; e < 2; ++e) {
+      const auto& l = adj[static_cast<std::size_t>(c.entry[e].node)];
+      im.pair_rank[ci][e] =
+          static_cast<int>(std::lower_bound(l.begin(), l.end(), c.entry[1 - e].node) - l.begin());
+    }
+  }
+  im.full_row_ptr = p.row_ptr;
 }
 
 // The complex matrix A(w) on its full pattern, for the LU: the 6x6 blocks of every pair of nodes
@@ -306,6 +390,7 @@ void FrequencySolver::assemble_complex_matrix() {
 FrequencySolver::~FrequencySolver() = default;
 
 std::int64_t FrequencySolver::matrix_nonzeros() const {
+  if (impl_->use_full) return impl_->full_row_ptr.back();
   return 2 * impl_->lower.col_ptr.back() - impl_->lower.rows;
 }
 
@@ -315,6 +400,7 @@ void FrequencySolver::assemble(double omega) {
   const std::int64_t n = sys_.dof();
   std::vector<double>& pv = im.lower.values;
   std::fill(pv.begin(), pv.end(), 0.0);
+  im.p_diag.assign(im.use_full ? static_cast<std::size_t>(n) : 0, 0.0);
   Eigen::VectorXcd& rhs = im.rhs;
   rhs.setZero(n);
   auto& kstar = im.kstar;
@@ -328,29 +414,40 @@ void FrequencySolver::assemble(double omega) {
     const cd kn = law_k[c.law][0], kt = law_k[c.law][1];
     kstar[ci] = {kn, kt, kt};
     const double mag[3] = {std::abs(kn), std::abs(kt), std::abs(kt)};
-    // P's lower triangle: each entry's own diagonal block (rows kr >= kc), and the block of the
-    // higher node's rows in the lower node's columns.
-    for (int a = 0; a < c.entries; ++a) {
-      const auto& e = c.entry[a];
-      const std::int64_t o = sys_.node_offset(e.node);
-      for (int kc = 0; kc < 6; ++kc)
-        for (int kr = kc; kr < 6; ++kr) {
-          double p = 0.0;
-          for (int dd = 0; dd < 3; ++dd) p += e.blk[dd][kr] * e.blk[dd][kc] * mag[dd];
-          pv[static_cast<std::size_t>(im.diagonal_block_pos(o, kr, kc))] += p;
-        }
-    }
-    if (c.entries == 2) {
-      const int lo = c.entry[0].node < c.entry[1].node ? 0 : 1;
-      const auto& el = c.entry[lo];
-      const auto& eh = c.entry[1 - lo];
-      const std::int64_t o = sys_.node_offset(el.node);
-      for (int kc = 0; kc < 6; ++kc)
-        for (int kr = 0; kr < 6; ++kr) {
-          double p = 0.0;
-          for (int dd = 0; dd < 3; ++dd) p += eh.blk[dd][kr] * el.blk[dd][kc] * mag[dd];
-          pv[static_cast<std::size_t>(im.off_block_pos(o, im.upper_rank[ci], kr, kc))] += p;
-        }
+    if (im.use_full) {
+      // Only P's diagonal here (the scaling); the multigrid's set-up writes the whole of P.
+      for (int a = 0; a < c.entries; ++a) {
+        const auto& e = c.entry[a];
+        const std::int64_t o = sys_.node_offset(e.node);
+        for (int k = 0; k < 6; ++k)
+          for (int dd = 0; dd < 3; ++dd)
+            im.p_diag[static_cast<std::size_t>(o + k)] += e.blk[dd][k] * e.blk[dd][k] * mag[dd];
+      }
+    } else {
+      // P's lower triangle: each entry's own diagonal block (rows kr >= kc), and the block of
+      // the higher node's rows in the lower node's columns.
+      for (int a = 0; a < c.entries; ++a) {
+        const auto& e = c.entry[a];
+        const std::int64_t o = sys_.node_offset(e.node);
+        for (int kc = 0; kc < 6; ++kc)
+          for (int kr = kc; kr < 6; ++kr) {
+            double p = 0.0;
+            for (int dd = 0; dd < 3; ++dd) p += e.blk[dd][kr] * e.blk[dd][kc] * mag[dd];
+            pv[static_cast<std::size_t>(im.diagonal_block_pos(o, kr, kc))] += p;
+          }
+      }
+      if (c.entries == 2) {
+        const int lo = c.entry[0].node < c.entry[1].node ? 0 : 1;
+        const auto& el = c.entry[lo];
+        const auto& eh = c.entry[1 - lo];
+        const std::int64_t o = sys_.node_offset(el.node);
+        for (int kc = 0; kc < 6; ++kc)
+          for (int kr = 0; kr < 6; ++kr) {
+            double p = 0.0;
+            for (int dd = 0; dd < 3; ++dd) p += eh.blk[dd][kr] * el.blk[dd][kc] * mag[dd];
+            pv[static_cast<std::size_t>(im.off_block_pos(o, im.upper_rank[ci], kr, kc))] += p;
+          }
+      }
     }
     for (int a = 0; a < c.entries; ++a)
       for (int ka = 0; ka < 6; ++ka) {
@@ -361,19 +458,63 @@ void FrequencySolver::assemble(double omega) {
   }
   im.w2 = inertia_ ? omega * omega * inertia_scale_ : 0.0;
   if (im.w2 != 0.0)
-    for (const auto& e : im.mass)
-      if (e.row >= e.col) {
+    for (const auto& e : im.mass) {
+      if (im.use_full) {
+        if (e.row == e.col) im.p_diag[static_cast<std::size_t>(e.row)] += im.w2 * e.m;
+      } else if (e.row >= e.col) {
         const std::int64_t o = e.col / 6 * 6;
         pv[static_cast<std::size_t>(im.diagonal_block_pos(o, e.row - o, e.col - o))] += im.w2 * e.m;
       }
+    }
   im.d.resize(n);
   for (std::int64_t i = 0; i < n; ++i) {
-    const double pii = pv[static_cast<std::size_t>(im.lower.col_ptr[static_cast<std::size_t>(i)])];
+    const double pii =
+        im.use_full ? im.p_diag[static_cast<std::size_t>(i)]
+                    : pv[static_cast<std::size_t>(im.lower.col_ptr[static_cast<std::size_t>(i)])];
     if (!(pii > 0.0))
       throw Error("frequency solver: degree of freedom " + std::to_string(i) +
                   " of free particle " + std::to_string(i / 6) + " has no stiffness (P_ii = " +
                   format_value(pii) + " must be positive: a particle without contacts)");
     im.d[i] = 1.0 / std::sqrt(pii);
+  }
+}
+
+// The whole of P(w) at the last assembly, both triangles, in the full pattern's order (amg), with
+// the diagonal times 1 + shift.
+void FrequencySolver::write_full_preconditioner(double* v) const {
+  const Impl& im = *impl_;
+  for (std::size_t ci = 0; ci < sys_.contacts().size(); ++ci) {
+    const auto& c = sys_.contacts()[ci];
+    const double mag[3] = {std::abs(im.kstar[ci][0]), std::abs(im.kstar[ci][1]),
+                           std::abs(im.kstar[ci][2])};
+    for (int a = 0; a < c.entries; ++a)
+      for (int b = 0; b < c.entries; ++b) {
+        const auto& ea = c.entry[a];
+        const auto& eb = c.entry[b];
+        const std::int64_t o = sys_.node_offset(ea.node);
+        const int rank = a == b ? im.self_rank[static_cast<std::size_t>(ea.node)]
+                                : im.pair_rank[ci][static_cast<std::size_t>(a)];
+        for (int ka = 0; ka < 6; ++ka)
+          for (int kb = 0; kb < 6; ++kb) {
+            double p = 0.0;
+            for (int dd = 0; dd < 3; ++dd) p += ea.blk[dd][ka] * eb.blk[dd][kb] * mag[dd];
+            v[im.full_pos(o, rank, ka, kb)] += p;
+          }
+      }
+  }
+  if (im.w2 != 0.0)
+    for (const auto& e : im.mass) {
+      const std::int64_t o = e.row / 6 * 6;
+      v[im.full_pos(o, im.self_rank[static_cast<std::size_t>(e.row / 6)],
+                    static_cast<int>(e.row - o), static_cast<int>(e.col - o))] += im.w2 * e.m;
+    }
+  if (im.shift != 0.0) {
+    const std::int64_t n = sys_.dof();
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::int64_t node0 = i / 6 * 6;
+      v[im.full_pos(node0, im.self_rank[static_cast<std::size_t>(i / 6)],
+                    static_cast<int>(i - node0), static_cast<int>(i - node0))] *= 1.0 + im.shift;
+    }
   }
 }
 
@@ -471,40 +612,21 @@ void FrequencySolver::factor_preconditioner(FrequencyResult& out) {
   ++factorizations_;
 }
 
-// The multigrid on P at the frequency of the last assembly: built on P's lower triangle (which it
-// copies into its own full matrix), refreshed with its values; shifted like the factor when P is
+// The multigrid on P at the frequency of the last assembly: built once on P's full pattern (which
+// it keeps), P written into its matrix in place at each set-up; shifted like the factor when P is
 // singular (a zero pivot on the coarsest level fails the set-up).
 void FrequencySolver::factor_multigrid(FrequencyResult& out) {
   Impl& im = *impl_;
-  const Eigen::Index n = im.rhs.size();
   const auto t0 = std::chrono::steady_clock::now();
-  const CscMatrix& lower = im.lower;
-  std::vector<double> values;
+  if (!im.amg) {
+    const ParticleNearNullSpace ns = particle_near_null_space(sys_);
+    im.amg = std::make_unique<AmgSolver>(std::move(im.full), 6, ns.scale, ns.modes,
+                                         ParticleNearNullSpace::kModes, AmgOptions{});
+    im.full = {};
+  }
   for (;;) {
-    // Unshifted, P's own values are handed over; a shifted copy only when P needs one.
-    const bool shifted = im.shift != 0.0;
-    if (shifted) {
-      values = lower.values;
-      for (Eigen::Index j = 0; j < n; ++j)
-        values[static_cast<std::size_t>(lower.col_ptr[static_cast<std::size_t>(j)])] *=
-            1.0 + im.shift;  // first lower entry = diagonal
-    }
-    const std::vector<double>& v = shifted ? values : lower.values;
     try {
-      if (!im.amg) {
-        const ParticleNearNullSpace ns = particle_near_null_space(sys_);
-        CscMatrix shifted_lower;
-        if (shifted) {
-          shifted_lower = lower;
-          shifted_lower.values = v;
-        }
-        im.amg = std::make_unique<AmgSolver>(shifted ? shifted_lower : lower, 6, ns.scale, ns.modes,
-                                             ParticleNearNullSpace::kModes, AmgOptions{});
-        // The multigrid keeps its own pattern; assembly needs only the column pointers.
-        std::vector<std::int64_t>().swap(im.lower.row_ind);
-      } else {
-        im.amg->update(v);
-      }
+      im.amg->assign([this](double* v) { write_full_preconditioner(v); });
       im.amg->prepare();
       break;
     } catch (const Error& e) {

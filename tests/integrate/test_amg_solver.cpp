@@ -146,3 +146,72 @@ TEST_CASE("amg solver options name the violated rule; a failed solve says how fa
   CHECK_THROWS_WITH(amg.solve(b.data(), b.data()), Catch::Contains("CG did not converge") &&
                                                        Catch::Contains("after 1 iterations"));
 }
+
+TEST_CASE(
+    "amg solver built from a full pattern with values written in place equals the one built "
+    "from the lower triangle") {
+  // A chain of 30 nodes of 6 unknowns, S = tridiagonal blocks: diagonal 3 I + B, neighbours -I
+  // (strictly diagonally dominant: SPD), B a fixed symmetric coupling inside each node.
+  const int nodes = 30, n = 6 * nodes;
+  auto entry = [](int r, int c) {
+    const int nr = r / 6, nc = c / 6, kr = r % 6, kc = c % 6;
+    if (nr == nc) return (kr == kc ? 3.0 : 0.0) + 0.1 / (1.0 + kr + kc);
+    if (std::abs(nr - nc) == 1) return kr == kc ? -1.0 : 0.0;
+    return 0.0;
+  };
+  CscMatrix lower;
+  lower.rows = lower.cols = n;
+  lower.col_ptr.push_back(0);
+  CsrPattern full;
+  full.rows = n;
+  full.row_ptr.push_back(0);
+  for (int c = 0; c < n; ++c) {
+    for (int r = c; r < n; ++r)
+      if (std::abs(r / 6 - c / 6) <= 1) {
+        lower.row_ind.push_back(r);
+        lower.values.push_back(entry(r, c));
+      }
+    lower.col_ptr.push_back(static_cast<std::int64_t>(lower.row_ind.size()));
+  }
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c)
+      if (std::abs(r / 6 - c / 6) <= 1) full.col.push_back(c);
+    full.row_ptr.push_back(static_cast<std::int64_t>(full.col.size()));
+  }
+  const CsrPattern full_copy = full;
+  std::vector<double> scale(n), modes(n, 0.0);
+  for (int i = 0; i < n; ++i) scale[i] = 1.0 + 0.01 * (i % 7);
+  for (int i = 0; i < n; i += 6) modes[i] = 1.0;  // one smooth mode: the first unknown of each node
+  AmgOptions o;
+  o.rtol = 1e-12;
+  AmgSolver from_lower(lower, 6, scale, modes, 1, o);
+  AmgSolver from_full(std::move(full), 6, scale, modes, 1, o);
+  from_full.assign([&](double* v) {
+    for (int r = 0; r < n; ++r)
+      for (std::int64_t k = full_copy.row_ptr[r]; k < full_copy.row_ptr[r + 1]; ++k)
+        v[k] += entry(r, full_copy.col[static_cast<std::size_t>(k)]);
+  });
+  std::vector<double> b(n), x1(n), x2(n);
+  for (int i = 0; i < n; ++i) b[i] = std::sin(0.3 * i);
+  from_lower.solve(b.data(), x1.data());
+  from_full.solve(b.data(), x2.data());
+  double d2 = 0.0, n2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    d2 += (x1[i] - x2[i]) * (x1[i] - x2[i]);
+    n2 += x1[i] * x1[i];
+  }
+  // Both solve the same scaled matrix to a relative residual of 1e-12; cond(S) < 10 here
+  // (Gershgorin: eigenvalues in [0.5, 5.6]), so the solutions agree to about 1e-11.
+  CHECK(std::sqrt(d2 / n2) < 1e-10);
+  // Each way of giving values refuses the other.
+  CHECK_THROWS_WITH(from_lower.assign([](double*) {}), Catch::Contains("full pattern"));
+  CHECK_THROWS_WITH(from_full.update(lower.values), Catch::Contains("assign()"));
+  // A pattern that is not a multiple of the block, or not sorted, is refused by name.
+  CsrPattern odd = full_copy;
+  odd.rows = n - 1;
+  CHECK_THROWS_WITH(AmgSolver(odd, 6, scale, modes, 1, o),
+                    Catch::Contains("multiple of block_size"));
+  CsrPattern unsorted = full_copy;
+  std::swap(unsorted.col[0], unsorted.col[1]);
+  CHECK_THROWS_WITH(AmgSolver(unsorted, 6, scale, modes, 1, o), Catch::Contains("not sorted"));
+}

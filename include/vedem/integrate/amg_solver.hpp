@@ -24,6 +24,8 @@
 // several threads are correct but do not run concurrently.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,6 +41,14 @@ struct AmgOptions {
   double rtol = 1e-10;        // relative residual when solve() gets no absolute tolerance
   int max_iterations = 2000;  // CG iterations per solve
   void validate() const;
+};
+
+// The full symmetric pattern of S in compressed rows (every row's columns sorted), for a caller
+// that writes S's values itself (AmgSolver::assign): no lower-triangle copy and no map from it.
+struct CsrPattern {
+  std::int64_t rows = 0;
+  std::vector<std::int64_t> row_ptr;  // rows + 1, from 0
+  std::vector<std::int32_t> col;      // row_ptr.back() entries
 };
 
 struct AmgSummary {
@@ -59,12 +69,20 @@ class AmgSolver {
   // entries, positive); modes: mode_count vectors of lower.rows entries, one after the other.
   AmgSolver(const CscMatrix& lower, int block_size, std::vector<double> scale,
             const std::vector<double>& modes, int mode_count, const AmgOptions& options);
+  // pattern: S's full pattern, consumed (PETSc keeps the only copy), rows a multiple of
+  // block_size; the values come from assign() before the first solve.
+  AmgSolver(CsrPattern pattern, int block_size, std::vector<double> scale,
+            const std::vector<double>& modes, int mode_count, const AmgOptions& options);
   ~AmgSolver();
   AmgSolver(const AmgSolver&) = delete;
   AmgSolver& operator=(const AmgSolver&) = delete;
 
   // New values of S on the pattern given to the constructor (same nonzeros, same order).
   void update(const std::vector<double>& lower_values);
+  // For a solver built from a CsrPattern: `write` gets S's values in the pattern's order, zeroed,
+  // and adds S's (unscaled) entries; they are then scaled and the hierarchy refreshed as by
+  // update(). Throws for a solver built from a lower triangle.
+  void assign(const std::function<void(double* values)>& write);
   // x = S^-1 r to the stopping rule above; returns the CG iterations. r and x have lower.rows
   // entries and may alias.
   int solve(const double* r, double* x, double abs_tol = 0.0);

@@ -121,6 +121,9 @@ class FrequencySolver {
  private:
   struct Impl;
   void assemble(double omega_rad_s);
+  void build_lower_pattern();
+  void build_full_pattern();
+  void write_full_preconditioner(double* values) const;
   void build_complex_matrix();
   void assemble_complex_matrix();
   void solve_lu(FrequencyResult& out);
