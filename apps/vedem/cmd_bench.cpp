@@ -56,6 +56,10 @@ void register_bench(CLI::App& app) {
   sub->add_option("--scaling-cvode-max", opt->scaling_cvode_max_particles,
                   "Largest particle count of the scaling section that gets a CVODE point (default "
                   "15000, quick 500)");
+  sub->add_option(
+      "--scaling-solves-max", opt->scaling_solves_max_particles,
+      "Largest particle count of the scaling_amg section that gets the condensed-matrix "
+      "solves (default: every count)");
   sub->add_option("--particles", opt->specimen_particles,
                   "Particles of the bench specimen (default 3642, quick 500; same cell size)");
   sub->callback([opt] {

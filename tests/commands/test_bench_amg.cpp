@@ -17,11 +17,13 @@ TEST_CASE("bench scaling_amg: the amg solves agree with the direct ones", "[comm
   o.specimen_particles = 300;
   o.scaling_particles = {300, 800};
   o.scaling_cvode_max_particles = 300;
+  o.scaling_solves_max_particles = 300;
   o.out_dir = (d / "out").string();
   const BenchRun run = run_bench(o);
   const auto& s = run.report["sections"]["scaling_amg"];
   REQUIRE(s["points"].size() == 2);
-  for (const auto& p : s["points"]) {
+  {
+    const auto& p = s["points"][0];
     INFO(p["particle_solves"].dump());
     const auto& a = p["particle_solves"]["amg"];
     // CG to a relative residual of 1e-8; cond(D S D) at gamma = 6e-3 s stays below ~1e2 on these
@@ -47,5 +49,28 @@ TEST_CASE("bench scaling_amg: the amg solves agree with the direct ones", "[comm
   CHECK(std::abs(cv["phase_difference_deg"].get<double>()) <= 5e-5);
   CHECK(std::abs(cv["modulus_difference_rel"].get<double>()) <= 1e-6);
   CHECK(cv["amg"]["counters"]["linear_iterations"].get<long>() > 0);
-  CHECK(s["points"][1]["cvode_1Hz"].is_string());  // above --scaling-cvode-max: said so
+  CHECK(s["points"][1]["cvode_1Hz"].is_string());        // above --scaling-cvode-max: said so
+  CHECK(s["points"][1]["particle_solves"].is_string());  // above --scaling-solves-max: said so
+  // The packing's two parts lie within its wall time.
+  for (const auto& p : s["points"]) {
+    const double parts =
+        p["specimen_sphere_packing_s"].get<double>() + p["specimen_tessellation_s"].get<double>();
+    CHECK(parts > 0.0);
+    CHECK(parts <= p["specimen_s"].get<double>());
+  }
+}
+
+TEST_CASE("bench options: the scaling limits name the option, the value and the rule",
+          "[commands][bench][options]") {
+  BenchOptions o;
+  o.out_dir = "unused";
+  o.scaling_cvode_max_particles = -2;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("--scaling-cvode-max") && Catch::Contains("-2") &&
+                                      Catch::Contains("at least -1"));
+  o.scaling_cvode_max_particles = -1;
+  o.scaling_solves_max_particles = -5;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("--scaling-solves-max") &&
+                                      Catch::Contains("-5") && Catch::Contains("at least -1"));
+  o.scaling_solves_max_particles = 0;
+  CHECK_NOTHROW(o.validate());
 }

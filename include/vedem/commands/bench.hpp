@@ -53,7 +53,8 @@
 //              condensed matrix S by CHOLMOD (up to 60000) and by CG + GAMG
 //              (integrate/amg_solver.hpp): set-up, refresh, solve, iterations, memory; the CVODE
 //              1 Hz point with amg up to --scaling-cvode-max (default 15000), with direct up to
-//              15000.
+//              15000; the S solves up to --scaling-solves-max (default: every count); the
+//              packing's time split into sphere packing and tessellation.
 //   sweep      (full only; run before scaling) a 31-point sweep 0.01 .. 100 Hz in the frequency
 //   domain
 //              (P factored at every frequency, and with FrequencySolverOptions::reuse_factor), and
@@ -94,11 +95,15 @@ struct BenchOptions {
   std::vector<int> scaling_particles;
   // Largest particle count of the scaling section that gets a CVODE point (-1: 15000; quick: 500).
   int scaling_cvode_max_particles = -1;
+  // Largest particle count of the scaling_amg section that gets the condensed-matrix solves
+  // (particle_solves; -1: every count). Their multigrid needs more memory than the frequency point.
+  int scaling_solves_max_particles = -1;
   // Particles of the bench specimen (0: 3642; quick: 500), same cell size; small values for tests.
   int specimen_particles = 0;
   std::function<void(const std::string&)> progress;  // one line per measurement (may be empty)
   // Throws vedem::Error (run/option_error.hpp form) for an empty out_dir, an unknown section, a
-  // particle count below 50 or a scaling_cvode_max_particles below -1.
+  // particle count below 50 or a scaling_cvode_max_particles or scaling_solves_max_particles
+  // below -1.
   void validate() const;
 };
 

@@ -26,7 +26,9 @@
 //    (recomputed from Q, not GMRES's estimate) is below rtol. If that is not reached within
 //    max_iterations the solve falls back to the LU (and says so in FrequencyResult::method) or,
 //    with lu_fallback = false, throws. A is never stored: GMRES applies it contact by contact
-//    (B_c^T K*_c B_c x, then -w^2 M x); only P's lower triangle is assembled.
+//    (B_c^T K*_c B_c x, then -w^2 M x). Of P only the lower triangle is assembled for CHOLMOD;
+//    with the multigrid, the whole of P is written straight into the multigrid's own matrix at
+//    each set-up (AmgSolver::assign), and only P's diagonal is kept here.
 //    With preconditioner = amg, P^-1 is replaced by one V-cycle of smoothed-aggregation multigrid
 //    on P (amg_solver.hpp; the shift above is tried when its set-up fails): a fixed linear
 //    operator, so plain right-preconditioned GMRES still applies. With one law it takes ~20

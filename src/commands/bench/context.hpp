@@ -13,6 +13,7 @@
 #include "vedem/commands/bench.hpp"
 #include "vedem/experiment/plate_tests.hpp"
 #include "vedem/integrate/cvode_integrator.hpp"
+#include "vedem/specimen/laguerre_packing.hpp"
 #include "vedem/specimen/specimen.hpp"
 #include "vedem/system/bond_material.hpp"
 #include "vedem/system/dem_system.hpp"
@@ -35,7 +36,7 @@ json machine_json();                       // CPU, cores, memory, BLAS, OS, comp
 // ---- points.cpp
 // Seed 002's random Laguerre specimen; other particle counts keep the cell size (the cylinder's
 // diameter and height scale with N^(1/3)).
-Specimen seed002_specimen(int particles);
+Specimen seed002_specimen(int particles, PackingReport* report = nullptr);
 BondMaterials seed002_bonds();  // M-0 at 30 C on every bond, delta 1.91, alpha 1
 // CVODE, rtol 1e-6, with the tolerance scales of a plate test at `strain`. stored_factors false:
 // the direct particle solve keeps no factors for reuse (CondensedOptions::factor_cache_bytes 0),

@@ -16,7 +16,7 @@
 
 namespace vedem::bench {
 
-Specimen seed002_specimen(int particles) {
+Specimen seed002_specimen(int particles, PackingReport* report) {
   RandomPackingOptions po;
   if (particles != po.particles) {
     const double s = std::cbrt(static_cast<double>(particles) / po.particles);
@@ -24,7 +24,7 @@ Specimen seed002_specimen(int particles) {
     po.height_m *= s;
     po.particles = particles;
   }
-  return make_laguerre_packing(po);
+  return make_laguerre_packing(po, report);
 }
 
 double phase_deg(std::complex<double> plate_stiffness) {

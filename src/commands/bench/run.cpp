@@ -60,6 +60,10 @@ void BenchOptions::validate() const {
     throw_option_error({"BenchOptions::scaling_cvode_max_particles", "--scaling-cvode-max"},
                        std::to_string(scaling_cvode_max_particles),
                        "be at least -1 (-1: the default)");
+  if (scaling_solves_max_particles < -1)
+    throw_option_error({"BenchOptions::scaling_solves_max_particles", "--scaling-solves-max"},
+                       std::to_string(scaling_solves_max_particles),
+                       "be at least -1 (-1: every count)");
 }
 
 BenchRun run_bench(const BenchOptions& options) {

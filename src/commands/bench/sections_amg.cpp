@@ -146,6 +146,7 @@ json section_scaling_amg(Context& c) {
   if (counts.empty()) counts = {3642, 15000, 60000};
   const int cvode_limit =
       c.opt.scaling_cvode_max_particles >= 0 ? c.opt.scaling_cvode_max_particles : 15000;
+  const int solves_limit = c.opt.scaling_solves_max_particles;  // -1: every count
   // The direct factor at 60,000 particles takes 45 s and 8.6 GB (bench section scaling); past it
   // only the amg solver runs.
   constexpr int kDirectLimit = 60000;
@@ -158,8 +159,11 @@ json section_scaling_amg(Context& c) {
     r["particles_requested"] = N;
     reset_peak_rss();
     auto t0 = Clock::now();
-    const Specimen sp = seed002_specimen(N);
+    PackingReport packing;
+    const Specimen sp = seed002_specimen(N, &packing);
     r["specimen_s"] = seconds_since(t0);
+    r["specimen_sphere_packing_s"] = packing.packing_s;
+    r["specimen_tessellation_s"] = packing.tessellation_s;
     r["specimen_peak_rss_bytes"] = peak_rss_bytes();  // the packing's peak (held by the process)
     reset_peak_rss();
     t0 = Clock::now();
@@ -176,19 +180,24 @@ json section_scaling_amg(Context& c) {
       r["frequency_amg_iterations"] = frequency_iterations(sys);
       s["frequency_sweep_particles"] = sp.particles.size();
     }
-    r["particle_solves"] = particle_solves(sys, direct);
-    const json& a = r["particle_solves"]["amg"];
-    n_amg.push_back(static_cast<double>(sp.particles.size()));
-    t_amg.push_back(a["refresh_total_s"].get<double>());
     const json& fq = r["frequency_1Hz"];
     std::string note = "frequency amg " + fmt("%.2f", fq["amg"]["wall_s"].get<double>()) + " s (" +
-                       std::to_string(fq["amg"]["iterations"].get<int>()) + " GMRES its)";
+                       std::to_string(fq["amg"]["iterations"].get<int>()) + " GMRES its, " +
+                       fmt("%.2f", fq["amg"]["peak_rss_bytes"].get<double>() / 1e9) + " GB)";
     if (direct) note += ", direct " + fmt("%.2f", fq["direct"]["wall_s"].get<double>()) + " s";
-    note += "; S: amg refresh+solve " + fmt("%.2f", a["refresh_total_s"].get<double>()) + " s (" +
-            std::to_string(a["refresh_iterations"].get<int>()) + " CG its)";
-    if (direct)
-      note += ", direct refactor " +
-              fmt("%.2f", r["particle_solves"]["direct"]["refactor_s"].get<double>()) + " s";
+    if (solves_limit < 0 || N <= solves_limit) {
+      r["particle_solves"] = particle_solves(sys, direct);
+      const json& a = r["particle_solves"]["amg"];
+      n_amg.push_back(static_cast<double>(sp.particles.size()));
+      t_amg.push_back(a["refresh_total_s"].get<double>());
+      note += "; S: amg refresh+solve " + fmt("%.2f", a["refresh_total_s"].get<double>()) + " s (" +
+              std::to_string(a["refresh_iterations"].get<int>()) + " CG its)";
+      if (direct)
+        note += ", direct refactor " +
+                fmt("%.2f", r["particle_solves"]["direct"]["refactor_s"].get<double>()) + " s";
+    } else {
+      r["particle_solves"] = "not run (above --scaling-solves-max)";
+    }
     if (N <= cvode_limit) {
       json cv;
       cv["amg"] = cvode_point(sys, 1.0, LinearSolver::condensed, nullptr, ParticleSolver::amg);
