@@ -82,6 +82,18 @@ PetscInt to_petsc(std::int64_t v, const char* what) {
   return static_cast<PetscInt>(v);
 }
 
+// D (n positive entries) and the near null space (mode_count vectors of n entries).
+void check_scale_and_modes(std::int64_t n, const std::vector<double>& scale,
+                           const std::vector<double>& modes, int mode_count) {
+  if (static_cast<std::int64_t>(scale.size()) != n)
+    throw Error("AMG solver: " + std::to_string(scale.size()) + " scale entries for " +
+                std::to_string(n) + " unknowns");
+  for (double s : scale)
+    if (!(s > 0.0 && std::isfinite(s))) throw Error("AMG solver: scale entries must be positive");
+  if (mode_count < 0 || modes.size() != static_cast<std::size_t>(mode_count) * n)
+    throw Error("AMG solver: modes must hold mode_count x unknowns entries");
+}
+
 }  // namespace
 
 void AmgOptions::validate() const {
@@ -165,13 +177,7 @@ AmgSolver::AmgSolver(const CscMatrix& lower, int block_size, std::vector<double>
     throw Error("AMG solver: S must be square and non-empty, is " + std::to_string(lower.rows) +
                 " x " + std::to_string(lower.cols));
   if (block_size < 1) throw Error("AMG solver: block_size must be >= 1");
-  if (static_cast<std::int64_t>(scale.size()) != m.n)
-    throw Error("AMG solver: " + std::to_string(scale.size()) + " scale entries for " +
-                std::to_string(m.n) + " unknowns");
-  for (double s : scale)
-    if (!(s > 0.0 && std::isfinite(s))) throw Error("AMG solver: scale entries must be positive");
-  if (mode_count < 0 || modes.size() != static_cast<std::size_t>(mode_count) * m.n)
-    throw Error("AMG solver: modes must hold mode_count x unknowns entries");
+  check_scale_and_modes(m.n, scale, modes, mode_count);
   m.d = std::move(scale);
   const std::int64_t bs = block_size;
   const std::int64_t n_pad = (m.n + bs - 1) / bs * bs;
@@ -350,13 +356,7 @@ AmgSolver::AmgSolver(CsrPattern pattern, int block_size, std::vector<double> sca
       pattern.row_ptr.back() != static_cast<std::int64_t>(pattern.col.size()))
     throw Error("AMG solver: the pattern's row pointers do not match its " +
                 std::to_string(pattern.col.size()) + " columns");
-  if (static_cast<std::int64_t>(scale.size()) != m.n)
-    throw Error("AMG solver: " + std::to_string(scale.size()) + " scale entries for " +
-                std::to_string(m.n) + " unknowns");
-  for (double sc : scale)
-    if (!(sc > 0.0 && std::isfinite(sc))) throw Error("AMG solver: scale entries must be positive");
-  if (mode_count < 0 || modes.size() != static_cast<std::size_t>(mode_count) * m.n)
-    throw Error("AMG solver: modes must hold mode_count x unknowns entries");
+  check_scale_and_modes(m.n, scale, modes, mode_count);
   m.d = std::move(scale);
   m.n_pad = to_petsc(m.n, "rows");
   std::vector<PetscInt> row_ptr(pattern.row_ptr.size());
