@@ -176,8 +176,6 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
     throw Error(
         "the frequency-domain solver needs a prescribed plate (the test drives its motion)");
   Impl& im = *impl_;
-  const std::int64_t n = system.dof();
-  const int nodes = static_cast<int>(n / 6);
   im.use_full = options_.method == FrequencyMethod::krylov &&
                 options_.preconditioner == FrequencyPreconditioner::amg;
   if (im.use_full)
@@ -191,7 +189,7 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
       for (int c = 0; c < 6; ++c)
         if (M[r * 6 + c] != 0.0) im.mass.push_back({o + r, o + c, M[r * 6 + c]});
   }
-  im.rhs.resize(n);
+  im.rhs.resize(system.dof());
 }
 
 // P's lower pattern (direct preconditioner) from each node's sorted list of higher neighbours.
