@@ -10,6 +10,7 @@
 #include <limits>
 #include <mutex>
 #include <string>
+#include <type_traits>
 
 #include "vedem/core/error.hpp"
 #include "vedem/core/format.hpp"
@@ -371,7 +372,13 @@ AmgSolver::AmgSolver(CsrPattern pattern, int block_size, std::vector<double> sca
           pattern.col[static_cast<std::size_t>(k)] >= m.n)
         throw Error("AMG solver: row " + std::to_string(i) +
                     " of the pattern is not sorted or leaves the matrix");
-  std::vector<PetscInt> col(pattern.col.begin(), pattern.col.end());
+  // With 32-bit PetscInt (Debian's build) the columns are taken over, not copied: at 1e6
+  // particles a copy would hold another 2.2 GB while PETSc makes its own.
+  std::vector<PetscInt> col;
+  if constexpr (std::is_same_v<PetscInt, std::int32_t>)
+    col = std::move(pattern.col);
+  else
+    col.assign(pattern.col.begin(), pattern.col.end());
   pattern.col = {};
   m.create(row_ptr, col, {}, block_size, modes, mode_count, nullptr, options);
 }

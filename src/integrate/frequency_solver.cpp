@@ -33,19 +33,49 @@ void FrequencySolverOptions::validate() const {
   if (restart < 1) throw Error("restart = " + std::to_string(restart) + " must be at least 1");
 }
 
+namespace {
+
+// Each free node's neighbours through its contacts, sorted and unique: every neighbour and the
+// node itself (full), or only the neighbours of a higher index (higher_only).
+std::vector<std::vector<int>> node_neighbours(const DemSystem& sys, bool higher_only) {
+  const int nodes = static_cast<int>(sys.dof() / 6);
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(nodes));
+  if (!higher_only)
+    for (int node = 0; node < nodes; ++node) adj[static_cast<std::size_t>(node)].push_back(node);
+  for (const auto& c : sys.contacts()) {
+    if (c.entries != 2) continue;
+    const int a = c.entry[0].node, b = c.entry[1].node;
+    if (a == b)
+      throw Error("frequency solver: a contact joins node " + std::to_string(a) +
+                  " to itself (internal)");
+    adj[static_cast<std::size_t>(std::min(a, b))].push_back(std::max(a, b));
+    if (!higher_only) adj[static_cast<std::size_t>(std::max(a, b))].push_back(std::min(a, b));
+  }
+  for (auto& l : adj) {
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+  }
+  return adj;
+}
+
+}  // namespace
+
 void FrequencySolver::set_inertia_scale(double scale) {
   require_positive_finite("FrequencySolver inertia scale", scale);
   inertia_scale_ = scale;
 }
 
 struct FrequencySolver::Impl {
-  // P(w)'s lower triangle (CSC, 64-bit indices as CHOLMOD and AmgSolver take it), the matrix the
-  // preconditioner factors or coarsens. Column j = 6 node + k holds first the rows of the node's
-  // own 6x6 block from j down (6 - k entries, the diagonal first), then 6 rows for each
-  // neighbouring node of a higher index, in increasing order. A(w) itself is never stored for the
-  // Krylov method: it is applied contact by contact (apply_A), which needs 72 multiplications a
-  // contact and no matrix (the complex matrix took 20 bytes for each of ~170 entries a contact).
-  // (direct preconditioner only)
+  // Where P(w) is assembled: nowhere (the LU needs only its diagonal, for the scaling), its
+  // lower triangle here (CHOLMOD), or the whole of it in the multigrid's matrix (amg).
+  enum class PStorage { none, lower, full };
+  PStorage p_storage = PStorage::none;
+  // A(w) itself is never stored for the Krylov method: it is applied contact by contact
+  // (apply_A), 72 multiplications a contact and no matrix (the complex matrix took 20 bytes for
+  // each of ~170 entries a contact).
+  // lower: P's lower triangle (CSC, 64-bit indices as CHOLMOD takes it). Column j = 6 node + k
+  // holds first the rows of the node's own 6x6 block from j down (6 - k entries, the diagonal
+  // first), then 6 rows for each neighbouring node of a higher index, in increasing order.
   CscMatrix lower;
   // amg: P's full pattern in compressed rows, handed to the multigrid (which keeps the only
   // copy) and written there in place at each set-up (AmgSolver::assign): row 6 node + k holds 6
@@ -55,8 +85,7 @@ struct FrequencySolver::Impl {
   std::vector<std::int64_t> full_row_ptr;
   std::vector<int> self_rank;
   std::vector<std::array<int, 2>> pair_rank;
-  std::vector<double> p_diag;  // amg: diag(P) at the last assembly
-  bool use_full = false;       // amg: P is assembled into the multigrid's matrix, not `lower`
+  std::vector<double> p_diag;  // diag(P) at the last assembly (every storage)
   // Per contact with two node entries: the rank of the higher node among the lower node's
   // higher neighbours (the block's place in the lower node's columns); -1 for one entry.
   std::vector<int> upper_rank;
@@ -85,7 +114,7 @@ struct FrequencySolver::Impl {
   bool factored = false;  // the preconditioner holds P of the last factored frequency
   double shift = 0.0;     // relative diagonal shift that made P definite (0: none needed)
   cholmod_dense *B = nullptr, *X = nullptr, *Y = nullptr, *E = nullptr;
-  // amg: the multigrid on P's lower triangle, and scratch for its applies.
+  // amg: the multigrid on P, and scratch for its applies.
   std::unique_ptr<AmgSolver> amg;
   std::vector<double> amg_r, amg_z;
   Impl() {
@@ -176,12 +205,11 @@ FrequencySolver::FrequencySolver(const DemSystem& system, bool inertia,
     throw Error(
         "the frequency-domain solver needs a prescribed plate (the test drives its motion)");
   Impl& im = *impl_;
-  im.use_full = options_.method == FrequencyMethod::krylov &&
-                options_.preconditioner == FrequencyPreconditioner::amg;
-  if (im.use_full)
-    build_full_pattern();
-  else
-    build_lower_pattern();
+  if (options_.method == FrequencyMethod::krylov)
+    im.p_storage = options_.preconditioner == FrequencyPreconditioner::amg ? Impl::PStorage::full
+                                                                           : Impl::PStorage::lower;
+  if (im.p_storage == Impl::PStorage::full) build_full_pattern();
+  if (im.p_storage == Impl::PStorage::lower) build_lower_pattern();
   for (int node = 0; node < system.free_particles(); ++node) {
     const auto M = system.mass_block(node);
     const int o = static_cast<int>(system.node_offset(node));
@@ -198,24 +226,13 @@ void FrequencySolver::build_lower_pattern() {
   const DemSystem& system = sys_;
   const std::int64_t n = system.dof();
   const int nodes = static_cast<int>(n / 6);
-  std::vector<std::vector<int>> higher(static_cast<std::size_t>(nodes));
-  for (const auto& c : system.contacts()) {
-    if (c.entries == 2) {
-      const int a = c.entry[0].node, b = c.entry[1].node;
-      if (a == b)
-        throw Error("frequency solver: a contact joins node " + std::to_string(a) +
-                    " to itself (internal)");
-      higher[static_cast<std::size_t>(std::min(a, b))].push_back(std::max(a, b));
-    }
-  }
+  std::vector<std::vector<int>> higher = node_neighbours(system, /*higher_only=*/true);
   CscMatrix& lower = im.lower;
   lower.rows = lower.cols = n;
   lower.col_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
   std::int64_t nnz = 0;
   for (int node = 0; node < nodes; ++node) {
-    auto& l = higher[static_cast<std::size_t>(node)];
-    std::sort(l.begin(), l.end());
-    l.erase(std::unique(l.begin(), l.end()), l.end());
+    const auto& l = higher[static_cast<std::size_t>(node)];
     for (int k = 0; k < 6; ++k) {
       nnz += (6 - k) + 6 * static_cast<std::int64_t>(l.size());
       lower.col_ptr[static_cast<std::size_t>(6 * node + k) + 1] = nnz;
@@ -251,25 +268,13 @@ void FrequencySolver::build_full_pattern() {
   Impl& im = *impl_;
   const std::int64_t n = sys_.dof();
   const int nodes = static_cast<int>(n / 6);
-  std::vector<std::vector<int>> adj(static_cast<std::size_t>(nodes));
-  for (int node = 0; node < nodes; ++node) adj[static_cast<std::size_t>(node)].push_back(node);
-  for (const auto& c : sys_.contacts())
-    if (c.entries == 2) {
-      const int a = c.entry[0].node, b = c.entry[1].node;
-      if (a == b)
-        throw Error("frequency solver: a contact joins node " + std::to_string(a) +
-                    " to itself (internal)");
-      adj[static_cast<std::size_t>(a)].push_back(b);
-      adj[static_cast<std::size_t>(b)].push_back(a);
-    }
+  const std::vector<std::vector<int>> adj = node_neighbours(sys_, /*higher_only=*/false);
   CsrPattern& p = im.full;
   p.rows = n;
   p.row_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
   std::int64_t nnz = 0;
   for (int node = 0; node < nodes; ++node) {
-    auto& l = adj[static_cast<std::size_t>(node)];
-    std::sort(l.begin(), l.end());
-    l.erase(std::unique(l.begin(), l.end()), l.end());
+    const auto& l = adj[static_cast<std::size_t>(node)];
     for (int k = 0; k < 6; ++k) {
       nnz += 6 * static_cast<std::int64_t>(l.size());
       p.row_ptr[static_cast<std::size_t>(6 * node + k) + 1] = nnz;
@@ -310,19 +315,9 @@ void FrequencySolver::build_full_pattern() {
 void FrequencySolver::build_complex_matrix() {
   Impl& im = *impl_;
   const int n = static_cast<int>(sys_.dof());
-  const int nodes = n / 6;
-  std::vector<std::vector<int>> adj(static_cast<std::size_t>(nodes));
-  for (int node = 0; node < nodes; ++node) adj[static_cast<std::size_t>(node)].push_back(node);
-  for (const auto& c : sys_.contacts())
-    for (int a = 0; a < c.entries; ++a)
-      for (int b = 0; b < c.entries; ++b)
-        if (a != b) adj[static_cast<std::size_t>(c.entry[a].node)].push_back(c.entry[b].node);
+  std::vector<std::vector<int>> adj = node_neighbours(sys_, /*higher_only=*/false);
   std::int64_t nnz = 0;
-  for (auto& l : adj) {
-    std::sort(l.begin(), l.end());
-    l.erase(std::unique(l.begin(), l.end()), l.end());
-    nnz += 36 * static_cast<std::int64_t>(l.size());
-  }
+  for (const auto& l : adj) nnz += 36 * static_cast<std::int64_t>(l.size());
   SpMat& K = im.K;
   K.resize(n, n);
   K.resizeNonZeros(static_cast<Eigen::Index>(nnz));
@@ -388,17 +383,20 @@ void FrequencySolver::assemble_complex_matrix() {
 FrequencySolver::~FrequencySolver() = default;
 
 std::int64_t FrequencySolver::matrix_nonzeros() const {
-  if (impl_->use_full) return impl_->full_row_ptr.back();
-  return 2 * impl_->lower.col_ptr.back() - impl_->lower.rows;
+  const Impl& im = *impl_;
+  if (im.p_storage == Impl::PStorage::full) return im.full_row_ptr.back();
+  if (im.p_storage == Impl::PStorage::lower) return 2 * im.lower.col_ptr.back() - im.lower.rows;
+  return im.K.nonZeros();  // the LU's matrix (0 before the first solve)
 }
 
-// kstar per contact, the right-hand side, P's lower triangle and the Jacobi scaling.
+// kstar per contact, the right-hand side, diag(P) and the Jacobi scaling from it, and P's lower
+// triangle for CHOLMOD (the multigrid's set-up writes the whole of P, the LU needs none of it).
 void FrequencySolver::assemble(double omega) {
   Impl& im = *impl_;
   const std::int64_t n = sys_.dof();
   std::vector<double>& pv = im.lower.values;
   std::fill(pv.begin(), pv.end(), 0.0);
-  im.p_diag.assign(im.use_full ? static_cast<std::size_t>(n) : 0, 0.0);
+  im.p_diag.assign(static_cast<std::size_t>(n), 0.0);
   Eigen::VectorXcd& rhs = im.rhs;
   rhs.setZero(n);
   auto& kstar = im.kstar;
@@ -412,16 +410,16 @@ void FrequencySolver::assemble(double omega) {
     const cd kn = law_k[c.law][0], kt = law_k[c.law][1];
     kstar[ci] = {kn, kt, kt};
     const double mag[3] = {std::abs(kn), std::abs(kt), std::abs(kt)};
-    if (im.use_full) {
-      // Only P's diagonal here (the scaling); the multigrid's set-up writes the whole of P.
-      for (int a = 0; a < c.entries; ++a) {
-        const auto& e = c.entry[a];
-        const std::int64_t o = sys_.node_offset(e.node);
-        for (int k = 0; k < 6; ++k)
-          for (int dd = 0; dd < 3; ++dd)
-            im.p_diag[static_cast<std::size_t>(o + k)] += e.blk[dd][k] * e.blk[dd][k] * mag[dd];
+    for (int a = 0; a < c.entries; ++a) {
+      const auto& e = c.entry[a];
+      const std::int64_t o = sys_.node_offset(e.node);
+      for (int k = 0; k < 6; ++k) {
+        double p = 0.0;
+        for (int dd = 0; dd < 3; ++dd) p += e.blk[dd][k] * e.blk[dd][k] * mag[dd];
+        im.p_diag[static_cast<std::size_t>(o + k)] += p;
       }
-    } else {
+    }
+    if (im.p_storage == Impl::PStorage::lower) {
       // P's lower triangle: each entry's own diagonal block (rows kr >= kc), and the block of
       // the higher node's rows in the lower node's columns.
       for (int a = 0; a < c.entries; ++a) {
@@ -457,18 +455,15 @@ void FrequencySolver::assemble(double omega) {
   im.w2 = inertia_ ? omega * omega * inertia_scale_ : 0.0;
   if (im.w2 != 0.0)
     for (const auto& e : im.mass) {
-      if (im.use_full) {
-        if (e.row == e.col) im.p_diag[static_cast<std::size_t>(e.row)] += im.w2 * e.m;
-      } else if (e.row >= e.col) {
+      if (e.row == e.col) im.p_diag[static_cast<std::size_t>(e.row)] += im.w2 * e.m;
+      if (im.p_storage == Impl::PStorage::lower && e.row >= e.col) {
         const std::int64_t o = e.col / 6 * 6;
         pv[static_cast<std::size_t>(im.diagonal_block_pos(o, e.row - o, e.col - o))] += im.w2 * e.m;
       }
     }
   im.d.resize(n);
   for (std::int64_t i = 0; i < n; ++i) {
-    const double pii =
-        im.use_full ? im.p_diag[static_cast<std::size_t>(i)]
-                    : pv[static_cast<std::size_t>(im.lower.col_ptr[static_cast<std::size_t>(i)])];
+    const double pii = im.p_diag[static_cast<std::size_t>(i)];
     if (!(pii > 0.0))
       throw Error("frequency solver: degree of freedom " + std::to_string(i) +
                   " of free particle " + std::to_string(i / 6) + " has no stiffness (P_ii = " +
